@@ -1,0 +1,641 @@
+//! Obstacles: superquadric primitives (value and analytic gradient of the inside-outside function
+//! S), their enclosing envelopes, and obstacles as rigid bodies of primitives.
+//!
+//! In a primitive's own frame (axis of symmetry z, centred at the origin):
+//!
+//! ```text
+//! superquadric  S = |x/h₁|^e₁ + |y/h₂|^e₂ + |z/h₃|^e₃ − 1      e = (2m, 2n, 2p), m, n, p ≥ 1  [paper 5–9]
+//!   sphere R: h = (R, R, R), e = (2, 2, 2)     ellipsoid: h = (a, b, c), e = (2, 2, 2)
+//!   cylinder (R, half-height H): h = (R, R, H), e = (2, 2, 8)     cuboid (a, b, c): e = (8, 8, 8)
+//! cone          S = (x² + y²)/r(z)² + (z/c)⁸ − 1,  r(z) = r_mid + s·z             [paper 10]
+//!   the paper's cone: r(z) = z + d (r_mid = d, s = 1)
+//! ```
+//!
+//! S < 0 inside, 0 on the surface, > 0 outside. Two guards keep S finite for every finite input:
+//! each term |u|^e is evaluated with |u| clamped to `TERM_CAP^(1/e)` (so a term never exceeds
+//! `TERM_CAP` = 1e300 and the sum never overflows); and where a cone's r(z) ≤ 0 (past its apex) the
+//! paper's formula would describe a mirrored second cone and report "inside" where there is nothing,
+//! so S = [`CONE_APEX_SENTINEL`] (1e6, "far outside") with a zero gradient there.
+//!
+//! Envelopes ([`Envelope`]): `Paper` uses the exponents above as they are, and they do not contain
+//! the true solid (the exponent-8 cylinder's rim pokes 0.074 m out of R 0.3 / H 0.4; a cuboid's
+//! corners by 0.22·a). `Enclosing` scales h so that the superquadric contains the true solid with the
+//! least volume: for terms with exponents e_i meeting at the solid's extreme points (rim, corner),
+//! scaling axis i by u_i^(−1/e_i) with Σu_i = 1 contains the solid, and the least volume is at
+//! u_i ∝ (axes in the term)/e_i. Cylinder and cone: radial ×√(9/8), axial ×9^(1/8); cuboid: every
+//! axis ×3^(1/8). Spheres, ellipsoids and general superquadrics are their own true solids.
+//!
+//! An obstacle [11] is a rigid body of primitives at fixed poses in its body frame; its S is the
+//! minimum over its primitives.
+
+pub mod solid;
+
+use nalgebra::{Isometry3, Matrix3, Vector3};
+
+pub use solid::{Clearance, Solid};
+
+/// No term of S exceeds this (keeps S finite for every finite point).
+pub const TERM_CAP: f64 = 1e300;
+/// S reported past a cone's apex (r(z) ≤ 0), with a zero gradient.
+pub const CONE_APEX_SENTINEL: f64 = 1e6;
+/// Largest exponent accepted (2m, 2n, 2p); beyond it a superquadric is a box to rounding.
+pub const MAX_EXPONENT: f64 = 200.0;
+/// Largest size accepted for any length, m.
+pub const MAX_SIZE: f64 = 1e4;
+/// Relative inflation of enclosing envelopes, so that the true solid's extreme points lie strictly inside despite rounding.
+pub const ENCLOSING_SLACK: f64 = 1e-9;
+
+/// Errors in a shape definition; `field` is the name of the offending parameter.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    /// A number is not finite.
+    #[error("{field}: must be a finite number")]
+    NotFinite {
+        /// Parameter name.
+        field: String,
+    },
+    /// A size is not in (0, MAX_SIZE].
+    #[error("{field}: must be > 0 and <= {MAX_SIZE} m, got {value}")]
+    BadSize {
+        /// Parameter name.
+        field: String,
+        /// Value given.
+        value: f64,
+    },
+    /// An exponent parameter is out of range.
+    #[error("{field}: must be >= 1 and 2*{field} <= {MAX_EXPONENT}, got {value}")]
+    BadExponent {
+        /// Parameter name.
+        field: String,
+        /// Value given.
+        value: f64,
+    },
+    /// Any other constraint.
+    #[error("{field}: {reason}")]
+    Invalid {
+        /// Parameter name.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// Which superquadric stands for a true solid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Envelope {
+    /// The paper's exponents as they are (does not contain cylinders, cuboids, cones).
+    Paper,
+    /// Scaled so that it contains the true solid (our default).
+    #[default]
+    Enclosing,
+}
+
+/// A primitive shape in its own frame (axis z, centred at the origin). Lengths in metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Primitive {
+    /// Ball of radius R.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// Ellipsoid with semi-axes a, b, c along x, y, z.
+    Ellipsoid {
+        /// Semi-axes, m.
+        semi_axes: [f64; 3],
+    },
+    /// Cylinder along z: radius R, |z| ≤ half-height H.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Half-height, m.
+        half_height: f64,
+    },
+    /// Box with half-extents a, b, c.
+    Cuboid {
+        /// Half-extents, m.
+        half_extents: [f64; 3],
+    },
+    /// General superquadric |x/h₁|^(2m) + |y/h₂|^(2n) + |z/h₃|^(2p) ≤ 1, m, n, p ≥ 1.
+    Superquadric {
+        /// Semi-axes h₁ h₂ h₃, m.
+        semi_axes: [f64; 3],
+        /// Half exponents (m, n, p), each ≥ 1.
+        half_exponents: [f64; 3],
+    },
+    /// The paper's cone [10]: r(z) = z + d, |z| ≤ c.
+    ConePaper {
+        /// d: radius at z = 0, m.
+        d: f64,
+        /// c: half-height, m.
+        c: f64,
+    },
+    /// Truncated cone: r(z) = r_mid + slope·z, |z| ≤ half_height.
+    TruncatedCone {
+        /// Radius at z = 0, m.
+        r_mid: f64,
+        /// dr/dz (dimensionless; negative narrows toward +z).
+        slope: f64,
+        /// Half-height, m.
+        half_height: f64,
+    },
+}
+
+/// One exponent of a superquadric term, specialised so that integer exponents never pay for `powf`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Exponent {
+    /// e = 2.
+    Two,
+    /// An integer e ≥ 2 (computed by repeated multiplication).
+    Int(i32),
+    /// A non-integer e > 2 (computed with `powf`).
+    Real(f64),
+}
+
+impl Exponent {
+    fn new(e: f64) -> Self {
+        if e == 2.0 {
+            Exponent::Two
+        } else if e.fract() == 0.0 {
+            Exponent::Int(e as i32)
+        } else {
+            Exponent::Real(e)
+        }
+    }
+
+    fn value(self) -> f64 {
+        match self {
+            Exponent::Two => 2.0,
+            Exponent::Int(n) => n as f64,
+            Exponent::Real(e) => e,
+        }
+    }
+
+    /// |u|^e and its derivative d/du, with |u| clamped to `cap` (where the term reaches TERM_CAP).
+    #[inline(always)]
+    fn term(self, u: f64, cap: f64) -> (f64, f64) {
+        let a = u.abs().min(cap);
+        let sign = if u < 0.0 { -1.0 } else { 1.0 };
+        match self {
+            Exponent::Two => (a * a, 2.0 * sign * a),
+            Exponent::Int(n) => {
+                let a_nm1 = a.powi(n - 1);
+                (a_nm1 * a, n as f64 * sign * a_nm1)
+            }
+            Exponent::Real(e) => {
+                if a == 0.0 {
+                    return (0.0, 0.0);
+                }
+                let a_em1 = a.powf(e - 1.0);
+                (a_em1 * a, e * sign * a_em1)
+            }
+        }
+    }
+}
+
+/// The evaluation form of a primitive's inside-outside function (the envelope already applied).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Implicit {
+    /// |x/h₁|^e₁ + |y/h₂|^e₂ + |z/h₃|^e₃ − 1.
+    Superquadric {
+        /// 1/h per axis, 1/m.
+        inv_h: [f64; 3],
+        /// Exponent per axis.
+        exponents: [ImplicitExponent; 3],
+    },
+    /// (x² + y²)/(k·r(z))² + (z/c)⁸ − 1 with r(z) = r_mid + slope·z.
+    Cone {
+        /// Radius at z = 0, m.
+        r_mid: f64,
+        /// dr/dz.
+        slope: f64,
+        /// Radial scale of the envelope (1 for the paper's).
+        radial_scale: f64,
+        /// 1/c, 1/m (c already scaled by the envelope).
+        inv_c: f64,
+    },
+}
+
+/// An exponent with its overflow cap; opaque (build it through [`Primitive::implicit`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImplicitExponent {
+    e: Exponent,
+    cap: f64,
+}
+
+impl ImplicitExponent {
+    fn new(e: f64) -> Self {
+        Self { e: Exponent::new(e), cap: TERM_CAP.powf(1.0 / e) }
+    }
+
+    /// The exponent's value.
+    pub fn value(&self) -> f64 {
+        self.e.value()
+    }
+
+    /// Whether it is an integer (the fast path).
+    pub fn is_integer(&self) -> bool {
+        !matches!(self.e, Exponent::Real(_))
+    }
+}
+
+fn check_size(value: f64, field: &str) -> Result<(), GeometryError> {
+    if !value.is_finite() {
+        return Err(GeometryError::NotFinite { field: field.into() });
+    }
+    if value <= 0.0 || value > MAX_SIZE {
+        return Err(GeometryError::BadSize { field: field.into(), value });
+    }
+    Ok(())
+}
+
+fn check_half_exponent(value: f64, field: &str) -> Result<(), GeometryError> {
+    if !value.is_finite() {
+        return Err(GeometryError::NotFinite { field: field.into() });
+    }
+    if !(1.0..=MAX_EXPONENT / 2.0).contains(&value) {
+        return Err(GeometryError::BadExponent { field: field.into(), value });
+    }
+    Ok(())
+}
+
+impl Primitive {
+    /// Checks every parameter; the error names it (`radius`, `half_extents[1]`, `half_exponents[0]`…).
+    pub fn validate(&self) -> Result<(), GeometryError> {
+        match *self {
+            Primitive::Sphere { radius } => check_size(radius, "radius"),
+            Primitive::Ellipsoid { semi_axes } => {
+                (0..3).try_for_each(|i| check_size(semi_axes[i], &format!("semi_axes[{i}]")))
+            }
+            Primitive::Cylinder { radius, half_height } => {
+                check_size(radius, "radius")?;
+                check_size(half_height, "half_height")
+            }
+            Primitive::Cuboid { half_extents } => {
+                (0..3).try_for_each(|i| check_size(half_extents[i], &format!("half_extents[{i}]")))
+            }
+            Primitive::Superquadric { semi_axes, half_exponents } => {
+                (0..3).try_for_each(|i| check_size(semi_axes[i], &format!("semi_axes[{i}]")))?;
+                (0..3).try_for_each(|i| {
+                    check_half_exponent(half_exponents[i], &format!("half_exponents[{i}]"))
+                })
+            }
+            Primitive::ConePaper { d, c } => {
+                check_size(c, "c")?;
+                if !d.is_finite() {
+                    return Err(GeometryError::NotFinite { field: "d".into() });
+                }
+                if d + c <= 0.0 || d.abs() > MAX_SIZE {
+                    return Err(GeometryError::Invalid {
+                        field: "d".into(),
+                        reason: "the cone must have a positive radius somewhere in |z| <= c (d + c > 0)".into(),
+                    });
+                }
+                Ok(())
+            }
+            Primitive::TruncatedCone { r_mid, slope, half_height } => {
+                check_size(half_height, "half_height")?;
+                for (v, f) in [(r_mid, "r_mid"), (slope, "slope")] {
+                    if !v.is_finite() {
+                        return Err(GeometryError::NotFinite { field: f.into() });
+                    }
+                }
+                if r_mid.abs() > MAX_SIZE || slope.abs() > 1e3 {
+                    return Err(GeometryError::Invalid {
+                        field: "slope".into(),
+                        reason: "r_mid must be within 1e4 m and |slope| <= 1e3".into(),
+                    });
+                }
+                if r_mid + slope.abs() * half_height <= 0.0 {
+                    return Err(GeometryError::Invalid {
+                        field: "r_mid".into(),
+                        reason: "the cone must have a positive radius somewhere in |z| <= half_height".into(),
+                    });
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The superquadric that stands for this primitive under `envelope`.
+    pub fn implicit(&self, envelope: Envelope) -> Implicit {
+        let enclosing = envelope == Envelope::Enclosing;
+        let inflate = |x: f64| if enclosing { x * (1.0 + ENCLOSING_SLACK) } else { x };
+        // Least-volume scales for a radial term (exponent 2, two axes) meeting an axial exponent-8 term.
+        let (radial, axial) = if enclosing { ((9.0f64 / 8.0).sqrt(), 9.0f64.powf(0.125)) } else { (1.0, 1.0) };
+        let sq = |h: [f64; 3], e: [f64; 3]| Implicit::Superquadric {
+            inv_h: h.map(|x| 1.0 / x),
+            exponents: e.map(ImplicitExponent::new),
+        };
+        match *self {
+            Primitive::Sphere { radius } => sq([radius; 3], [2.0; 3]),
+            Primitive::Ellipsoid { semi_axes } => sq(semi_axes, [2.0; 3]),
+            Primitive::Cylinder { radius, half_height } => {
+                let r = inflate(radius * radial);
+                sq([r, r, inflate(half_height * axial)], [2.0, 2.0, 8.0])
+            }
+            Primitive::Cuboid { half_extents } => {
+                let s = if enclosing { 3.0f64.powf(0.125) } else { 1.0 };
+                sq(half_extents.map(|x| inflate(x * s)), [8.0; 3])
+            }
+            Primitive::Superquadric { semi_axes, half_exponents } => {
+                sq(semi_axes, half_exponents.map(|m| 2.0 * m))
+            }
+            Primitive::ConePaper { d, c } => Implicit::Cone {
+                r_mid: d,
+                slope: 1.0,
+                radial_scale: inflate(radial),
+                inv_c: 1.0 / inflate(c * axial),
+            },
+            Primitive::TruncatedCone { r_mid, slope, half_height } => Implicit::Cone {
+                r_mid,
+                slope,
+                radial_scale: inflate(radial),
+                inv_c: 1.0 / inflate(half_height * axial),
+            },
+        }
+    }
+
+    /// The true solid and the offset of its centre along z in the primitive frame (cones whose apex
+    /// lies inside |z| ≤ c are cut at the apex, so their solid is not centred at z = 0).
+    pub fn true_solid(&self) -> (Solid, f64) {
+        match *self {
+            Primitive::Sphere { radius } => (Solid::Ball { radius }, 0.0),
+            Primitive::Ellipsoid { semi_axes } => {
+                (Solid::Ellipsoid { semi_axes: Vector3::from(semi_axes) }, 0.0)
+            }
+            Primitive::Cylinder { radius, half_height } => (Solid::Cylinder { radius, half_height }, 0.0),
+            Primitive::Cuboid { half_extents } => {
+                (Solid::Cuboid { half_extents: Vector3::from(half_extents) }, 0.0)
+            }
+            Primitive::Superquadric { semi_axes, half_exponents } => (
+                Solid::Superquadric {
+                    semi_axes: Vector3::from(semi_axes),
+                    exponents: Vector3::from(half_exponents.map(|m| 2.0 * m)),
+                },
+                0.0,
+            ),
+            Primitive::ConePaper { d, c } => frustum(d, 1.0, c),
+            Primitive::TruncatedCone { r_mid, slope, half_height } => frustum(r_mid, slope, half_height),
+        }
+    }
+
+    /// Radius of an origin-centred ball containing both the true solid and its superquadric under `envelope`.
+    pub fn bounding_radius(&self, envelope: Envelope) -> f64 {
+        let (solid, offset) = self.true_solid();
+        let true_r = solid.bounding_radius() + offset.abs();
+        let implicit_r = match self.implicit(envelope) {
+            Implicit::Superquadric { inv_h, .. } => inv_h.iter().map(|x| 1.0 / x).map(|h| h * h).sum::<f64>().sqrt(),
+            Implicit::Cone { r_mid, slope, radial_scale, inv_c } => {
+                let c = 1.0 / inv_c;
+                let r = radial_scale * (r_mid.abs() + slope.abs() * c);
+                (r * r + c * c).sqrt()
+            }
+        };
+        true_r.max(implicit_r)
+    }
+}
+
+/// The frustum of r(z) = r_mid + slope·z over |z| ≤ c, cut at the apex if it lies inside.
+fn frustum(r_mid: f64, slope: f64, c: f64) -> (Solid, f64) {
+    let (mut z0, mut z1) = (-c, c);
+    if slope != 0.0 {
+        let z_apex = -r_mid / slope;
+        if slope > 0.0 {
+            z0 = z0.max(z_apex);
+        } else {
+            z1 = z1.min(z_apex);
+        }
+    }
+    let r = |z: f64| (r_mid + slope * z).max(0.0);
+    let half_height = 0.5 * (z1 - z0);
+    (
+        Solid::TruncatedCone { r_bottom: r(z0), r_top: r(z1), half_height },
+        0.5 * (z0 + z1),
+    )
+}
+
+impl Implicit {
+    /// S at `p` (primitive frame).
+    #[inline(always)]
+    pub fn value(&self, p: &Vector3<f64>) -> f64 {
+        self.value_gradient(p).0
+    }
+
+    /// S at `p` (primitive frame) and its gradient ∇ₚS.
+    #[inline(always)]
+    pub fn value_gradient(&self, p: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        match *self {
+            Implicit::Superquadric { inv_h, exponents } => {
+                let mut s = -1.0;
+                let mut g = Vector3::zeros();
+                for i in 0..3 {
+                    let u = p[i] * inv_h[i];
+                    let (t, dt) = exponents[i].e.term(u, exponents[i].cap);
+                    s += t;
+                    g[i] = dt * inv_h[i];
+                }
+                (s, g)
+            }
+            Implicit::Cone { r_mid, slope, radial_scale, inv_c } => {
+                let r = radial_scale * (r_mid + slope * p.z);
+                if r <= 0.0 {
+                    return (CONE_APEX_SENTINEL, Vector3::zeros());
+                }
+                let inv_r2 = 1.0 / (r * r);
+                let rho2 = p.x * p.x + p.y * p.y;
+                let radial = (rho2 * inv_r2).min(TERM_CAP);
+                let (axial, daxial) = Exponent::Int(8).term(p.z * inv_c, TERM_CAP.powf(0.125));
+                let dradial_dz = if radial < TERM_CAP { -2.0 * rho2 * inv_r2 / r * radial_scale * slope } else { 0.0 };
+                let g = if radial < TERM_CAP {
+                    Vector3::new(2.0 * p.x * inv_r2, 2.0 * p.y * inv_r2, dradial_dz + daxial * inv_c)
+                } else {
+                    Vector3::new(0.0, 0.0, daxial * inv_c)
+                };
+                (radial + axial - 1.0, g)
+            }
+        }
+    }
+
+    /// Whether every exponent is an integer (no `powf` in the evaluation).
+    pub fn is_integer(&self) -> bool {
+        match self {
+            Implicit::Superquadric { exponents, .. } => exponents.iter().all(ImplicitExponent::is_integer),
+            Implicit::Cone { .. } => true,
+        }
+    }
+}
+
+/// S of `implicit` at a point given in the primitive frame; a thin named form of [`Implicit::value`]
+/// for callers that pair a point with a superquadric.
+pub fn pseudo_distance_point_superquadric(implicit: &Implicit, p_primitive_point: &Vector3<f64>) -> f64 {
+    implicit.value(p_primitive_point)
+}
+
+/// A primitive placed in an obstacle's body frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacedPrimitive {
+    /// The shape.
+    pub shape: Primitive,
+    /// Pose of the primitive frame in the body frame.
+    pub pose_body_primitive: Isometry3<f64>,
+    implicit: Implicit,
+    /// Rotation of `pose_body_primitive` as a matrix (hot loop).
+    rotation_body_primitive: Matrix3<f64>,
+    /// Whether `pose_body_primitive` is the identity (skip the transform).
+    identity: bool,
+}
+
+impl PlacedPrimitive {
+    /// The superquadric used for pseudo-distances.
+    pub fn implicit(&self) -> &Implicit {
+        &self.implicit
+    }
+
+    /// The point `p_body` (body frame) in this primitive's frame.
+    #[inline(always)]
+    pub fn to_primitive(&self, p_body: &Vector3<f64>) -> Vector3<f64> {
+        if self.identity {
+            *p_body
+        } else {
+            self.rotation_body_primitive.tr_mul(&(p_body - self.pose_body_primitive.translation.vector))
+        }
+    }
+
+    /// Rotation of the primitive frame in the body frame.
+    pub fn rotation_body_primitive(&self) -> &Matrix3<f64> {
+        &self.rotation_body_primitive
+    }
+}
+
+/// An obstacle's shape: a rigid body of one or more primitives [11], with its security margin and
+/// normalising weight [31, 32]. Its pose lives elsewhere (it changes every tick).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleShape {
+    primitives: Vec<PlacedPrimitive>,
+    /// Security margin d_s subtracted from S [31] (dimensionless, like S).
+    pub margin: f64,
+    /// Normalising weight w > 0: d̂ = d̃ / w [32].
+    pub weight: f64,
+    /// The envelope the primitives were built with.
+    pub envelope: Envelope,
+    bounding_radius: f64,
+}
+
+impl ObstacleShape {
+    /// An obstacle from primitives at poses in its body frame. Checks every parameter; errors name
+    /// the field (`primitives[1].radius`, `margin`, `weight`).
+    pub fn new(
+        primitives: &[(Primitive, Isometry3<f64>)],
+        margin: f64,
+        weight: f64,
+        envelope: Envelope,
+    ) -> Result<Self, GeometryError> {
+        if primitives.is_empty() {
+            return Err(GeometryError::Invalid { field: "primitives".into(), reason: "needs at least one primitive".into() });
+        }
+        if !margin.is_finite() {
+            return Err(GeometryError::NotFinite { field: "margin".into() });
+        }
+        if !(0.0..1e3).contains(&margin) {
+            return Err(GeometryError::Invalid { field: "margin".into(), reason: "must be in [0, 1000)".into() });
+        }
+        if !weight.is_finite() {
+            return Err(GeometryError::NotFinite { field: "weight".into() });
+        }
+        if weight <= 0.0 || weight > 1e6 {
+            return Err(GeometryError::Invalid { field: "weight".into(), reason: "must be > 0 and <= 1e6".into() });
+        }
+        let mut placed = Vec::with_capacity(primitives.len());
+        let mut bounding_radius: f64 = 0.0;
+        for (i, (shape, pose)) in primitives.iter().enumerate() {
+            let prefix = |e: GeometryError| prefix_field(e, &format!("primitives[{i}]."));
+            shape.validate().map_err(prefix)?;
+            let t = pose.translation.vector;
+            let q = pose.rotation.coords;
+            if !(t.iter().chain(q.iter()).all(|x| x.is_finite())) {
+                return Err(GeometryError::NotFinite { field: format!("primitives[{i}].offset") });
+            }
+            if t.norm() > MAX_SIZE {
+                return Err(GeometryError::Invalid {
+                    field: format!("primitives[{i}].offset"),
+                    reason: format!("must be within {MAX_SIZE} m of the body origin"),
+                });
+            }
+            let identity = *pose == Isometry3::identity();
+            bounding_radius = bounding_radius.max(t.norm() + shape.bounding_radius(envelope));
+            placed.push(PlacedPrimitive {
+                shape: *shape,
+                pose_body_primitive: *pose,
+                implicit: shape.implicit(envelope),
+                rotation_body_primitive: pose.rotation.to_rotation_matrix().into_inner(),
+                identity,
+            });
+        }
+        Ok(Self { primitives: placed, margin, weight, envelope, bounding_radius })
+    }
+
+    /// A single-primitive obstacle at the body origin.
+    pub fn single(primitive: Primitive, margin: f64, weight: f64, envelope: Envelope) -> Result<Self, GeometryError> {
+        Self::new(&[(primitive, Isometry3::identity())], margin, weight, envelope)
+    }
+
+    /// The same obstacle with another envelope.
+    pub fn with_envelope(&self, envelope: Envelope) -> Self {
+        let mut out = self.clone();
+        out.envelope = envelope;
+        out.bounding_radius = 0.0;
+        for p in &mut out.primitives {
+            p.implicit = p.shape.implicit(envelope);
+            out.bounding_radius = out
+                .bounding_radius
+                .max(p.pose_body_primitive.translation.vector.norm() + p.shape.bounding_radius(envelope));
+        }
+        out
+    }
+
+    /// The primitives.
+    pub fn primitives(&self) -> &[PlacedPrimitive] {
+        &self.primitives
+    }
+
+    /// Radius of a ball about the body origin containing every primitive (true solid and superquadric).
+    pub fn bounding_radius(&self) -> f64 {
+        self.bounding_radius
+    }
+
+    /// min over primitives of S at `p_body` (body frame), with the winning primitive's index;
+    /// ties go to the first.
+    #[inline]
+    pub fn value(&self, p_body: &Vector3<f64>) -> (f64, usize) {
+        let mut best = (f64::INFINITY, 0);
+        for (j, prim) in self.primitives.iter().enumerate() {
+            let s = prim.implicit.value(&prim.to_primitive(p_body));
+            if s < best.0 {
+                best = (s, j);
+            }
+        }
+        best
+    }
+
+    /// ∇ of primitive `j`'s S with respect to the point in the body frame, at `p_body`.
+    pub fn gradient_body(&self, j: usize, p_body: &Vector3<f64>) -> Vector3<f64> {
+        let prim = &self.primitives[j];
+        let (_, g) = prim.implicit.value_gradient(&prim.to_primitive(p_body));
+        prim.rotation_body_primitive * g
+    }
+}
+
+/// Prefix a geometry error's field with a path (`primitives[0].` + `radius`).
+pub fn prefix_field(error: GeometryError, prefix: &str) -> GeometryError {
+    match error {
+        GeometryError::NotFinite { field } => GeometryError::NotFinite { field: format!("{prefix}{field}") },
+        GeometryError::BadSize { field, value } => GeometryError::BadSize { field: format!("{prefix}{field}"), value },
+        GeometryError::BadExponent { field, value } => {
+            GeometryError::BadExponent { field: format!("{prefix}{field}"), value }
+        }
+        GeometryError::Invalid { field, reason } => GeometryError::Invalid { field: format!("{prefix}{field}"), reason },
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,616 @@
+//! The serial chain: DH parameters, forward kinematics of every frame, the tool Jacobian, and the
+//! key points on the links with their position Jacobians.
+//!
+//! Standard DH convention, one row per revolute joint:
+//!
+//! ```text
+//! ⁱ⁻¹Aᵢ = Rz(θᵢ + offsetᵢ)·Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ)          ⁰Tᵢ = ⁰A₁·¹A₂···ⁱ⁻¹Aᵢ      [paper Table 1]
+//! ```
+//!
+//! Joint i turns about z_{i−1} through o_{i−1}. The tool Jacobian in the base frame [1]:
+//!
+//! ```text
+//! J = [ z₀×(o_n − o₀) … z_{n−1}×(o_n − o_{n−1}) ]    rows [v; ω], 6×n
+//!     [ z₀            … z_{n−1}                 ]
+//! ```
+//!
+//! Key points [22]–[25] are affine combinations of *anchors*: an anchor is a point fixed in a link
+//! frame f, at `z_offset` along z_f (o_f + z_offset·z_f). An anchor moves with joints 1..f only, so
+//!
+//! ```text
+//! J_p(anchor) = [ z₀×(p − o₀) … z_{f−1}×(p − o_{f−1})  0 … 0 ],   J_p((1−s)·a + s·b) = (1−s)·J_p(a) + s·J_p(b)
+//! ```
+//!
+//! The paper's arm is the default ([`Arm::paper`]): anchors O = o₀, S = o₂, E₁ = o₃, E₂ = o₃ + d₄·z₃,
+//! W = o₅, T = o₇; key points O S E₁ E₂ W T and the midpoints M₀ = (O+S)/2, M₁ = (S+E₁)/2,
+//! M₂ = (E₂+W)/2, M₃ = (W+T)/2, in that order. With [`KeyPointSampling::PerSegment`] the anchors are
+//! followed by n evenly spaced interior points of every segment between consecutive anchors.
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+/// One revolute joint's standard DH row. Lengths in metres, angles in radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DhRow {
+    /// Link length a (along x_i), m.
+    pub a: f64,
+    /// Link twist α (about x_i), rad.
+    pub alpha: f64,
+    /// Link offset d (along z_{i−1}), m.
+    pub d: f64,
+    /// Joint angle offset added to θ, rad.
+    pub offset: f64,
+}
+
+/// A point fixed in link frame `frame` (0 = base), at `z_offset` metres along that frame's z axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Anchor {
+    /// Name used in reports (`"S"`, `"E1"`…).
+    pub name: String,
+    /// Link frame index, 0..=n.
+    pub frame: usize,
+    /// Offset along z of that frame, m.
+    pub z_offset: f64,
+}
+
+/// How key points are placed along the chain of anchors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KeyPointSampling {
+    /// The paper's ten points O S E₁ E₂ W T M₀ M₁ M₂ M₃ (for the paper's arm; for another arm: the
+    /// anchors and the midpoint of every segment).
+    #[default]
+    Paper,
+    /// The anchors, then n interior points at j/(n+1), j = 1..n, of every segment between consecutive anchors.
+    PerSegment(usize),
+}
+
+/// A key point: the affine combination (1−s)·anchor_a + s·anchor_b.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyPoint {
+    /// Name in reports: the anchor's name, `M0`…, or `S-E1@0.333`.
+    pub name: String,
+    /// Index of the first anchor.
+    pub anchor_a: usize,
+    /// Index of the second anchor.
+    pub anchor_b: usize,
+    /// Position along the segment, 0..=1.
+    pub s: f64,
+    /// Index of the link segment (between anchors i and i+1) the point lies on.
+    pub segment: usize,
+}
+
+/// Errors in an arm definition.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KinematicsError {
+    /// A number is not finite.
+    #[error("{field}: must be a finite number")]
+    NotFinite {
+        /// Path of the offending value.
+        field: String,
+    },
+    /// The DH table has the wrong number of rows for this arm type.
+    #[error("dh: the chain has {rows} rows, this arm needs {expected}")]
+    WrongLength {
+        /// Rows given.
+        rows: usize,
+        /// Rows expected (the const parameter N).
+        expected: usize,
+    },
+    /// The chain is shorter than 6 joints (it could not follow a 6-D task).
+    #[error("dh: a chain needs at least 6 joints, got {rows}")]
+    TooShort {
+        /// Rows given.
+        rows: usize,
+    },
+    /// An anchor refers to a frame past the tool.
+    #[error("{field}: frame {frame} does not exist (0..={max})")]
+    NoSuchFrame {
+        /// Path of the offending value.
+        field: String,
+        /// Frame asked for.
+        frame: usize,
+        /// Largest frame index.
+        max: usize,
+    },
+    /// Too few anchors to make a segment, or too many samples.
+    #[error("{field}: {reason}")]
+    Invalid {
+        /// Path of the offending value.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// The most interior samples per segment accepted (keeps the point count and the step cost sane).
+pub const MAX_SAMPLES_PER_SEGMENT: usize = 64;
+
+/// A serial arm of N revolute joints with its key points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arm<const N: usize> {
+    dh: [DhRow; N],
+    /// cos and sin of α per row, precomputed for FK.
+    cos_sin_alpha: [(f64, f64); N],
+    anchors: Vec<Anchor>,
+    key_points: Vec<KeyPoint>,
+    sampling: KeyPointSampling,
+}
+
+/// The paper's 7-DOF S-R-S arm.
+pub type Arm7 = Arm<7>;
+
+/// The 6×n tool Jacobian, rows [v; ω].
+pub type Jacobian<const N: usize> = SMatrix<f64, 6, N>;
+/// A 3×n position Jacobian of a point.
+pub type PointJacobian<const N: usize> = SMatrix<f64, 3, N>;
+
+/// Rotation and origin of every frame 0..=n in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frames<const N: usize> {
+    /// R of frames 1..=n (index i−1); frame 0 is the identity.
+    pub rotations: [Matrix3<f64>; N],
+    /// Origin of frames 1..=n (index i−1); frame 0 is the origin.
+    pub origins: [Vector3<f64>; N],
+}
+
+impl<const N: usize> Frames<N> {
+    /// z axis of frame i (0..=n) in the base frame.
+    #[inline]
+    pub fn z(&self, i: usize) -> Vector3<f64> {
+        if i == 0 {
+            Vector3::z()
+        } else {
+            self.rotations[i - 1].column(2).into_owned()
+        }
+    }
+
+    /// Origin of frame i (0..=n) in the base frame.
+    #[inline]
+    pub fn origin(&self, i: usize) -> Vector3<f64> {
+        if i == 0 {
+            Vector3::zeros()
+        } else {
+            self.origins[i - 1]
+        }
+    }
+
+    /// Rotation of frame i (0..=n) in the base frame.
+    #[inline]
+    pub fn rotation(&self, i: usize) -> Matrix3<f64> {
+        if i == 0 {
+            Matrix3::identity()
+        } else {
+            self.rotations[i - 1]
+        }
+    }
+
+    /// The tool (last) frame's origin.
+    #[inline]
+    pub fn tool_position(&self) -> Vector3<f64> {
+        self.origins[N - 1]
+    }
+
+    /// The tool (last) frame's rotation.
+    #[inline]
+    pub fn tool_rotation(&self) -> Matrix3<f64> {
+        self.rotations[N - 1]
+    }
+
+    /// ⁰Tᵢ as a row-major homogeneous 4×4, i = 1..=n.
+    pub fn homogeneous(&self, i: usize) -> [[f64; 4]; 4] {
+        let (r, o) = (self.rotation(i), self.origin(i));
+        [
+            [r[(0, 0)], r[(0, 1)], r[(0, 2)], o.x],
+            [r[(1, 0)], r[(1, 1)], r[(1, 2)], o.y],
+            [r[(2, 0)], r[(2, 1)], r[(2, 2)], o.z],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    }
+}
+
+fn check_finite(value: f64, field: impl FnOnce() -> String) -> Result<(), KinematicsError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(KinematicsError::NotFinite { field: field() })
+    }
+}
+
+impl Arm<7> {
+    /// The paper's DH table [Table 1]: α = (−90, 90, −90, 90, −90, 90, 0)°, a = 0,
+    /// d = (1.177, 0, 2.93, 0.55, 2.93, 0, 1.177) m.
+    pub const PAPER_DH: [DhRow; 7] = {
+        const H: f64 = std::f64::consts::FRAC_PI_2;
+        const fn row(alpha: f64, d: f64) -> DhRow {
+            DhRow { a: 0.0, alpha, d, offset: 0.0 }
+        }
+        [
+            row(-H, 1.177),
+            row(H, 0.0),
+            row(-H, 2.93),
+            row(H, 0.55),
+            row(-H, 2.93),
+            row(H, 0.0),
+            row(0.0, 1.177),
+        ]
+    };
+
+    /// The paper's arm with its ten key points.
+    pub fn paper() -> Self {
+        Self::paper_with(KeyPointSampling::Paper)
+    }
+
+    /// The paper's arm with the given key-point sampling.
+    pub fn paper_with(sampling: KeyPointSampling) -> Self {
+        let d4 = Self::PAPER_DH[3].d;
+        Arm::new(Self::PAPER_DH, paper_anchors(d4), sampling)
+            .expect("the paper's arm is valid") // constant input, checked by a test
+    }
+}
+
+/// The paper's anchors O S E₁ E₂ W T [22]; `d4` is the elbow offset.
+pub fn paper_anchors(d4: f64) -> Vec<Anchor> {
+    let a = |name: &str, frame, z_offset| Anchor { name: name.to_string(), frame, z_offset };
+    vec![
+        a("O", 0, 0.0),
+        a("S", 2, 0.0),
+        a("E1", 3, 0.0),
+        a("E2", 3, d4),
+        a("W", 5, 0.0),
+        a("T", 7, 0.0),
+    ]
+}
+
+/// Default anchors of a generic chain: the base origin and the origin of every frame 1..=n.
+pub fn frame_origin_anchors(n: usize) -> Vec<Anchor> {
+    (0..=n)
+        .map(|frame| Anchor { name: format!("o{frame}"), frame, z_offset: 0.0 })
+        .collect()
+}
+
+impl<const N: usize> Arm<N> {
+    /// An arm from its DH rows, anchors (the skeleton the key points lie on, in order from base to
+    /// tool) and key-point sampling. Checks every number and index.
+    pub fn new(
+        dh: [DhRow; N],
+        anchors: Vec<Anchor>,
+        sampling: KeyPointSampling,
+    ) -> Result<Self, KinematicsError> {
+        if N < 6 {
+            return Err(KinematicsError::TooShort { rows: N });
+        }
+        for (i, row) in dh.iter().enumerate() {
+            check_finite(row.a, || format!("dh[{i}].a"))?;
+            check_finite(row.alpha, || format!("dh[{i}].alpha"))?;
+            check_finite(row.d, || format!("dh[{i}].d"))?;
+            check_finite(row.offset, || format!("dh[{i}].offset"))?;
+        }
+        if anchors.len() < 2 {
+            return Err(KinematicsError::Invalid {
+                field: "key_points.anchors".into(),
+                reason: "needs at least 2 anchors".into(),
+            });
+        }
+        for (i, anchor) in anchors.iter().enumerate() {
+            if anchor.frame > N {
+                return Err(KinematicsError::NoSuchFrame {
+                    field: format!("key_points.anchors[{i}].frame"),
+                    frame: anchor.frame,
+                    max: N,
+                });
+            }
+            check_finite(anchor.z_offset, || format!("key_points.anchors[{i}].z_offset"))?;
+        }
+        if let KeyPointSampling::PerSegment(n) = sampling
+            && n > MAX_SAMPLES_PER_SEGMENT
+        {
+            return Err(KinematicsError::Invalid {
+                field: "key_points.samples_per_segment".into(),
+                reason: format!("must be at most {MAX_SAMPLES_PER_SEGMENT}"),
+            });
+        }
+        let key_points = layout_key_points(&anchors, sampling);
+        let cos_sin_alpha = dh.map(|row| {
+            let (s, c) = row.alpha.sin_cos();
+            (c, s)
+        });
+        Ok(Self { dh, cos_sin_alpha, anchors, key_points, sampling })
+    }
+
+    /// An arm from a DH table given as a slice; its length must be N.
+    pub fn from_rows(
+        rows: &[DhRow],
+        anchors: Vec<Anchor>,
+        sampling: KeyPointSampling,
+    ) -> Result<Self, KinematicsError> {
+        let dh: [DhRow; N] = rows
+            .try_into()
+            .map_err(|_| KinematicsError::WrongLength { rows: rows.len(), expected: N })?;
+        Self::new(dh, anchors, sampling)
+    }
+
+    /// The same arm with another key-point sampling.
+    pub fn with_sampling(&self, sampling: KeyPointSampling) -> Result<Self, KinematicsError> {
+        Self::new(self.dh, self.anchors.clone(), sampling)
+    }
+
+    /// The DH rows.
+    pub fn dh(&self) -> &[DhRow; N] {
+        &self.dh
+    }
+
+    /// The anchors, base to tool.
+    pub fn anchors(&self) -> &[Anchor] {
+        &self.anchors
+    }
+
+    /// The key points, in report order.
+    pub fn key_points(&self) -> &[KeyPoint] {
+        &self.key_points
+    }
+
+    /// The key-point sampling.
+    pub fn sampling(&self) -> KeyPointSampling {
+        self.sampling
+    }
+
+    /// Forward kinematics of every frame.
+    pub fn frames(&self, q: &SVector<f64, N>) -> Frames<N> {
+        let mut rotations = [Matrix3::identity(); N];
+        let mut origins = [Vector3::zeros(); N];
+        let mut r = Matrix3::identity();
+        let mut o = Vector3::zeros();
+        for i in 0..N {
+            let row = &self.dh[i];
+            let (st, ct) = (q[i] + row.offset).sin_cos();
+            let (ca, sa) = self.cos_sin_alpha[i];
+            // ⁱ⁻¹Aᵢ rotation columns and translation.
+            let a_rot = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
+            let a_pos = Vector3::new(row.a * ct, row.a * st, row.d);
+            o += r * a_pos;
+            r *= a_rot;
+            rotations[i] = r;
+            origins[i] = o;
+        }
+        Frames { rotations, origins }
+    }
+
+    /// The 6×n tool Jacobian [v; ω] in the base frame.
+    pub fn jacobian(&self, frames: &Frames<N>) -> Jacobian<N> {
+        let tip = frames.tool_position();
+        let mut j = Jacobian::<N>::zeros();
+        for c in 0..N {
+            let z = frames.z(c);
+            let lin = z.cross(&(tip - frames.origin(c)));
+            j.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
+            j.fixed_view_mut::<3, 1>(3, c).copy_from(&z);
+        }
+        j
+    }
+
+    /// Position of anchor `i` in the base frame.
+    #[inline]
+    pub fn anchor_position(&self, frames: &Frames<N>, i: usize) -> Vector3<f64> {
+        let a = &self.anchors[i];
+        if a.z_offset == 0.0 {
+            frames.origin(a.frame)
+        } else {
+            frames.origin(a.frame) + a.z_offset * frames.z(a.frame)
+        }
+    }
+
+    /// 3×n position Jacobian of anchor `i`.
+    pub fn anchor_jacobian(&self, frames: &Frames<N>, i: usize) -> PointJacobian<N> {
+        let p = self.anchor_position(frames, i);
+        let mut j = PointJacobian::<N>::zeros();
+        for c in 0..self.anchors[i].frame {
+            let col = frames.z(c).cross(&(p - frames.origin(c)));
+            j.set_column(c, &col);
+        }
+        j
+    }
+
+    /// Position of key point `k` in the base frame.
+    #[inline]
+    pub fn key_point_position(&self, frames: &Frames<N>, k: usize) -> Vector3<f64> {
+        let kp = &self.key_points[k];
+        let a = self.anchor_position(frames, kp.anchor_a);
+        if kp.s == 0.0 {
+            return a;
+        }
+        let b = self.anchor_position(frames, kp.anchor_b);
+        a + kp.s * (b - a)
+    }
+
+    /// Positions of every key point, written into `out` (resized to the key-point count).
+    pub fn key_point_positions(&self, frames: &Frames<N>, out: &mut Vec<Vector3<f64>>) {
+        out.clear();
+        // Anchors first, then combinations: anchors are few, points may be many.
+        let mut anchor_pos = [Vector3::zeros(); 16];
+        let many = self.anchors.len() > anchor_pos.len();
+        if !many {
+            for (i, slot) in anchor_pos.iter_mut().enumerate().take(self.anchors.len()) {
+                *slot = self.anchor_position(frames, i);
+            }
+        }
+        for k in 0..self.key_points.len() {
+            if many {
+                out.push(self.key_point_position(frames, k));
+            } else {
+                let kp = &self.key_points[k];
+                let a = anchor_pos[kp.anchor_a];
+                let b = anchor_pos[kp.anchor_b];
+                out.push(a + kp.s * (b - a));
+            }
+        }
+    }
+
+    /// 3×n position Jacobian of key point `k`.
+    pub fn key_point_jacobian(&self, frames: &Frames<N>, k: usize) -> PointJacobian<N> {
+        let kp = &self.key_points[k];
+        let ja = self.anchor_jacobian(frames, kp.anchor_a);
+        if kp.s == 0.0 {
+            return ja;
+        }
+        let jb = self.anchor_jacobian(frames, kp.anchor_b);
+        ja * (1.0 - kp.s) + jb * kp.s
+    }
+
+    /// 3×n position Jacobian of the point (1−s)·anchor(seg) + s·anchor(seg+1) on segment `seg`.
+    pub fn segment_point_jacobian(&self, frames: &Frames<N>, seg: usize, s: f64) -> PointJacobian<N> {
+        let ja = self.anchor_jacobian(frames, seg);
+        let jb = self.anchor_jacobian(frames, seg + 1);
+        ja * (1.0 - s) + jb * s
+    }
+
+    /// Number of link segments (consecutive anchor pairs).
+    pub fn segment_count(&self) -> usize {
+        self.anchors.len() - 1
+    }
+}
+
+fn layout_key_points(anchors: &[Anchor], sampling: KeyPointSampling) -> Vec<KeyPoint> {
+    let mut points: Vec<KeyPoint> = anchors
+        .iter()
+        .enumerate()
+        .map(|(i, a)| KeyPoint {
+            name: a.name.clone(),
+            anchor_a: i,
+            anchor_b: i,
+            s: 0.0,
+            segment: i.min(anchors.len() - 2),
+        })
+        .collect();
+    let segments = anchors.len() - 1;
+    match sampling {
+        KeyPointSampling::Paper => {
+            let paper = anchors.iter().map(|a| a.name.as_str()).eq(["O", "S", "E1", "E2", "W", "T"]);
+            // The paper skips the E1–E2 segment (its length is the small elbow offset d4).
+            let mids: Vec<usize> = if paper { vec![0, 1, 3, 4] } else { (0..segments).collect() };
+            for (m, seg) in mids.into_iter().enumerate() {
+                points.push(KeyPoint {
+                    name: format!("M{m}"),
+                    anchor_a: seg,
+                    anchor_b: seg + 1,
+                    s: 0.5,
+                    segment: seg,
+                });
+            }
+        }
+        KeyPointSampling::PerSegment(n) => {
+            for seg in 0..segments {
+                for j in 1..=n {
+                    let s = j as f64 / (n + 1) as f64;
+                    points.push(KeyPoint {
+                        name: format!("{}-{}@{:.3}", anchors[seg].name, anchors[seg + 1].name, s),
+                        anchor_a: seg,
+                        anchor_b: seg + 1,
+                        s,
+                        segment: seg,
+                    });
+                }
+            }
+        }
+    }
+    points
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    fn deg(v: [f64; 7]) -> SVector<f64, 7> {
+        SVector::from(v.map(f64::to_radians))
+    }
+
+    #[test]
+    fn paper_arm_is_valid_and_has_ten_key_points() {
+        let arm = Arm::paper();
+        let names: Vec<_> = arm.key_points().iter().map(|k| k.name.as_str()).collect();
+        assert_eq!(names, ["O", "S", "E1", "E2", "W", "T", "M0", "M1", "M2", "M3"]);
+    }
+
+    #[test]
+    fn fk_at_zero_pose_is_a_straight_stack() {
+        let arm = Arm::paper();
+        let f = arm.frames(&SVector::zeros());
+        // All a = 0; at θ = 0 the offsets stack up along z: 1.177 + 2.93 + 2.93 + 1.177, and d4 = 0.55 sideways.
+        let tip = f.tool_position();
+        assert_relative_eq!(tip.z, 1.177 + 2.93 + 2.93 + 1.177, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn fk_at_paper_theta0_reproduces_the_documented_pose() {
+        // Paper [37]; the paper states p = (−0.3887, −0.2328, 4.1072) m, which its own table does not give.
+        let arm = Arm::paper();
+        let f = arm.frames(&deg([0.0, 66.0, 0.0, -84.0, 0.0, -50.0, 90.0]));
+        let p = f.tool_position();
+        assert_relative_eq!(p, Vector3::new(0.680, 0.550, 5.596), epsilon = 1e-3);
+        let zyx = crate::frames::euler_zyx_from_rotation(&f.tool_rotation()).map(f64::to_degrees);
+        assert_relative_eq!(zyx, Vector3::new(90.0, 0.0, -68.0), epsilon = 1e-9);
+    }
+
+    #[test]
+    fn short_chain_is_rejected() {
+        let rows = [DhRow { a: 0.0, alpha: 0.0, d: 1.0, offset: 0.0 }; 5];
+        let err = Arm::<5>::new(rows, frame_origin_anchors(5), KeyPointSampling::Paper).unwrap_err();
+        assert_eq!(err, KinematicsError::TooShort { rows: 5 });
+        let err = Arm::<7>::from_rows(&rows, frame_origin_anchors(7), KeyPointSampling::Paper).unwrap_err();
+        assert!(matches!(err, KinematicsError::WrongLength { rows: 5, expected: 7 }));
+    }
+
+    #[test]
+    fn non_finite_dh_is_rejected_with_its_field() {
+        let mut rows = Arm::PAPER_DH;
+        rows[2].d = f64::NAN;
+        let err = Arm::new(rows, paper_anchors(0.55), KeyPointSampling::Paper).unwrap_err();
+        assert_eq!(err.to_string(), "dh[2].d: must be a finite number");
+    }
+
+    #[test]
+    fn six_and_eight_joint_chains_work() {
+        let row = |alpha: f64, d: f64| DhRow { a: 0.1, alpha, d, offset: 0.2 };
+        let rows6 = [row(1.0, 0.3), row(-1.0, 0.5), row(0.5, 0.4), row(1.2, 0.1), row(-0.3, 0.2), row(0.0, 0.3)];
+        let arm6 = Arm::<6>::new(rows6, frame_origin_anchors(6), KeyPointSampling::PerSegment(2)).unwrap();
+        check_jacobian_by_differences(&arm6, SVector::from([0.1, 0.2, -0.3, 0.4, 0.5, -0.6]));
+        let mut rows8 = [row(0.7, 0.2); 8];
+        rows8[3].alpha = -1.3;
+        let arm8 = Arm::<8>::new(rows8, frame_origin_anchors(8), KeyPointSampling::Paper).unwrap();
+        check_jacobian_by_differences(&arm8, SVector::from([0.3; 8]));
+    }
+
+    fn check_jacobian_by_differences<const N: usize>(arm: &Arm<N>, q: SVector<f64, N>) {
+        let h = 1e-6;
+        let f = arm.frames(&q);
+        let j = arm.jacobian(&f);
+        for c in 0..N {
+            let mut qp = q;
+            qp[c] += h;
+            let mut qm = q;
+            qm[c] -= h;
+            let (fp, fm) = (arm.frames(&qp), arm.frames(&qm));
+            let dp = (fp.tool_position() - fm.tool_position()) / (2.0 * h);
+            assert_relative_eq!(j.fixed_view::<3, 1>(0, c).into_owned(), dp, epsilon = 1e-8);
+            // ω column: (Ṙ Rᵀ)^∨
+            let dr = (fp.tool_rotation() - fm.tool_rotation()) / (2.0 * h);
+            let w = dr * f.tool_rotation().transpose();
+            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            assert_relative_eq!(j.fixed_view::<3, 1>(3, c).into_owned(), omega, epsilon = 1e-8);
+            for k in 0..arm.key_points().len() {
+                let jp = arm.key_point_jacobian(&f, k);
+                let dk = (arm.key_point_position(&fp, k) - arm.key_point_position(&fm, k)) / (2.0 * h);
+                assert_relative_eq!(jp.column(c).into_owned(), dk, epsilon = 1e-8);
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn jacobians_match_central_differences(q in proptest::array::uniform7(-3.1..3.1f64), n in 0usize..4) {
+            let sampling = if n == 0 { KeyPointSampling::Paper } else { KeyPointSampling::PerSegment(n) };
+            let arm = Arm::paper_with(sampling);
+            check_jacobian_by_differences(&arm, SVector::from(q));
+        }
+    }
+}
