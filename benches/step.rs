@@ -1,1 +1,133 @@
-fn main(){}
+//! The planning step on the paper's arm: FK + key points + Jacobian, and the full step for
+//! N = 1 … 1000 obstacles of the paper's integer-exponent shapes, over random configurations.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3, Vector6};
+use nullspace::geometry::{Envelope, ObstacleShape, Primitive};
+use nullspace::kinematics::Arm;
+use nullspace::planner::{Planner, PlannerSettings};
+use std::hint::black_box;
+
+/// A small deterministic generator (no dependency, same numbers on every run).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn configurations(rng: &mut Lcg, n: usize) -> Vec<SVector<f64, 7>> {
+    (0..n)
+        .map(|_| SVector::from_fn(|_, _| rng.range(-3.0, 3.0)))
+        .collect()
+}
+
+/// The paper's shapes: a sphere, a cylinder + truncated cone stack, a cuboid; cycled.
+fn obstacles(rng: &mut Lcg, n: usize) -> (Vec<ObstacleShape>, Vec<Isometry3<f64>>) {
+    let shapes = (0..n)
+        .map(|i| match i % 3 {
+            0 => ObstacleShape::single(
+                Primitive::Sphere { radius: 0.5 },
+                0.1,
+                1.0,
+                Envelope::Enclosing,
+            ),
+            1 => ObstacleShape::new(
+                &[
+                    (
+                        Primitive::Cylinder {
+                            radius: 0.3,
+                            half_height: 0.4,
+                        },
+                        Isometry3::identity(),
+                    ),
+                    (
+                        Primitive::TruncatedCone {
+                            r_mid: 0.225,
+                            slope: -0.1875,
+                            half_height: 0.2,
+                        },
+                        Isometry3::translation(0.0, 0.0, 0.6),
+                    ),
+                ],
+                0.1,
+                1.0,
+                Envelope::Enclosing,
+            ),
+            _ => ObstacleShape::single(
+                Primitive::Cuboid {
+                    half_extents: [0.3, 0.2, 0.4],
+                },
+                0.1,
+                1.0,
+                Envelope::Enclosing,
+            ),
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .expect("valid shapes");
+    let poses = (0..n)
+        .map(|_| {
+            let t = Translation3::new(
+                rng.range(-6.0, 6.0),
+                rng.range(-6.0, 6.0),
+                rng.range(-2.0, 8.0),
+            );
+            let r = UnitQuaternion::from_euler_angles(
+                rng.range(-3.0, 3.0),
+                rng.range(-1.5, 1.5),
+                rng.range(-3.0, 3.0),
+            );
+            Isometry3::from_parts(t, r)
+        })
+        .collect();
+    (shapes, poses)
+}
+
+fn bench_fk(c: &mut Criterion) {
+    let arm = Arm::paper();
+    let qs = configurations(&mut Lcg(7), 256);
+    let mut points = Vec::with_capacity(16);
+    let mut i = 0;
+    c.bench_function("fk_jacobian", |b| {
+        b.iter(|| {
+            i = (i + 1) & 255;
+            let f = arm.frames(black_box(&qs[i]));
+            let j = arm.jacobian(&f);
+            arm.key_point_positions(&f, &mut points);
+            black_box((j, &points));
+        })
+    });
+}
+
+fn bench_step(c: &mut Criterion) {
+    let arm = Arm::paper();
+    let mut rng = Lcg(42);
+    let qs = configurations(&mut rng, 256);
+    let xdot = Vector6::new(-0.01, -0.002, -0.009, 0.0002, 0.007, 0.005);
+    let settings = PlannerSettings::<7>::default();
+    let mut group = c.benchmark_group("step");
+    for n in [1usize, 2, 10, 100, 1000] {
+        let (shapes, poses) = obstacles(&mut rng, n);
+        let mut planner = Planner::new();
+        let mut i = 0;
+        group.bench_with_input(BenchmarkId::new("obstacles", n), &n, |b, _| {
+            b.iter(|| {
+                i = (i + 1) & 255;
+                let r = planner.step(&arm, black_box(&qs[i]), &shapes, &poses, &xdot, &settings);
+                black_box(r.qdot);
+            })
+        });
+    }
+    group.finish();
+    let _ = Vector3::<f64>::zeros();
+}
+
+criterion_group!(benches, bench_fk, bench_step);
+criterion_main!(benches);

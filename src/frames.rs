@@ -40,7 +40,9 @@ pub const EULER_SINGULAR_COS: f64 = 1e-3;
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum FrameError {
     /// The X-Y-Z Euler rate map N(ψ) cannot be inverted at this attitude.
-    #[error("X-Y-Z Euler rates are singular at beta = {beta_rad} rad (|cos beta| < {EULER_SINGULAR_COS})")]
+    #[error(
+        "X-Y-Z Euler rates are singular at beta = {beta_rad} rad (|cos beta| < {EULER_SINGULAR_COS})"
+    )]
     EulerSingular {
         /// The middle angle β in radians.
         beta_rad: f64,
@@ -124,7 +126,10 @@ pub fn rate_map_xyz(psi: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// X-Y-Z Euler rates ψ̇ = N(ψ)⁻¹·ω, in closed form; an error where N is singular.
-pub fn euler_xyz_rates(psi: &Vector3<f64>, omega: &Vector3<f64>) -> Result<Vector3<f64>, FrameError> {
+pub fn euler_xyz_rates(
+    psi: &Vector3<f64>,
+    omega: &Vector3<f64>,
+) -> Result<Vector3<f64>, FrameError> {
     let (sa, ca) = psi.x.sin_cos();
     let (sb, cb) = psi.y.sin_cos();
     if cb.abs() < EULER_SINGULAR_COS {

@@ -221,7 +221,12 @@ impl Arm<7> {
     pub const PAPER_DH: [DhRow; 7] = {
         const H: f64 = std::f64::consts::FRAC_PI_2;
         const fn row(alpha: f64, d: f64) -> DhRow {
-            DhRow { a: 0.0, alpha, d, offset: 0.0 }
+            DhRow {
+                a: 0.0,
+                alpha,
+                d,
+                offset: 0.0,
+            }
         }
         [
             row(-H, 1.177),
@@ -242,14 +247,17 @@ impl Arm<7> {
     /// The paper's arm with the given key-point sampling.
     pub fn paper_with(sampling: KeyPointSampling) -> Self {
         let d4 = Self::PAPER_DH[3].d;
-        Arm::new(Self::PAPER_DH, paper_anchors(d4), sampling)
-            .expect("the paper's arm is valid") // constant input, checked by a test
+        Arm::new(Self::PAPER_DH, paper_anchors(d4), sampling).expect("the paper's arm is valid") // constant input, checked by a test
     }
 }
 
 /// The paper's anchors O S E₁ E₂ W T [22]; `d4` is the elbow offset.
 pub fn paper_anchors(d4: f64) -> Vec<Anchor> {
-    let a = |name: &str, frame, z_offset| Anchor { name: name.to_string(), frame, z_offset };
+    let a = |name: &str, frame, z_offset| Anchor {
+        name: name.to_string(),
+        frame,
+        z_offset,
+    };
     vec![
         a("O", 0, 0.0),
         a("S", 2, 0.0),
@@ -263,7 +271,11 @@ pub fn paper_anchors(d4: f64) -> Vec<Anchor> {
 /// Default anchors of a generic chain: the base origin and the origin of every frame 1..=n.
 pub fn frame_origin_anchors(n: usize) -> Vec<Anchor> {
     (0..=n)
-        .map(|frame| Anchor { name: format!("o{frame}"), frame, z_offset: 0.0 })
+        .map(|frame| Anchor {
+            name: format!("o{frame}"),
+            frame,
+            z_offset: 0.0,
+        })
         .collect()
 }
 
@@ -298,7 +310,9 @@ impl<const N: usize> Arm<N> {
                     max: N,
                 });
             }
-            check_finite(anchor.z_offset, || format!("key_points.anchors[{i}].z_offset"))?;
+            check_finite(anchor.z_offset, || {
+                format!("key_points.anchors[{i}].z_offset")
+            })?;
         }
         if let KeyPointSampling::PerSegment(n) = sampling
             && n > MAX_SAMPLES_PER_SEGMENT
@@ -313,7 +327,13 @@ impl<const N: usize> Arm<N> {
             let (s, c) = row.alpha.sin_cos();
             (c, s)
         });
-        Ok(Self { dh, cos_sin_alpha, anchors, key_points, sampling })
+        Ok(Self {
+            dh,
+            cos_sin_alpha,
+            anchors,
+            key_points,
+            sampling,
+        })
     }
 
     /// An arm from a DH table given as a slice; its length must be N.
@@ -322,9 +342,10 @@ impl<const N: usize> Arm<N> {
         anchors: Vec<Anchor>,
         sampling: KeyPointSampling,
     ) -> Result<Self, KinematicsError> {
-        let dh: [DhRow; N] = rows
-            .try_into()
-            .map_err(|_| KinematicsError::WrongLength { rows: rows.len(), expected: N })?;
+        let dh: [DhRow; N] = rows.try_into().map_err(|_| KinematicsError::WrongLength {
+            rows: rows.len(),
+            expected: N,
+        })?;
         Self::new(dh, anchors, sampling)
     }
 
@@ -456,7 +477,12 @@ impl<const N: usize> Arm<N> {
     }
 
     /// 3×n position Jacobian of the point (1−s)·anchor(seg) + s·anchor(seg+1) on segment `seg`.
-    pub fn segment_point_jacobian(&self, frames: &Frames<N>, seg: usize, s: f64) -> PointJacobian<N> {
+    pub fn segment_point_jacobian(
+        &self,
+        frames: &Frames<N>,
+        seg: usize,
+        s: f64,
+    ) -> PointJacobian<N> {
         let ja = self.anchor_jacobian(frames, seg);
         let jb = self.anchor_jacobian(frames, seg + 1);
         ja * (1.0 - s) + jb * s
@@ -483,9 +509,16 @@ fn layout_key_points(anchors: &[Anchor], sampling: KeyPointSampling) -> Vec<KeyP
     let segments = anchors.len() - 1;
     match sampling {
         KeyPointSampling::Paper => {
-            let paper = anchors.iter().map(|a| a.name.as_str()).eq(["O", "S", "E1", "E2", "W", "T"]);
+            let paper = anchors
+                .iter()
+                .map(|a| a.name.as_str())
+                .eq(["O", "S", "E1", "E2", "W", "T"]);
             // The paper skips the E1–E2 segment (its length is the small elbow offset d4).
-            let mids: Vec<usize> = if paper { vec![0, 1, 3, 4] } else { (0..segments).collect() };
+            let mids: Vec<usize> = if paper {
+                vec![0, 1, 3, 4]
+            } else {
+                (0..segments).collect()
+            };
             for (m, seg) in mids.into_iter().enumerate() {
                 points.push(KeyPoint {
                     name: format!("M{m}"),
@@ -528,7 +561,10 @@ mod tests {
     fn paper_arm_is_valid_and_has_ten_key_points() {
         let arm = Arm::paper();
         let names: Vec<_> = arm.key_points().iter().map(|k| k.name.as_str()).collect();
-        assert_eq!(names, ["O", "S", "E1", "E2", "W", "T", "M0", "M1", "M2", "M3"]);
+        assert_eq!(
+            names,
+            ["O", "S", "E1", "E2", "W", "T", "M0", "M1", "M2", "M3"]
+        );
     }
 
     #[test]
@@ -553,11 +589,24 @@ mod tests {
 
     #[test]
     fn short_chain_is_rejected() {
-        let rows = [DhRow { a: 0.0, alpha: 0.0, d: 1.0, offset: 0.0 }; 5];
-        let err = Arm::<5>::new(rows, frame_origin_anchors(5), KeyPointSampling::Paper).unwrap_err();
+        let rows = [DhRow {
+            a: 0.0,
+            alpha: 0.0,
+            d: 1.0,
+            offset: 0.0,
+        }; 5];
+        let err =
+            Arm::<5>::new(rows, frame_origin_anchors(5), KeyPointSampling::Paper).unwrap_err();
         assert_eq!(err, KinematicsError::TooShort { rows: 5 });
-        let err = Arm::<7>::from_rows(&rows, frame_origin_anchors(7), KeyPointSampling::Paper).unwrap_err();
-        assert!(matches!(err, KinematicsError::WrongLength { rows: 5, expected: 7 }));
+        let err = Arm::<7>::from_rows(&rows, frame_origin_anchors(7), KeyPointSampling::Paper)
+            .unwrap_err();
+        assert!(matches!(
+            err,
+            KinematicsError::WrongLength {
+                rows: 5,
+                expected: 7
+            }
+        ));
     }
 
     #[test]
@@ -570,9 +619,26 @@ mod tests {
 
     #[test]
     fn six_and_eight_joint_chains_work() {
-        let row = |alpha: f64, d: f64| DhRow { a: 0.1, alpha, d, offset: 0.2 };
-        let rows6 = [row(1.0, 0.3), row(-1.0, 0.5), row(0.5, 0.4), row(1.2, 0.1), row(-0.3, 0.2), row(0.0, 0.3)];
-        let arm6 = Arm::<6>::new(rows6, frame_origin_anchors(6), KeyPointSampling::PerSegment(2)).unwrap();
+        let row = |alpha: f64, d: f64| DhRow {
+            a: 0.1,
+            alpha,
+            d,
+            offset: 0.2,
+        };
+        let rows6 = [
+            row(1.0, 0.3),
+            row(-1.0, 0.5),
+            row(0.5, 0.4),
+            row(1.2, 0.1),
+            row(-0.3, 0.2),
+            row(0.0, 0.3),
+        ];
+        let arm6 = Arm::<6>::new(
+            rows6,
+            frame_origin_anchors(6),
+            KeyPointSampling::PerSegment(2),
+        )
+        .unwrap();
         check_jacobian_by_differences(&arm6, SVector::from([0.1, 0.2, -0.3, 0.4, 0.5, -0.6]));
         let mut rows8 = [row(0.7, 0.2); 8];
         rows8[3].alpha = -1.3;
@@ -596,10 +662,15 @@ mod tests {
             let dr = (fp.tool_rotation() - fm.tool_rotation()) / (2.0 * h);
             let w = dr * f.tool_rotation().transpose();
             let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
-            assert_relative_eq!(j.fixed_view::<3, 1>(3, c).into_owned(), omega, epsilon = 1e-8);
+            assert_relative_eq!(
+                j.fixed_view::<3, 1>(3, c).into_owned(),
+                omega,
+                epsilon = 1e-8
+            );
             for k in 0..arm.key_points().len() {
                 let jp = arm.key_point_jacobian(&f, k);
-                let dk = (arm.key_point_position(&fp, k) - arm.key_point_position(&fm, k)) / (2.0 * h);
+                let dk =
+                    (arm.key_point_position(&fp, k) - arm.key_point_position(&fm, k)) / (2.0 * h);
                 assert_relative_eq!(jp.column(c).into_owned(), dk, epsilon = 1e-8);
             }
         }

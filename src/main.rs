@@ -6,7 +6,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "nullspace", version, about = "Redundant-arm planning around moving obstacles")]
+#[command(
+    name = "nullspace",
+    version,
+    about = "Redundant-arm planning around moving obstacles"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

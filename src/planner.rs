@@ -11,20 +11,23 @@
 //! Θ̇ = J⁺ẋₑ + k(I − J⁺J)∇H = J⁺(ẋₑ − k·J∇H) + k∇H                      [paper 34]
 //! ```
 //!
-//! J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ through a Cholesky factorisation of the 6×6 JJᵀ + μ²I. μ = 0 (the exact
-//! Moore–Penrose inverse) while the smallest singular value σ_min of J is at least
+//! J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ through a Cholesky factorisation of the 6×6 JJᵀ + μ²I (module `spd`).
+//! μ = 0 (the exact Moore–Penrose inverse) while the smallest singular value σ_min of J is at least
 //! `sigma_threshold`; below it, damped least squares with μ² = (1 − (σ_min/ε)²)·μ_max², which is
-//! continuous at σ_min = ε. σ_min is found by inverse iteration on the Cholesky factor (Rayleigh
-//! quotient, converged to 1e-12 relative). Joint-rate limits scale Θ̇ uniformly, so its direction
+//! continuous at σ_min = ε. σ_min is the square root of 1/λ_max((JJᵀ)⁻¹), found by power
+//! iteration warm-started from the previous step (Rayleigh quotient converged to 1e-13 relative). Joint-rate limits scale Θ̇ uniformly, so its direction
 //! (and with it the ratio of primary to secondary task) is kept.
 //!
 //! Ties are broken toward the first index: obstacle, then key point, then primitive.
 //! With no obstacles, k = 0, d̂_min is `None` and ∇H = 0.
 
-use nalgebra::{Cholesky, Const, SMatrix, SVector, Vector3, Vector6};
+mod spd;
+
+use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
 use crate::frames::Pose;
 use crate::geometry::ObstacleShape;
+use crate::geometry::batch::{BatchScratch, PointsSoa, min_value_at_points};
 use crate::kinematics::{Arm, Frames, Jacobian};
 
 /// How the pseudo-inverse behaves near singularities.
@@ -39,13 +42,19 @@ pub struct Singularity {
 
 impl Default for Singularity {
     fn default() -> Self {
-        Self { sigma_threshold: 0.02, max_damping: 0.05 }
+        Self {
+            sigma_threshold: 0.02,
+            max_damping: 0.05,
+        }
     }
 }
 
 impl Singularity {
     /// The paper's exact pseudo-inverse (damping only if JJᵀ is singular to rounding).
-    pub const EXACT: Singularity = Singularity { sigma_threshold: 0.0, max_damping: 1e-9 };
+    pub const EXACT: Singularity = Singularity {
+        sigma_threshold: 0.0,
+        max_damping: 1e-9,
+    };
 }
 
 /// Settings of the step. Each field's unit and default are given.
@@ -65,7 +74,13 @@ pub struct PlannerSettings<const N: usize> {
 
 impl<const N: usize> Default for PlannerSettings<N> {
     fn default() -> Self {
-        Self { k_max: 0.1, lambda: 5.0, singularity: Singularity::default(), joint_rate_limits: None, avoidance: true }
+        Self {
+            k_max: 0.1,
+            lambda: 5.0,
+            singularity: Singularity::default(),
+            joint_rate_limits: None,
+            avoidance: true,
+        }
     }
 }
 
@@ -156,10 +171,11 @@ pub fn adaptive_gain(d_hat_min: f64, k_max: f64, lambda: f64) -> f64 {
 /// Pseudo-distances of every obstacle at the given key points (base frame): fills `report.d_tilde`,
 /// `d_hat`, `closest`, `d_hat_min` and `active`.
 pub fn pseudo_distances<const N: usize>(
-    key_points: &[Vector3<f64>],
+    key_points: &PointsSoa,
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],
     report: &mut StepReport<N>,
+    scratch: &mut BatchScratch,
 ) {
     report.d_tilde.clear();
     report.d_hat.clear();
@@ -169,27 +185,26 @@ pub fn pseudo_distances<const N: usize>(
     let mut best = f64::INFINITY;
     for (i, (shape, pose)) in shapes.iter().zip(poses_base_body).enumerate() {
         let rotation = pose.rotation.to_rotation_matrix();
-        let r = rotation.matrix();
-        let c = pose.translation.vector;
-        let mut s_min = f64::INFINITY;
-        let mut arg = (0, 0);
-        for (k, p) in key_points.iter().enumerate() {
-            let p_body = r.tr_mul(&(p - c));
-            let (s, j) = shape.value(&p_body);
-            if s < s_min {
-                s_min = s;
-                arg = (k, j);
-            }
-        }
-        let d_tilde = s_min - shape.margin;
+        let m = min_value_at_points(
+            shape,
+            rotation.matrix(),
+            &pose.translation.vector,
+            key_points,
+            scratch,
+        );
+        let d_tilde = m.value - shape.margin;
         let d_hat = d_tilde / shape.weight;
         report.d_tilde.push(d_tilde);
         report.d_hat.push(d_hat);
-        report.closest.push(arg);
+        report.closest.push((m.point, m.primitive));
         if d_hat < best {
             best = d_hat;
             report.d_hat_min = Some(d_hat);
-            report.active = Some(Active { obstacle: i, point: arg.0, primitive: arg.1 });
+            report.active = Some(Active {
+                obstacle: i,
+                point: m.point,
+                primitive: m.primitive,
+            });
         }
     }
 }
@@ -211,76 +226,117 @@ pub fn objective_gradient<const N: usize>(
     jp.tr_mul(&grad_base)
 }
 
-/// Smallest eigenvalue of the SPD matrix L·Lᵀ by inverse iteration with the Rayleigh quotient.
-fn smallest_eigenvalue(chol: &Cholesky<f64, Const<6>>) -> f64 {
-    let mut x = Vector6::new(1.0, 0.83, 0.71, 0.62, 0.55, 0.49).normalize();
-    let mut estimate = f64::INFINITY;
-    for _ in 0..200 {
-        let y = chol.solve(&x);
-        let norm = y.norm();
-        if !(norm.is_finite() && norm > 0.0) {
-            return 0.0;
-        }
-        // Rayleigh quotient of A⁻¹ at x: xᵀA⁻¹x; λ_min ≈ 1 / that.
-        let rq = x.dot(&y);
-        let next = 1.0 / rq;
-        x = y / norm;
-        if (next - estimate).abs() <= 1e-13 * next.abs() {
-            return next.max(0.0);
-        }
-        estimate = next;
-    }
-    estimate.max(0.0)
-}
-
-/// The step's linear algebra: J⁺ applied through a Cholesky of JJᵀ + μ²I.
+/// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ with the (σ_min, μ) it was built with.
 struct PseudoInverse<'a, const N: usize> {
     jacobian: &'a Jacobian<N>,
-    chol: Cholesky<f64, Const<6>>,
+    /// JJᵀ + μ²I.
+    normal: spd::M6,
+    inverse: spd::M6,
+    sigma_min: f64,
+    damping: f64,
 }
 
 impl<const N: usize> PseudoInverse<'_, N> {
-    /// J⁺·y = Jᵀ(JJᵀ + μ²I)⁻¹·y.
+    /// J⁺·y = Jᵀ(JJᵀ + μ²I)⁻¹·y, with one step of iterative refinement on the 6×6 solve (it
+    /// brings the explicit inverse back to the accuracy of triangular solves near singularities).
     fn apply(&self, y: &Vector6<f64>) -> SVector<f64, N> {
-        self.jacobian.tr_mul(&self.chol.solve(y))
+        let y = [y[0], y[1], y[2], y[3], y[4], y[5]];
+        let mut w = spd::mul(&self.inverse, &y);
+        let aw = spd::mul(&self.normal, &w);
+        let residual: [f64; 6] = std::array::from_fn(|i| y[i] - aw[i]);
+        let correction = spd::mul(&self.inverse, &residual);
+        w.iter_mut().zip(correction).for_each(|(wi, ci)| *wi += ci);
+        self.jacobian.tr_mul(&Vector6::from(w))
     }
 }
 
-fn pseudo_inverse<'a, const N: usize>(jacobian: &'a Jacobian<N>, singularity: &Singularity) -> (PseudoInverse<'a, N>, f64, f64) {
+/// Builds J⁺ per [`Singularity`]; `warm` is the eigenvector guess for σ_min (updated).
+fn pseudo_inverse<'a, const N: usize>(
+    jacobian: &'a Jacobian<N>,
+    singularity: &Singularity,
+    warm: &mut [f64; 6],
+) -> PseudoInverse<'a, N> {
     let jjt: SMatrix<f64, 6, 6> = jacobian * jacobian.transpose();
-    let factor = |mu2: f64| {
-        let mut a = jjt;
-        for i in 0..6 {
-            a[(i, i)] += mu2;
-        }
-        Cholesky::new(a)
+    let damped = |mu2: f64| -> spd::M6 {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| jjt[(i, j)] + if i == j { mu2 } else { 0.0 })
+        })
     };
-    match factor(0.0) {
-        Some(chol) => {
-            let sigma_min = smallest_eigenvalue(&chol).sqrt();
+    let identity: spd::M6 =
+        std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+    let normal = damped(0.0);
+    match spd::inverse(&normal) {
+        Some(inverse) => {
+            let sigma_min = (1.0 / spd::largest_eigenvalue(&inverse, warm))
+                .max(0.0)
+                .sqrt();
             if sigma_min >= singularity.sigma_threshold {
-                return (PseudoInverse { jacobian, chol }, sigma_min, 0.0);
+                return PseudoInverse {
+                    jacobian,
+                    normal,
+                    inverse,
+                    sigma_min,
+                    damping: 0.0,
+                };
             }
             let ratio = sigma_min / singularity.sigma_threshold;
             let mu = singularity.max_damping * (1.0 - ratio * ratio).max(0.0).sqrt();
-            let chol = factor(mu * mu).unwrap_or(chol);
-            (PseudoInverse { jacobian, chol }, sigma_min, mu)
+            let normal_damped = damped(mu * mu);
+            match spd::inverse(&normal_damped) {
+                Some(inverse) => PseudoInverse {
+                    jacobian,
+                    normal: normal_damped,
+                    inverse,
+                    sigma_min,
+                    damping: mu,
+                },
+                None => PseudoInverse {
+                    jacobian,
+                    normal,
+                    inverse,
+                    sigma_min,
+                    damping: 0.0,
+                },
+            }
         }
         None => {
             // JJᵀ is singular to rounding: σ_min = 0, full damping (at least a tiny one).
             let mu = singularity.max_damping.max(1e-9);
-            let chol = factor(mu * mu).unwrap_or_else(|| {
-                Cholesky::new(SMatrix::<f64, 6, 6>::identity()).expect("the identity is SPD")
-            });
-            (PseudoInverse { jacobian, chol }, 0.0, mu)
+            let normal = damped(mu * mu);
+            let inverse = spd::inverse(&normal).unwrap_or(identity);
+            PseudoInverse {
+                jacobian,
+                normal,
+                inverse,
+                sigma_min: 0.0,
+                damping: mu,
+            }
         }
     }
 }
 
+/// A fixed unit start vector for σ_min's power iteration (any vector with no special structure).
+const SIGMA_START: [f64; 6] = [0.5476, 0.4545, 0.3888, 0.3395, 0.3012, 0.2683];
+
 /// The redundancy-resolution step, owning its reusable report.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Planner<const N: usize> {
     report: StepReport<N>,
+    /// Eigenvector of (JJᵀ)⁻¹ for σ_min at the last step (warm start of the next).
+    sigma_vector: [f64; 6],
+    points: PointsSoa,
+    scratch: BatchScratch,
+}
+
+impl<const N: usize> Default for Planner<N> {
+    fn default() -> Self {
+        Self {
+            report: StepReport::default(),
+            sigma_vector: SIGMA_START,
+            points: PointsSoa::default(),
+            scratch: BatchScratch::default(),
+        }
+    }
 }
 
 impl<const N: usize> Planner<N> {
@@ -309,10 +365,14 @@ impl<const N: usize> Planner<N> {
         report.frames = arm.frames(q);
         report.jacobian = arm.jacobian(&report.frames);
         arm.key_point_positions(&report.frames, &mut report.key_points);
-        // Moved out and back (no allocation) so the distances can be written beside them.
-        let key_points = std::mem::take(&mut report.key_points);
-        pseudo_distances(&key_points, shapes, poses_base_body, report);
-        report.key_points = key_points;
+        self.points.fill(&report.key_points);
+        pseudo_distances(
+            &self.points,
+            shapes,
+            poses_base_body,
+            report,
+            &mut self.scratch,
+        );
 
         report.grad_h = SVector::zeros();
         report.k = 0.0;
@@ -330,9 +390,13 @@ impl<const N: usize> Planner<N> {
             }
         }
 
-        let (pinv, sigma_min, damping) = pseudo_inverse(&report.jacobian, &settings.singularity);
-        report.sigma_min = sigma_min;
-        report.damping = damping;
+        let pinv = pseudo_inverse(
+            &report.jacobian,
+            &settings.singularity,
+            &mut self.sigma_vector,
+        );
+        report.sigma_min = pinv.sigma_min;
+        report.damping = pinv.damping;
         let qdot = if report.k > 0.0 {
             let null_drive = report.grad_h * report.k;
             pinv.apply(&(xdot_e - report.jacobian * null_drive)) + null_drive
@@ -360,8 +424,11 @@ pub fn rate_scale<const N: usize>(qdot: &SVector<f64, N>, limits: Option<&SVecto
 }
 
 /// J⁺ and the projector: (I − J⁺J)·v for a vector v, with the exact pseudo-inverse (for tests and tools).
-pub fn null_space_projection<const N: usize>(jacobian: &Jacobian<N>, v: &SVector<f64, N>) -> SVector<f64, N> {
-    let (pinv, _, _) = pseudo_inverse(jacobian, &Singularity::EXACT);
+pub fn null_space_projection<const N: usize>(
+    jacobian: &Jacobian<N>,
+    v: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    let pinv = pseudo_inverse(jacobian, &Singularity::EXACT, &mut SIGMA_START.clone());
     v - pinv.apply(&(jacobian * v))
 }
 
@@ -371,8 +438,8 @@ pub fn pseudo_inverse_apply<const N: usize>(
     y: &Vector6<f64>,
     singularity: &Singularity,
 ) -> (SVector<f64, N>, f64, f64) {
-    let (pinv, sigma_min, mu) = pseudo_inverse(jacobian, singularity);
-    (pinv.apply(y), sigma_min, mu)
+    let pinv = pseudo_inverse(jacobian, singularity, &mut SIGMA_START.clone());
+    (pinv.apply(y), pinv.sigma_min, pinv.damping)
 }
 
 #[cfg(test)]

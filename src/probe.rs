@@ -45,15 +45,21 @@ pub enum ProbeError {
 }
 
 fn field_err(field: &str, reason: &str) -> ProbeError {
-    ProbeError::Field { field: field.to_string(), reason: reason.to_string() }
+    ProbeError::Field {
+        field: field.to_string(),
+        reason: reason.to_string(),
+    }
 }
 
 fn get<'a>(v: &'a Value, key: &str, path: &str) -> Result<&'a Value, ProbeError> {
-    v.get(key).ok_or_else(|| field_err(&format!("{path}.{key}"), "missing"))
+    v.get(key)
+        .ok_or_else(|| field_err(&format!("{path}.{key}"), "missing"))
 }
 
 fn number(v: &Value, path: &str) -> Result<f64, ProbeError> {
-    let x = v.as_f64().ok_or_else(|| field_err(path, "must be a number"))?;
+    let x = v
+        .as_f64()
+        .ok_or_else(|| field_err(path, "must be a number"))?;
     if !x.is_finite() {
         return Err(field_err(path, "must be finite"));
     }
@@ -61,13 +67,20 @@ fn number(v: &Value, path: &str) -> Result<f64, ProbeError> {
 }
 
 fn numbers(v: &Value, path: &str) -> Result<Vec<f64>, ProbeError> {
-    let arr = v.as_array().ok_or_else(|| field_err(path, "must be an array"))?;
-    arr.iter().enumerate().map(|(i, x)| number(x, &format!("{path}[{i}]"))).collect()
+    let arr = v
+        .as_array()
+        .ok_or_else(|| field_err(path, "must be an array"))?;
+    arr.iter()
+        .enumerate()
+        .map(|(i, x)| number(x, &format!("{path}[{i}]")))
+        .collect()
 }
 
 fn fixed<const K: usize>(v: &Value, path: &str) -> Result<[f64; K], ProbeError> {
     let xs = numbers(v, path)?;
-    xs.try_into().map_err(|xs: Vec<f64>| field_err(path, &format!("must have {K} numbers, got {}", xs.len())))
+    xs.try_into().map_err(|xs: Vec<f64>| {
+        field_err(path, &format!("must have {K} numbers, got {}", xs.len()))
+    })
 }
 
 fn num_at(v: &Value, key: &str, path: &str) -> Result<f64, ProbeError> {
@@ -76,22 +89,44 @@ fn num_at(v: &Value, key: &str, path: &str) -> Result<f64, ProbeError> {
 
 /// A primitive from the vectors' shape object (`type` and its parameters).
 fn shape(v: &Value, path: &str) -> Result<Primitive, ProbeError> {
-    let kind = get(v, "type", path)?.as_str().ok_or_else(|| field_err(&format!("{path}.type"), "must be a string"))?;
+    let kind = get(v, "type", path)?
+        .as_str()
+        .ok_or_else(|| field_err(&format!("{path}.type"), "must be a string"))?;
     let n = |key: &str| num_at(v, key, path);
     let p = match kind {
         "sphere" => Primitive::Sphere { radius: n("R")? },
-        "ellipsoid" => Primitive::Ellipsoid { semi_axes: [n("a")?, n("b")?, n("c")?] },
-        "cylinder" => Primitive::Cylinder { radius: n("R")?, half_height: n("H")? },
-        "cuboid" => Primitive::Cuboid { half_extents: [n("a")?, n("b")?, n("c")?] },
+        "ellipsoid" => Primitive::Ellipsoid {
+            semi_axes: [n("a")?, n("b")?, n("c")?],
+        },
+        "cylinder" => Primitive::Cylinder {
+            radius: n("R")?,
+            half_height: n("H")?,
+        },
+        "cuboid" => Primitive::Cuboid {
+            half_extents: [n("a")?, n("b")?, n("c")?],
+        },
         "superquadric" => Primitive::Superquadric {
             semi_axes: [n("h1")?, n("h2")?, n("h3")?],
             half_exponents: [n("m")?, n("n")?, n("p")?],
         },
-        "cone_paper" => Primitive::ConePaper { d: n("d")?, c: n("c")? },
-        "truncated_cone" => Primitive::TruncatedCone { r_mid: n("rm")?, slope: n("s")?, half_height: n("c")? },
-        other => return Err(field_err(&format!("{path}.type"), &format!("unknown shape {other:?}"))),
+        "cone_paper" => Primitive::ConePaper {
+            d: n("d")?,
+            c: n("c")?,
+        },
+        "truncated_cone" => Primitive::TruncatedCone {
+            r_mid: n("rm")?,
+            slope: n("s")?,
+            half_height: n("c")?,
+        },
+        other => {
+            return Err(field_err(
+                &format!("{path}.type"),
+                &format!("unknown shape {other:?}"),
+            ));
+        }
     };
-    p.validate().map_err(|e| prefix_field(e, &format!("{path}.")))?;
+    p.validate()
+        .map_err(|e| prefix_field(e, &format!("{path}.")))?;
     Ok(p)
 }
 
@@ -110,23 +145,41 @@ fn obstacle(v: &Value, path: &str) -> Result<ProbeObstacle, ProbeError> {
     for (j, prim) in prims.iter().enumerate() {
         let pp = format!("{path}.primitives[{j}]");
         let s = shape(get(prim, "shape", &pp)?, &format!("{pp}.shape"))?;
-        let offset_p = Vector3::from(fixed::<3>(get(prim, "offset_p", &pp)?, &format!("{pp}.offset_p"))?);
-        let offset_psi = Vector3::from(fixed::<3>(get(prim, "offset_psi_xyz", &pp)?, &format!("{pp}.offset_psi_xyz"))?);
-        let pose = frames::pose_from_parts(&offset_p, &frames::rotation_from_euler_xyz(&offset_psi));
+        let offset_p = Vector3::from(fixed::<3>(
+            get(prim, "offset_p", &pp)?,
+            &format!("{pp}.offset_p"),
+        )?);
+        let offset_psi = Vector3::from(fixed::<3>(
+            get(prim, "offset_psi_xyz", &pp)?,
+            &format!("{pp}.offset_psi_xyz"),
+        )?);
+        let pose =
+            frames::pose_from_parts(&offset_p, &frames::rotation_from_euler_xyz(&offset_psi));
         // An exact identity stays exact (the fast path skips the transform).
-        let pose = if offset_p == Vector3::zeros() && offset_psi == Vector3::zeros() { Isometry3::identity() } else { pose };
+        let pose = if offset_p == Vector3::zeros() && offset_psi == Vector3::zeros() {
+            Isometry3::identity()
+        } else {
+            pose
+        };
         placed.push((s, pose));
     }
     let margin = num_at(v, "margin", path)?;
     let weight = num_at(v, "weight", path)?;
-    let shape = ObstacleShape::new(&placed, margin, weight, Envelope::Paper).map_err(|e| prefix_field(e, &format!("{path}.")))?;
+    let shape = ObstacleShape::new(&placed, margin, weight, Envelope::Paper)
+        .map_err(|e| prefix_field(e, &format!("{path}.")))?;
     Ok(ProbeObstacle {
         shape,
         position: Vector3::from(fixed::<3>(get(v, "p", path)?, &format!("{path}.p"))?),
-        psi_xyz: Vector3::from(fixed::<3>(get(v, "psi_xyz", path)?, &format!("{path}.psi_xyz"))?),
+        psi_xyz: Vector3::from(fixed::<3>(
+            get(v, "psi_xyz", path)?,
+            &format!("{path}.psi_xyz"),
+        )?),
         twist: Twist::new(
             Vector3::from(fixed::<3>(get(v, "v", path)?, &format!("{path}.v"))?),
-            Vector3::from(fixed::<3>(get(v, "omega", path)?, &format!("{path}.omega"))?),
+            Vector3::from(fixed::<3>(
+                get(v, "omega", path)?,
+                &format!("{path}.omega"),
+            )?),
         ),
     })
 }
@@ -140,12 +193,19 @@ fn arm_from_meta(meta: &Value, sampling: KeyPointSampling) -> Result<Arm<7>, Pro
         Some(v) => fixed::<7>(v, "meta.dh.theta_offset")?,
         None => [0.0; 7],
     };
-    let rows: [DhRow; 7] = std::array::from_fn(|i| DhRow { a: a[i], alpha: alpha[i], d: d[i], offset: offset[i] });
+    let rows: [DhRow; 7] = std::array::from_fn(|i| DhRow {
+        a: a[i],
+        alpha: alpha[i],
+        d: d[i],
+        offset: offset[i],
+    });
     Ok(Arm::new(rows, paper_anchors(d[3]), sampling)?)
 }
 
 fn mat_rows<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
-    (0..R).map(|r| (0..C).map(|c| m[(r, c)]).collect()).collect()
+    (0..R)
+        .map(|r| (0..C).map(|c| m[(r, c)]).collect())
+        .collect()
 }
 
 fn vec3(v: &Vector3<f64>) -> [f64; 3] {
@@ -156,9 +216,15 @@ fn vec3(v: &Vector3<f64>) -> [f64; 3] {
 pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, ProbeError> {
     let arm = arm_from_meta(meta, KeyPointSampling::Paper)?;
     let arm_n2 = arm_from_meta(meta, KeyPointSampling::PerSegment(2))?;
-    let q = SVector::<f64, 7>::from(fixed::<7>(get(inputs, "theta", path)?, &format!("{path}.theta"))?);
+    let q = SVector::<f64, 7>::from(fixed::<7>(
+        get(inputs, "theta", path)?,
+        &format!("{path}.theta"),
+    )?);
     let dt = num_at(inputs, "dt", path)?;
-    let xdot = Vector6::from(fixed::<6>(get(inputs, "xdot_e", path)?, &format!("{path}.xdot_e"))?);
+    let xdot = Vector6::from(fixed::<6>(
+        get(inputs, "xdot_e", path)?,
+        &format!("{path}.xdot_e"),
+    )?);
     let settings = PlannerSettings::<7> {
         k_max: num_at(inputs, "k_m", path)?,
         lambda: num_at(inputs, "lambda", path)?,
@@ -175,16 +241,22 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
         let op = format!("{path}.obstacles[{i}]");
         let ob = obstacle(o, &op)?;
         let psi_next = frames::predict_euler_xyz_paper(&ob.psi_xyz, &ob.twist.angular, dt)
-            .map_err(|source| ProbeError::Frame { field: format!("{op}.psi_xyz"), source })?;
+            .map_err(|source| ProbeError::Frame {
+                field: format!("{op}.psi_xyz"),
+                source,
+            })?;
         let p_next = ob.position + ob.twist.linear * dt;
         let r_next = frames::rotation_from_euler_xyz(&psi_next);
-        predicted.push(json!({"p": vec3(&p_next), "psi_xyz": vec3(&psi_next), "R": mat_rows(&r_next)}));
+        predicted
+            .push(json!({"p": vec3(&p_next), "psi_xyz": vec3(&psi_next), "R": mat_rows(&r_next)}));
         poses.push(frames::pose_from_parts(&p_next, &r_next));
         shapes.push(ob.shape);
     }
 
     let mut planner = Planner::<7>::new();
-    let report = planner.step(&arm, &q, &shapes, &poses, &xdot, &settings).clone();
+    let report = planner
+        .step(&arm, &q, &shapes, &poses, &xdot, &settings)
+        .clone();
     let frames_ = &report.frames;
 
     // Per obstacle × key point S (min over primitives) and its argmin, as the vectors lay them out.
@@ -204,7 +276,9 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
     let active = report.active.map(|a| {
         json!({"obstacle": a.obstacle, "point": a.point, "point_name": names[a.point], "primitive": a.primitive})
     });
-    let kp_jac: Vec<_> = (0..arm.key_points().len()).map(|k| mat_rows(&arm.key_point_jacobian(frames_, k))).collect();
+    let kp_jac: Vec<_> = (0..arm.key_points().len())
+        .map(|k| mat_rows(&arm.key_point_jacobian(frames_, k)))
+        .collect();
 
     let mut planner_n2 = Planner::<7>::new();
     let r2 = planner_n2.step(&arm_n2, &q, &shapes, &poses, &xdot, &settings);
@@ -244,7 +318,9 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
 pub fn probe(text: &str) -> Result<Value, ProbeError> {
     let root: Value = serde_json::from_str(text)?;
     let meta = get(&root, "meta", "")?;
-    let cases = get(&root, "cases", "")?.as_array().ok_or_else(|| field_err("cases", "must be an array"))?;
+    let cases = get(&root, "cases", "")?
+        .as_array()
+        .ok_or_else(|| field_err("cases", "must be an array"))?;
     let mut out = Vec::with_capacity(cases.len());
     for (i, case) in cases.iter().enumerate() {
         let path = format!("cases[{i}]");

@@ -28,6 +28,7 @@
 //! An obstacle [11] is a rigid body of primitives at fixed poses in its body frame; its S is the
 //! minimum over its primitives.
 
+pub mod batch;
 pub mod solid;
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
@@ -175,20 +176,17 @@ impl Exponent {
     fn term(self, u: f64, cap: f64) -> (f64, f64) {
         let a = u.abs().min(cap);
         let sign = if u < 0.0 { -1.0 } else { 1.0 };
-        match self {
-            Exponent::Two => (a * a, 2.0 * sign * a),
-            Exponent::Int(n) => {
-                let a_nm1 = a.powi(n - 1);
-                (a_nm1 * a, n as f64 * sign * a_nm1)
-            }
-            Exponent::Real(e) => {
-                if a == 0.0 {
-                    return (0.0, 0.0);
-                }
-                let a_em1 = a.powf(e - 1.0);
-                (a_em1 * a, e * sign * a_em1)
-            }
-        }
+        let e = self.value();
+        let value = power(a, e);
+        let derivative = match self {
+            Exponent::Two => 2.0 * a,
+            Exponent::Int(n) => n as f64 * power(a, (n - 1) as f64),
+            Exponent::Real(e) if a > 0.0 => e * a.powf(e - 1.0),
+            Exponent::Real(_) => 0.0,
+        };
+        // Beyond the cap the term is constant.
+        let derivative = if u.abs() > cap { 0.0 } else { derivative };
+        (value, sign * derivative)
     }
 }
 
@@ -224,7 +222,10 @@ pub struct ImplicitExponent {
 
 impl ImplicitExponent {
     fn new(e: f64) -> Self {
-        Self { e: Exponent::new(e), cap: TERM_CAP.powf(1.0 / e) }
+        Self {
+            e: Exponent::new(e),
+            cap: TERM_CAP.powf(1.0 / e),
+        }
     }
 
     /// The exponent's value.
@@ -238,22 +239,76 @@ impl ImplicitExponent {
     }
 }
 
+/// a^e for a ≥ 0: unrolled products for e = 2, 4, 6, 8 (the paper's shapes), `powi` for other
+/// integers, `powf` otherwise. The scalar and the batch kernel both use it, so they agree to the bit.
+#[inline(always)]
+pub(crate) fn power(a: f64, e: f64) -> f64 {
+    if e == 2.0 {
+        a * a
+    } else if e == 4.0 {
+        let a2 = a * a;
+        a2 * a2
+    } else if e == 6.0 {
+        let a2 = a * a;
+        a2 * a2 * a2
+    } else if e == 8.0 {
+        let a2 = a * a;
+        let a4 = a2 * a2;
+        a4 * a4
+    } else if e == 1.0 {
+        a
+    } else if e.fract() == 0.0 {
+        a.powi(e as i32)
+    } else {
+        a.powf(e)
+    }
+}
+
+/// The cone's radius r (scaled) and S at (x, y, z), valid where r > 0 (the caller applies the sentinel).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn cone_value(
+    x: f64,
+    y: f64,
+    z: f64,
+    r_mid: f64,
+    slope: f64,
+    radial_scale: f64,
+    inv_c: f64,
+    cap8: f64,
+) -> (f64, f64) {
+    let r = radial_scale * (r_mid + slope * z);
+    let radial = ((x * x + y * y) / (r * r)).min(TERM_CAP);
+    let a = (z * inv_c).abs().min(cap8);
+    (r, radial + power(a, 8.0) - 1.0)
+}
+
 fn check_size(value: f64, field: &str) -> Result<(), GeometryError> {
     if !value.is_finite() {
-        return Err(GeometryError::NotFinite { field: field.into() });
+        return Err(GeometryError::NotFinite {
+            field: field.into(),
+        });
     }
     if value <= 0.0 || value > MAX_SIZE {
-        return Err(GeometryError::BadSize { field: field.into(), value });
+        return Err(GeometryError::BadSize {
+            field: field.into(),
+            value,
+        });
     }
     Ok(())
 }
 
 fn check_half_exponent(value: f64, field: &str) -> Result<(), GeometryError> {
     if !value.is_finite() {
-        return Err(GeometryError::NotFinite { field: field.into() });
+        return Err(GeometryError::NotFinite {
+            field: field.into(),
+        });
     }
     if !(1.0..=MAX_EXPONENT / 2.0).contains(&value) {
-        return Err(GeometryError::BadExponent { field: field.into(), value });
+        return Err(GeometryError::BadExponent {
+            field: field.into(),
+            value,
+        });
     }
     Ok(())
 }
@@ -266,14 +321,20 @@ impl Primitive {
             Primitive::Ellipsoid { semi_axes } => {
                 (0..3).try_for_each(|i| check_size(semi_axes[i], &format!("semi_axes[{i}]")))
             }
-            Primitive::Cylinder { radius, half_height } => {
+            Primitive::Cylinder {
+                radius,
+                half_height,
+            } => {
                 check_size(radius, "radius")?;
                 check_size(half_height, "half_height")
             }
             Primitive::Cuboid { half_extents } => {
                 (0..3).try_for_each(|i| check_size(half_extents[i], &format!("half_extents[{i}]")))
             }
-            Primitive::Superquadric { semi_axes, half_exponents } => {
+            Primitive::Superquadric {
+                semi_axes,
+                half_exponents,
+            } => {
                 (0..3).try_for_each(|i| check_size(semi_axes[i], &format!("semi_axes[{i}]")))?;
                 (0..3).try_for_each(|i| {
                     check_half_exponent(half_exponents[i], &format!("half_exponents[{i}]"))
@@ -287,12 +348,18 @@ impl Primitive {
                 if d + c <= 0.0 || d.abs() > MAX_SIZE {
                     return Err(GeometryError::Invalid {
                         field: "d".into(),
-                        reason: "the cone must have a positive radius somewhere in |z| <= c (d + c > 0)".into(),
+                        reason:
+                            "the cone must have a positive radius somewhere in |z| <= c (d + c > 0)"
+                                .into(),
                     });
                 }
                 Ok(())
             }
-            Primitive::TruncatedCone { r_mid, slope, half_height } => {
+            Primitive::TruncatedCone {
+                r_mid,
+                slope,
+                half_height,
+            } => {
                 check_size(half_height, "half_height")?;
                 for (v, f) in [(r_mid, "r_mid"), (slope, "slope")] {
                     if !v.is_finite() {
@@ -308,7 +375,9 @@ impl Primitive {
                 if r_mid + slope.abs() * half_height <= 0.0 {
                     return Err(GeometryError::Invalid {
                         field: "r_mid".into(),
-                        reason: "the cone must have a positive radius somewhere in |z| <= half_height".into(),
+                        reason:
+                            "the cone must have a positive radius somewhere in |z| <= half_height"
+                                .into(),
                     });
                 }
                 Ok(())
@@ -319,9 +388,19 @@ impl Primitive {
     /// The superquadric that stands for this primitive under `envelope`.
     pub fn implicit(&self, envelope: Envelope) -> Implicit {
         let enclosing = envelope == Envelope::Enclosing;
-        let inflate = |x: f64| if enclosing { x * (1.0 + ENCLOSING_SLACK) } else { x };
+        let inflate = |x: f64| {
+            if enclosing {
+                x * (1.0 + ENCLOSING_SLACK)
+            } else {
+                x
+            }
+        };
         // Least-volume scales for a radial term (exponent 2, two axes) meeting an axial exponent-8 term.
-        let (radial, axial) = if enclosing { ((9.0f64 / 8.0).sqrt(), 9.0f64.powf(0.125)) } else { (1.0, 1.0) };
+        let (radial, axial) = if enclosing {
+            ((9.0f64 / 8.0).sqrt(), 9.0f64.powf(0.125))
+        } else {
+            (1.0, 1.0)
+        };
         let sq = |h: [f64; 3], e: [f64; 3]| Implicit::Superquadric {
             inv_h: h.map(|x| 1.0 / x),
             exponents: e.map(ImplicitExponent::new),
@@ -329,7 +408,10 @@ impl Primitive {
         match *self {
             Primitive::Sphere { radius } => sq([radius; 3], [2.0; 3]),
             Primitive::Ellipsoid { semi_axes } => sq(semi_axes, [2.0; 3]),
-            Primitive::Cylinder { radius, half_height } => {
+            Primitive::Cylinder {
+                radius,
+                half_height,
+            } => {
                 let r = inflate(radius * radial);
                 sq([r, r, inflate(half_height * axial)], [2.0, 2.0, 8.0])
             }
@@ -337,16 +419,21 @@ impl Primitive {
                 let s = if enclosing { 3.0f64.powf(0.125) } else { 1.0 };
                 sq(half_extents.map(|x| inflate(x * s)), [8.0; 3])
             }
-            Primitive::Superquadric { semi_axes, half_exponents } => {
-                sq(semi_axes, half_exponents.map(|m| 2.0 * m))
-            }
+            Primitive::Superquadric {
+                semi_axes,
+                half_exponents,
+            } => sq(semi_axes, half_exponents.map(|m| 2.0 * m)),
             Primitive::ConePaper { d, c } => Implicit::Cone {
                 r_mid: d,
                 slope: 1.0,
                 radial_scale: inflate(radial),
                 inv_c: 1.0 / inflate(c * axial),
             },
-            Primitive::TruncatedCone { r_mid, slope, half_height } => Implicit::Cone {
+            Primitive::TruncatedCone {
+                r_mid,
+                slope,
+                half_height,
+            } => Implicit::Cone {
                 r_mid,
                 slope,
                 radial_scale: inflate(radial),
@@ -360,14 +447,32 @@ impl Primitive {
     pub fn true_solid(&self) -> (Solid, f64) {
         match *self {
             Primitive::Sphere { radius } => (Solid::Ball { radius }, 0.0),
-            Primitive::Ellipsoid { semi_axes } => {
-                (Solid::Ellipsoid { semi_axes: Vector3::from(semi_axes) }, 0.0)
-            }
-            Primitive::Cylinder { radius, half_height } => (Solid::Cylinder { radius, half_height }, 0.0),
-            Primitive::Cuboid { half_extents } => {
-                (Solid::Cuboid { half_extents: Vector3::from(half_extents) }, 0.0)
-            }
-            Primitive::Superquadric { semi_axes, half_exponents } => (
+            Primitive::Ellipsoid { semi_axes } => (
+                Solid::Ellipsoid {
+                    semi_axes: Vector3::from(semi_axes),
+                },
+                0.0,
+            ),
+            Primitive::Cylinder {
+                radius,
+                half_height,
+            } => (
+                Solid::Cylinder {
+                    radius,
+                    half_height,
+                },
+                0.0,
+            ),
+            Primitive::Cuboid { half_extents } => (
+                Solid::Cuboid {
+                    half_extents: Vector3::from(half_extents),
+                },
+                0.0,
+            ),
+            Primitive::Superquadric {
+                semi_axes,
+                half_exponents,
+            } => (
                 Solid::Superquadric {
                     semi_axes: Vector3::from(semi_axes),
                     exponents: Vector3::from(half_exponents.map(|m| 2.0 * m)),
@@ -375,7 +480,11 @@ impl Primitive {
                 0.0,
             ),
             Primitive::ConePaper { d, c } => frustum(d, 1.0, c),
-            Primitive::TruncatedCone { r_mid, slope, half_height } => frustum(r_mid, slope, half_height),
+            Primitive::TruncatedCone {
+                r_mid,
+                slope,
+                half_height,
+            } => frustum(r_mid, slope, half_height),
         }
     }
 
@@ -384,8 +493,18 @@ impl Primitive {
         let (solid, offset) = self.true_solid();
         let true_r = solid.bounding_radius() + offset.abs();
         let implicit_r = match self.implicit(envelope) {
-            Implicit::Superquadric { inv_h, .. } => inv_h.iter().map(|x| 1.0 / x).map(|h| h * h).sum::<f64>().sqrt(),
-            Implicit::Cone { r_mid, slope, radial_scale, inv_c } => {
+            Implicit::Superquadric { inv_h, .. } => inv_h
+                .iter()
+                .map(|x| 1.0 / x)
+                .map(|h| h * h)
+                .sum::<f64>()
+                .sqrt(),
+            Implicit::Cone {
+                r_mid,
+                slope,
+                radial_scale,
+                inv_c,
+            } => {
                 let c = 1.0 / inv_c;
                 let r = radial_scale * (r_mid.abs() + slope.abs() * c);
                 (r * r + c * c).sqrt()
@@ -409,7 +528,11 @@ fn frustum(r_mid: f64, slope: f64, c: f64) -> (Solid, f64) {
     let r = |z: f64| (r_mid + slope * z).max(0.0);
     let half_height = 0.5 * (z1 - z0);
     (
-        Solid::TruncatedCone { r_bottom: r(z0), r_top: r(z1), half_height },
+        Solid::TruncatedCone {
+            r_bottom: r(z0),
+            r_top: r(z1),
+            half_height,
+        },
         0.5 * (z0 + z1),
     )
 }
@@ -436,22 +559,31 @@ impl Implicit {
                 }
                 (s, g)
             }
-            Implicit::Cone { r_mid, slope, radial_scale, inv_c } => {
-                let r = radial_scale * (r_mid + slope * p.z);
+            Implicit::Cone {
+                r_mid,
+                slope,
+                radial_scale,
+                inv_c,
+            } => {
+                let cap8 = TERM_CAP.powf(0.125);
+                let (r, s) = cone_value(p.x, p.y, p.z, r_mid, slope, radial_scale, inv_c, cap8);
                 if r <= 0.0 {
                     return (CONE_APEX_SENTINEL, Vector3::zeros());
                 }
                 let inv_r2 = 1.0 / (r * r);
                 let rho2 = p.x * p.x + p.y * p.y;
-                let radial = (rho2 * inv_r2).min(TERM_CAP);
-                let (axial, daxial) = Exponent::Int(8).term(p.z * inv_c, TERM_CAP.powf(0.125));
-                let dradial_dz = if radial < TERM_CAP { -2.0 * rho2 * inv_r2 / r * radial_scale * slope } else { 0.0 };
-                let g = if radial < TERM_CAP {
-                    Vector3::new(2.0 * p.x * inv_r2, 2.0 * p.y * inv_r2, dradial_dz + daxial * inv_c)
+                let (_, daxial) = Exponent::Int(8).term(p.z * inv_c, cap8);
+                let g = if rho2 * inv_r2 < TERM_CAP {
+                    let dradial_dz = -2.0 * rho2 * inv_r2 / r * radial_scale * slope;
+                    Vector3::new(
+                        2.0 * p.x * inv_r2,
+                        2.0 * p.y * inv_r2,
+                        dradial_dz + daxial * inv_c,
+                    )
                 } else {
                     Vector3::new(0.0, 0.0, daxial * inv_c)
                 };
-                (radial + axial - 1.0, g)
+                (s, g)
             }
         }
     }
@@ -459,7 +591,9 @@ impl Implicit {
     /// Whether every exponent is an integer (no `powf` in the evaluation).
     pub fn is_integer(&self) -> bool {
         match self {
-            Implicit::Superquadric { exponents, .. } => exponents.iter().all(ImplicitExponent::is_integer),
+            Implicit::Superquadric { exponents, .. } => {
+                exponents.iter().all(ImplicitExponent::is_integer)
+            }
             Implicit::Cone { .. } => true,
         }
     }
@@ -467,7 +601,10 @@ impl Implicit {
 
 /// S of `implicit` at a point given in the primitive frame; a thin named form of [`Implicit::value`]
 /// for callers that pair a point with a superquadric.
-pub fn pseudo_distance_point_superquadric(implicit: &Implicit, p_primitive_point: &Vector3<f64>) -> f64 {
+pub fn pseudo_distance_point_superquadric(
+    implicit: &Implicit,
+    p_primitive_point: &Vector3<f64>,
+) -> f64 {
     implicit.value(p_primitive_point)
 }
 
@@ -497,7 +634,8 @@ impl PlacedPrimitive {
         if self.identity {
             *p_body
         } else {
-            self.rotation_body_primitive.tr_mul(&(p_body - self.pose_body_primitive.translation.vector))
+            self.rotation_body_primitive
+                .tr_mul(&(p_body - self.pose_body_primitive.translation.vector))
         }
     }
 
@@ -531,19 +669,32 @@ impl ObstacleShape {
         envelope: Envelope,
     ) -> Result<Self, GeometryError> {
         if primitives.is_empty() {
-            return Err(GeometryError::Invalid { field: "primitives".into(), reason: "needs at least one primitive".into() });
+            return Err(GeometryError::Invalid {
+                field: "primitives".into(),
+                reason: "needs at least one primitive".into(),
+            });
         }
         if !margin.is_finite() {
-            return Err(GeometryError::NotFinite { field: "margin".into() });
+            return Err(GeometryError::NotFinite {
+                field: "margin".into(),
+            });
         }
         if !(0.0..1e3).contains(&margin) {
-            return Err(GeometryError::Invalid { field: "margin".into(), reason: "must be in [0, 1000)".into() });
+            return Err(GeometryError::Invalid {
+                field: "margin".into(),
+                reason: "must be in [0, 1000)".into(),
+            });
         }
         if !weight.is_finite() {
-            return Err(GeometryError::NotFinite { field: "weight".into() });
+            return Err(GeometryError::NotFinite {
+                field: "weight".into(),
+            });
         }
         if weight <= 0.0 || weight > 1e6 {
-            return Err(GeometryError::Invalid { field: "weight".into(), reason: "must be > 0 and <= 1e6".into() });
+            return Err(GeometryError::Invalid {
+                field: "weight".into(),
+                reason: "must be > 0 and <= 1e6".into(),
+            });
         }
         let mut placed = Vec::with_capacity(primitives.len());
         let mut bounding_radius: f64 = 0.0;
@@ -553,7 +704,9 @@ impl ObstacleShape {
             let t = pose.translation.vector;
             let q = pose.rotation.coords;
             if !(t.iter().chain(q.iter()).all(|x| x.is_finite())) {
-                return Err(GeometryError::NotFinite { field: format!("primitives[{i}].offset") });
+                return Err(GeometryError::NotFinite {
+                    field: format!("primitives[{i}].offset"),
+                });
             }
             if t.norm() > MAX_SIZE {
                 return Err(GeometryError::Invalid {
@@ -571,12 +724,28 @@ impl ObstacleShape {
                 identity,
             });
         }
-        Ok(Self { primitives: placed, margin, weight, envelope, bounding_radius })
+        Ok(Self {
+            primitives: placed,
+            margin,
+            weight,
+            envelope,
+            bounding_radius,
+        })
     }
 
     /// A single-primitive obstacle at the body origin.
-    pub fn single(primitive: Primitive, margin: f64, weight: f64, envelope: Envelope) -> Result<Self, GeometryError> {
-        Self::new(&[(primitive, Isometry3::identity())], margin, weight, envelope)
+    pub fn single(
+        primitive: Primitive,
+        margin: f64,
+        weight: f64,
+        envelope: Envelope,
+    ) -> Result<Self, GeometryError> {
+        Self::new(
+            &[(primitive, Isometry3::identity())],
+            margin,
+            weight,
+            envelope,
+        )
     }
 
     /// The same obstacle with another envelope.
@@ -586,9 +755,9 @@ impl ObstacleShape {
         out.bounding_radius = 0.0;
         for p in &mut out.primitives {
             p.implicit = p.shape.implicit(envelope);
-            out.bounding_radius = out
-                .bounding_radius
-                .max(p.pose_body_primitive.translation.vector.norm() + p.shape.bounding_radius(envelope));
+            out.bounding_radius = out.bounding_radius.max(
+                p.pose_body_primitive.translation.vector.norm() + p.shape.bounding_radius(envelope),
+            );
         }
         out
     }
@@ -628,12 +797,21 @@ impl ObstacleShape {
 /// Prefix a geometry error's field with a path (`primitives[0].` + `radius`).
 pub fn prefix_field(error: GeometryError, prefix: &str) -> GeometryError {
     match error {
-        GeometryError::NotFinite { field } => GeometryError::NotFinite { field: format!("{prefix}{field}") },
-        GeometryError::BadSize { field, value } => GeometryError::BadSize { field: format!("{prefix}{field}"), value },
-        GeometryError::BadExponent { field, value } => {
-            GeometryError::BadExponent { field: format!("{prefix}{field}"), value }
-        }
-        GeometryError::Invalid { field, reason } => GeometryError::Invalid { field: format!("{prefix}{field}"), reason },
+        GeometryError::NotFinite { field } => GeometryError::NotFinite {
+            field: format!("{prefix}{field}"),
+        },
+        GeometryError::BadSize { field, value } => GeometryError::BadSize {
+            field: format!("{prefix}{field}"),
+            value,
+        },
+        GeometryError::BadExponent { field, value } => GeometryError::BadExponent {
+            field: format!("{prefix}{field}"),
+            value,
+        },
+        GeometryError::Invalid { field, reason } => GeometryError::Invalid {
+            field: format!("{prefix}{field}"),
+            reason,
+        },
     }
 }
 

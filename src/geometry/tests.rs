@@ -5,12 +5,26 @@ use proptest::prelude::*;
 fn all_kinds() -> Vec<Primitive> {
     vec![
         Primitive::Sphere { radius: 0.5 },
-        Primitive::Ellipsoid { semi_axes: [0.3, 0.5, 0.7] },
-        Primitive::Cylinder { radius: 0.3, half_height: 0.4 },
-        Primitive::Cuboid { half_extents: [0.2, 0.3, 0.4] },
-        Primitive::Superquadric { semi_axes: [0.3, 0.4, 0.5], half_exponents: [1.0, 1.5, 2.25] },
+        Primitive::Ellipsoid {
+            semi_axes: [0.3, 0.5, 0.7],
+        },
+        Primitive::Cylinder {
+            radius: 0.3,
+            half_height: 0.4,
+        },
+        Primitive::Cuboid {
+            half_extents: [0.2, 0.3, 0.4],
+        },
+        Primitive::Superquadric {
+            semi_axes: [0.3, 0.4, 0.5],
+            half_exponents: [1.0, 1.5, 2.25],
+        },
         Primitive::ConePaper { d: 0.3, c: 0.25 },
-        Primitive::TruncatedCone { r_mid: 0.225, slope: -0.1875, half_height: 0.4 },
+        Primitive::TruncatedCone {
+            r_mid: 0.225,
+            slope: -0.1875,
+            half_height: 0.4,
+        },
     ]
 }
 
@@ -27,7 +41,9 @@ fn central_gradient(implicit: &Implicit, p: &Vector3<f64>) -> Vector3<f64> {
 
 /// A point with S = 0 on a superquadric: |uᵢ| = wᵢ^(1/eᵢ) with Σwᵢ = 1.
 fn superquadric_surface_point(implicit: &Implicit, w: [f64; 3], signs: [bool; 3]) -> Vector3<f64> {
-    let Implicit::Superquadric { inv_h, exponents } = implicit else { unreachable!() };
+    let Implicit::Superquadric { inv_h, exponents } = implicit else {
+        unreachable!()
+    };
     let total: f64 = w.iter().sum();
     Vector3::from_fn(|i, _| {
         let u = (w[i] / total).powf(1.0 / exponents[i].value());
@@ -49,7 +65,7 @@ proptest! {
     }
 
     #[test]
-    fn s_is_zero_on_cone_surfaces(t in -0.99..0.99f64, phi in 0.0..6.28f64, kind in 5usize..7, enclosing in any::<bool>()) {
+    fn s_is_zero_on_cone_surfaces(t in -0.99..0.99f64, phi in 0.0..std::f64::consts::TAU, kind in 5usize..7, enclosing in any::<bool>()) {
         let envelope = if enclosing { Envelope::Enclosing } else { Envelope::Paper };
         let implicit = all_kinds()[kind].implicit(envelope);
         let Implicit::Cone { r_mid, slope, radial_scale, inv_c } = implicit else { unreachable!() };
@@ -92,7 +108,10 @@ proptest! {
 
 #[test]
 fn huge_points_are_far_outside_not_infinite() {
-    let implicit = Primitive::Cuboid { half_extents: [0.1, 0.1, 0.1] }.implicit(Envelope::Paper);
+    let implicit = Primitive::Cuboid {
+        half_extents: [0.1, 0.1, 0.1],
+    }
+    .implicit(Envelope::Paper);
     let (s, g) = implicit.value_gradient(&Vector3::new(1e200, -1e200, f64::MAX));
     assert!(s.is_finite() && s > 1e299);
     assert!(g.iter().all(|v| v.is_finite()));
@@ -113,10 +132,17 @@ fn beyond_a_cone_apex_is_outside_not_a_mirrored_cone() {
 
 #[test]
 fn paper_cylinder_does_not_contain_its_rim_and_holds_eight_ninths() {
-    let cyl = Primitive::Cylinder { radius: 0.3, half_height: 0.4 };
+    let cyl = Primitive::Cylinder {
+        radius: 0.3,
+        half_height: 0.4,
+    };
     let paper = cyl.implicit(Envelope::Paper);
     // The rim: S = 1 + 1 − 1 = 1 > 0 (outside).
-    assert_relative_eq!(paper.value(&Vector3::new(0.3, 0.0, 0.4)), 1.0, epsilon = 1e-15);
+    assert_relative_eq!(
+        paper.value(&Vector3::new(0.3, 0.0, 0.4)),
+        1.0,
+        epsilon = 1e-15
+    );
     // The rim pokes out: along the rim's diagonal ray the surface is reached at a fraction f of the way
     // to the rim with f²·(1 + f⁶) = 1; the gap is the rest of the ray.
     let mut f: f64 = 0.9;
@@ -148,7 +174,10 @@ fn paper_cylinder_does_not_contain_its_rim_and_holds_eight_ninths() {
         }
     }
     let ratio = inside_both as f64 / inside_true as f64;
-    assert!((ratio - 8.0 / 9.0).abs() < 0.01, "holds {ratio} of the cylinder");
+    assert!(
+        (ratio - 8.0 / 9.0).abs() < 0.01,
+        "holds {ratio} of the cylinder"
+    );
 }
 
 /// Points densely covering the surface of a primitive's true solid (in the primitive frame).
@@ -162,7 +191,10 @@ fn true_surface(shape: &Primitive) -> Vec<Vector3<f64>> {
         }
     };
     match *shape {
-        Primitive::Cylinder { radius, half_height } => {
+        Primitive::Cylinder {
+            radius,
+            half_height,
+        } => {
             for k in 0..=n {
                 let z = -half_height + 2.0 * half_height * k as f64 / n as f64;
                 ring(radius, z, &mut pts);
@@ -187,10 +219,21 @@ fn true_surface(shape: &Primitive) -> Vec<Vector3<f64>> {
         }
         Primitive::ConePaper { .. } | Primitive::TruncatedCone { .. } => {
             let (solid, offset) = shape.true_solid();
-            let Solid::TruncatedCone { r_bottom, r_top, half_height } = solid else { unreachable!() };
+            let Solid::TruncatedCone {
+                r_bottom,
+                r_top,
+                half_height,
+            } = solid
+            else {
+                unreachable!()
+            };
             for k in 0..=n {
                 let t = k as f64 / n as f64;
-                ring(r_bottom + (r_top - r_bottom) * t, offset - half_height + 2.0 * half_height * t, &mut pts);
+                ring(
+                    r_bottom + (r_top - r_bottom) * t,
+                    offset - half_height + 2.0 * half_height * t,
+                    &mut pts,
+                );
                 ring(r_bottom * t, offset - half_height, &mut pts);
                 ring(r_top * t, offset + half_height, &mut pts);
             }
@@ -203,23 +246,53 @@ fn true_surface(shape: &Primitive) -> Vec<Vector3<f64>> {
 #[test]
 fn enclosing_envelopes_contain_the_true_solids() {
     let shapes = [
-        Primitive::Cylinder { radius: 0.3, half_height: 0.4 },
-        Primitive::Cylinder { radius: 1.2, half_height: 0.05 },
-        Primitive::Cuboid { half_extents: [0.2, 0.3, 0.4] },
-        Primitive::Cuboid { half_extents: [1.0, 1.0, 1.0] },
+        Primitive::Cylinder {
+            radius: 0.3,
+            half_height: 0.4,
+        },
+        Primitive::Cylinder {
+            radius: 1.2,
+            half_height: 0.05,
+        },
+        Primitive::Cuboid {
+            half_extents: [0.2, 0.3, 0.4],
+        },
+        Primitive::Cuboid {
+            half_extents: [1.0, 1.0, 1.0],
+        },
         Primitive::ConePaper { d: 0.3, c: 0.25 },
         Primitive::ConePaper { d: 0.1, c: 0.4 }, // apex inside |z| ≤ c
-        Primitive::TruncatedCone { r_mid: 0.225, slope: -0.1875, half_height: 0.4 },
-        Primitive::TruncatedCone { r_mid: 0.2, slope: 0.9, half_height: 0.5 },
+        Primitive::TruncatedCone {
+            r_mid: 0.225,
+            slope: -0.1875,
+            half_height: 0.4,
+        },
+        Primitive::TruncatedCone {
+            r_mid: 0.2,
+            slope: 0.9,
+            half_height: 0.5,
+        },
     ];
     for shape in shapes {
         let enclosing = shape.implicit(Envelope::Enclosing);
         let paper = shape.implicit(Envelope::Paper);
         let surface = true_surface(&shape);
-        let worst = surface.iter().map(|p| enclosing.value(p)).fold(f64::MIN, f64::max);
-        assert!(worst <= 0.0, "{shape:?}: enclosing envelope leaves a surface point at S = {worst}");
-        let worst_paper = surface.iter().map(|p| paper.value(p)).fold(f64::MIN, f64::max);
-        assert!(worst_paper > 0.5, "{shape:?}: the paper's envelope should not contain the solid");
+        let worst = surface
+            .iter()
+            .map(|p| enclosing.value(p))
+            .fold(f64::MIN, f64::max);
+        assert!(
+            worst <= 0.0,
+            "{shape:?}: enclosing envelope leaves a surface point at S = {worst}"
+        );
+        let worst_paper = surface
+            .iter()
+            .map(|p| paper.value(p))
+            .fold(f64::MIN, f64::max);
+        assert!(
+            worst_paper > 0.5,
+            "{shape:?}: the paper's envelope should not contain the solid"
+        );
     }
 }
 
@@ -227,7 +300,10 @@ fn enclosing_envelopes_contain_the_true_solids() {
 fn cuboid_corners_stick_out_of_the_paper_envelope_by_0_22_a() {
     // Along the diagonal the paper's cube surface is at 3^(−1/8)·a per axis; the corner at a.
     let a = 1.0;
-    let paper = Primitive::Cuboid { half_extents: [a; 3] }.implicit(Envelope::Paper);
+    let paper = Primitive::Cuboid {
+        half_extents: [a; 3],
+    }
+    .implicit(Envelope::Paper);
     let t = 3f64.powf(-0.125);
     assert!(paper.value(&Vector3::new(t, t, t)).abs() < 1e-14);
     let gap = (1.0 - t) * 3f64.sqrt() * a;
@@ -239,32 +315,77 @@ fn validation_names_the_field() {
     let cases = [
         (Primitive::Sphere { radius: 0.0 }, "radius"),
         (Primitive::Sphere { radius: f64::NAN }, "radius"),
-        (Primitive::Cylinder { radius: 0.3, half_height: -1.0 }, "half_height"),
-        (Primitive::Cuboid { half_extents: [0.1, f64::INFINITY, 0.1] }, "half_extents[1]"),
-        (Primitive::Superquadric { semi_axes: [0.1; 3], half_exponents: [1.0, 0.5, 1.0] }, "half_exponents[1]"),
+        (
+            Primitive::Cylinder {
+                radius: 0.3,
+                half_height: -1.0,
+            },
+            "half_height",
+        ),
+        (
+            Primitive::Cuboid {
+                half_extents: [0.1, f64::INFINITY, 0.1],
+            },
+            "half_extents[1]",
+        ),
+        (
+            Primitive::Superquadric {
+                semi_axes: [0.1; 3],
+                half_exponents: [1.0, 0.5, 1.0],
+            },
+            "half_exponents[1]",
+        ),
         (Primitive::ConePaper { d: -0.5, c: 0.2 }, "d"),
-        (Primitive::TruncatedCone { r_mid: f64::NAN, slope: 0.0, half_height: 0.2 }, "r_mid"),
+        (
+            Primitive::TruncatedCone {
+                r_mid: f64::NAN,
+                slope: 0.0,
+                half_height: 0.2,
+            },
+            "r_mid",
+        ),
     ];
     for (shape, field) in cases {
         let err = shape.validate().unwrap_err();
-        assert!(err.to_string().starts_with(&format!("{field}:")), "{err} should name {field}");
+        assert!(
+            err.to_string().starts_with(&format!("{field}:")),
+            "{err} should name {field}"
+        );
     }
-    let err = ObstacleShape::new(&[(Primitive::Sphere { radius: -1.0 }, Isometry3::identity())], 0.1, 1.0, Envelope::Paper)
-        .unwrap_err();
+    let err = ObstacleShape::new(
+        &[(Primitive::Sphere { radius: -1.0 }, Isometry3::identity())],
+        0.1,
+        1.0,
+        Envelope::Paper,
+    )
+    .unwrap_err();
     assert!(err.to_string().starts_with("primitives[0].radius:"));
-    let err = ObstacleShape::single(Primitive::Sphere { radius: 1.0 }, 0.1, 0.0, Envelope::Paper).unwrap_err();
+    let err = ObstacleShape::single(Primitive::Sphere { radius: 1.0 }, 0.1, 0.0, Envelope::Paper)
+        .unwrap_err();
     assert!(err.to_string().starts_with("weight:"));
     assert!(ObstacleShape::new(&[], 0.1, 1.0, Envelope::Paper).is_err());
 }
 
 #[test]
 fn integer_exponents_take_the_fast_path() {
-    for shape in all_kinds().into_iter().filter(|s| !matches!(s, Primitive::Superquadric { .. })) {
+    for shape in all_kinds()
+        .into_iter()
+        .filter(|s| !matches!(s, Primitive::Superquadric { .. }))
+    {
         assert!(shape.implicit(Envelope::Paper).is_integer(), "{shape:?}");
     }
-    let odd = Primitive::Superquadric { semi_axes: [0.3; 3], half_exponents: [1.0, 1.5, 2.0] };
-    assert!(odd.implicit(Envelope::Paper).is_integer(), "2m = 3 is an integer exponent");
-    let general = Primitive::Superquadric { semi_axes: [0.3; 3], half_exponents: [1.3, 1.0, 2.0] };
+    let odd = Primitive::Superquadric {
+        semi_axes: [0.3; 3],
+        half_exponents: [1.0, 1.5, 2.0],
+    };
+    assert!(
+        odd.implicit(Envelope::Paper).is_integer(),
+        "2m = 3 is an integer exponent"
+    );
+    let general = Primitive::Superquadric {
+        semi_axes: [0.3; 3],
+        half_exponents: [1.3, 1.0, 2.0],
+    };
     assert!(!general.implicit(Envelope::Paper).is_integer());
 }
 
@@ -272,7 +393,13 @@ fn integer_exponents_take_the_fast_path() {
 fn obstacle_value_is_the_minimum_over_offset_primitives() {
     let sphere = Primitive::Sphere { radius: 0.5 };
     let offset = Isometry3::translation(0.0, 0.0, 2.0);
-    let obstacle = ObstacleShape::new(&[(sphere, Isometry3::identity()), (sphere, offset)], 0.0, 1.0, Envelope::Paper).unwrap();
+    let obstacle = ObstacleShape::new(
+        &[(sphere, Isometry3::identity()), (sphere, offset)],
+        0.0,
+        1.0,
+        Envelope::Paper,
+    )
+    .unwrap();
     let (s, j) = obstacle.value(&Vector3::new(0.0, 0.0, 1.9));
     assert_eq!(j, 1);
     assert_relative_eq!(s, (0.1f64 / 0.5).powi(2) - 1.0, epsilon = 1e-14);
@@ -287,9 +414,17 @@ fn bounding_radius_contains_both_envelopes() {
             let r = shape.bounding_radius(envelope);
             let implicit = shape.implicit(envelope);
             for k in 0..500 {
-                let dir = Vector3::new((k as f64 * 0.37).sin(), (k as f64 * 0.91).cos(), (k as f64 * 0.13).sin()).normalize();
+                let dir = Vector3::new(
+                    (k as f64 * 0.37).sin(),
+                    (k as f64 * 0.91).cos(),
+                    (k as f64 * 0.13).sin(),
+                )
+                .normalize();
                 let p = dir * r * 1.000001;
-                assert!(implicit.value(&p) > 0.0, "{shape:?} {envelope:?}: point at the bounding radius is inside");
+                assert!(
+                    implicit.value(&p) > 0.0,
+                    "{shape:?} {envelope:?}: point at the bounding radius is inside"
+                );
             }
         }
     }

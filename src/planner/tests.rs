@@ -17,27 +17,75 @@ fn twist6() -> impl Strategy<Value = Vector6<f64>> {
 fn scene() -> (Vec<ObstacleShape>, Vec<Pose>) {
     let cyl = ObstacleShape::new(
         &[
-            (Primitive::Cylinder { radius: 0.3, half_height: 0.4 }, Isometry3::identity()),
-            (Primitive::TruncatedCone { r_mid: 0.225, slope: -0.1875, half_height: 0.2 }, Isometry3::translation(0.0, 0.0, 0.6)),
+            (
+                Primitive::Cylinder {
+                    radius: 0.3,
+                    half_height: 0.4,
+                },
+                Isometry3::identity(),
+            ),
+            (
+                Primitive::TruncatedCone {
+                    r_mid: 0.225,
+                    slope: -0.1875,
+                    half_height: 0.2,
+                },
+                Isometry3::translation(0.0, 0.0, 0.6),
+            ),
         ],
         0.1,
         1.0,
         Envelope::Enclosing,
     )
     .unwrap();
-    let ball = ObstacleShape::single(Primitive::Sphere { radius: 0.5 }, 0.1, 1.0, Envelope::Enclosing).unwrap();
-    let box_ = ObstacleShape::single(Primitive::Cuboid { half_extents: [0.3, 0.2, 0.4] }, 0.05, 2.0, Envelope::Paper).unwrap();
+    let ball = ObstacleShape::single(
+        Primitive::Sphere { radius: 0.5 },
+        0.1,
+        1.0,
+        Envelope::Enclosing,
+    )
+    .unwrap();
+    let box_ = ObstacleShape::single(
+        Primitive::Cuboid {
+            half_extents: [0.3, 0.2, 0.4],
+        },
+        0.05,
+        2.0,
+        Envelope::Paper,
+    )
+    .unwrap();
     let poses = vec![
-        pose_from_parts(&Vector3::new(0.5, 1.3, 2.4), &rotation_from_euler_xyz(&Vector3::new(0.1, 0.2, 0.3))),
-        pose_from_parts(&Vector3::new(0.0, 4.1, 2.6), &rotation_from_euler_xyz(&Vector3::new(-0.4, 0.0, 0.9))),
-        pose_from_parts(&Vector3::new(2.0, -1.0, 4.0), &rotation_from_euler_xyz(&Vector3::new(0.7, -0.3, 0.2))),
+        pose_from_parts(
+            &Vector3::new(0.5, 1.3, 2.4),
+            &rotation_from_euler_xyz(&Vector3::new(0.1, 0.2, 0.3)),
+        ),
+        pose_from_parts(
+            &Vector3::new(0.0, 4.1, 2.6),
+            &rotation_from_euler_xyz(&Vector3::new(-0.4, 0.0, 0.9)),
+        ),
+        pose_from_parts(
+            &Vector3::new(2.0, -1.0, 4.0),
+            &rotation_from_euler_xyz(&Vector3::new(0.7, -0.3, 0.2)),
+        ),
     ];
     (vec![cyl, ball, box_], poses)
 }
 
-fn d_hat_min_at(arm: &Arm<7>, q: &SVector<f64, 7>, shapes: &[ObstacleShape], poses: &[Pose]) -> (f64, Option<Active>) {
+fn d_hat_min_at(
+    arm: &Arm<7>,
+    q: &SVector<f64, 7>,
+    shapes: &[ObstacleShape],
+    poses: &[Pose],
+) -> (f64, Option<Active>) {
     let mut planner = Planner::new();
-    let r = planner.step(arm, q, shapes, poses, &Vector6::zeros(), &PlannerSettings::default());
+    let r = planner.step(
+        arm,
+        q,
+        shapes,
+        poses,
+        &Vector6::zeros(),
+        &PlannerSettings::default(),
+    );
     (r.d_hat_min.unwrap(), r.active)
 }
 
@@ -141,7 +189,14 @@ fn no_obstacles_gives_no_gain_and_no_distance() {
     let arm = Arm::paper();
     let mut planner = Planner::new();
     let xdot = Vector6::new(0.01, 0.0, -0.02, 0.0, 0.01, 0.0);
-    let r = planner.step(&arm, &SVector::from([0.1; 7]), &[], &[], &xdot, &PlannerSettings::default());
+    let r = planner.step(
+        &arm,
+        &SVector::from([0.1; 7]),
+        &[],
+        &[],
+        &xdot,
+        &PlannerSettings::default(),
+    );
     assert_eq!(r.k, 0.0);
     assert_eq!(r.d_hat_min, None);
     assert_eq!(r.active, None);
@@ -156,9 +211,14 @@ fn joint_rate_limits_scale_uniformly() {
     let mut planner = Planner::new();
     let xdot = Vector6::new(0.5, -0.3, 0.2, 0.1, 0.0, 0.2);
     let q = SVector::from([0.3, 1.0, -0.2, -1.2, 0.4, -0.8, 1.0]);
-    let free = planner.step(&arm, &q, &[], &[], &xdot, &PlannerSettings::default()).qdot;
+    let free = planner
+        .step(&arm, &q, &[], &[], &xdot, &PlannerSettings::default())
+        .qdot;
     let limit = free.amax() / 4.0;
-    let settings = PlannerSettings { joint_rate_limits: Some(SVector::from([limit; 7])), ..PlannerSettings::default() };
+    let settings = PlannerSettings {
+        joint_rate_limits: Some(SVector::from([limit; 7])),
+        ..PlannerSettings::default()
+    };
     let r = planner.step(&arm, &q, &[], &[], &xdot, &settings);
     assert_relative_eq!(r.rate_scale, 0.25, epsilon = 1e-12);
     assert_relative_eq!(r.qdot, free * 0.25, epsilon = 1e-14);
@@ -168,7 +228,11 @@ fn joint_rate_limits_scale_uniformly() {
 #[test]
 fn sigma_min_matches_the_svd() {
     let arm = Arm::paper();
-    for q in [[0.1, 0.7, -0.3, -1.1, 0.5, -0.9, 1.2], [0.0, 1e-3, 0.0, -1.0, 0.0, 6e-4, 0.0], [2.0, -1.0, 0.5, 0.3, -2.0, 1.0, 0.1]] {
+    for q in [
+        [0.1, 0.7, -0.3, -1.1, 0.5, -0.9, 1.2],
+        [0.0, 1e-3, 0.0, -1.0, 0.0, 6e-4, 0.0],
+        [2.0, -1.0, 0.5, 0.3, -2.0, 1.0, 0.1],
+    ] {
         let j = arm.jacobian(&arm.frames(&SVector::from(q)));
         let svd_min = j.svd(false, false).singular_values.min();
         let (_, sigma_min, _) = pseudo_inverse_apply(&j, &Vector6::zeros(), &Singularity::EXACT);
@@ -183,11 +247,22 @@ fn near_a_singularity_damping_engages_and_rates_stay_finite() {
     let xdot = Vector6::new(0.05, 0.05, 0.0, 0.0, 0.0, 0.1);
     // Shoulder and wrist aligned (q2 = q6 = 0) with the elbow straight: a singular stretch.
     for q in [[0.0; 7], [0.0, 1e-7, 0.0, 0.0, 0.0, 1e-7, 0.0]] {
-        let r = planner.step(&arm, &SVector::from(q), &[], &[], &xdot, &PlannerSettings::default());
+        let r = planner.step(
+            &arm,
+            &SVector::from(q),
+            &[],
+            &[],
+            &xdot,
+            &PlannerSettings::default(),
+        );
         assert!(r.sigma_min < 0.02);
         assert!(r.damping > 0.0);
         assert!(r.qdot.iter().all(|v| v.is_finite()));
-        assert!(r.qdot.norm() < 100.0, "damped rates stay bounded: {}", r.qdot.norm());
+        assert!(
+            r.qdot.norm() < 100.0,
+            "damped rates stay bounded: {}",
+            r.qdot.norm()
+        );
     }
 }
 
@@ -196,7 +271,10 @@ fn damping_is_continuous_at_the_threshold() {
     let arm = Arm::paper();
     let j = arm.jacobian(&arm.frames(&SVector::from([0.1, 0.7, -0.3, -1.1, 0.5, -0.9, 1.2])));
     let (_, sigma, _) = pseudo_inverse_apply(&j, &Vector6::zeros(), &Singularity::EXACT);
-    let just_below = Singularity { sigma_threshold: sigma * (1.0 + 1e-9), max_damping: 0.05 };
+    let just_below = Singularity {
+        sigma_threshold: sigma * (1.0 + 1e-9),
+        max_damping: 0.05,
+    };
     let (_, _, mu) = pseudo_inverse_apply(&j, &Vector6::zeros(), &just_below);
     assert!(mu < 1e-5, "μ = {mu} just below the threshold");
 }
@@ -208,12 +286,34 @@ fn the_active_point_is_the_one_that_sees_the_obstacle() {
     let q = SVector::from([0.0, 1.15, 0.0, -1.47, 0.0, -0.87, 1.57]);
     let f = arm.frames(&q);
     let e1 = arm.key_point_position(&f, 2);
-    let ball = ObstacleShape::single(Primitive::Sphere { radius: 0.3 }, 0.1, 1.0, Envelope::Paper).unwrap();
-    let pose = Isometry3::from_parts(Translation3::from(e1 + Vector3::new(0.5, 0.0, 0.0)), Rotation3::identity().into());
+    let ball = ObstacleShape::single(Primitive::Sphere { radius: 0.3 }, 0.1, 1.0, Envelope::Paper)
+        .unwrap();
+    let pose = Isometry3::from_parts(
+        Translation3::from(e1 + Vector3::new(0.5, 0.0, 0.0)),
+        Rotation3::identity().into(),
+    );
     let mut planner = Planner::new();
-    let r = planner.step(&arm, &q, &[ball], &[pose], &Vector6::zeros(), &PlannerSettings::default());
-    assert_eq!(r.active, Some(Active { obstacle: 0, point: 2, primitive: 0 }));
+    let r = planner.step(
+        &arm,
+        &q,
+        &[ball],
+        &[pose],
+        &Vector6::zeros(),
+        &PlannerSettings::default(),
+    );
+    assert_eq!(
+        r.active,
+        Some(Active {
+            obstacle: 0,
+            point: 2,
+            primitive: 0
+        })
+    );
     assert!(r.k > 0.0);
     // S at E1 = (0.5/0.3)² − 1, minus the margin.
-    assert_relative_eq!(r.d_hat_min.unwrap(), (0.5f64 / 0.3).powi(2) - 1.0 - 0.1, epsilon = 1e-9);
+    assert_relative_eq!(
+        r.d_hat_min.unwrap(),
+        (0.5f64 / 0.3).powi(2) - 1.0 - 0.1,
+        epsilon = 1e-9
+    );
 }

@@ -1,0 +1,111 @@
+//! The 6×6 symmetric positive-definite algebra of the step: A = JJᵀ (+ μ²I).
+//!
+//! ```text
+//! A = L·Lᵀ (Cholesky),   A⁻¹ = L⁻ᵀ·L⁻¹,   J⁺·y = Jᵀ·(A⁻¹·y)
+//! λ_min(A) = 1 / λ_max(A⁻¹)   by power iteration on A⁻¹ with the Rayleigh quotient
+//! ```
+//!
+//! The explicit inverse turns every later use into a matrix–vector product (no sequential
+//! triangular solves), and power iteration on it costs one such product per iteration. The
+//! iteration starts from the previous call's eigenvector (a control loop moves little between
+//! ticks, so 2–3 iterations suffice there) and stops when the Rayleigh quotient changes by less
+//! than 1e-13 relative (or after 500 iterations, when the two smallest eigenvalues nearly coincide
+//! and any vector of their plane is as good).
+
+// Index loops mirror the textbook formulas (L[i][k]·L[j][k]); iterators would hide the triangle.
+#![allow(clippy::needless_range_loop)]
+
+pub(super) type M6 = [[f64; 6]; 6];
+
+/// A⁻¹ through the Cholesky factor, or `None` when A is not positive definite to rounding.
+pub(super) fn inverse(a: &M6) -> Option<M6> {
+    let mut l = [[0.0; 6]; 6];
+    let mut inv_diag = [0.0; 6];
+    for j in 0..6 {
+        let mut d = a[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let d = d.sqrt();
+        l[j][j] = d;
+        inv_diag[j] = 1.0 / d;
+        for i in j + 1..6 {
+            let mut s = a[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s * inv_diag[j];
+        }
+    }
+    // L⁻¹ (lower triangular), column by column.
+    let mut li = [[0.0; 6]; 6];
+    for c in 0..6 {
+        li[c][c] = inv_diag[c];
+        for i in c + 1..6 {
+            let mut s = 0.0;
+            for k in c..i {
+                s -= l[i][k] * li[k][c];
+            }
+            li[i][c] = s * inv_diag[i];
+        }
+    }
+    // A⁻¹ = L⁻ᵀ·L⁻¹ (symmetric).
+    let mut b = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..=i {
+            let mut s = 0.0;
+            for k in i..6 {
+                s += li[k][i] * li[k][j];
+            }
+            b[i][j] = s;
+            b[j][i] = s;
+        }
+    }
+    Some(b)
+}
+
+/// B·x.
+#[inline(always)]
+pub(super) fn mul(b: &M6, x: &[f64; 6]) -> [f64; 6] {
+    std::array::from_fn(|i| {
+        let row = &b[i];
+        row[0] * x[0]
+            + row[1] * x[1]
+            + row[2] * x[2]
+            + row[3] * x[3]
+            + row[4] * x[4]
+            + row[5] * x[5]
+    })
+}
+
+/// The largest eigenvalue of the SPD matrix `b`, by power iteration from the unit vector `warm`,
+/// which is left holding the eigenvector.
+pub(super) fn largest_eigenvalue(b: &M6, warm: &mut [f64; 6]) -> f64 {
+    let mut x = *warm;
+    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(norm > 0.0 && norm.is_finite()) {
+        x = [1.0 / 6f64.sqrt(); 6];
+    } else {
+        x.iter_mut().for_each(|v| *v /= norm);
+    }
+    let mut previous = f64::INFINITY;
+    let mut rayleigh = 0.0;
+    for _ in 0..500 {
+        let y = mul(b, &x);
+        rayleigh = (0..6).map(|i| x[i] * y[i]).sum::<f64>();
+        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            break;
+        }
+        x = y.map(|v| v / norm);
+        if (rayleigh - previous).abs() <= 1e-13 * rayleigh.abs() {
+            break;
+        }
+        previous = rayleigh;
+    }
+    *warm = x;
+    rayleigh
+}
