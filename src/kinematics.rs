@@ -28,6 +28,8 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+pub mod free_floating;
+
 /// One revolute joint's standard DH row. Lengths in metres, angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DhRow {
