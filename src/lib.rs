@@ -7,11 +7,13 @@
 //! `planner`) knows nothing of HTTP, JSON transport, clocks or threads.
 //!
 //! - [`frames`]: poses, twists, rotations, Euler X-Y-Z / Z-Y-X, the rate map N(ψ), prediction.
-//! - [`kinematics`]: DH chain, FK of every frame, tool Jacobian, key points and their Jacobians.
+//! - [`kinematics`]: DH chain, FK of every frame, tool Jacobian, key points and their Jacobians;
+//!   [`kinematics::free_floating`]: mass properties, momentum matrices, generalised Jacobian J_g.
 //! - [`geometry`]: superquadric primitives (S and ∇S), envelopes, obstacles as rigid bodies,
 //!   true solids and exact Euclidean clearance (parry3d).
 //! - [`planner`]: pseudo-distances, objective and gradient, adaptive gain, the step.
 //! - [`probe`]: the `nullspace probe` contract (reference-vector cases in, every intermediate out).
+//! - [`probe_free_floating`]: the same for free-floating files (mass properties in; H_b, H_bm, J_g… out).
 #![warn(missing_docs)]
 
 pub mod frames;
@@ -19,3 +21,4 @@ pub mod geometry;
 pub mod kinematics;
 pub mod planner;
 pub mod probe;
+pub mod probe_free_floating;

@@ -44,15 +44,15 @@ pub enum ProbeError {
     },
 }
 
-fn field_err(field: &str, reason: &str) -> ProbeError {
+pub(crate) fn field_err(field: &str, reason: &str) -> ProbeError {
     ProbeError::Field { field: field.to_string(), reason: reason.to_string() }
 }
 
-fn get<'a>(v: &'a Value, key: &str, path: &str) -> Result<&'a Value, ProbeError> {
+pub(crate) fn get<'a>(v: &'a Value, key: &str, path: &str) -> Result<&'a Value, ProbeError> {
     v.get(key).ok_or_else(|| field_err(&format!("{path}.{key}"), "missing"))
 }
 
-fn number(v: &Value, path: &str) -> Result<f64, ProbeError> {
+pub(crate) fn number(v: &Value, path: &str) -> Result<f64, ProbeError> {
     let x = v.as_f64().ok_or_else(|| field_err(path, "must be a number"))?;
     if !x.is_finite() {
         return Err(field_err(path, "must be finite"));
@@ -65,7 +65,7 @@ fn numbers(v: &Value, path: &str) -> Result<Vec<f64>, ProbeError> {
     arr.iter().enumerate().map(|(i, x)| number(x, &format!("{path}[{i}]"))).collect()
 }
 
-fn fixed<const K: usize>(v: &Value, path: &str) -> Result<[f64; K], ProbeError> {
+pub(crate) fn fixed<const K: usize>(v: &Value, path: &str) -> Result<[f64; K], ProbeError> {
     let xs = numbers(v, path)?;
     xs.try_into().map_err(|xs: Vec<f64>| field_err(path, &format!("must have {K} numbers, got {}", xs.len())))
 }
@@ -243,6 +243,9 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
 /// Evaluate every case of a probe file: `{"cases": [{"id", "outputs"}]}`.
 pub fn probe(text: &str) -> Result<Value, ProbeError> {
     let root: Value = serde_json::from_str(text)?;
+    if crate::probe_free_floating::is_free_floating(&root) {
+        return crate::probe_free_floating::probe_free_floating(&root);
+    }
     let meta = get(&root, "meta", "")?;
     let cases = get(&root, "cases", "")?.as_array().ok_or_else(|| field_err("cases", "must be an array"))?;
     let mut out = Vec::with_capacity(cases.len());
