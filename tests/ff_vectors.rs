@@ -75,7 +75,7 @@ fn probe_reproduces_every_free_floating_vector() {
         for (k, key) in keys.iter().enumerate() {
             let err = rel_err(&out["outputs"][key], &case["expected"][key]);
             worst[k] = worst[k].max(err);
-            if !(err <= TOLERANCE) {
+            if err.is_nan() || err > TOLERANCE {
                 failures.push(format!("case {}: {key} error {err:e}", case["id"]));
             }
         }

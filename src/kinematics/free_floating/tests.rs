@@ -95,7 +95,7 @@ impl Rng {
 
 /// The paper's defaults or a random physical model, by seed.
 fn model_for(seed: u64, rng: &mut Rng) -> FreeFloatingModel<7> {
-    if seed % 3 == 0 {
+    if seed.is_multiple_of(3) {
         FreeFloatingModel::paper_default()
     } else {
         rng.model()
@@ -271,7 +271,9 @@ impl State {
 /// The base twist comes from the momentum route, so the simulation does not share H_b, H_bm with
 /// the J_g under test.
 fn rate(model: &FreeFloatingModel<7>, arm: &Arm<7>, s: &State, qdot: &SVector<f64, 7>) -> State {
-    let (_, base_map) = model.generalized_jacobian_by_momentum(arm, &s.pose(), &s.q).unwrap();
+    let (_, base_map) = model
+        .generalized_jacobian_by_momentum(arm, &s.pose(), &s.q)
+        .unwrap();
     let t0 = base_map * qdot;
     let w = Quaternion::new(0.0, t0[3], t0[4], t0[5]);
     let dq = w * Quaternion::from(s.quat) * 0.5;
