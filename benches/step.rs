@@ -2,7 +2,7 @@
 //! N = 1 … 1000 obstacles of the paper's integer-exponent shapes, over random configurations.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector6};
 use nullspace::geometry::{Envelope, ObstacleShape, Primitive};
 use nullspace::kinematics::Arm;
 use nullspace::planner::{Planner, PlannerSettings};
@@ -126,7 +126,26 @@ fn bench_step(c: &mut Criterion) {
         });
     }
     group.finish();
-    let _ = Vector3::<f64>::zeros();
+
+    // The same step along a smooth trajectory (a control loop: q moves by ≤ 1 mrad per tick), where
+    // σ_min's power iteration starts from the previous eigenvector.
+    let mut group = c.benchmark_group("step_trajectory");
+    for n in [2usize, 100] {
+        let (shapes, poses) = obstacles(&mut rng, n);
+        let mut planner = Planner::new();
+        let q0 = SVector::<f64, 7>::from([0.0, 1.15, 0.0, -1.47, 0.0, -0.87, 1.57]);
+        let mut tick = 0u32;
+        group.bench_with_input(BenchmarkId::new("obstacles", n), &n, |b, _| {
+            b.iter(|| {
+                tick = tick.wrapping_add(1);
+                let phase = f64::from(tick % 10_000) * 1e-3;
+                let q = q0 + SVector::<f64, 7>::from_fn(|i, _| 0.3 * (phase + i as f64).sin());
+                let r = planner.step(&arm, black_box(&q), &shapes, &poses, &xdot, &settings);
+                black_box(r.qdot);
+            })
+        });
+    }
+    group.finish();
 }
 
 criterion_group!(benches, bench_fk, bench_step);

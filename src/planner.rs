@@ -27,7 +27,7 @@ use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
 use crate::frames::Pose;
 use crate::geometry::ObstacleShape;
-use crate::geometry::batch::{BatchScratch, PointsSoa, min_value_at_points};
+use crate::geometry::batch::{PointsSoa, min_value_at_points};
 use crate::kinematics::{Arm, Frames, Jacobian};
 
 /// How the pseudo-inverse behaves near singularities.
@@ -175,7 +175,6 @@ pub fn pseudo_distances<const N: usize>(
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],
     report: &mut StepReport<N>,
-    scratch: &mut BatchScratch,
 ) {
     report.d_tilde.clear();
     report.d_hat.clear();
@@ -190,7 +189,6 @@ pub fn pseudo_distances<const N: usize>(
             rotation.matrix(),
             &pose.translation.vector,
             key_points,
-            scratch,
         );
         let d_tilde = m.value - shape.margin;
         let d_hat = d_tilde / shape.weight;
@@ -325,7 +323,6 @@ pub struct Planner<const N: usize> {
     /// Eigenvector of (JJᵀ)⁻¹ for σ_min at the last step (warm start of the next).
     sigma_vector: [f64; 6],
     points: PointsSoa,
-    scratch: BatchScratch,
 }
 
 impl<const N: usize> Default for Planner<N> {
@@ -334,7 +331,6 @@ impl<const N: usize> Default for Planner<N> {
             report: StepReport::default(),
             sigma_vector: SIGMA_START,
             points: PointsSoa::default(),
-            scratch: BatchScratch::default(),
         }
     }
 }
@@ -366,13 +362,7 @@ impl<const N: usize> Planner<N> {
         report.jacobian = arm.jacobian(&report.frames);
         arm.key_point_positions(&report.frames, &mut report.key_points);
         self.points.fill(&report.key_points);
-        pseudo_distances(
-            &self.points,
-            shapes,
-            poses_base_body,
-            report,
-            &mut self.scratch,
-        );
+        pseudo_distances(&self.points, shapes, poses_base_body, report);
 
         report.grad_h = SVector::zeros();
         report.k = 0.0;

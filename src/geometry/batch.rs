@@ -1,7 +1,8 @@
 //! The hot loop of the pseudo-distance: one obstacle's S at many points at once.
 //!
-//! Points are kept as separate x, y, z arrays ("structure of arrays") so that each stage below is a
-//! straight loop over points that the compiler turns into SIMD:
+//! Points are packed in chunks of [`LANES`] (x, y, z arrays per chunk; the last chunk padded by
+//! repeating the last point, which can never win: ties go to the first index). For every chunk all
+//! stages run in registers, each a fixed-width loop that the compiler turns into SIMD:
 //!
 //! ```text
 //! x_body = Rᵀ(p − c)                        (the obstacle's predicted pose)
@@ -10,66 +11,62 @@
 //! min over primitives, then over points; ties to the first point, then the first primitive
 //! ```
 //!
-//! Exponents 2, 4, 6 and 8 (every shape of the paper) get loops with the power unrolled; other
-//! integers use `powi`, non-integers `powf` — a slower path that the integer shapes never pay for.
-//! On x86-64 the kernel is compiled twice, once for AVX2 and once for the baseline (SSE2), and the
-//! AVX2 build is chosen at run time when the processor has it. Rust never contracts a·b + c into an
-//! FMA on its own, and both builds evaluate the same expressions in the same order, so they give the
-//! same bits — and the same bits as the scalar [`ObstacleShape::value`].
+//! Exponents 2, 4, 6 and 8 (every shape of the paper) are unrolled products; other integers use
+//! `powi`, non-integers `powf` — a slower path that the integer shapes never pay for. On x86-64 the
+//! kernel is compiled twice, for AVX2 and for the baseline (SSE2), and the AVX2 build is chosen at
+//! run time when the processor has it. Rust never contracts a·b + c into an FMA on its own and both
+//! builds evaluate the same expressions in the same order, so they give the same bits — the same as
+//! the scalar [`ObstacleShape::value`].
 
 use nalgebra::{Matrix3, Vector3};
 
 use super::{CONE_APEX_SENTINEL, Implicit, ObstacleShape, TERM_CAP, cone_value, power};
 
-/// Points as x, y, z arrays, reused between calls.
+/// Points per chunk (four f64 fill one AVX2 register).
+pub const LANES: usize = 4;
+
+type Lanes = [f64; LANES];
+
+/// One chunk of points.
+#[derive(Debug, Clone, Copy, Default)]
+struct Chunk {
+    x: Lanes,
+    y: Lanes,
+    z: Lanes,
+}
+
+/// Points packed for the kernel, reused between calls (no allocation once sized).
 #[derive(Debug, Clone, Default)]
 pub struct PointsSoa {
-    /// x coordinates.
-    pub x: Vec<f64>,
-    /// y coordinates.
-    pub y: Vec<f64>,
-    /// z coordinates.
-    pub z: Vec<f64>,
+    chunks: Vec<Chunk>,
+    len: usize,
 }
 
 impl PointsSoa {
     /// Replace the contents with `points`.
     pub fn fill(&mut self, points: &[Vector3<f64>]) {
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
-        for p in points {
-            self.x.push(p.x);
-            self.y.push(p.y);
-            self.z.push(p.z);
+        self.len = points.len();
+        self.chunks.clear();
+        let Some(last) = points.last() else { return };
+        for group in points.chunks(LANES) {
+            let at = |k: usize| group.get(k).unwrap_or(last);
+            self.chunks.push(Chunk {
+                x: std::array::from_fn(|k| at(k).x),
+                y: std::array::from_fn(|k| at(k).y),
+                z: std::array::from_fn(|k| at(k).z),
+            });
         }
     }
 
     /// Number of points.
     pub fn len(&self) -> usize {
-        self.x.len()
+        self.len
     }
 
     /// Whether there are no points.
     pub fn is_empty(&self) -> bool {
-        self.x.is_empty()
+        self.len == 0
     }
-
-    fn resize(&mut self, n: usize) {
-        self.x.resize(n, 0.0);
-        self.y.resize(n, 0.0);
-        self.z.resize(n, 0.0);
-    }
-}
-
-/// Scratch buffers of the kernel (reused; no allocation once sized).
-#[derive(Debug, Clone, Default)]
-pub struct BatchScratch {
-    body: PointsSoa,
-    prim: PointsSoa,
-    s: Vec<f64>,
-    best: Vec<f64>,
-    best_prim: Vec<u32>,
 }
 
 /// The minimum of an obstacle's S over points: value, point index, primitive index.
@@ -84,21 +81,21 @@ pub struct MinValue {
 }
 
 /// min over points and primitives of S for `shape` at pose (`rotation`, `position`) (base frame).
+/// With no points the value is +∞.
 pub fn min_value_at_points(
     shape: &ObstacleShape,
     rotation: &Matrix3<f64>,
     position: &Vector3<f64>,
     points: &PointsSoa,
-    scratch: &mut BatchScratch,
 ) -> MinValue {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2 (checked just above).
-            return unsafe { min_value_avx2(shape, rotation, position, points, scratch) };
+            return unsafe { min_value_avx2(shape, rotation, position, points) };
         }
     }
-    min_value_kernel(shape, rotation, position, points, scratch)
+    min_value_kernel(shape, rotation, position, points)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -108,53 +105,44 @@ unsafe fn min_value_avx2(
     rotation: &Matrix3<f64>,
     position: &Vector3<f64>,
     points: &PointsSoa,
-    scratch: &mut BatchScratch,
 ) -> MinValue {
-    min_value_kernel(shape, rotation, position, points, scratch)
+    min_value_kernel(shape, rotation, position, points)
 }
 
-/// out = Rᵀ(p − c) for every point.
+/// Rᵀ(p − c) for every lane.
 #[inline(always)]
-fn transform_into(r: &Matrix3<f64>, c: &Vector3<f64>, input: &PointsSoa, out: &mut PointsSoa) {
-    let n = input.len();
-    out.resize(n);
-    let (r00, r10, r20) = (r[(0, 0)], r[(1, 0)], r[(2, 0)]);
-    let (r01, r11, r21) = (r[(0, 1)], r[(1, 1)], r[(2, 1)]);
-    let (r02, r12, r22) = (r[(0, 2)], r[(1, 2)], r[(2, 2)]);
-    let (xs, ys, zs) = (&input.x[..n], &input.y[..n], &input.z[..n]);
-    let (ox, oy, oz) = (&mut out.x[..n], &mut out.y[..n], &mut out.z[..n]);
-    for k in 0..n {
-        let (dx, dy, dz) = (xs[k] - c.x, ys[k] - c.y, zs[k] - c.z);
-        ox[k] = r00 * dx + r10 * dy + r20 * dz;
-        oy[k] = r01 * dx + r11 * dy + r21 * dz;
-        oz[k] = r02 * dx + r12 * dy + r22 * dz;
+fn transform(r: &Matrix3<f64>, c: &Vector3<f64>, p: &Chunk) -> Chunk {
+    let mut out = Chunk::default();
+    for k in 0..LANES {
+        let (dx, dy, dz) = (p.x[k] - c.x, p.y[k] - c.y, p.z[k] - c.z);
+        out.x[k] = r[(0, 0)] * dx + r[(1, 0)] * dy + r[(2, 0)] * dz;
+        out.y[k] = r[(0, 1)] * dx + r[(1, 1)] * dy + r[(2, 1)] * dz;
+        out.z[k] = r[(0, 2)] * dx + r[(1, 2)] * dy + r[(2, 2)] * dz;
     }
+    out
 }
 
-/// s += |u·inv_h|^e (clamped), for every point.
+/// s += |u·inv_h|^e (clamped) for every lane.
 #[inline(always)]
-fn add_term(s: &mut [f64], coord: &[f64], inv_h: f64, e: f64, cap: f64) {
-    let n = s.len();
-    let coord = &coord[..n];
+fn add_term(s: &mut Lanes, coord: &Lanes, inv_h: f64, e: f64, cap: f64) {
     macro_rules! lanes {
-        (|$a:ident| $body:expr) => {
-            for k in 0..n {
-                let $a = (coord[k] * inv_h).abs().min(cap);
-                s[k] += $body;
+        ($e:expr) => {
+            for k in 0..LANES {
+                s[k] += power((coord[k] * inv_h).abs().min(cap), $e);
             }
         };
     }
-    // One loop per exponent, so that each is a straight SIMD loop; `power` is the scalar path's formula.
+    // One loop per exponent so that each is straight SIMD code with the power unrolled.
     if e == 2.0 {
-        lanes!(|a| power(a, 2.0))
+        lanes!(2.0)
     } else if e == 4.0 {
-        lanes!(|a| power(a, 4.0))
+        lanes!(4.0)
     } else if e == 6.0 {
-        lanes!(|a| power(a, 6.0))
+        lanes!(6.0)
     } else if e == 8.0 {
-        lanes!(|a| power(a, 8.0))
+        lanes!(8.0)
     } else {
-        lanes!(|a| power(a, e))
+        lanes!(e)
     }
 }
 
@@ -164,96 +152,168 @@ fn min_value_kernel(
     rotation: &Matrix3<f64>,
     position: &Vector3<f64>,
     points: &PointsSoa,
-    scratch: &mut BatchScratch,
 ) -> MinValue {
-    let n = points.len();
-    let BatchScratch {
-        body,
-        prim,
-        s,
-        best,
-        best_prim,
-    } = scratch;
-    transform_into(rotation, position, points, body);
-    best.clear();
-    best.resize(n, f64::INFINITY);
-    best_prim.clear();
-    best_prim.resize(n, 0);
-    s.resize(n, 0.0);
-    for (j, placed) in shape.primitives().iter().enumerate() {
-        let local: &PointsSoa = if placed.identity {
-            body
-        } else {
-            transform_into(
-                &placed.rotation_body_primitive,
-                &placed.pose_body_primitive.translation.vector,
-                body,
-                prim,
-            );
-            prim
-        };
-        let s = &mut s[..n];
-        match placed.implicit {
-            Implicit::Superquadric { inv_h, exponents } => {
-                s.fill(-1.0);
-                add_term(
-                    s,
-                    &local.x,
-                    inv_h[0],
-                    exponents[0].value(),
-                    exponents[0].cap,
-                );
-                add_term(
-                    s,
-                    &local.y,
-                    inv_h[1],
-                    exponents[1].value(),
-                    exponents[1].cap,
-                );
-                add_term(
-                    s,
-                    &local.z,
-                    inv_h[2],
-                    exponents[2].value(),
-                    exponents[2].cap,
-                );
-            }
-            Implicit::Cone {
-                r_mid,
-                slope,
-                radial_scale,
-                inv_c,
-            } => {
-                let cap8 = TERM_CAP.powf(0.125);
-                let (xs, ys, zs) = (&local.x[..n], &local.y[..n], &local.z[..n]);
-                for k in 0..n {
-                    let (r, value) =
-                        cone_value(xs[k], ys[k], zs[k], r_mid, slope, radial_scale, inv_c, cap8);
-                    s[k] = if r > 0.0 { value } else { CONE_APEX_SENTINEL };
-                }
-            }
-        }
-        let j = j as u32;
-        let (best, best_prim) = (&mut best[..n], &mut best_prim[..n]);
-        for k in 0..n {
-            let better = s[k] < best[k];
-            best[k] = if better { s[k] } else { best[k] };
-            best_prim[k] = if better { j } else { best_prim[k] };
-        }
-    }
     let mut out = MinValue {
         value: f64::INFINITY,
         point: 0,
         primitive: 0,
     };
-    for k in 0..n {
-        if best[k] < out.value {
-            out = MinValue {
-                value: best[k],
-                point: k,
-                primitive: best_prim[k] as usize,
+    let cap8 = TERM_CAP.powf(0.125);
+    for (chunk_index, chunk) in points.chunks.iter().enumerate() {
+        let body = transform(rotation, position, chunk);
+        let mut best: Lanes = [f64::INFINITY; LANES];
+        let mut best_prim: Lanes = [0.0; LANES];
+        for (j, placed) in shape.primitives().iter().enumerate() {
+            let local = if placed.identity {
+                body
+            } else {
+                transform(
+                    &placed.rotation_body_primitive,
+                    &placed.pose_body_primitive.translation.vector,
+                    &body,
+                )
             };
+            let mut s: Lanes = [-1.0; LANES];
+            match placed.implicit {
+                Implicit::Superquadric { inv_h, exponents } => {
+                    add_term(
+                        &mut s,
+                        &local.x,
+                        inv_h[0],
+                        exponents[0].value(),
+                        exponents[0].cap,
+                    );
+                    add_term(
+                        &mut s,
+                        &local.y,
+                        inv_h[1],
+                        exponents[1].value(),
+                        exponents[1].cap,
+                    );
+                    add_term(
+                        &mut s,
+                        &local.z,
+                        inv_h[2],
+                        exponents[2].value(),
+                        exponents[2].cap,
+                    );
+                }
+                Implicit::Cone {
+                    r_mid,
+                    slope,
+                    radial_scale,
+                    inv_c,
+                } => {
+                    for k in 0..LANES {
+                        let (r, value) = cone_value(
+                            local.x[k],
+                            local.y[k],
+                            local.z[k],
+                            r_mid,
+                            slope,
+                            radial_scale,
+                            inv_c,
+                            cap8,
+                        );
+                        s[k] = if r > 0.0 { value } else { CONE_APEX_SENTINEL };
+                    }
+                }
+            }
+            let j = j as f64;
+            for k in 0..LANES {
+                let better = s[k] < best[k];
+                best[k] = if better { s[k] } else { best[k] };
+                best_prim[k] = if better { j } else { best_prim[k] };
+            }
+        }
+        for k in 0..LANES {
+            if best[k] < out.value {
+                out = MinValue {
+                    value: best[k],
+                    point: chunk_index * LANES + k,
+                    primitive: best_prim[k] as usize,
+                };
+            }
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Envelope, Primitive};
+    use nalgebra::{Isometry3, Rotation3};
+
+    #[test]
+    fn the_kernel_agrees_with_the_scalar_path_to_the_bit() {
+        let shape = ObstacleShape::new(
+            &[
+                (
+                    Primitive::Cylinder {
+                        radius: 0.3,
+                        half_height: 0.4,
+                    },
+                    Isometry3::identity(),
+                ),
+                (
+                    Primitive::TruncatedCone {
+                        r_mid: 0.2,
+                        slope: -0.2,
+                        half_height: 0.3,
+                    },
+                    Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(0.1, 0.0, 0.0)),
+                ),
+                (
+                    Primitive::Superquadric {
+                        semi_axes: [0.2, 0.3, 0.1],
+                        half_exponents: [1.5, 1.25, 3.0],
+                    },
+                    Isometry3::translation(0.3, 0.0, 0.0),
+                ),
+            ],
+            0.1,
+            1.0,
+            Envelope::Enclosing,
+        )
+        .unwrap();
+        let rotation = Rotation3::from_euler_angles(0.3, -0.2, 0.9).into_inner();
+        let position = Vector3::new(0.2, -0.1, 0.4);
+        for n in 1..=13 {
+            let pts: Vec<Vector3<f64>> = (0..n)
+                .map(|k| {
+                    Vector3::new(
+                        (k as f64 * 0.7).sin(),
+                        (k as f64 * 1.3).cos(),
+                        0.1 * k as f64,
+                    )
+                })
+                .collect();
+            let mut soa = PointsSoa::default();
+            soa.fill(&pts);
+            let got = min_value_at_points(&shape, &rotation, &position, &soa);
+            let mut want = MinValue {
+                value: f64::INFINITY,
+                point: 0,
+                primitive: 0,
+            };
+            for (k, p) in pts.iter().enumerate() {
+                let (s, j) = shape.value(&rotation.tr_mul(&(p - position)));
+                if s < want.value {
+                    want = MinValue {
+                        value: s,
+                        point: k,
+                        primitive: j,
+                    };
+                }
+            }
+            assert_eq!(got, want, "{n} points");
+            assert_eq!(min_value_kernel(&shape, &rotation, &position, &soa), want);
+        }
+        let empty = PointsSoa::default();
+        assert_eq!(
+            min_value_at_points(&shape, &rotation, &position, &empty).value,
+            f64::INFINITY
+        );
+    }
 }

@@ -2,14 +2,14 @@
 //!
 //! ```text
 //! A = L·Lᵀ (Cholesky),   A⁻¹ = L⁻ᵀ·L⁻¹,   J⁺·y = Jᵀ·(A⁻¹·y)
-//! λ_min(A) = 1 / λ_max(A⁻¹)   by power iteration on A⁻¹ with the Rayleigh quotient
+//! λ_min(A) = 1 / λ_max(A⁻¹)   by power iteration on A⁻² with the Rayleigh quotient
 //! ```
 //!
 //! The explicit inverse turns every later use into a matrix–vector product (no sequential
 //! triangular solves), and power iteration on it costs one such product per iteration. The
 //! iteration starts from the previous call's eigenvector (a control loop moves little between
 //! ticks, so 2–3 iterations suffice there) and stops when the Rayleigh quotient changes by less
-//! than 1e-13 relative (or after 500 iterations, when the two smallest eigenvalues nearly coincide
+//! than 1e-13 relative (or after 250 iterations of A⁻², when the two smallest eigenvalues nearly coincide
 //! and any vector of their plane is as good).
 
 // Index loops mirror the textbook formulas (L[i][k]·L[j][k]); iterators would hide the triangle.
@@ -81,31 +81,51 @@ pub(super) fn mul(b: &M6, x: &[f64; 6]) -> [f64; 6] {
     })
 }
 
+#[inline(always)]
+fn dot(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+}
+
+/// B·B for a symmetric B (the result is symmetric; 21 entries computed).
+fn square(b: &M6) -> M6 {
+    let mut c = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..=i {
+            let v = dot(&b[i], &b[j]);
+            c[i][j] = v;
+            c[j][i] = v;
+        }
+    }
+    c
+}
+
 /// The largest eigenvalue of the SPD matrix `b`, by power iteration from the unit vector `warm`,
-/// which is left holding the eigenvector.
+/// which is left holding the eigenvector. The iteration runs on B² (so each product gains the
+/// square of the eigenvalue ratio) and the value is B's Rayleigh quotient at the final vector.
 pub(super) fn largest_eigenvalue(b: &M6, warm: &mut [f64; 6]) -> f64 {
+    let c = square(b);
     let mut x = *warm;
-    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let norm = dot(&x, &x).sqrt();
     if !(norm > 0.0 && norm.is_finite()) {
         x = [1.0 / 6f64.sqrt(); 6];
     } else {
         x.iter_mut().for_each(|v| *v /= norm);
     }
     let mut previous = f64::INFINITY;
-    let mut rayleigh = 0.0;
-    for _ in 0..500 {
-        let y = mul(b, &x);
-        rayleigh = (0..6).map(|i| x[i] * y[i]).sum::<f64>();
-        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    for _ in 0..250 {
+        let y = mul(&c, &x);
+        // Rayleigh quotient of B² at the unit vector x.
+        let rayleigh = dot(&x, &y);
+        let norm = dot(&y, &y).sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
             break;
         }
         x = y.map(|v| v / norm);
-        if (rayleigh - previous).abs() <= 1e-13 * rayleigh.abs() {
+        if (rayleigh - previous).abs() <= 2e-13 * rayleigh.abs() {
             break;
         }
         previous = rayleigh;
     }
     *warm = x;
-    rayleigh
+    dot(&x, &mul(b, &x))
 }
