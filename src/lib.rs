@@ -11,6 +11,7 @@
 //! - [`geometry`]: superquadric primitives (S and ∇S), envelopes, obstacles as rigid bodies,
 //!   true solids and exact Euclidean clearance (parry3d).
 //! - [`planner`]: pseudo-distances, objective and gradient, adaptive gain, the step.
+//! - [`sim`]: scenarios, motion models, the stepping loop, Frames, traces and figures.
 //! - [`probe`]: the `nullspace probe` contract (reference-vector cases in, every intermediate out).
 #![warn(missing_docs)]
 
@@ -19,3 +20,4 @@ pub mod geometry;
 pub mod kinematics;
 pub mod planner;
 pub mod probe;
+pub mod sim;

@@ -1,0 +1,209 @@
+//! The Frame: what one control period reports (DESIGN §3), a WebSocket message and a JSON Lines row.
+//!
+//! Maps keyed by obstacle id are ordered Vecs serialised as JSON objects in scenario order
+//! ([`IdMap`]); names are shared `Arc<str>`, so filling a Frame allocates nothing once warmed up.
+
+use std::fmt;
+use std::sync::Arc;
+
+use serde::de::{MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use super::scenario::PoseSpec;
+
+macro_rules! shared_name {
+    ($(#[$m:meta])* $name:ident) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub struct $name(pub Arc<str>);
+
+        impl $name {
+            /// The name as a string slice.
+            pub fn as_str(&self) -> &str {
+                &self.0
+            }
+        }
+
+        impl From<&str> for $name {
+            fn from(s: &str) -> Self {
+                Self(Arc::from(s))
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(&self.0)
+            }
+        }
+
+        impl Serialize for $name {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(&self.0)
+            }
+        }
+
+        impl<'de> Deserialize<'de> for $name {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let s = String::deserialize(d)?;
+                Ok(Self(Arc::from(s)))
+            }
+        }
+    };
+}
+
+shared_name!(
+    /// An obstacle's id (unique in a simulation; `[A-Za-z0-9_.-]{1,64}`).
+    ObstacleId
+);
+shared_name!(
+    /// The name of a key point (`W`, `M1`, `S-E1@0.250`) or of a link segment (`S-E1`).
+    Label
+);
+
+/// A map from obstacle id to a value, in scenario order; a JSON object on the wire.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdMap<T>(pub Vec<(ObstacleId, T)>);
+
+impl<T> Default for IdMap<T> {
+    fn default() -> Self {
+        Self(Vec::new())
+    }
+}
+
+impl<T> IdMap<T> {
+    /// The value of `id`, if present.
+    pub fn get(&self, id: &str) -> Option<&T> {
+        self.0.iter().find(|(k, _)| k.as_str() == id).map(|(_, v)| v)
+    }
+
+    /// Entries in order.
+    pub fn iter(&self) -> impl Iterator<Item = (&ObstacleId, &T)> {
+        self.0.iter().map(|(k, v)| (k, v))
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether it has no entries.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl<T: Serialize> Serialize for IdMap<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k.as_str(), v)))
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for IdMap<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = IdMap<T>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an object keyed by obstacle id")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = map.next_entry::<String, T>()? {
+                    out.push((ObstacleId(Arc::from(k)), v));
+                }
+                Ok(IdMap(out))
+            }
+        }
+        d.deserialize_map(V(std::marker::PhantomData))
+    }
+}
+
+/// The active pair of the objective: the obstacle with the least d̂ and its closest key point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActivePoint {
+    /// Obstacle id.
+    pub obstacle: ObstacleId,
+    /// Key point name.
+    pub key_point: Label,
+}
+
+/// Norms of the tracking error.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EeError {
+    /// |p_target − p_ee|, m.
+    pub position: f64,
+    /// |log(R_target·R_eeᵀ)|, rad.
+    pub rotation: f64,
+}
+
+/// One control period. `q`, `ee`, `obstacles` and `clearance` are the state at time `t`; `qdot`,
+/// `d_hat`, `d_min`, `active` and `k` are the planner's decision at `t`, taken against the
+/// obstacles predicted to `t + Δt` (DESIGN §2, paper 26–29). No field is ever NaN.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// Time, s.
+    pub t: f64,
+    /// Index of the control period (t = step·Δt).
+    pub step: u64,
+    /// Θ, rad.
+    pub q: [f64; 7],
+    /// Θ̇, rad/s.
+    pub qdot: [f64; 7],
+    /// d̂ per obstacle (against the predicted poses).
+    pub d_hat: IdMap<f64>,
+    /// d̂_min; null without obstacles.
+    pub d_min: Option<f64>,
+    /// Active obstacle and key point; null without obstacles.
+    pub active: Option<ActivePoint>,
+    /// The adaptive gain k [36].
+    pub k: f64,
+    /// Exact clearance per obstacle between the link capsules and the true solids, m (values at or
+    /// above `planner.clearance_range` are broad-phase lower bounds).
+    pub clearance: IdMap<f64>,
+    /// Per obstacle: the key point closest in the pseudo-distance sense.
+    pub d_hat_point: IdMap<Label>,
+    /// Per obstacle: the link segment of the least clearance.
+    pub clearance_link: IdMap<Label>,
+    /// End-effector pose.
+    pub ee: PoseSpec,
+    /// Target pose.
+    pub target: PoseSpec,
+    /// Tracking error norms.
+    pub ee_error: EeError,
+    /// Obstacle poses at t.
+    pub obstacles: IdMap<PoseSpec>,
+    /// Clearance ≤ 0 or d̂_min ≤ 0.
+    pub alarm: bool,
+    /// σ_min of the tool Jacobian.
+    pub sigma_min: f64,
+    /// Damping μ of the pseudo-inverse (0 = exact).
+    pub damping: f64,
+    /// Factor (≤ 1) applied to Θ̇ for the joint-rate limits.
+    pub rate_scale: f64,
+}
+
+impl Default for Frame {
+    fn default() -> Self {
+        Self {
+            t: 0.0,
+            step: 0,
+            q: [0.0; 7],
+            qdot: [0.0; 7],
+            d_hat: IdMap::default(),
+            d_min: None,
+            active: None,
+            k: 0.0,
+            clearance: IdMap::default(),
+            d_hat_point: IdMap::default(),
+            clearance_link: IdMap::default(),
+            ee: PoseSpec::default(),
+            target: PoseSpec::default(),
+            ee_error: EeError::default(),
+            obstacles: IdMap::default(),
+            alarm: false,
+            sigma_min: 0.0,
+            damping: 0.0,
+            rate_scale: 1.0,
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! Simulation: scenarios (serde types, validation, JSON Schema), motion models of obstacles and
+//! targets, the primary task, the stepping loop and its Frames, traces and figures.
+//!
+//! - [`scenario`]: the JSON a simulation starts from, validated with JSON paths in every error.
+//! - [`motion`]: constant twist (exact or the paper's prediction), piecewise twist, waypoints.
+//! - [`task`]: ẋₑ = target twist + K·(pose error), speed-limited.
+//! - [`run`]: [`Simulation`] — predict, plan, measure clearance, publish a [`Frame`], integrate
+//!   Θ with explicit Euler.
+//! - [`frame`]: the Frame of DESIGN §3.
+//! - [`trace`]: CSV and JSON Lines traces, the run summary.
+//! - [`figures`]: SVG line charts (joint rates, d̂ per obstacle with λ, clearance).
+//! - [`output`]: `nullspace simulate` — a run written to a directory.
+
+pub mod frame;
+pub mod motion;
+pub mod run;
+pub mod scenario;
+pub mod task;
+
+pub use frame::{ActivePoint, EeError, Frame, IdMap, Label, ObstacleId};
+pub use run::{PlannerPatch, SimError, Simulation};
+pub use scenario::{Scenario, ValidationError, parse_scenario, scenario_schema_json};
+pub mod figures;
+pub mod output;
+pub mod trace;

@@ -1,0 +1,146 @@
+//! `nullspace simulate FILE --out DIR`: run a scenario to its end, writing `trace.csv`,
+//! `trace.jsonl`, `summary.json` and the SVG figures into a directory. With `compare`, the same
+//! scenario is also run without avoidance (the paper's "traditional" planning): its summary is
+//! nested in `summary.json` as `no_avoidance`, and the figures draw it dashed.
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::figures::{Recorder, run_figures};
+use super::run::Simulation;
+use super::scenario::{Scenario, ValidationError};
+use super::trace::{CsvTrace, JsonlTrace, Summary, SummaryBuilder};
+
+/// Errors of [`simulate_to_dir`].
+#[derive(Debug, thiserror::Error)]
+pub enum SimulateError {
+    /// The scenario is invalid.
+    #[error("{0}")]
+    Invalid(#[from] ValidationError),
+    /// A file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunOptions {
+    /// Also run without avoidance and draw both.
+    pub compare: bool,
+    /// Draw a progress bar on stderr.
+    pub progress: bool,
+}
+
+/// `summary.json`: the run's summary, and the run without avoidance when compared.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SummaryFile {
+    /// The run as specified.
+    #[serde(flatten)]
+    pub run: Summary,
+    /// The same scenario without avoidance (with `--compare`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_avoidance: Option<Summary>,
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> SimulateError + '_ {
+    move |source| SimulateError::Io { path: path.to_path_buf(), source }
+}
+
+struct Progress {
+    enabled: bool,
+    last: u64,
+}
+
+impl Progress {
+    fn update(&mut self, label: &str, done: u64, total: u64) {
+        if !self.enabled || total == 0 {
+            return;
+        }
+        let pct = done * 100 / total;
+        if pct != self.last || done == total {
+            self.last = pct;
+            let filled = (pct / 2) as usize;
+            eprint!("\r{label} [{}{}] {pct:3}%", "#".repeat(filled), " ".repeat(50 - filled));
+            if done == total {
+                eprintln!();
+            }
+            let _ = io::stderr().flush();
+        }
+    }
+}
+
+/// Runs `sim` to its end, feeding every Frame to `each`; returns the summary builder's result
+/// and the recorded series.
+pub fn run_to_end(
+    sim: &mut Simulation,
+    avoidance: bool,
+    mut each: impl FnMut(&super::Frame) -> io::Result<()>,
+    mut progress: impl FnMut(u64, u64),
+) -> io::Result<(Summary, Recorder)> {
+    let total = sim.total_steps();
+    let mut summary = SummaryBuilder::new(sim.name(), avoidance, sim.dt());
+    let mut recorder = Recorder::new(total, 2000);
+    let start = Instant::now();
+    while !sim.done() {
+        let last = sim.steps_taken() + 1 == total;
+        let f = sim.step();
+        each(f)?;
+        summary.observe(f);
+        recorder.observe(f, last);
+        progress(sim.steps_taken(), total);
+    }
+    Ok((summary.finish(start.elapsed().as_secs_f64(), sim.prediction_fallbacks()), recorder))
+}
+
+/// Runs `scenario` and writes its traces, summary and figures into `dir` (created if missing).
+pub fn simulate_to_dir(scenario: &Scenario, dir: &Path, options: RunOptions) -> Result<SummaryFile, SimulateError> {
+    let mut sim = Simulation::new(scenario)?;
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let csv_path = dir.join("trace.csv");
+    let jsonl_path = dir.join("trace.jsonl");
+    let mut csv = CsvTrace::new(BufWriter::new(File::create(&csv_path).map_err(io_err(&csv_path))?));
+    let mut jsonl = JsonlTrace::new(BufWriter::new(File::create(&jsonl_path).map_err(io_err(&jsonl_path))?));
+    let mut bar = Progress { enabled: options.progress, last: u64::MAX };
+    let (run, recorder) = run_to_end(
+        &mut sim,
+        scenario.planner.avoidance,
+        |f| {
+            csv.write(f)?;
+            jsonl.write(f)
+        },
+        |done, total| bar.update("simulate", done, total),
+    )
+    .map_err(io_err(dir))?;
+    csv.finish().map_err(io_err(&csv_path))?;
+    jsonl.finish().map_err(io_err(&jsonl_path))?;
+
+    let mut baseline = None;
+    if options.compare {
+        let mut plain = scenario.clone();
+        plain.planner.avoidance = false;
+        let mut sim = Simulation::new(&plain)?;
+        let mut bar = Progress { enabled: options.progress, last: u64::MAX };
+        let (s, r) = run_to_end(&mut sim, false, |_| Ok(()), |d, t| bar.update("no avoidance", d, t)).map_err(io_err(dir))?;
+        baseline = Some((s, r));
+    }
+
+    for (name, svg) in run_figures(&recorder, baseline.as_ref().map(|b| &b.1), scenario.planner.lambda, &scenario.name) {
+        let path = dir.join(name);
+        std::fs::write(&path, svg).map_err(io_err(&path))?;
+    }
+    let file = SummaryFile { run, no_avoidance: baseline.map(|b| b.0) };
+    let path = dir.join("summary.json");
+    let mut text = serde_json::to_string_pretty(&file).map_err(|e| SimulateError::Io { path: path.clone(), source: e.into() })?;
+    text.push('\n');
+    std::fs::write(&path, text).map_err(io_err(&path))?;
+    Ok(file)
+}

@@ -1,0 +1,482 @@
+//! The stepping loop. Each control period Δt, at time t_k = k·Δt:
+//!
+//! ```text
+//! 1. obstacles predicted to t_k + Δt by their motion models            [paper 26–29]
+//! 2. ẋₑ = target twist + K·(pose error)  (see `task`)
+//! 3. Θ̇_k = planner::step(arm, Θ_k, obstacles(t_k + Δt), ẋₑ)            [paper 34–36]
+//! 4. exact clearance of the link capsules at Θ_k to the true solids at t_k (broad phase first)
+//! 5. Frame published; then Θ_{k+1} = Θ_k + Θ̇_k·Δt (explicit Euler, as the paper writes it)
+//!    — or the measured Θ given by `set_measured_joints`, which replaces it from the next tick.
+//! ```
+//!
+//! Mutations (obstacles, target, planner settings, measured joints) are validated when made and
+//! take effect at the next tick. A non-finite Θ̇ (which the core should never produce) is replaced
+//! by zero, so a Frame never holds NaN.
+
+use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion};
+
+use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId};
+use super::motion::Motion;
+use super::scenario::{
+    ArmSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObstacleSpec, PlannerSpec, PoseSpec,
+    SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError,
+};
+use super::task::primary_task;
+use crate::frames::{self, Pose};
+use crate::geometry::{self, ObstacleShape, Solid};
+use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
+use crate::planner::{Planner, PlannerSettings, Singularity};
+
+/// Errors of the mutation methods.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A value is invalid; the path is relative to the argument (`primitives[0].shape.radius`).
+    #[error("{0}")]
+    Invalid(#[from] ValidationError),
+    /// No obstacle has this id.
+    #[error("no obstacle with id {id:?}")]
+    UnknownObstacle {
+        /// The id asked for.
+        id: String,
+    },
+}
+
+/// A partial update of the planner settings; `None` leaves a setting as it is.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerPatch {
+    /// k_m.
+    #[serde(default)]
+    pub k_max: Option<f64>,
+    /// λ.
+    #[serde(default)]
+    pub lambda: Option<f64>,
+    /// Key-point sampling.
+    #[serde(default)]
+    pub sampling: Option<SamplingSpec>,
+    /// Envelope (for every obstacle without its own).
+    #[serde(default)]
+    pub envelope: Option<EnvelopeSpec>,
+    /// Null-space avoidance on or off.
+    #[serde(default)]
+    pub avoidance: Option<bool>,
+}
+
+/// One obstacle's state besides its shape and pose (kept in parallel Vecs for the planner).
+#[derive(Debug, Clone)]
+struct ObstacleState {
+    id: ObstacleId,
+    spec: ObstacleSpec,
+    motion: Motion,
+    /// True solids with their pose in the body frame.
+    solids: Vec<(Solid, Pose)>,
+}
+
+/// A running simulation: owns the arm, the obstacles, the target, the planner and its last Frame.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    name: String,
+    arm_spec: ArmSpec,
+    sampling: SamplingSpec,
+    arm: Arm<7>,
+    key_point_labels: Vec<Label>,
+    link_labels: [Label; 5],
+    link_radii: [f64; 5],
+    planner_spec: PlannerSpec,
+    settings: PlannerSettings<7>,
+    planner: Planner<7>,
+    q: SVector<f64, 7>,
+    measured: Option<SVector<f64, 7>>,
+    step: u64,
+    total_steps: u64,
+    target_motion: Motion,
+    target_pose: Pose,
+    obstacles: Vec<ObstacleState>,
+    shapes: Vec<ObstacleShape>,
+    poses: Vec<Pose>,
+    poses_next: Vec<Pose>,
+    anchors: Vec<Point3<f64>>,
+    prediction_fallbacks: u64,
+    frame: Frame,
+}
+
+fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
+    PlannerSettings {
+        k_max: spec.k_max,
+        lambda: spec.lambda,
+        singularity: if spec.singularity.sigma_threshold == 0.0 {
+            Singularity::EXACT
+        } else {
+            Singularity { sigma_threshold: spec.singularity.sigma_threshold, max_damping: spec.singularity.max_damping }
+        },
+        joint_rate_limits: arm.joint_rate_limits.map(SVector::from),
+        avoidance: spec.avoidance,
+    }
+}
+
+fn body_pose(pose: &Option<PoseSpec>, motion: &Motion, t: f64) -> Pose {
+    motion.waypoint_pose_at(t).or_else(|| pose.map(|p| p.to_pose())).unwrap_or_else(Isometry3::identity)
+}
+
+impl Simulation {
+    /// Validates `scenario` and builds the simulation at t = 0.
+    pub fn new(scenario: &Scenario) -> Result<Self, ValidationError> {
+        scenario.validate()?;
+        let sampling = scenario.arm.key_points;
+        let arm = scenario.arm.build(sampling).map_err(|e| e.under(""))?;
+        let dt = scenario.planner.dt;
+        let total_steps = (scenario.duration / dt - 1e-9).ceil().max(0.0) as u64;
+        let target_motion = Motion::from_spec(&scenario.target.motion);
+        let target_pose = body_pose(&scenario.target.pose, &target_motion, 0.0);
+        let mut sim = Self {
+            name: scenario.name.clone(),
+            arm_spec: scenario.arm.clone(),
+            sampling,
+            key_point_labels: arm.key_points().iter().map(|k| Label::from(k.name.as_str())).collect(),
+            arm,
+            link_labels: LINK_NAMES.map(Label::from),
+            link_radii: scenario.arm.link_radii(),
+            planner_spec: scenario.planner,
+            settings: planner_settings(&scenario.planner, &scenario.arm),
+            planner: Planner::new(),
+            q: SVector::from(scenario.initial_joints),
+            measured: None,
+            step: 0,
+            total_steps,
+            target_motion,
+            target_pose,
+            obstacles: Vec::with_capacity(scenario.obstacles.len()),
+            shapes: Vec::with_capacity(scenario.obstacles.len()),
+            poses: Vec::with_capacity(scenario.obstacles.len()),
+            poses_next: Vec::with_capacity(scenario.obstacles.len()),
+            anchors: Vec::with_capacity(6),
+            prediction_fallbacks: 0,
+            frame: Frame::default(),
+        };
+        for (i, o) in scenario.obstacles.iter().enumerate() {
+            sim.upsert_obstacle(o.clone()).map_err(|e| match e {
+                SimError::Invalid(v) => v.under(&format!("obstacles[{i}]")),
+                SimError::UnknownObstacle { id } => ValidationError::new(format!("obstacles[{i}].id"), id),
+            })?;
+        }
+        Ok(sim)
+    }
+
+    /// The scenario's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Current time t = step·Δt, s.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.planner_spec.dt
+    }
+
+    /// Control period Δt, s.
+    pub fn dt(&self) -> f64 {
+        self.planner_spec.dt
+    }
+
+    /// Ticks taken so far.
+    pub fn steps_taken(&self) -> u64 {
+        self.step
+    }
+
+    /// Ticks in the scenario's duration (⌈duration/Δt⌉).
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
+    }
+
+    /// Whether the scenario's duration has been simulated (stepping further still works).
+    pub fn done(&self) -> bool {
+        self.step >= self.total_steps
+    }
+
+    /// Θ that the next tick starts from, rad.
+    pub fn joints(&self) -> [f64; 7] {
+        self.measured.unwrap_or(self.q).into()
+    }
+
+    /// The arm (with its current key-point sampling).
+    pub fn arm(&self) -> &Arm<7> {
+        &self.arm
+    }
+
+    /// Current planner settings.
+    pub fn planner_spec(&self) -> &PlannerSpec {
+        &self.planner_spec
+    }
+
+    /// Obstacle ids, in order.
+    pub fn obstacle_ids(&self) -> impl Iterator<Item = &ObstacleId> {
+        self.obstacles.iter().map(|o| &o.id)
+    }
+
+    /// The spec an obstacle was last given (its pose as given then, not its current pose).
+    pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
+        self.obstacles.iter().find(|o| o.id.as_str() == id).map(|o| &o.spec)
+    }
+
+    /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T).
+    pub fn link_names(&self) -> &[Label; 5] {
+        &self.link_labels
+    }
+
+    /// Ticks at which the paper's Euler prediction hit β = ±90° and the exact rule was used.
+    pub fn prediction_fallbacks(&self) -> u64 {
+        self.prediction_fallbacks
+    }
+
+    /// The last Frame (the default Frame before the first step).
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    fn index_of(&self, id: &str) -> Option<usize> {
+        self.obstacles.iter().position(|o| o.id.as_str() == id)
+    }
+
+    fn envelope_of(&self, spec: &ObstacleSpec) -> geometry::Envelope {
+        spec.envelope.unwrap_or(self.planner_spec.envelope).to_envelope()
+    }
+
+    /// Adds an obstacle, or replaces the one with the same id (keeping its place in the order).
+    /// Its pose is the spec's (or its waypoint pose at the current time).
+    pub fn upsert_obstacle(&mut self, spec: ObstacleSpec) -> Result<(), SimError> {
+        spec.validate()?;
+        let existing = self.index_of(&spec.id);
+        if existing.is_none() && self.obstacles.len() >= MAX_OBSTACLES {
+            return Err(ValidationError::new("id", format!("at most {MAX_OBSTACLES} obstacles")).into());
+        }
+        let prims: Vec<_> = spec.primitives.iter().map(|p| (p.shape.to_primitive(), p.offset.to_pose())).collect();
+        let shape = ObstacleShape::new(&prims, spec.margin, spec.weight, self.envelope_of(&spec))
+            .map_err(|e| ValidationError::from_geometry(&e, ""))?;
+        let solids = prims
+            .iter()
+            .map(|(prim, offset)| {
+                let (solid, z) = prim.true_solid();
+                (solid, offset * Isometry3::from_parts(Translation3::new(0.0, 0.0, z), UnitQuaternion::identity()))
+            })
+            .collect();
+        let motion = Motion::from_spec(&spec.motion);
+        let pose = body_pose(&spec.pose, &motion, self.time());
+        let state = ObstacleState { id: ObstacleId::from(spec.id.as_str()), spec, motion, solids };
+        match existing {
+            Some(i) => {
+                self.obstacles[i] = state;
+                self.shapes[i] = shape;
+                self.poses[i] = pose;
+            }
+            None => {
+                self.obstacles.push(state);
+                self.shapes.push(shape);
+                self.poses.push(pose);
+            }
+        }
+        Ok(())
+    }
+
+    /// Replaces an obstacle's current pose and/or gives it a constant twist from now on. A pose
+    /// without a twist on a waypoint obstacle stops it there.
+    pub fn patch_obstacle(&mut self, id: &str, pose: Option<PoseSpec>, twist: Option<TwistSpec>) -> Result<(), SimError> {
+        let i = self.index_of(id).ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
+        if let Some(p) = &pose {
+            p.validate().map_err(|e| e.under("pose"))?;
+        }
+        if let Some(t) = &twist {
+            t.validate().map_err(|e| e.under("twist"))?;
+        }
+        if let Some(p) = pose {
+            self.poses[i] = p.to_pose();
+            if matches!(self.obstacles[i].motion, Motion::Waypoints(_)) {
+                self.obstacles[i].motion = Motion::Static;
+            }
+        }
+        if let Some(t) = twist {
+            self.obstacles[i].motion = Motion::Twist(t.to_twist());
+        }
+        Ok(())
+    }
+
+    /// Removes an obstacle.
+    pub fn remove_obstacle(&mut self, id: &str) -> Result<(), SimError> {
+        let i = self.index_of(id).ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
+        self.obstacles.remove(i);
+        self.shapes.remove(i);
+        self.poses.remove(i);
+        Ok(())
+    }
+
+    /// Replaces the target (its pose is the spec's, or its waypoint pose at the current time).
+    pub fn set_target(&mut self, target: TargetSpec) -> Result<(), SimError> {
+        target.validate()?;
+        self.target_motion = Motion::from_spec(&target.motion);
+        self.target_pose = body_pose(&target.pose, &self.target_motion, self.time());
+        Ok(())
+    }
+
+    /// Changes planner settings.
+    pub fn set_planner(&mut self, patch: PlannerPatch) -> Result<(), SimError> {
+        let mut spec = self.planner_spec;
+        spec.k_max = patch.k_max.unwrap_or(spec.k_max);
+        spec.lambda = patch.lambda.unwrap_or(spec.lambda);
+        spec.envelope = patch.envelope.unwrap_or(spec.envelope);
+        spec.avoidance = patch.avoidance.unwrap_or(spec.avoidance);
+        spec.validate()?;
+        let sampling = patch.sampling.unwrap_or(self.sampling);
+        if let SamplingSpec::PerSegment(n) = sampling
+            && n > MAX_SAMPLES_PER_SEGMENT
+        {
+            return Err(ValidationError::new("sampling.per_segment", format!("must be at most {MAX_SAMPLES_PER_SEGMENT}")).into());
+        }
+        if sampling != self.sampling {
+            self.arm = self.arm_spec.build(sampling)?;
+            self.key_point_labels = self.arm.key_points().iter().map(|k| Label::from(k.name.as_str())).collect();
+            self.sampling = sampling;
+        }
+        let envelope_changed = spec.envelope != self.planner_spec.envelope;
+        self.planner_spec = spec;
+        self.settings = planner_settings(&spec, &self.arm_spec);
+        if envelope_changed {
+            for (o, shape) in self.obstacles.iter().zip(self.shapes.iter_mut()) {
+                *shape = shape.with_envelope(o.spec.envelope.unwrap_or(spec.envelope).to_envelope());
+            }
+        }
+        Ok(())
+    }
+
+    /// Uses these measured joint angles (rad) instead of the integrated ones at the next tick.
+    pub fn set_measured_joints(&mut self, q: [f64; 7]) -> Result<(), SimError> {
+        for (i, x) in q.iter().enumerate() {
+            if !x.is_finite() || x.abs() > MAX_JOINT_ANGLE {
+                return Err(ValidationError::new(format!("[{i}]"), format!("must be finite and within ±{MAX_JOINT_ANGLE} rad")).into());
+            }
+        }
+        self.measured = Some(SVector::from(q));
+        Ok(())
+    }
+
+    /// One control period: plan at the current time, publish the Frame, advance the state.
+    pub fn step(&mut self) -> &Frame {
+        if let Some(q) = self.measured.take() {
+            self.q = q;
+        }
+        let dt = self.planner_spec.dt;
+        let t = self.time();
+        let prediction = self.planner_spec.prediction;
+
+        // 1. Obstacles at t + Δt.
+        self.poses_next.clear();
+        for (o, pose) in self.obstacles.iter().zip(&self.poses) {
+            let (next, fell_back) = o.motion.advance(pose, t, dt, prediction);
+            self.prediction_fallbacks += u64::from(fell_back);
+            self.poses_next.push(next);
+        }
+
+        // 2. Primary task from the current end-effector pose.
+        let fk = self.arm.frames(&self.q);
+        let pose_base_ee = frames::pose_from_parts(&fk.tool_position(), &fk.tool_rotation());
+        let twist_target = self.target_motion.twist_at(t);
+        let (xdot_e, err) = primary_task(&pose_base_ee, &self.target_pose, &twist_target, &self.planner_spec.tracking);
+
+        // 3. Plan.
+        let report = self.planner.step(&self.arm, &self.q, &self.shapes, &self.poses_next, &xdot_e, &self.settings);
+        let mut qdot = report.qdot;
+        if !qdot.iter().all(|x| x.is_finite()) {
+            qdot = SVector::zeros();
+        }
+
+        // 4. Frame.
+        let f = &mut self.frame;
+        f.t = t;
+        f.step = self.step;
+        f.q = self.q.into();
+        f.qdot = qdot.into();
+        f.k = if report.k.is_finite() { report.k } else { 0.0 };
+        f.sigma_min = finite_or(report.sigma_min, 0.0);
+        f.damping = finite_or(report.damping, 0.0);
+        f.rate_scale = finite_or(report.rate_scale, 1.0);
+        f.d_min = report.d_hat_min.map(|d| finite_or(d, f64::MAX));
+        f.active = report.active.map(|a| ActivePoint {
+            obstacle: self.obstacles[a.obstacle].id.clone(),
+            key_point: self.key_point_labels[a.point].clone(),
+        });
+        f.d_hat.0.clear();
+        f.d_hat_point.0.clear();
+        f.obstacles.0.clear();
+        for (i, o) in self.obstacles.iter().enumerate() {
+            f.d_hat.0.push((o.id.clone(), finite_or(report.d_hat[i], f64::MAX)));
+            f.d_hat_point.0.push((o.id.clone(), self.key_point_labels[report.closest[i].0].clone()));
+            f.obstacles.0.push((o.id.clone(), PoseSpec::from_pose(&self.poses[i])));
+        }
+        f.ee = PoseSpec::from_pose(&pose_base_ee);
+        f.target = PoseSpec::from_pose(&self.target_pose);
+        f.ee_error = EeError { position: err.position.norm(), rotation: err.rotation.norm() };
+
+        // Exact clearance at Θ_k against the solids at t_k.
+        self.anchors.clear();
+        for a in 0..self.arm.anchors().len() {
+            self.anchors.push(Point3::from(self.arm.anchor_position(&report.frames, a)));
+        }
+        f.clearance.0.clear();
+        f.clearance_link.0.clear();
+        let mut alarm = f.d_min.is_some_and(|d| d <= 0.0);
+        let range = self.planner_spec.clearance_range;
+        for (o, pose) in self.obstacles.iter().zip(&self.poses) {
+            let (c, link) = clearance_obstacle(&self.anchors, &self.link_radii, &o.solids, pose, range);
+            alarm |= c <= 0.0;
+            f.clearance.0.push((o.id.clone(), c));
+            f.clearance_link.0.push((o.id.clone(), self.link_labels[link].clone()));
+        }
+        f.alarm = alarm;
+
+        // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt.
+        self.q += qdot * dt;
+        std::mem::swap(&mut self.poses, &mut self.poses_next);
+        let (target_next, fell_back) = self.target_motion.advance(&self.target_pose, t, dt, prediction);
+        self.prediction_fallbacks += u64::from(fell_back);
+        self.target_pose = target_next;
+        self.step += 1;
+        &self.frame
+    }
+}
+
+fn finite_or(x: f64, fallback: f64) -> f64 {
+    if x.is_finite() { x } else { fallback }
+}
+
+/// The least clearance between the link capsules (anchors[s]–anchors[s+1], radius radii[s]) and
+/// the solids of one obstacle at `pose_base_body`, and the link segment where it is reached.
+/// Pairs whose lower bound is already above the best found are skipped; pairs whose lower bound
+/// exceeds `range` report that bound instead of an exact distance.
+pub fn clearance_obstacle(
+    anchors: &[Point3<f64>],
+    radii: &[f64; 5],
+    solids: &[(Solid, Pose)],
+    pose_base_body: &Pose,
+    range: f64,
+) -> (f64, usize) {
+    let mut best = f64::INFINITY;
+    let mut best_link = 0;
+    let segments = anchors.len().saturating_sub(1).min(radii.len());
+    for (solid, pose_body_solid) in solids {
+        let pose_world_solid = pose_base_body * pose_body_solid;
+        for s in 0..segments {
+            let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
+            let lb = geometry::solid::clearance_lower_bound(a, b, r, solid, &pose_world_solid);
+            if !(lb < best) {
+                continue;
+            }
+            let c = if lb > range {
+                lb
+            } else {
+                geometry::solid::clearance_capsule_solid(a, b, r, solid, &pose_world_solid).distance
+            };
+            if c < best {
+                best = c;
+                best_link = s;
+            }
+        }
+    }
+    (finite_or(best, f64::MAX), best_link)
+}

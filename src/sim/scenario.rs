@@ -1,0 +1,942 @@
+//! The scenario: serde types of the JSON that `nullspace simulate` reads and `POST /sessions`
+//! takes (DESIGN §3), their JSON Schema (schemars, from the same types) and their validation.
+//!
+//! Every type rejects unknown fields. Deserialisation goes through `serde_path_to_error`, and
+//! [`Scenario::validate`] checks every number, so every error names its JSON path:
+//! `obstacles[1].primitives[0].shape.radius: must be > 0 and <= 10000 m, got -1`.
+//!
+//! Units are SI: metres, seconds, radians. Orientations are one tagged object,
+//! `{"quaternion": {"w","x","y","z"}}` | `{"euler_xyz": [α,β,γ]}` (R = Rx·Ry·Rz) |
+//! `{"euler_zyx": [z,y,x]}` (R = Rz·Ry·Rx); output always uses the quaternion.
+
+use std::collections::HashSet;
+
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::frames::{self, Pose, Twist};
+use crate::geometry::{Envelope, GeometryError, MAX_SIZE, Primitive};
+use crate::kinematics::{Arm, DhRow, KeyPointSampling, MAX_SAMPLES_PER_SEGMENT};
+
+/// Most obstacles in one scenario.
+pub const MAX_OBSTACLES: usize = 1000;
+/// Most primitives in one obstacle.
+pub const MAX_PRIMITIVES: usize = 64;
+/// Most control periods in one run (duration / dt).
+pub const MAX_STEPS: f64 = 1e6;
+/// Smallest and largest control period, s.
+pub const DT_RANGE_S: (f64, f64) = (1e-5, 10.0);
+/// Most segments or waypoints in one scripted motion.
+pub const MAX_SCRIPT_LEN: usize = 10_000;
+/// Largest speed accepted anywhere, m/s (linear) and rad/s (angular).
+pub const MAX_SPEED: f64 = 1e3;
+/// Largest joint angle accepted, rad.
+pub const MAX_JOINT_ANGLE: f64 = 100.0;
+/// Longest obstacle id (ids are `[A-Za-z0-9_.-]+`, they name CSV columns).
+pub const MAX_ID_LEN: usize = 64;
+
+/// A validation error: the JSON path of the offending value and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct ValidationError {
+    /// JSON path (`obstacles[1].primitives[0].shape.radius`), empty for the document itself.
+    pub path: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ValidationError {
+    /// An error at `path`.
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { path: path.into(), message: message.into() }
+    }
+
+    /// The same error under a prefix (`obstacles[2]` + `.` + path).
+    pub fn under(self, prefix: &str) -> Self {
+        let path = if self.path.is_empty() {
+            prefix.to_string()
+        } else if prefix.is_empty() {
+            self.path
+        } else if self.path.starts_with('[') {
+            format!("{prefix}{}", self.path)
+        } else {
+            format!("{prefix}.{}", self.path)
+        };
+        Self { path, message: self.message }
+    }
+
+    /// A geometry error whose field is relative to `prefix`.
+    pub fn from_geometry(error: &GeometryError, prefix: &str) -> Self {
+        let field = match error {
+            GeometryError::NotFinite { field }
+            | GeometryError::BadSize { field, .. }
+            | GeometryError::BadExponent { field, .. }
+            | GeometryError::Invalid { field, .. } => field.clone(),
+        };
+        let text = error.to_string();
+        let message = text.strip_prefix(&format!("{field}: ")).unwrap_or(&text).to_string();
+        Self::new(field, message).under(prefix)
+    }
+}
+
+/// Parse a scenario from JSON text and validate it; errors carry the JSON path.
+pub fn parse_scenario(text: &str) -> Result<Scenario, ValidationError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let path = if path == "." { String::new() } else { path };
+        ValidationError::new(path, e.into_inner().to_string())
+    })?;
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// The JSON Schema of [`Scenario`], pretty-printed (what `api/scenario.schema.json` holds).
+pub fn scenario_schema_json() -> String {
+    let schema = schemars::schema_for!(Scenario);
+    let mut text = serde_json::to_string_pretty(&schema).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
+// ---------------------------------------------------------------------------------------------
+// Types
+
+/// A whole simulation: the arm, its start, the target, the obstacles, the planner and the duration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// A short name (reports, figure titles).
+    pub name: String,
+    /// Free text: what the scenario shows, what its source does not give.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The arm. Default: the paper's 7-DOF arm.
+    #[serde(default)]
+    pub arm: ArmSpec,
+    /// The base. Default: fixed.
+    #[serde(default)]
+    pub base: BaseSpec,
+    /// Θ0, rad.
+    pub initial_joints: [f64; 7],
+    /// What the end-effector follows.
+    pub target: TargetSpec,
+    /// The obstacles, in report order.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Planner settings.
+    #[serde(default)]
+    pub planner: PlannerSpec,
+    /// Simulated time, s.
+    pub duration: f64,
+}
+
+/// A unit quaternion (normalised on input; must not be zero).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct QuaternionSpec {
+    /// Scalar part.
+    pub w: f64,
+    /// x of the vector part.
+    pub x: f64,
+    /// y of the vector part.
+    pub y: f64,
+    /// z of the vector part.
+    pub z: f64,
+}
+
+/// An orientation, one of three tagged forms (radians).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Orientation {
+    /// A unit quaternion.
+    Quaternion(QuaternionSpec),
+    /// X-Y-Z Euler angles (α, β, γ): R = Rx(α)·Ry(β)·Rz(γ).
+    EulerXyz([f64; 3]),
+    /// Z-Y-X Euler angles (z, y, x): R = Rz(z)·Ry(y)·Rx(x).
+    EulerZyx([f64; 3]),
+}
+
+impl Default for Orientation {
+    fn default() -> Self {
+        Orientation::Quaternion(QuaternionSpec { w: 1.0, x: 0.0, y: 0.0, z: 0.0 })
+    }
+}
+
+impl Orientation {
+    /// The quaternion form of a rotation.
+    pub fn from_quaternion(q: &UnitQuaternion<f64>) -> Self {
+        let c = q.coords; // (x, y, z, w)
+        Orientation::Quaternion(QuaternionSpec { w: c.w, x: c.x, y: c.y, z: c.z })
+    }
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        match self {
+            Orientation::Quaternion(q) => {
+                for (v, f) in [(q.w, "w"), (q.x, "x"), (q.y, "y"), (q.z, "z")] {
+                    finite(v, &format!("quaternion.{f}"))?;
+                }
+                let n = (q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z).sqrt();
+                if !(1e-6..=1e6).contains(&n) {
+                    return Err(ValidationError::new("quaternion", "must have a norm in [1e-6, 1e6] (it is normalised)"));
+                }
+                Ok(())
+            }
+            Orientation::EulerXyz(a) => angles(a, "euler_xyz"),
+            Orientation::EulerZyx(a) => angles(a, "euler_zyx"),
+        }
+    }
+
+    /// The rotation (call after validation).
+    pub fn to_quaternion(&self) -> UnitQuaternion<f64> {
+        match self {
+            Orientation::Quaternion(q) => UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z)),
+            Orientation::EulerXyz(a) => frames::quaternion_from_matrix(&frames::rotation_from_euler_xyz(&Vector3::from(*a))),
+            Orientation::EulerZyx(a) => frames::quaternion_from_matrix(&frames::rotation_from_euler_zyx(&Vector3::from(*a))),
+        }
+    }
+}
+
+/// A pose: position (m) and orientation, in the base frame unless said otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// Position, m.
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// Orientation. Default: identity.
+    #[serde(default)]
+    pub orientation: Orientation,
+}
+
+impl PoseSpec {
+    /// The output form of a pose (orientation as a quaternion).
+    pub fn from_pose(pose: &Pose) -> Self {
+        let t = pose.translation.vector;
+        Self { position: [t.x, t.y, t.z], orientation: Orientation::from_quaternion(&pose.rotation) }
+    }
+
+    /// The pose (call after validation).
+    pub fn to_pose(&self) -> Pose {
+        Isometry3::from_parts(Translation3::from(Vector3::from(self.position)), self.orientation.to_quaternion())
+    }
+
+    /// Checks the position (finite, within [`MAX_SIZE`]) and the orientation; paths relative to the pose.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        for (i, x) in self.position.iter().enumerate() {
+            let path = format!("position[{i}]");
+            finite(*x, &path)?;
+            if x.abs() > MAX_SIZE {
+                return Err(ValidationError::new(path, format!("must be within {MAX_SIZE} m of the origin")));
+            }
+        }
+        self.orientation.validate().map_err(|e| e.under("orientation"))
+    }
+}
+
+/// Linear (m/s) and angular (rad/s) velocity, both in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TwistSpec {
+    /// Velocity of the body origin, m/s. Default 0.
+    #[serde(default)]
+    pub linear: [f64; 3],
+    /// Angular velocity, rad/s. Default 0.
+    #[serde(default)]
+    pub angular: [f64; 3],
+}
+
+impl TwistSpec {
+    /// The twist.
+    pub fn to_twist(&self) -> Twist {
+        Twist::new(Vector3::from(self.linear), Vector3::from(self.angular))
+    }
+
+    /// The JSON form of a twist.
+    pub fn from_twist(t: &Twist) -> Self {
+        Self { linear: t.linear.into(), angular: t.angular.into() }
+    }
+
+    /// Checks both parts (finite, at most [`MAX_SPEED`]).
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        for (part, v) in [("linear", &self.linear), ("angular", &self.angular)] {
+            for (i, x) in v.iter().enumerate() {
+                let path = format!("{part}[{i}]");
+                finite(*x, &path)?;
+                if x.abs() > MAX_SPEED {
+                    return Err(ValidationError::new(path, format!("must be within ±{MAX_SPEED}")));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One standard DH row (m, rad).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DhRowSpec {
+    /// Link length a, m.
+    #[serde(default)]
+    pub a: f64,
+    /// Link twist α, rad.
+    #[serde(default)]
+    pub alpha: f64,
+    /// Link offset d, m.
+    #[serde(default)]
+    pub d: f64,
+    /// Joint angle offset, rad.
+    #[serde(default)]
+    pub offset: f64,
+}
+
+/// Key-point sampling: `"paper"` (the ten points O S E1 E2 W T M0–M3) or `{"per_segment": n}`
+/// (the six anchors plus n evenly spaced points on each of the five segments).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum SamplingSpec {
+    /// The paper's ten key points.
+    #[default]
+    Paper,
+    /// The anchors and n interior points per segment.
+    PerSegment(usize),
+}
+
+impl SamplingSpec {
+    /// The kinematics form.
+    pub fn to_sampling(self) -> KeyPointSampling {
+        match self {
+            SamplingSpec::Paper => KeyPointSampling::Paper,
+            SamplingSpec::PerSegment(n) => KeyPointSampling::PerSegment(n),
+        }
+    }
+}
+
+/// The arm: a 7-joint DH chain with the paper's anchors (O S E1 E2 W T).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// DH rows, base to tool (7 of them). Default: the paper's Table 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dh: Option<Vec<DhRowSpec>>,
+    /// Key-point sampling. Default `"paper"`.
+    #[serde(default)]
+    pub key_points: SamplingSpec,
+    /// Capsule radius of each of the 5 link segments (O-S, S-E1, E1-E2, E2-W, W-T), m, for the
+    /// exact clearance. Default 0 (the segments themselves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_radii: Option<Vec<f64>>,
+    /// |θ̇ᵢ| limits, rad/s; Θ̇ is scaled uniformly to meet them. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_rate_limits: Option<[f64; 7]>,
+}
+
+/// Names of the five link segments between the paper's anchors.
+pub const LINK_NAMES: [&str; 5] = ["O-S", "S-E1", "E1-E2", "E2-W", "W-T"];
+
+impl ArmSpec {
+    /// The DH rows (the paper's by default).
+    pub fn dh_rows(&self) -> Vec<DhRow> {
+        match &self.dh {
+            None => Arm::PAPER_DH.to_vec(),
+            Some(rows) => rows.iter().map(|r| DhRow { a: r.a, alpha: r.alpha, d: r.d, offset: r.offset }).collect(),
+        }
+    }
+
+    /// The capsule radius per link segment (zeros by default).
+    pub fn link_radii(&self) -> [f64; 5] {
+        let mut out = [0.0; 5];
+        if let Some(r) = &self.link_radii {
+            for (o, x) in out.iter_mut().zip(r) {
+                *o = *x;
+            }
+        }
+        out
+    }
+
+    /// Builds the arm with a key-point sampling (call after validation).
+    pub fn build(&self, sampling: SamplingSpec) -> Result<Arm<7>, ValidationError> {
+        let rows = self.dh_rows();
+        let d4 = rows.get(3).map(|r| r.d).unwrap_or(0.0);
+        Arm::<7>::from_rows(&rows, crate::kinematics::paper_anchors(d4), sampling.to_sampling())
+            .map_err(|e| ValidationError::new("arm", e.to_string()))
+    }
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        if let Some(rows) = &self.dh {
+            if rows.len() != 7 {
+                return Err(ValidationError::new(
+                    "dh",
+                    format!("the simulation supports 7-joint chains, got {} rows", rows.len()),
+                ));
+            }
+            for (i, r) in rows.iter().enumerate() {
+                for (v, f) in [(r.a, "a"), (r.d, "d")] {
+                    bounded(v, MAX_SIZE, &format!("dh[{i}].{f}"))?;
+                }
+                for (v, f) in [(r.alpha, "alpha"), (r.offset, "offset")] {
+                    bounded(v, MAX_JOINT_ANGLE, &format!("dh[{i}].{f}"))?;
+                }
+            }
+        }
+        if let SamplingSpec::PerSegment(n) = self.key_points
+            && n > MAX_SAMPLES_PER_SEGMENT
+        {
+            return Err(ValidationError::new(
+                "key_points.per_segment",
+                format!("must be at most {MAX_SAMPLES_PER_SEGMENT}"),
+            ));
+        }
+        if let Some(radii) = &self.link_radii {
+            if radii.len() != 5 {
+                return Err(ValidationError::new(
+                    "link_radii",
+                    format!("needs one radius per link segment ({}), got {}", LINK_NAMES.join(", "), radii.len()),
+                ));
+            }
+            for (i, r) in radii.iter().enumerate() {
+                range(*r, 0.0, 10.0, &format!("link_radii[{i}]"))?;
+            }
+        }
+        if let Some(limits) = &self.joint_rate_limits {
+            for (i, l) in limits.iter().enumerate() {
+                positive(*l, MAX_SPEED, &format!("joint_rate_limits[{i}]"))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The base of the arm. Only `{"mode": "fixed"}` for now; `free_floating` will join this enum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BaseSpec {
+    /// The base does not move.
+    #[default]
+    Fixed,
+}
+
+/// One time-stamped segment of a piecewise-constant twist.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TwistSegment {
+    /// Start time, s (the first segment starts at 0; strictly increasing).
+    pub start: f64,
+    /// Velocity of the body origin from `start` on, m/s.
+    #[serde(default)]
+    pub linear: [f64; 3],
+    /// Angular velocity from `start` on, rad/s.
+    #[serde(default)]
+    pub angular: [f64; 3],
+}
+
+/// A time-stamped pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Time, s (strictly increasing).
+    pub t: f64,
+    /// The pose at `t`.
+    pub pose: PoseSpec,
+}
+
+/// How a body (obstacle or target) moves from its `pose`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MotionSpec {
+    /// At rest.
+    #[default]
+    Static,
+    /// A constant twist (the paper's case).
+    Twist {
+        /// m/s, base frame.
+        #[serde(default)]
+        linear: [f64; 3],
+        /// rad/s, base frame.
+        #[serde(default)]
+        angular: [f64; 3],
+    },
+    /// A piecewise-constant twist; the last segment lasts forever.
+    Piecewise {
+        /// Segments in time order, the first at t = 0.
+        segments: Vec<TwistSegment>,
+    },
+    /// Time-stamped poses, linear in position and slerp in rotation between them; held before the
+    /// first and after the last. `pose` of the body is then not used (it may be omitted).
+    Waypoints {
+        /// At least one, times strictly increasing.
+        waypoints: Vec<Waypoint>,
+    },
+}
+
+impl MotionSpec {
+    fn validate(&self) -> Result<(), ValidationError> {
+        match self {
+            MotionSpec::Static => Ok(()),
+            MotionSpec::Twist { linear, angular } => TwistSpec { linear: *linear, angular: *angular }.validate(),
+            MotionSpec::Piecewise { segments } => {
+                if segments.is_empty() || segments.len() > MAX_SCRIPT_LEN {
+                    return Err(ValidationError::new("segments", format!("needs 1 to {MAX_SCRIPT_LEN} segments")));
+                }
+                let mut last = f64::NEG_INFINITY;
+                for (i, s) in segments.iter().enumerate() {
+                    let p = format!("segments[{i}]");
+                    range(s.start, 0.0, 1e9, &format!("{p}.start"))?;
+                    if i == 0 && s.start != 0.0 {
+                        return Err(ValidationError::new(format!("{p}.start"), "the first segment must start at 0"));
+                    }
+                    if s.start <= last {
+                        return Err(ValidationError::new(format!("{p}.start"), "start times must increase strictly"));
+                    }
+                    last = s.start;
+                    TwistSpec { linear: s.linear, angular: s.angular }.validate().map_err(|e| e.under(&p))?;
+                }
+                Ok(())
+            }
+            MotionSpec::Waypoints { waypoints } => {
+                if waypoints.is_empty() || waypoints.len() > MAX_SCRIPT_LEN {
+                    return Err(ValidationError::new("waypoints", format!("needs 1 to {MAX_SCRIPT_LEN} waypoints")));
+                }
+                let mut last = f64::NEG_INFINITY;
+                for (i, w) in waypoints.iter().enumerate() {
+                    let p = format!("waypoints[{i}]");
+                    range(w.t, 0.0, 1e9, &format!("{p}.t"))?;
+                    if w.t <= last {
+                        return Err(ValidationError::new(format!("{p}.t"), "times must increase strictly"));
+                    }
+                    last = w.t;
+                    w.pose.validate().map_err(|e| e.under(&format!("{p}.pose")))?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    fn is_waypoints(&self) -> bool {
+        matches!(self, MotionSpec::Waypoints { .. })
+    }
+}
+
+/// What the end-effector follows: a pose that moves (constant twist, piecewise, or waypoints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// The pose at t = 0 (required unless `motion` is waypoints).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose: Option<PoseSpec>,
+    /// How it moves. Default static.
+    #[serde(default)]
+    pub motion: MotionSpec,
+}
+
+impl TargetSpec {
+    /// Checks the pose and motion; paths relative to the target.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        body_validate(&self.pose, &self.motion)
+    }
+}
+
+fn body_validate(pose: &Option<PoseSpec>, motion: &MotionSpec) -> Result<(), ValidationError> {
+    match pose {
+        Some(p) => p.validate().map_err(|e| e.under("pose"))?,
+        None if !motion.is_waypoints() => {
+            return Err(ValidationError::new("pose", "required unless motion is waypoints"));
+        }
+        None => {}
+    }
+    motion.validate().map_err(|e| e.under("motion"))
+}
+
+/// A primitive shape in its own frame (axis of symmetry z). Lengths in metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Ball.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// Ellipsoid.
+    Ellipsoid {
+        /// Semi-axes along x, y, z, m.
+        semi_axes: [f64; 3],
+    },
+    /// Cylinder along z.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Half-height, m.
+        half_height: f64,
+    },
+    /// Box.
+    Cuboid {
+        /// Half-extents, m.
+        half_extents: [f64; 3],
+    },
+    /// |x/h₁|^(2m) + |y/h₂|^(2n) + |z/h₃|^(2p) ≤ 1.
+    Superquadric {
+        /// h₁ h₂ h₃, m.
+        semi_axes: [f64; 3],
+        /// (m, n, p), each ≥ 1.
+        half_exponents: [f64; 3],
+    },
+    /// The paper's cone [10]: r(z) = z + d, |z| ≤ c.
+    ConePaper {
+        /// Radius at z = 0, m.
+        d: f64,
+        /// Half-height, m.
+        c: f64,
+    },
+    /// r(z) = r_mid + slope·z, |z| ≤ half_height.
+    TruncatedCone {
+        /// Radius at z = 0, m.
+        r_mid: f64,
+        /// dr/dz (negative narrows toward +z).
+        slope: f64,
+        /// Half-height, m.
+        half_height: f64,
+    },
+}
+
+impl ShapeSpec {
+    /// The geometry form.
+    pub fn to_primitive(&self) -> Primitive {
+        match *self {
+            ShapeSpec::Sphere { radius } => Primitive::Sphere { radius },
+            ShapeSpec::Ellipsoid { semi_axes } => Primitive::Ellipsoid { semi_axes },
+            ShapeSpec::Cylinder { radius, half_height } => Primitive::Cylinder { radius, half_height },
+            ShapeSpec::Cuboid { half_extents } => Primitive::Cuboid { half_extents },
+            ShapeSpec::Superquadric { semi_axes, half_exponents } => Primitive::Superquadric { semi_axes, half_exponents },
+            ShapeSpec::ConePaper { d, c } => Primitive::ConePaper { d, c },
+            ShapeSpec::TruncatedCone { r_mid, slope, half_height } => Primitive::TruncatedCone { r_mid, slope, half_height },
+        }
+    }
+}
+
+/// One primitive of an obstacle, at a fixed pose in the obstacle's body frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PrimitiveSpec {
+    /// The shape.
+    pub shape: ShapeSpec,
+    /// Pose of the primitive in the body frame. Default identity.
+    #[serde(default)]
+    pub offset: PoseSpec,
+}
+
+/// An obstacle: a rigid body of primitives [11] with its motion, margin and weight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Unique id, `[A-Za-z0-9_.-]{1,64}` (it names CSV columns).
+    pub id: String,
+    /// 1 to 64 primitives.
+    pub primitives: Vec<PrimitiveSpec>,
+    /// Pose of the body frame at t = 0 (required unless `motion` is waypoints).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose: Option<PoseSpec>,
+    /// How it moves. Default static.
+    #[serde(default)]
+    pub motion: MotionSpec,
+    /// Security margin d_s subtracted from S [31]. Default 0.1.
+    #[serde(default = "default_margin")]
+    pub margin: f64,
+    /// Normalising weight w > 0 [32]. Default 1.
+    #[serde(default = "default_weight")]
+    pub weight: f64,
+    /// Envelope of this obstacle's superquadrics; default: the planner's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<EnvelopeSpec>,
+}
+
+fn default_margin() -> f64 {
+    0.1
+}
+fn default_weight() -> f64 {
+    1.0
+}
+
+impl ObstacleSpec {
+    /// Checks everything about one obstacle except the uniqueness of its id; paths relative to it.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        validate_id(&self.id).map_err(|e| e.under("id"))?;
+        if self.primitives.is_empty() || self.primitives.len() > MAX_PRIMITIVES {
+            return Err(ValidationError::new("primitives", format!("needs 1 to {MAX_PRIMITIVES} primitives")));
+        }
+        for (j, p) in self.primitives.iter().enumerate() {
+            let prefix = format!("primitives[{j}]");
+            p.shape
+                .to_primitive()
+                .validate()
+                .map_err(|e| ValidationError::from_geometry(&e, &format!("{prefix}.shape")))?;
+            p.offset.validate().map_err(|e| e.under(&format!("{prefix}.offset")))?;
+        }
+        range(self.margin, 0.0, 999.0, "margin")?;
+        positive(self.weight, 1e6, "weight")?;
+        body_validate(&self.pose, &self.motion)
+    }
+}
+
+fn validate_id(id: &str) -> Result<(), ValidationError> {
+    let ok = !id.is_empty()
+        && id.len() <= MAX_ID_LEN
+        && id.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(ValidationError::new("", format!("must be 1 to {MAX_ID_LEN} characters of [A-Za-z0-9_.-]")))
+    }
+}
+
+/// How obstacles are predicted one Δt ahead (DESIGN §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PredictionSpec {
+    /// R' = exp([ω]×Δt)·R.
+    #[default]
+    Exact,
+    /// Through X-Y-Z Euler angles, ψ' = ψ + N(ψ)⁻¹ω·Δt [26–28] (falls back to exact at β = ±90°).
+    Paper,
+}
+
+/// Which superquadric stands for a true solid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum EnvelopeSpec {
+    /// Scaled to contain the true solid.
+    #[default]
+    Enclosing,
+    /// The paper's exponents as they are.
+    Paper,
+}
+
+impl EnvelopeSpec {
+    /// The geometry form.
+    pub fn to_envelope(self) -> Envelope {
+        match self {
+            EnvelopeSpec::Enclosing => Envelope::Enclosing,
+            EnvelopeSpec::Paper => Envelope::Paper,
+        }
+    }
+}
+
+/// The primary task ẋₑ = target twist + K·(pose error), with speed limits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingSpec {
+    /// K on the position error, 1/s. Default 0.1.
+    #[serde(default = "default_gain")]
+    pub position_gain: f64,
+    /// K on the rotation error (log map), 1/s. Default 0.1.
+    #[serde(default = "default_gain")]
+    pub rotation_gain: f64,
+    /// Largest |v| of ẋₑ, m/s. Default 1.
+    #[serde(default = "default_speed")]
+    pub max_linear_speed: f64,
+    /// Largest |ω| of ẋₑ, rad/s. Default 1.
+    #[serde(default = "default_speed")]
+    pub max_angular_speed: f64,
+}
+
+fn default_gain() -> f64 {
+    0.1
+}
+fn default_speed() -> f64 {
+    1.0
+}
+
+impl Default for TrackingSpec {
+    fn default() -> Self {
+        Self { position_gain: 0.1, rotation_gain: 0.1, max_linear_speed: 1.0, max_angular_speed: 1.0 }
+    }
+}
+
+/// Pseudo-inverse near singularities.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SingularitySpec {
+    /// Below this σ_min of J damped least squares takes over, m. Default 0.02; 0 = exact everywhere.
+    #[serde(default = "default_sigma")]
+    pub sigma_threshold: f64,
+    /// Damping μ reached at σ_min = 0. Default 0.05.
+    #[serde(default = "default_damping")]
+    pub max_damping: f64,
+}
+
+fn default_sigma() -> f64 {
+    0.02
+}
+fn default_damping() -> f64 {
+    0.05
+}
+
+impl Default for SingularitySpec {
+    fn default() -> Self {
+        Self { sigma_threshold: 0.02, max_damping: 0.05 }
+    }
+}
+
+/// Planner and loop settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerSpec {
+    /// Control period Δt, s. Default 0.01.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// k_m, the largest null-space gain. Default 0.1.
+    #[serde(default = "default_k_max")]
+    pub k_max: f64,
+    /// λ, the pseudo-distance below which avoidance engages. Default 5.
+    #[serde(default = "default_lambda")]
+    pub lambda: f64,
+    /// Obstacle prediction. Default `"exact"`.
+    #[serde(default)]
+    pub prediction: PredictionSpec,
+    /// Superquadric envelope of the true solids. Default `"enclosing"`.
+    #[serde(default)]
+    pub envelope: EnvelopeSpec,
+    /// Whether the null-space term is applied. Default true (false = the paper's "traditional" planning).
+    #[serde(default = "default_true")]
+    pub avoidance: bool,
+    /// The primary task.
+    #[serde(default)]
+    pub tracking: TrackingSpec,
+    /// Singularity handling.
+    #[serde(default)]
+    pub singularity: SingularitySpec,
+    /// Obstacles whose broad-phase lower bound exceeds this are not measured exactly: the reported
+    /// clearance is then that lower bound (≥ this value), m. Default 2.
+    #[serde(default = "default_clearance_range")]
+    pub clearance_range: f64,
+}
+
+fn default_dt() -> f64 {
+    0.01
+}
+fn default_k_max() -> f64 {
+    0.1
+}
+fn default_lambda() -> f64 {
+    5.0
+}
+fn default_true() -> bool {
+    true
+}
+fn default_clearance_range() -> f64 {
+    2.0
+}
+
+impl Default for PlannerSpec {
+    fn default() -> Self {
+        Self {
+            dt: default_dt(),
+            k_max: default_k_max(),
+            lambda: default_lambda(),
+            prediction: PredictionSpec::Exact,
+            envelope: EnvelopeSpec::Enclosing,
+            avoidance: true,
+            tracking: TrackingSpec::default(),
+            singularity: SingularitySpec::default(),
+            clearance_range: default_clearance_range(),
+        }
+    }
+}
+
+impl PlannerSpec {
+    /// Checks every setting; paths relative to `planner`.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        range(self.dt, DT_RANGE_S.0, DT_RANGE_S.1, "dt")?;
+        range(self.k_max, 0.0, 1e3, "k_max")?;
+        positive(self.lambda, 1e6, "lambda")?;
+        let t = &self.tracking;
+        for (v, f) in [(t.position_gain, "position_gain"), (t.rotation_gain, "rotation_gain")] {
+            range(v, 0.0, 1e3, &format!("tracking.{f}"))?;
+            if v * self.dt > 1.0 {
+                return Err(ValidationError::new(
+                    format!("tracking.{f}"),
+                    format!("gain × dt must be <= 1 for a stable explicit-Euler loop (dt = {} s)", self.dt),
+                ));
+            }
+        }
+        positive(t.max_linear_speed, MAX_SPEED, "tracking.max_linear_speed")?;
+        positive(t.max_angular_speed, MAX_SPEED, "tracking.max_angular_speed")?;
+        range(self.singularity.sigma_threshold, 0.0, 10.0, "singularity.sigma_threshold")?;
+        range(self.singularity.max_damping, 0.0, 10.0, "singularity.max_damping")?;
+        range(self.clearance_range, 0.0, 1e4, "clearance_range")?;
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// Checks every value; the error names the JSON path of the first offending one.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        if self.name.len() > 200 {
+            return Err(ValidationError::new("name", "must be at most 200 bytes"));
+        }
+        self.arm.validate().map_err(|e| e.under("arm"))?;
+        for (i, q) in self.initial_joints.iter().enumerate() {
+            bounded(*q, MAX_JOINT_ANGLE, &format!("initial_joints[{i}]"))?;
+        }
+        self.target.validate().map_err(|e| e.under("target"))?;
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(ValidationError::new("obstacles", format!("at most {MAX_OBSTACLES} obstacles")));
+        }
+        let mut ids = HashSet::new();
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let p = format!("obstacles[{i}]");
+            o.validate().map_err(|e| e.under(&p))?;
+            if !ids.insert(o.id.as_str()) {
+                return Err(ValidationError::new(format!("{p}.id"), format!("duplicate id {:?}", o.id)));
+            }
+        }
+        self.planner.validate().map_err(|e| e.under("planner"))?;
+        positive(self.duration, 1e9, "duration")?;
+        let steps = (self.duration / self.planner.dt).ceil();
+        if steps > MAX_STEPS {
+            return Err(ValidationError::new(
+                "duration",
+                format!("duration / planner.dt = {steps} steps, at most {MAX_STEPS} allowed"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Number checks
+
+fn finite(v: f64, path: &str) -> Result<(), ValidationError> {
+    if v.is_finite() { Ok(()) } else { Err(ValidationError::new(path, "must be a finite number")) }
+}
+
+fn bounded(v: f64, max_abs: f64, path: &str) -> Result<(), ValidationError> {
+    finite(v, path)?;
+    if v.abs() > max_abs {
+        return Err(ValidationError::new(path, format!("must be within ±{max_abs}, got {v}")));
+    }
+    Ok(())
+}
+
+fn range(v: f64, lo: f64, hi: f64, path: &str) -> Result<(), ValidationError> {
+    finite(v, path)?;
+    if !(lo..=hi).contains(&v) {
+        return Err(ValidationError::new(path, format!("must be in [{lo}, {hi}], got {v}")));
+    }
+    Ok(())
+}
+
+fn positive(v: f64, hi: f64, path: &str) -> Result<(), ValidationError> {
+    finite(v, path)?;
+    if !(v > 0.0 && v <= hi) {
+        return Err(ValidationError::new(path, format!("must be > 0 and <= {hi}, got {v}")));
+    }
+    Ok(())
+}
+
+fn angles(a: &[f64; 3], path: &str) -> Result<(), ValidationError> {
+    for (i, x) in a.iter().enumerate() {
+        bounded(*x, 100.0, &format!("{path}[{i}]"))?;
+    }
+    Ok(())
+}
