@@ -6,7 +6,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "nullspace", version, about = "Redundant-arm planning around moving obstacles")]
+#[command(
+    name = "nullspace",
+    version,
+    about = "Redundant-arm planning around moving obstacles"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -53,7 +57,10 @@ fn simulate(file: &std::path::Path, out: &std::path::Path, compare: bool, quiet:
             return ExitCode::from(2);
         }
     };
-    let options = nullspace::sim::output::RunOptions { compare, progress: !quiet && std::io::stderr().is_terminal() };
+    let options = nullspace::sim::output::RunOptions {
+        compare,
+        progress: !quiet && std::io::stderr().is_terminal(),
+    };
     match nullspace::sim::output::simulate_to_dir(&scenario, out, options) {
         Ok(summary) => {
             if !quiet {
@@ -69,16 +76,27 @@ fn simulate(file: &std::path::Path, out: &std::path::Path, compare: bool, quiet:
                 for (id, o) in s.obstacles.iter() {
                     println!(
                         "  {id}: min d_hat {:.3} at {:.2} s ({}), min clearance {:.4} m at {:.2} s ({})",
-                        o.min_d_hat, o.min_d_hat_t, o.min_d_hat_point, o.min_clearance, o.min_clearance_t, o.min_clearance_link
+                        o.min_d_hat,
+                        o.min_d_hat_t,
+                        o.min_d_hat_point,
+                        o.min_clearance,
+                        o.min_clearance_t,
+                        o.min_clearance_link
                     );
                 }
                 match &s.first_contact {
-                    Some(c) => println!("  first contact at {:.2} s: {} / link {}", c.t, c.obstacle, c.link),
+                    Some(c) => println!(
+                        "  first contact at {:.2} s: {} / link {}",
+                        c.t, c.obstacle, c.link
+                    ),
                     None => println!("  no contact"),
                 }
                 if let Some(b) = &summary.no_avoidance {
                     match &b.first_contact {
-                        Some(c) => println!("  without avoidance: first contact at {:.2} s: {} / link {}", c.t, c.obstacle, c.link),
+                        Some(c) => println!(
+                            "  without avoidance: first contact at {:.2} s: {} / link {}",
+                            c.t, c.obstacle, c.link
+                        ),
                         None => println!("  without avoidance: no contact"),
                     }
                 }
@@ -95,7 +113,12 @@ fn simulate(file: &std::path::Path, out: &std::path::Path, compare: bool, quiet:
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Simulate { file, out, compare, quiet } => simulate(&file, &out, compare, quiet),
+        Command::Simulate {
+            file,
+            out,
+            compare,
+            quiet,
+        } => simulate(&file, &out, compare, quiet),
         Command::Schema => {
             print!("{}", nullspace::sim::scenario_schema_json());
             ExitCode::SUCCESS

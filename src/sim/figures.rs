@@ -43,8 +43,10 @@ pub struct Chart {
     pub references: Vec<Reference>,
 }
 
-const PALETTE: [&str; 10] =
-    ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
+const PALETTE: [&str; 10] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+    "#bcbd22", "#17becf",
+];
 const W: f64 = 800.0;
 const H: f64 = 450.0;
 const LEFT: f64 = 75.0;
@@ -59,14 +61,20 @@ pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     }
     let raw = (hi - lo) / n.max(1) as f64;
     let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;
     (first..=last).map(|i| i as f64 * step).collect()
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 fn fmt_tick(v: f64) -> String {
@@ -74,13 +82,22 @@ fn fmt_tick(v: f64) -> String {
         return "0".into();
     }
     let a = v.abs();
-    if !(1e-3..1e5).contains(&a) { format!("{v:.1e}") } else { format!("{}", (v * 1e6).round() / 1e6) }
+    if !(1e-3..1e5).contains(&a) {
+        format!("{v:.1e}")
+    } else {
+        format!("{}", (v * 1e6).round() / 1e6)
+    }
 }
 
 impl Chart {
     /// The SVG document.
     pub fn to_svg(&self) -> String {
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for s in &self.series {
             for &(x, y) in &s.points {
                 if x.is_finite() && y.is_finite() {
@@ -117,19 +134,52 @@ impl Chart {
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="12">"#
         );
         let _ = writeln!(o, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-        let _ = writeln!(o, r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#, LEFT + pw / 2.0, escape(&self.title));
+        let _ = writeln!(
+            o,
+            r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#,
+            LEFT + pw / 2.0,
+            escape(&self.title)
+        );
         for t in nice_ticks(x0, x1, 8) {
             let x = sx(t);
-            let _ = writeln!(o, r##"<line x1="{x:.1}" y1="{TOP}" x2="{x:.1}" y2="{:.1}" stroke="#e5e5e5"/>"##, TOP + ph);
-            let _ = writeln!(o, r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#, TOP + ph + 16.0, fmt_tick(t));
+            let _ = writeln!(
+                o,
+                r##"<line x1="{x:.1}" y1="{TOP}" x2="{x:.1}" y2="{:.1}" stroke="#e5e5e5"/>"##,
+                TOP + ph
+            );
+            let _ = writeln!(
+                o,
+                r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                TOP + ph + 16.0,
+                fmt_tick(t)
+            );
         }
         for t in nice_ticks(y0, y1, 6) {
             let y = sy(t);
-            let _ = writeln!(o, r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e5e5"/>"##, LEFT + pw);
-            let _ = writeln!(o, r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, y + 4.0, fmt_tick(t));
+            let _ = writeln!(
+                o,
+                r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e5e5"/>"##,
+                LEFT + pw
+            );
+            let _ = writeln!(
+                o,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
+                LEFT - 6.0,
+                y + 4.0,
+                fmt_tick(t)
+            );
         }
-        let _ = writeln!(o, r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#);
-        let _ = writeln!(o, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#, LEFT + pw / 2.0, H - 12.0, escape(&self.x_label));
+        let _ = writeln!(
+            o,
+            r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+        );
+        let _ = writeln!(
+            o,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+            LEFT + pw / 2.0,
+            H - 12.0,
+            escape(&self.x_label)
+        );
         let _ = writeln!(
             o,
             r#"<text transform="translate(18 {:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
@@ -138,13 +188,30 @@ impl Chart {
         );
         for r in &self.references {
             let y = sy(r.y);
-            let _ = writeln!(o, r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444" stroke-dasharray="2 3"/>"##, LEFT + pw);
-            let _ = writeln!(o, r#"<text x="{:.1}" y="{:.1}">{}</text>"#, LEFT + pw + 4.0, y + 4.0, escape(&r.label));
+            let _ = writeln!(
+                o,
+                r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444" stroke-dasharray="2 3"/>"##,
+                LEFT + pw
+            );
+            let _ = writeln!(
+                o,
+                r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
+                LEFT + pw + 4.0,
+                y + 4.0,
+                escape(&r.label)
+            );
         }
-        let _ = writeln!(o, r#"<clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}"/></clipPath>"#);
+        let _ = writeln!(
+            o,
+            r#"<clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}"/></clipPath>"#
+        );
         for (i, s) in self.series.iter().enumerate() {
             let color = PALETTE[s.color % PALETTE.len()];
-            let dash = if s.dashed { r#" stroke-dasharray="6 4""# } else { "" };
+            let dash = if s.dashed {
+                r#" stroke-dasharray="6 4""#
+            } else {
+                ""
+            };
             let mut pts = String::with_capacity(s.points.len() * 16);
             for &(x, y) in &s.points {
                 if x.is_finite() && y.is_finite() {
@@ -158,8 +225,18 @@ impl Chart {
             );
             let ly = TOP + 10.0 + 18.0 * i as f64;
             let lx = LEFT + pw + 12.0;
-            let _ = writeln!(o, r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{color}" stroke-width="2"{dash}/>"#, lx + 24.0);
-            let _ = writeln!(o, r#"<text x="{}" y="{}">{}</text>"#, lx + 30.0, ly + 4.0, escape(&s.name));
+            let _ = writeln!(
+                o,
+                r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{color}" stroke-width="2"{dash}/>"#,
+                lx + 24.0
+            );
+            let _ = writeln!(
+                o,
+                r#"<text x="{}" y="{}">{}</text>"#,
+                lx + 30.0,
+                ly + 4.0,
+                escape(&s.name)
+            );
         }
         o.push_str("</svg>\n");
         o
@@ -185,7 +262,10 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder keeping about `max_points` points of a run of `total_steps` ticks.
     pub fn new(total_steps: u64, max_points: u64) -> Self {
-        Self { stride: total_steps.div_ceil(max_points.max(1)).max(1), ..Self::default() }
+        Self {
+            stride: total_steps.div_ceil(max_points.max(1)).max(1),
+            ..Self::default()
+        }
     }
 
     /// Keeps this Frame if it falls on the stride (or `force`).
@@ -207,48 +287,113 @@ impl Recorder {
     }
 }
 
-fn series(name: String, t: &[f64], y: impl Iterator<Item = f64>, dashed: bool, color: usize) -> Series {
-    Series { name, points: t.iter().copied().zip(y).collect(), dashed, color }
+fn series(
+    name: String,
+    t: &[f64],
+    y: impl Iterator<Item = f64>,
+    dashed: bool,
+    color: usize,
+) -> Series {
+    Series {
+        name,
+        points: t.iter().copied().zip(y).collect(),
+        dashed,
+        color,
+    }
 }
 
 /// The figures of a run (file name, SVG): joint rates, d̂ per obstacle with λ, clearance; with
 /// `baseline` (the same run without avoidance) drawn dashed beside it.
-pub fn run_figures(run: &Recorder, baseline: Option<&Recorder>, lambda: f64, title: &str) -> Vec<(String, String)> {
+pub fn run_figures(
+    run: &Recorder,
+    baseline: Option<&Recorder>,
+    lambda: f64,
+    title: &str,
+) -> Vec<(String, String)> {
     let mut out = Vec::new();
     let joint_chart = |r: &Recorder, what: &str| Chart {
         title: format!("{title}: joint rates ({what})"),
         x_label: "t (s)".into(),
         y_label: "joint rate (deg/s)".into(),
-        series: (0..7).map(|j| series(format!("θ̇{}", j + 1), &r.t, r.qdot.iter().map(|q| q[j].to_degrees()), false, j)).collect(),
+        series: (0..7)
+            .map(|j| {
+                series(
+                    format!("θ̇{}", j + 1),
+                    &r.t,
+                    r.qdot.iter().map(|q| q[j].to_degrees()),
+                    false,
+                    j,
+                )
+            })
+            .collect(),
         references: vec![],
     };
-    out.push(("joint_rates.svg".into(), joint_chart(run, "collision-free").to_svg()));
+    out.push((
+        "joint_rates.svg".into(),
+        joint_chart(run, "collision-free").to_svg(),
+    ));
     if let Some(b) = baseline {
-        out.push(("joint_rates_no_avoidance.svg".into(), joint_chart(b, "no avoidance").to_svg()));
+        out.push((
+            "joint_rates_no_avoidance.svg".into(),
+            joint_chart(b, "no avoidance").to_svg(),
+        ));
     }
     for (i, id) in run.ids.iter().enumerate() {
-        let mut s = vec![series("with avoidance".into(), &run.t, run.d_hat[i].iter().copied(), false, 0)];
+        let mut s = vec![series(
+            "with avoidance".into(),
+            &run.t,
+            run.d_hat[i].iter().copied(),
+            false,
+            0,
+        )];
         if let Some(b) = baseline
             && let Some(j) = b.ids.iter().position(|x| x == id)
         {
-            s.push(series("no avoidance".into(), &b.t, b.d_hat[j].iter().copied(), true, 1));
+            s.push(series(
+                "no avoidance".into(),
+                &b.t,
+                b.d_hat[j].iter().copied(),
+                true,
+                1,
+            ));
         }
         let chart = Chart {
             title: format!("{title}: pseudo-distance to {id}"),
             x_label: "t (s)".into(),
             y_label: "d̂ (normalised pseudo-distance)".into(),
             series: s,
-            references: vec![Reference { y: lambda, label: format!("λ = {lambda}") }, Reference { y: 0.0, label: "0".into() }],
+            references: vec![
+                Reference {
+                    y: lambda,
+                    label: format!("λ = {lambda}"),
+                },
+                Reference {
+                    y: 0.0,
+                    label: "0".into(),
+                },
+            ],
         };
         out.push((format!("d_hat_{id}.svg"), chart.to_svg()));
     }
     let mut s = Vec::new();
     for (i, id) in run.ids.iter().enumerate() {
-        s.push(series(format!("{id}"), &run.t, run.clearance[i].iter().copied(), false, i));
+        s.push(series(
+            id.to_string(),
+            &run.t,
+            run.clearance[i].iter().copied(),
+            false,
+            i,
+        ));
         if let Some(b) = baseline
             && let Some(j) = b.ids.iter().position(|x| x == id)
         {
-            s.push(series(format!("{id}, no avoidance"), &b.t, b.clearance[j].iter().copied(), true, i));
+            s.push(series(
+                format!("{id}, no avoidance"),
+                &b.t,
+                b.clearance[j].iter().copied(),
+                true,
+                i,
+            ));
         }
     }
     let chart = Chart {
@@ -256,7 +401,10 @@ pub fn run_figures(run: &Recorder, baseline: Option<&Recorder>, lambda: f64, tit
         x_label: "t (s)".into(),
         y_label: "clearance (m)".into(),
         series: s,
-        references: vec![Reference { y: 0.0, label: "contact".into() }],
+        references: vec![Reference {
+            y: 0.0,
+            label: "contact".into(),
+        }],
     };
     out.push(("clearance.svg".into(), chart.to_svg()));
     out
@@ -268,7 +416,10 @@ mod tests {
 
     #[test]
     fn ticks_are_nice_and_inside() {
-        assert_eq!(nice_ticks(0.0, 320.0, 8), vec![0.0, 50.0, 100.0, 150.0, 200.0, 250.0, 300.0]);
+        assert_eq!(
+            nice_ticks(0.0, 320.0, 8),
+            vec![0.0, 50.0, 100.0, 150.0, 200.0, 250.0, 300.0]
+        );
         let t = nice_ticks(-0.013, 0.021, 6);
         assert!(t.iter().all(|x| (-0.013..=0.021).contains(x)) && t.len() >= 3);
     }
@@ -278,10 +429,23 @@ mod tests {
         let chart = Chart {
             title: "a < b".into(),
             series: vec![
-                Series { name: "s1".into(), points: vec![(0.0, 1.0), (1.0, 2.0)], dashed: false, color: 0 },
-                Series { name: "s2".into(), points: vec![(0.0, f64::NAN), (1.0, 0.0)], dashed: true, color: 1 },
+                Series {
+                    name: "s1".into(),
+                    points: vec![(0.0, 1.0), (1.0, 2.0)],
+                    dashed: false,
+                    color: 0,
+                },
+                Series {
+                    name: "s2".into(),
+                    points: vec![(0.0, f64::NAN), (1.0, 0.0)],
+                    dashed: true,
+                    color: 1,
+                },
             ],
-            references: vec![Reference { y: 5.0, label: "λ".into() }],
+            references: vec![Reference {
+                y: 5.0,
+                label: "λ".into(),
+            }],
             ..Chart::default()
         };
         let svg = chart.to_svg();

@@ -73,7 +73,10 @@ impl<T> Default for IdMap<T> {
 impl<T> IdMap<T> {
     /// The value of `id`, if present.
     pub fn get(&self, id: &str) -> Option<&T> {
-        self.0.iter().find(|(k, _)| k.as_str() == id).map(|(_, v)| v)
+        self.0
+            .iter()
+            .find(|(k, _)| k.as_str() == id)
+            .map(|(_, v)| v)
     }
 
     /// Entries in order.

@@ -40,12 +40,20 @@ impl Motion {
             MotionSpec::Piecewise { segments } => Motion::Piecewise(
                 segments
                     .iter()
-                    .map(|s: &TwistSegment| (s.start, Twist::new(Vector3::from(s.linear), Vector3::from(s.angular))))
+                    .map(|s: &TwistSegment| {
+                        (
+                            s.start,
+                            Twist::new(Vector3::from(s.linear), Vector3::from(s.angular)),
+                        )
+                    })
                     .collect(),
             ),
-            MotionSpec::Waypoints { waypoints } => {
-                Motion::Waypoints(waypoints.iter().map(|w: &Waypoint| (w.t, w.pose.to_pose())).collect())
-            }
+            MotionSpec::Waypoints { waypoints } => Motion::Waypoints(
+                waypoints
+                    .iter()
+                    .map(|w: &Waypoint| (w.t, w.pose.to_pose()))
+                    .collect(),
+            ),
         }
     }
 
@@ -73,7 +81,9 @@ impl Motion {
 
     /// The pose at time `t` of a waypoint motion (`None` for the twist-driven kinds).
     pub fn waypoint_pose_at(&self, t: f64) -> Option<Pose> {
-        let Motion::Waypoints(wps) = self else { return None };
+        let Motion::Waypoints(wps) = self else {
+            return None;
+        };
         let first = wps.first()?;
         if t <= first.0 {
             return Some(first.1);
@@ -87,13 +97,25 @@ impl Motion {
         let (t1, p1) = &wps[i + 1];
         let s = (t - t0) / (t1 - t0);
         let position = p0.translation.vector.lerp(&p1.translation.vector, s);
-        let rotation = p0.rotation.try_slerp(&p1.rotation, s, 1e-12).unwrap_or(p1.rotation);
-        Some(Isometry3::from_parts(Translation3::from(position), rotation))
+        let rotation = p0
+            .rotation
+            .try_slerp(&p1.rotation, s, 1e-12)
+            .unwrap_or(p1.rotation);
+        Some(Isometry3::from_parts(
+            Translation3::from(position),
+            rotation,
+        ))
     }
 
     /// The pose at `t + dt` of a body at `pose` at time `t`, with the given prediction rule.
     /// Returns the pose and whether the paper's rule had to fall back to the exact one (β = ±90°).
-    pub fn advance(&self, pose: &Pose, t: f64, dt: f64, prediction: PredictionSpec) -> (Pose, bool) {
+    pub fn advance(
+        &self,
+        pose: &Pose,
+        t: f64,
+        dt: f64,
+        prediction: PredictionSpec,
+    ) -> (Pose, bool) {
         match self {
             Motion::Static => (*pose, false),
             Motion::Twist(tw) => predict(pose, tw, dt, prediction),
@@ -150,21 +172,33 @@ mod tests {
 
     #[test]
     fn constant_twist_stepping_matches_the_closed_form() {
-        let tw = Twist::new(Vector3::new(0.001, -0.035, 0.005), Vector3::new(0.3, -0.2, 0.1));
+        let tw = Twist::new(
+            Vector3::new(0.001, -0.035, 0.005),
+            Vector3::new(0.3, -0.2, 0.1),
+        );
         let m = Motion::Twist(tw);
         let mut p = pose(0.0, 4.1, 2.6);
         for k in 0..1000 {
-            p = m.advance(&p, k as f64 * 0.01, 0.01, PredictionSpec::Exact).0;
+            p = m
+                .advance(&p, k as f64 * 0.01, 0.01, PredictionSpec::Exact)
+                .0;
         }
         let closed = frames::predict_pose_exact(&pose(0.0, 4.1, 2.6), &tw, 10.0);
-        assert_relative_eq!(p.translation.vector, closed.translation.vector, epsilon = 1e-10);
+        assert_relative_eq!(
+            p.translation.vector,
+            closed.translation.vector,
+            epsilon = 1e-10
+        );
         assert!(p.rotation.angle_to(&closed.rotation) < 1e-10);
     }
 
     #[test]
     fn piecewise_splits_the_step_at_a_segment_start() {
         let v = Vector3::new(1.0, 0.0, 0.0);
-        let m = Motion::Piecewise(vec![(0.0, Twist::new(v, Vector3::zeros())), (1.05, Twist::new(-v, Vector3::zeros()))]);
+        let m = Motion::Piecewise(vec![
+            (0.0, Twist::new(v, Vector3::zeros())),
+            (1.05, Twist::new(-v, Vector3::zeros())),
+        ]);
         // From t = 1.0 to 1.1: +0.05 then −0.05.
         let (p, _) = m.advance(&pose(0.0, 0.0, 0.0), 1.0, 0.1, PredictionSpec::Exact);
         assert_relative_eq!(p.translation.x, 0.0, epsilon = 1e-12);
@@ -179,7 +213,10 @@ mod tests {
         let r1 = UnitQuaternion::from_euler_angles(0.0, 0.0, 1.0);
         let m = Motion::Waypoints(vec![
             (1.0, pose(0.0, 0.0, 0.0)),
-            (3.0, Isometry3::from_parts(Translation3::new(2.0, 0.0, 0.0), r1)),
+            (
+                3.0,
+                Isometry3::from_parts(Translation3::new(2.0, 0.0, 0.0), r1),
+            ),
         ]);
         let mid = m.waypoint_pose_at(2.0).unwrap();
         assert_relative_eq!(mid.translation.x, 1.0, epsilon = 1e-12);
@@ -194,7 +231,11 @@ mod tests {
 
     #[test]
     fn paper_prediction_falls_back_at_the_euler_singularity() {
-        let r = frames::quaternion_from_matrix(&frames::rotation_from_euler_xyz(&Vector3::new(0.0, std::f64::consts::FRAC_PI_2, 0.0)));
+        let r = frames::quaternion_from_matrix(&frames::rotation_from_euler_xyz(&Vector3::new(
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            0.0,
+        )));
         let p = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.0), r);
         let m = Motion::Twist(Twist::new(Vector3::zeros(), Vector3::new(0.0, 0.0, 1.0)));
         let (next, fell_back) = m.advance(&p, 0.0, 0.01, PredictionSpec::Paper);

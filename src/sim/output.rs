@@ -52,7 +52,10 @@ pub struct SummaryFile {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> SimulateError + '_ {
-    move |source| SimulateError::Io { path: path.to_path_buf(), source }
+    move |source| SimulateError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 struct Progress {
@@ -69,7 +72,11 @@ impl Progress {
         if pct != self.last || done == total {
             self.last = pct;
             let filled = (pct / 2) as usize;
-            eprint!("\r{label} [{}{}] {pct:3}%", "#".repeat(filled), " ".repeat(50 - filled));
+            eprint!(
+                "\r{label} [{}{}] {pct:3}%",
+                "#".repeat(filled),
+                " ".repeat(50 - filled)
+            );
             if done == total {
                 eprintln!();
             }
@@ -98,18 +105,32 @@ pub fn run_to_end(
         recorder.observe(f, last);
         progress(sim.steps_taken(), total);
     }
-    Ok((summary.finish(start.elapsed().as_secs_f64(), sim.prediction_fallbacks()), recorder))
+    Ok((
+        summary.finish(start.elapsed().as_secs_f64(), sim.prediction_fallbacks()),
+        recorder,
+    ))
 }
 
 /// Runs `scenario` and writes its traces, summary and figures into `dir` (created if missing).
-pub fn simulate_to_dir(scenario: &Scenario, dir: &Path, options: RunOptions) -> Result<SummaryFile, SimulateError> {
+pub fn simulate_to_dir(
+    scenario: &Scenario,
+    dir: &Path,
+    options: RunOptions,
+) -> Result<SummaryFile, SimulateError> {
     let mut sim = Simulation::new(scenario)?;
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let csv_path = dir.join("trace.csv");
     let jsonl_path = dir.join("trace.jsonl");
-    let mut csv = CsvTrace::new(BufWriter::new(File::create(&csv_path).map_err(io_err(&csv_path))?));
-    let mut jsonl = JsonlTrace::new(BufWriter::new(File::create(&jsonl_path).map_err(io_err(&jsonl_path))?));
-    let mut bar = Progress { enabled: options.progress, last: u64::MAX };
+    let mut csv = CsvTrace::new(BufWriter::new(
+        File::create(&csv_path).map_err(io_err(&csv_path))?,
+    ));
+    let mut jsonl = JsonlTrace::new(BufWriter::new(
+        File::create(&jsonl_path).map_err(io_err(&jsonl_path))?,
+    ));
+    let mut bar = Progress {
+        enabled: options.progress,
+        last: u64::MAX,
+    };
     let (run, recorder) = run_to_end(
         &mut sim,
         scenario.planner.avoidance,
@@ -128,18 +149,38 @@ pub fn simulate_to_dir(scenario: &Scenario, dir: &Path, options: RunOptions) -> 
         let mut plain = scenario.clone();
         plain.planner.avoidance = false;
         let mut sim = Simulation::new(&plain)?;
-        let mut bar = Progress { enabled: options.progress, last: u64::MAX };
-        let (s, r) = run_to_end(&mut sim, false, |_| Ok(()), |d, t| bar.update("no avoidance", d, t)).map_err(io_err(dir))?;
+        let mut bar = Progress {
+            enabled: options.progress,
+            last: u64::MAX,
+        };
+        let (s, r) = run_to_end(
+            &mut sim,
+            false,
+            |_| Ok(()),
+            |d, t| bar.update("no avoidance", d, t),
+        )
+        .map_err(io_err(dir))?;
         baseline = Some((s, r));
     }
 
-    for (name, svg) in run_figures(&recorder, baseline.as_ref().map(|b| &b.1), scenario.planner.lambda, &scenario.name) {
+    for (name, svg) in run_figures(
+        &recorder,
+        baseline.as_ref().map(|b| &b.1),
+        scenario.planner.lambda,
+        &scenario.name,
+    ) {
         let path = dir.join(name);
         std::fs::write(&path, svg).map_err(io_err(&path))?;
     }
-    let file = SummaryFile { run, no_avoidance: baseline.map(|b| b.0) };
+    let file = SummaryFile {
+        run,
+        no_avoidance: baseline.map(|b| b.0),
+    };
     let path = dir.join("summary.json");
-    let mut text = serde_json::to_string_pretty(&file).map_err(|e| SimulateError::Io { path: path.clone(), source: e.into() })?;
+    let mut text = serde_json::to_string_pretty(&file).map_err(|e| SimulateError::Io {
+        path: path.clone(),
+        source: e.into(),
+    })?;
     text.push('\n');
     std::fs::write(&path, text).map_err(io_err(&path))?;
     Ok(file)

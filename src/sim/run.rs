@@ -18,8 +18,8 @@ use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion};
 use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId};
 use super::motion::Motion;
 use super::scenario::{
-    ArmSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObstacleSpec, PlannerSpec, PoseSpec,
-    SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError,
+    ArmSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObstacleSpec, PlannerSpec,
+    PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
@@ -42,7 +42,16 @@ pub enum SimError {
 }
 
 /// A partial update of the planner settings; `None` leaves a setting as it is.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(deny_unknown_fields)]
 pub struct PlannerPatch {
     /// k_m.
@@ -107,7 +116,10 @@ fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
         singularity: if spec.singularity.sigma_threshold == 0.0 {
             Singularity::EXACT
         } else {
-            Singularity { sigma_threshold: spec.singularity.sigma_threshold, max_damping: spec.singularity.max_damping }
+            Singularity {
+                sigma_threshold: spec.singularity.sigma_threshold,
+                max_damping: spec.singularity.max_damping,
+            }
         },
         joint_rate_limits: arm.joint_rate_limits.map(SVector::from),
         avoidance: spec.avoidance,
@@ -115,7 +127,10 @@ fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
 }
 
 fn body_pose(pose: &Option<PoseSpec>, motion: &Motion, t: f64) -> Pose {
-    motion.waypoint_pose_at(t).or_else(|| pose.map(|p| p.to_pose())).unwrap_or_else(Isometry3::identity)
+    motion
+        .waypoint_pose_at(t)
+        .or_else(|| pose.map(|p| p.to_pose()))
+        .unwrap_or_else(Isometry3::identity)
 }
 
 impl Simulation {
@@ -132,7 +147,11 @@ impl Simulation {
             name: scenario.name.clone(),
             arm_spec: scenario.arm.clone(),
             sampling,
-            key_point_labels: arm.key_points().iter().map(|k| Label::from(k.name.as_str())).collect(),
+            key_point_labels: arm
+                .key_points()
+                .iter()
+                .map(|k| Label::from(k.name.as_str()))
+                .collect(),
             arm,
             link_labels: LINK_NAMES.map(Label::from),
             link_radii: scenario.arm.link_radii(),
@@ -156,7 +175,9 @@ impl Simulation {
         for (i, o) in scenario.obstacles.iter().enumerate() {
             sim.upsert_obstacle(o.clone()).map_err(|e| match e {
                 SimError::Invalid(v) => v.under(&format!("obstacles[{i}]")),
-                SimError::UnknownObstacle { id } => ValidationError::new(format!("obstacles[{i}].id"), id),
+                SimError::UnknownObstacle { id } => {
+                    ValidationError::new(format!("obstacles[{i}].id"), id)
+                }
             })?;
         }
         Ok(sim)
@@ -214,7 +235,10 @@ impl Simulation {
 
     /// The spec an obstacle was last given (its pose as given then, not its current pose).
     pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
-        self.obstacles.iter().find(|o| o.id.as_str() == id).map(|o| &o.spec)
+        self.obstacles
+            .iter()
+            .find(|o| o.id.as_str() == id)
+            .map(|o| &o.spec)
     }
 
     /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T).
@@ -237,7 +261,9 @@ impl Simulation {
     }
 
     fn envelope_of(&self, spec: &ObstacleSpec) -> geometry::Envelope {
-        spec.envelope.unwrap_or(self.planner_spec.envelope).to_envelope()
+        spec.envelope
+            .unwrap_or(self.planner_spec.envelope)
+            .to_envelope()
     }
 
     /// Adds an obstacle, or replaces the one with the same id (keeping its place in the order).
@@ -246,21 +272,39 @@ impl Simulation {
         spec.validate()?;
         let existing = self.index_of(&spec.id);
         if existing.is_none() && self.obstacles.len() >= MAX_OBSTACLES {
-            return Err(ValidationError::new("id", format!("at most {MAX_OBSTACLES} obstacles")).into());
+            return Err(
+                ValidationError::new("id", format!("at most {MAX_OBSTACLES} obstacles")).into(),
+            );
         }
-        let prims: Vec<_> = spec.primitives.iter().map(|p| (p.shape.to_primitive(), p.offset.to_pose())).collect();
+        let prims: Vec<_> = spec
+            .primitives
+            .iter()
+            .map(|p| (p.shape.to_primitive(), p.offset.to_pose()))
+            .collect();
         let shape = ObstacleShape::new(&prims, spec.margin, spec.weight, self.envelope_of(&spec))
             .map_err(|e| ValidationError::from_geometry(&e, ""))?;
         let solids = prims
             .iter()
             .map(|(prim, offset)| {
                 let (solid, z) = prim.true_solid();
-                (solid, offset * Isometry3::from_parts(Translation3::new(0.0, 0.0, z), UnitQuaternion::identity()))
+                (
+                    solid,
+                    offset
+                        * Isometry3::from_parts(
+                            Translation3::new(0.0, 0.0, z),
+                            UnitQuaternion::identity(),
+                        ),
+                )
             })
             .collect();
         let motion = Motion::from_spec(&spec.motion);
         let pose = body_pose(&spec.pose, &motion, self.time());
-        let state = ObstacleState { id: ObstacleId::from(spec.id.as_str()), spec, motion, solids };
+        let state = ObstacleState {
+            id: ObstacleId::from(spec.id.as_str()),
+            spec,
+            motion,
+            solids,
+        };
         match existing {
             Some(i) => {
                 self.obstacles[i] = state;
@@ -278,8 +322,15 @@ impl Simulation {
 
     /// Replaces an obstacle's current pose and/or gives it a constant twist from now on. A pose
     /// without a twist on a waypoint obstacle stops it there.
-    pub fn patch_obstacle(&mut self, id: &str, pose: Option<PoseSpec>, twist: Option<TwistSpec>) -> Result<(), SimError> {
-        let i = self.index_of(id).ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
+    pub fn patch_obstacle(
+        &mut self,
+        id: &str,
+        pose: Option<PoseSpec>,
+        twist: Option<TwistSpec>,
+    ) -> Result<(), SimError> {
+        let i = self
+            .index_of(id)
+            .ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
         if let Some(p) = &pose {
             p.validate().map_err(|e| e.under("pose"))?;
         }
@@ -300,7 +351,9 @@ impl Simulation {
 
     /// Removes an obstacle.
     pub fn remove_obstacle(&mut self, id: &str) -> Result<(), SimError> {
-        let i = self.index_of(id).ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
+        let i = self
+            .index_of(id)
+            .ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
         self.obstacles.remove(i);
         self.shapes.remove(i);
         self.poses.remove(i);
@@ -327,11 +380,20 @@ impl Simulation {
         if let SamplingSpec::PerSegment(n) = sampling
             && n > MAX_SAMPLES_PER_SEGMENT
         {
-            return Err(ValidationError::new("sampling.per_segment", format!("must be at most {MAX_SAMPLES_PER_SEGMENT}")).into());
+            return Err(ValidationError::new(
+                "sampling.per_segment",
+                format!("must be at most {MAX_SAMPLES_PER_SEGMENT}"),
+            )
+            .into());
         }
         if sampling != self.sampling {
             self.arm = self.arm_spec.build(sampling)?;
-            self.key_point_labels = self.arm.key_points().iter().map(|k| Label::from(k.name.as_str())).collect();
+            self.key_point_labels = self
+                .arm
+                .key_points()
+                .iter()
+                .map(|k| Label::from(k.name.as_str()))
+                .collect();
             self.sampling = sampling;
         }
         let envelope_changed = spec.envelope != self.planner_spec.envelope;
@@ -339,7 +401,8 @@ impl Simulation {
         self.settings = planner_settings(&spec, &self.arm_spec);
         if envelope_changed {
             for (o, shape) in self.obstacles.iter().zip(self.shapes.iter_mut()) {
-                *shape = shape.with_envelope(o.spec.envelope.unwrap_or(spec.envelope).to_envelope());
+                *shape =
+                    shape.with_envelope(o.spec.envelope.unwrap_or(spec.envelope).to_envelope());
             }
         }
         Ok(())
@@ -349,7 +412,11 @@ impl Simulation {
     pub fn set_measured_joints(&mut self, q: [f64; 7]) -> Result<(), SimError> {
         for (i, x) in q.iter().enumerate() {
             if !x.is_finite() || x.abs() > MAX_JOINT_ANGLE {
-                return Err(ValidationError::new(format!("[{i}]"), format!("must be finite and within ±{MAX_JOINT_ANGLE} rad")).into());
+                return Err(ValidationError::new(
+                    format!("[{i}]"),
+                    format!("must be finite and within ±{MAX_JOINT_ANGLE} rad"),
+                )
+                .into());
             }
         }
         self.measured = Some(SVector::from(q));
@@ -377,10 +444,22 @@ impl Simulation {
         let fk = self.arm.frames(&self.q);
         let pose_base_ee = frames::pose_from_parts(&fk.tool_position(), &fk.tool_rotation());
         let twist_target = self.target_motion.twist_at(t);
-        let (xdot_e, err) = primary_task(&pose_base_ee, &self.target_pose, &twist_target, &self.planner_spec.tracking);
+        let (xdot_e, err) = primary_task(
+            &pose_base_ee,
+            &self.target_pose,
+            &twist_target,
+            &self.planner_spec.tracking,
+        );
 
         // 3. Plan.
-        let report = self.planner.step(&self.arm, &self.q, &self.shapes, &self.poses_next, &xdot_e, &self.settings);
+        let report = self.planner.step(
+            &self.arm,
+            &self.q,
+            &self.shapes,
+            &self.poses_next,
+            &xdot_e,
+            &self.settings,
+        );
         let mut qdot = report.qdot;
         if !qdot.iter().all(|x| x.is_finite()) {
             qdot = SVector::zeros();
@@ -405,35 +484,51 @@ impl Simulation {
         f.d_hat_point.0.clear();
         f.obstacles.0.clear();
         for (i, o) in self.obstacles.iter().enumerate() {
-            f.d_hat.0.push((o.id.clone(), finite_or(report.d_hat[i], f64::MAX)));
-            f.d_hat_point.0.push((o.id.clone(), self.key_point_labels[report.closest[i].0].clone()));
-            f.obstacles.0.push((o.id.clone(), PoseSpec::from_pose(&self.poses[i])));
+            f.d_hat
+                .0
+                .push((o.id.clone(), finite_or(report.d_hat[i], f64::MAX)));
+            f.d_hat_point.0.push((
+                o.id.clone(),
+                self.key_point_labels[report.closest[i].0].clone(),
+            ));
+            f.obstacles
+                .0
+                .push((o.id.clone(), PoseSpec::from_pose(&self.poses[i])));
         }
         f.ee = PoseSpec::from_pose(&pose_base_ee);
         f.target = PoseSpec::from_pose(&self.target_pose);
-        f.ee_error = EeError { position: err.position.norm(), rotation: err.rotation.norm() };
+        f.ee_error = EeError {
+            position: err.position.norm(),
+            rotation: err.rotation.norm(),
+        };
 
         // Exact clearance at Θ_k against the solids at t_k.
         self.anchors.clear();
         for a in 0..self.arm.anchors().len() {
-            self.anchors.push(Point3::from(self.arm.anchor_position(&report.frames, a)));
+            self.anchors
+                .push(Point3::from(self.arm.anchor_position(&report.frames, a)));
         }
         f.clearance.0.clear();
         f.clearance_link.0.clear();
         let mut alarm = f.d_min.is_some_and(|d| d <= 0.0);
         let range = self.planner_spec.clearance_range;
         for (o, pose) in self.obstacles.iter().zip(&self.poses) {
-            let (c, link) = clearance_obstacle(&self.anchors, &self.link_radii, &o.solids, pose, range);
+            let (c, link) =
+                clearance_obstacle(&self.anchors, &self.link_radii, &o.solids, pose, range);
             alarm |= c <= 0.0;
             f.clearance.0.push((o.id.clone(), c));
-            f.clearance_link.0.push((o.id.clone(), self.link_labels[link].clone()));
+            f.clearance_link
+                .0
+                .push((o.id.clone(), self.link_labels[link].clone()));
         }
         f.alarm = alarm;
 
         // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt.
         self.q += qdot * dt;
         std::mem::swap(&mut self.poses, &mut self.poses_next);
-        let (target_next, fell_back) = self.target_motion.advance(&self.target_pose, t, dt, prediction);
+        let (target_next, fell_back) =
+            self.target_motion
+                .advance(&self.target_pose, t, dt, prediction);
         self.prediction_fallbacks += u64::from(fell_back);
         self.target_pose = target_next;
         self.step += 1;
@@ -464,7 +559,7 @@ pub fn clearance_obstacle(
         for s in 0..segments {
             let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
             let lb = geometry::solid::clearance_lower_bound(a, b, r, solid, &pose_world_solid);
-            if !(lb < best) {
+            if lb.is_nan() || lb >= best {
                 continue;
             }
             let c = if lb > range {

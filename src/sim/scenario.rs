@@ -49,7 +49,10 @@ pub struct ValidationError {
 impl ValidationError {
     /// An error at `path`.
     pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { path: path.into(), message: message.into() }
+        Self {
+            path: path.into(),
+            message: message.into(),
+        }
     }
 
     /// The same error under a prefix (`obstacles[2]` + `.` + path).
@@ -63,7 +66,10 @@ impl ValidationError {
         } else {
             format!("{prefix}.{}", self.path)
         };
-        Self { path, message: self.message }
+        Self {
+            path,
+            message: self.message,
+        }
     }
 
     /// A geometry error whose field is relative to `prefix`.
@@ -75,7 +81,10 @@ impl ValidationError {
             | GeometryError::Invalid { field, .. } => field.clone(),
         };
         let text = error.to_string();
-        let message = text.strip_prefix(&format!("{field}: ")).unwrap_or(&text).to_string();
+        let message = text
+            .strip_prefix(&format!("{field}: "))
+            .unwrap_or(&text)
+            .to_string();
         Self::new(field, message).under(prefix)
     }
 }
@@ -160,7 +169,12 @@ pub enum Orientation {
 
 impl Default for Orientation {
     fn default() -> Self {
-        Orientation::Quaternion(QuaternionSpec { w: 1.0, x: 0.0, y: 0.0, z: 0.0 })
+        Orientation::Quaternion(QuaternionSpec {
+            w: 1.0,
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+        })
     }
 }
 
@@ -168,7 +182,12 @@ impl Orientation {
     /// The quaternion form of a rotation.
     pub fn from_quaternion(q: &UnitQuaternion<f64>) -> Self {
         let c = q.coords; // (x, y, z, w)
-        Orientation::Quaternion(QuaternionSpec { w: c.w, x: c.x, y: c.y, z: c.z })
+        Orientation::Quaternion(QuaternionSpec {
+            w: c.w,
+            x: c.x,
+            y: c.y,
+            z: c.z,
+        })
     }
 
     fn validate(&self) -> Result<(), ValidationError> {
@@ -179,7 +198,10 @@ impl Orientation {
                 }
                 let n = (q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z).sqrt();
                 if !(1e-6..=1e6).contains(&n) {
-                    return Err(ValidationError::new("quaternion", "must have a norm in [1e-6, 1e6] (it is normalised)"));
+                    return Err(ValidationError::new(
+                        "quaternion",
+                        "must have a norm in [1e-6, 1e6] (it is normalised)",
+                    ));
                 }
                 Ok(())
             }
@@ -191,9 +213,15 @@ impl Orientation {
     /// The rotation (call after validation).
     pub fn to_quaternion(&self) -> UnitQuaternion<f64> {
         match self {
-            Orientation::Quaternion(q) => UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z)),
-            Orientation::EulerXyz(a) => frames::quaternion_from_matrix(&frames::rotation_from_euler_xyz(&Vector3::from(*a))),
-            Orientation::EulerZyx(a) => frames::quaternion_from_matrix(&frames::rotation_from_euler_zyx(&Vector3::from(*a))),
+            Orientation::Quaternion(q) => {
+                UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
+            }
+            Orientation::EulerXyz(a) => {
+                frames::quaternion_from_matrix(&frames::rotation_from_euler_xyz(&Vector3::from(*a)))
+            }
+            Orientation::EulerZyx(a) => {
+                frames::quaternion_from_matrix(&frames::rotation_from_euler_zyx(&Vector3::from(*a)))
+            }
         }
     }
 }
@@ -214,12 +242,18 @@ impl PoseSpec {
     /// The output form of a pose (orientation as a quaternion).
     pub fn from_pose(pose: &Pose) -> Self {
         let t = pose.translation.vector;
-        Self { position: [t.x, t.y, t.z], orientation: Orientation::from_quaternion(&pose.rotation) }
+        Self {
+            position: [t.x, t.y, t.z],
+            orientation: Orientation::from_quaternion(&pose.rotation),
+        }
     }
 
     /// The pose (call after validation).
     pub fn to_pose(&self) -> Pose {
-        Isometry3::from_parts(Translation3::from(Vector3::from(self.position)), self.orientation.to_quaternion())
+        Isometry3::from_parts(
+            Translation3::from(Vector3::from(self.position)),
+            self.orientation.to_quaternion(),
+        )
     }
 
     /// Checks the position (finite, within [`MAX_SIZE`]) and the orientation; paths relative to the pose.
@@ -228,10 +262,15 @@ impl PoseSpec {
             let path = format!("position[{i}]");
             finite(*x, &path)?;
             if x.abs() > MAX_SIZE {
-                return Err(ValidationError::new(path, format!("must be within {MAX_SIZE} m of the origin")));
+                return Err(ValidationError::new(
+                    path,
+                    format!("must be within {MAX_SIZE} m of the origin"),
+                ));
             }
         }
-        self.orientation.validate().map_err(|e| e.under("orientation"))
+        self.orientation
+            .validate()
+            .map_err(|e| e.under("orientation"))
     }
 }
 
@@ -255,7 +294,10 @@ impl TwistSpec {
 
     /// The JSON form of a twist.
     pub fn from_twist(t: &Twist) -> Self {
-        Self { linear: t.linear.into(), angular: t.angular.into() }
+        Self {
+            linear: t.linear.into(),
+            angular: t.angular.into(),
+        }
     }
 
     /// Checks both parts (finite, at most [`MAX_SPEED`]).
@@ -265,7 +307,10 @@ impl TwistSpec {
                 let path = format!("{part}[{i}]");
                 finite(*x, &path)?;
                 if x.abs() > MAX_SPEED {
-                    return Err(ValidationError::new(path, format!("must be within ±{MAX_SPEED}")));
+                    return Err(ValidationError::new(
+                        path,
+                        format!("must be within ±{MAX_SPEED}"),
+                    ));
                 }
             }
         }
@@ -293,14 +338,25 @@ pub struct DhRowSpec {
 
 /// Key-point sampling: `"paper"` (the ten points O S E1 E2 W T M0–M3) or `{"per_segment": n}`
 /// (the six anchors plus n evenly spaced points on each of the five segments).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+///
+/// The default is `{"per_segment": 3}`: with the paper's ten points a sphere of radius 0.5 m can
+/// slip between S and M1 (1.47 m apart) without any key point seeing it (`stress-crossing.json`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum SamplingSpec {
     /// The paper's ten key points.
-    #[default]
     Paper,
     /// The anchors and n interior points per segment.
     PerSegment(usize),
+}
+
+/// Samples per segment of the default sampling.
+pub const DEFAULT_SAMPLES_PER_SEGMENT: usize = 3;
+
+impl Default for SamplingSpec {
+    fn default() -> Self {
+        SamplingSpec::PerSegment(DEFAULT_SAMPLES_PER_SEGMENT)
+    }
 }
 
 impl SamplingSpec {
@@ -320,7 +376,7 @@ pub struct ArmSpec {
     /// DH rows, base to tool (7 of them). Default: the paper's Table 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dh: Option<Vec<DhRowSpec>>,
-    /// Key-point sampling. Default `"paper"`.
+    /// Key-point sampling. Default `{"per_segment": 3}`.
     #[serde(default)]
     pub key_points: SamplingSpec,
     /// Capsule radius of each of the 5 link segments (O-S, S-E1, E1-E2, E2-W, W-T), m, for the
@@ -340,7 +396,15 @@ impl ArmSpec {
     pub fn dh_rows(&self) -> Vec<DhRow> {
         match &self.dh {
             None => Arm::PAPER_DH.to_vec(),
-            Some(rows) => rows.iter().map(|r| DhRow { a: r.a, alpha: r.alpha, d: r.d, offset: r.offset }).collect(),
+            Some(rows) => rows
+                .iter()
+                .map(|r| DhRow {
+                    a: r.a,
+                    alpha: r.alpha,
+                    d: r.d,
+                    offset: r.offset,
+                })
+                .collect(),
         }
     }
 
@@ -359,8 +423,12 @@ impl ArmSpec {
     pub fn build(&self, sampling: SamplingSpec) -> Result<Arm<7>, ValidationError> {
         let rows = self.dh_rows();
         let d4 = rows.get(3).map(|r| r.d).unwrap_or(0.0);
-        Arm::<7>::from_rows(&rows, crate::kinematics::paper_anchors(d4), sampling.to_sampling())
-            .map_err(|e| ValidationError::new("arm", e.to_string()))
+        Arm::<7>::from_rows(
+            &rows,
+            crate::kinematics::paper_anchors(d4),
+            sampling.to_sampling(),
+        )
+        .map_err(|e| ValidationError::new("arm", e.to_string()))
     }
 
     fn validate(&self) -> Result<(), ValidationError> {
@@ -368,7 +436,10 @@ impl ArmSpec {
             if rows.len() != 7 {
                 return Err(ValidationError::new(
                     "dh",
-                    format!("the simulation supports 7-joint chains, got {} rows", rows.len()),
+                    format!(
+                        "the simulation supports 7-joint chains, got {} rows",
+                        rows.len()
+                    ),
                 ));
             }
             for (i, r) in rows.iter().enumerate() {
@@ -392,7 +463,11 @@ impl ArmSpec {
             if radii.len() != 5 {
                 return Err(ValidationError::new(
                     "link_radii",
-                    format!("needs one radius per link segment ({}), got {}", LINK_NAMES.join(", "), radii.len()),
+                    format!(
+                        "needs one radius per link segment ({}), got {}",
+                        LINK_NAMES.join(", "),
+                        radii.len()
+                    ),
                 ));
             }
             for (i, r) in radii.iter().enumerate() {
@@ -474,39 +549,65 @@ impl MotionSpec {
     fn validate(&self) -> Result<(), ValidationError> {
         match self {
             MotionSpec::Static => Ok(()),
-            MotionSpec::Twist { linear, angular } => TwistSpec { linear: *linear, angular: *angular }.validate(),
+            MotionSpec::Twist { linear, angular } => TwistSpec {
+                linear: *linear,
+                angular: *angular,
+            }
+            .validate(),
             MotionSpec::Piecewise { segments } => {
                 if segments.is_empty() || segments.len() > MAX_SCRIPT_LEN {
-                    return Err(ValidationError::new("segments", format!("needs 1 to {MAX_SCRIPT_LEN} segments")));
+                    return Err(ValidationError::new(
+                        "segments",
+                        format!("needs 1 to {MAX_SCRIPT_LEN} segments"),
+                    ));
                 }
                 let mut last = f64::NEG_INFINITY;
                 for (i, s) in segments.iter().enumerate() {
                     let p = format!("segments[{i}]");
                     range(s.start, 0.0, 1e9, &format!("{p}.start"))?;
                     if i == 0 && s.start != 0.0 {
-                        return Err(ValidationError::new(format!("{p}.start"), "the first segment must start at 0"));
+                        return Err(ValidationError::new(
+                            format!("{p}.start"),
+                            "the first segment must start at 0",
+                        ));
                     }
                     if s.start <= last {
-                        return Err(ValidationError::new(format!("{p}.start"), "start times must increase strictly"));
+                        return Err(ValidationError::new(
+                            format!("{p}.start"),
+                            "start times must increase strictly",
+                        ));
                     }
                     last = s.start;
-                    TwistSpec { linear: s.linear, angular: s.angular }.validate().map_err(|e| e.under(&p))?;
+                    TwistSpec {
+                        linear: s.linear,
+                        angular: s.angular,
+                    }
+                    .validate()
+                    .map_err(|e| e.under(&p))?;
                 }
                 Ok(())
             }
             MotionSpec::Waypoints { waypoints } => {
                 if waypoints.is_empty() || waypoints.len() > MAX_SCRIPT_LEN {
-                    return Err(ValidationError::new("waypoints", format!("needs 1 to {MAX_SCRIPT_LEN} waypoints")));
+                    return Err(ValidationError::new(
+                        "waypoints",
+                        format!("needs 1 to {MAX_SCRIPT_LEN} waypoints"),
+                    ));
                 }
                 let mut last = f64::NEG_INFINITY;
                 for (i, w) in waypoints.iter().enumerate() {
                     let p = format!("waypoints[{i}]");
                     range(w.t, 0.0, 1e9, &format!("{p}.t"))?;
                     if w.t <= last {
-                        return Err(ValidationError::new(format!("{p}.t"), "times must increase strictly"));
+                        return Err(ValidationError::new(
+                            format!("{p}.t"),
+                            "times must increase strictly",
+                        ));
                     }
                     last = w.t;
-                    w.pose.validate().map_err(|e| e.under(&format!("{p}.pose")))?;
+                    w.pose
+                        .validate()
+                        .map_err(|e| e.under(&format!("{p}.pose")))?;
                 }
                 Ok(())
             }
@@ -541,7 +642,10 @@ fn body_validate(pose: &Option<PoseSpec>, motion: &MotionSpec) -> Result<(), Val
     match pose {
         Some(p) => p.validate().map_err(|e| e.under("pose"))?,
         None if !motion.is_waypoints() => {
-            return Err(ValidationError::new("pose", "required unless motion is waypoints"));
+            return Err(ValidationError::new(
+                "pose",
+                "required unless motion is waypoints",
+            ));
         }
         None => {}
     }
@@ -605,11 +709,31 @@ impl ShapeSpec {
         match *self {
             ShapeSpec::Sphere { radius } => Primitive::Sphere { radius },
             ShapeSpec::Ellipsoid { semi_axes } => Primitive::Ellipsoid { semi_axes },
-            ShapeSpec::Cylinder { radius, half_height } => Primitive::Cylinder { radius, half_height },
+            ShapeSpec::Cylinder {
+                radius,
+                half_height,
+            } => Primitive::Cylinder {
+                radius,
+                half_height,
+            },
             ShapeSpec::Cuboid { half_extents } => Primitive::Cuboid { half_extents },
-            ShapeSpec::Superquadric { semi_axes, half_exponents } => Primitive::Superquadric { semi_axes, half_exponents },
+            ShapeSpec::Superquadric {
+                semi_axes,
+                half_exponents,
+            } => Primitive::Superquadric {
+                semi_axes,
+                half_exponents,
+            },
             ShapeSpec::ConePaper { d, c } => Primitive::ConePaper { d, c },
-            ShapeSpec::TruncatedCone { r_mid, slope, half_height } => Primitive::TruncatedCone { r_mid, slope, half_height },
+            ShapeSpec::TruncatedCone {
+                r_mid,
+                slope,
+                half_height,
+            } => Primitive::TruncatedCone {
+                r_mid,
+                slope,
+                half_height,
+            },
         }
     }
 }
@@ -662,7 +786,10 @@ impl ObstacleSpec {
     pub fn validate(&self) -> Result<(), ValidationError> {
         validate_id(&self.id).map_err(|e| e.under("id"))?;
         if self.primitives.is_empty() || self.primitives.len() > MAX_PRIMITIVES {
-            return Err(ValidationError::new("primitives", format!("needs 1 to {MAX_PRIMITIVES} primitives")));
+            return Err(ValidationError::new(
+                "primitives",
+                format!("needs 1 to {MAX_PRIMITIVES} primitives"),
+            ));
         }
         for (j, p) in self.primitives.iter().enumerate() {
             let prefix = format!("primitives[{j}]");
@@ -670,7 +797,9 @@ impl ObstacleSpec {
                 .to_primitive()
                 .validate()
                 .map_err(|e| ValidationError::from_geometry(&e, &format!("{prefix}.shape")))?;
-            p.offset.validate().map_err(|e| e.under(&format!("{prefix}.offset")))?;
+            p.offset
+                .validate()
+                .map_err(|e| e.under(&format!("{prefix}.offset")))?;
         }
         range(self.margin, 0.0, 999.0, "margin")?;
         positive(self.weight, 1e6, "weight")?;
@@ -681,11 +810,16 @@ impl ObstacleSpec {
 fn validate_id(id: &str) -> Result<(), ValidationError> {
     let ok = !id.is_empty()
         && id.len() <= MAX_ID_LEN
-        && id.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+        && id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
     if ok {
         Ok(())
     } else {
-        Err(ValidationError::new("", format!("must be 1 to {MAX_ID_LEN} characters of [A-Za-z0-9_.-]")))
+        Err(ValidationError::new(
+            "",
+            format!("must be 1 to {MAX_ID_LEN} characters of [A-Za-z0-9_.-]"),
+        ))
     }
 }
 
@@ -748,7 +882,12 @@ fn default_speed() -> f64 {
 
 impl Default for TrackingSpec {
     fn default() -> Self {
-        Self { position_gain: 0.1, rotation_gain: 0.1, max_linear_speed: 1.0, max_angular_speed: 1.0 }
+        Self {
+            position_gain: 0.1,
+            rotation_gain: 0.1,
+            max_linear_speed: 1.0,
+            max_angular_speed: 1.0,
+        }
     }
 }
 
@@ -773,7 +912,10 @@ fn default_damping() -> f64 {
 
 impl Default for SingularitySpec {
     fn default() -> Self {
-        Self { sigma_threshold: 0.02, max_damping: 0.05 }
+        Self {
+            sigma_threshold: 0.02,
+            max_damping: 0.05,
+        }
     }
 }
 
@@ -850,19 +992,35 @@ impl PlannerSpec {
         range(self.k_max, 0.0, 1e3, "k_max")?;
         positive(self.lambda, 1e6, "lambda")?;
         let t = &self.tracking;
-        for (v, f) in [(t.position_gain, "position_gain"), (t.rotation_gain, "rotation_gain")] {
+        for (v, f) in [
+            (t.position_gain, "position_gain"),
+            (t.rotation_gain, "rotation_gain"),
+        ] {
             range(v, 0.0, 1e3, &format!("tracking.{f}"))?;
             if v * self.dt > 1.0 {
                 return Err(ValidationError::new(
                     format!("tracking.{f}"),
-                    format!("gain × dt must be <= 1 for a stable explicit-Euler loop (dt = {} s)", self.dt),
+                    format!(
+                        "gain × dt must be <= 1 for a stable explicit-Euler loop (dt = {} s)",
+                        self.dt
+                    ),
                 ));
             }
         }
         positive(t.max_linear_speed, MAX_SPEED, "tracking.max_linear_speed")?;
         positive(t.max_angular_speed, MAX_SPEED, "tracking.max_angular_speed")?;
-        range(self.singularity.sigma_threshold, 0.0, 10.0, "singularity.sigma_threshold")?;
-        range(self.singularity.max_damping, 0.0, 10.0, "singularity.max_damping")?;
+        range(
+            self.singularity.sigma_threshold,
+            0.0,
+            10.0,
+            "singularity.sigma_threshold",
+        )?;
+        range(
+            self.singularity.max_damping,
+            0.0,
+            10.0,
+            "singularity.max_damping",
+        )?;
         range(self.clearance_range, 0.0, 1e4, "clearance_range")?;
         Ok(())
     }
@@ -880,14 +1038,20 @@ impl Scenario {
         }
         self.target.validate().map_err(|e| e.under("target"))?;
         if self.obstacles.len() > MAX_OBSTACLES {
-            return Err(ValidationError::new("obstacles", format!("at most {MAX_OBSTACLES} obstacles")));
+            return Err(ValidationError::new(
+                "obstacles",
+                format!("at most {MAX_OBSTACLES} obstacles"),
+            ));
         }
         let mut ids = HashSet::new();
         for (i, o) in self.obstacles.iter().enumerate() {
             let p = format!("obstacles[{i}]");
             o.validate().map_err(|e| e.under(&p))?;
             if !ids.insert(o.id.as_str()) {
-                return Err(ValidationError::new(format!("{p}.id"), format!("duplicate id {:?}", o.id)));
+                return Err(ValidationError::new(
+                    format!("{p}.id"),
+                    format!("duplicate id {:?}", o.id),
+                ));
             }
         }
         self.planner.validate().map_err(|e| e.under("planner"))?;
@@ -907,13 +1071,20 @@ impl Scenario {
 // Number checks
 
 fn finite(v: f64, path: &str) -> Result<(), ValidationError> {
-    if v.is_finite() { Ok(()) } else { Err(ValidationError::new(path, "must be a finite number")) }
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(ValidationError::new(path, "must be a finite number"))
+    }
 }
 
 fn bounded(v: f64, max_abs: f64, path: &str) -> Result<(), ValidationError> {
     finite(v, path)?;
     if v.abs() > max_abs {
-        return Err(ValidationError::new(path, format!("must be within ±{max_abs}, got {v}")));
+        return Err(ValidationError::new(
+            path,
+            format!("must be within ±{max_abs}, got {v}"),
+        ));
     }
     Ok(())
 }
@@ -921,7 +1092,10 @@ fn bounded(v: f64, max_abs: f64, path: &str) -> Result<(), ValidationError> {
 fn range(v: f64, lo: f64, hi: f64, path: &str) -> Result<(), ValidationError> {
     finite(v, path)?;
     if !(lo..=hi).contains(&v) {
-        return Err(ValidationError::new(path, format!("must be in [{lo}, {hi}], got {v}")));
+        return Err(ValidationError::new(
+            path,
+            format!("must be in [{lo}, {hi}], got {v}"),
+        ));
     }
     Ok(())
 }
@@ -929,7 +1103,10 @@ fn range(v: f64, lo: f64, hi: f64, path: &str) -> Result<(), ValidationError> {
 fn positive(v: f64, hi: f64, path: &str) -> Result<(), ValidationError> {
     finite(v, path)?;
     if !(v > 0.0 && v <= hi) {
-        return Err(ValidationError::new(path, format!("must be > 0 and <= {hi}, got {v}")));
+        return Err(ValidationError::new(
+            path,
+            format!("must be > 0 and <= {hi}, got {v}"),
+        ));
     }
     Ok(())
 }

@@ -31,9 +31,18 @@ pub fn primary_task(
 ) -> (Vector6<f64>, TrackingError) {
     let position = pose_base_target.translation.vector - pose_base_ee.translation.vector;
     let rotation = frames::rotation_error(&pose_base_ee.rotation, &pose_base_target.rotation);
-    let v = clamp_norm(twist_target.linear + position * tracking.position_gain, tracking.max_linear_speed);
-    let w = clamp_norm(twist_target.angular + rotation * tracking.rotation_gain, tracking.max_angular_speed);
-    (Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z), TrackingError { position, rotation })
+    let v = clamp_norm(
+        twist_target.linear + position * tracking.position_gain,
+        tracking.max_linear_speed,
+    );
+    let w = clamp_norm(
+        twist_target.angular + rotation * tracking.rotation_gain,
+        tracking.max_angular_speed,
+    );
+    (
+        Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
+        TrackingError { position, rotation },
+    )
 }
 
 fn clamp_norm(v: Vector3<f64>, max: f64) -> Vector3<f64> {
@@ -50,8 +59,16 @@ mod tests {
     #[test]
     fn correction_points_at_the_target_and_is_limited() {
         let ee = Isometry3::identity();
-        let target = Isometry3::from_parts(Translation3::new(10.0, 0.0, 0.0), UnitQuaternion::from_euler_angles(0.0, 0.0, 0.2));
-        let spec = TrackingSpec { position_gain: 0.1, rotation_gain: 0.5, max_linear_speed: 0.5, max_angular_speed: 1.0 };
+        let target = Isometry3::from_parts(
+            Translation3::new(10.0, 0.0, 0.0),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, 0.2),
+        );
+        let spec = TrackingSpec {
+            position_gain: 0.1,
+            rotation_gain: 0.5,
+            max_linear_speed: 0.5,
+            max_angular_speed: 1.0,
+        };
         let (x, e) = primary_task(&ee, &target, &Twist::default(), &spec);
         assert_relative_eq!(e.position.x, 10.0);
         assert_relative_eq!(e.rotation.z, 0.2, epsilon = 1e-12);
@@ -61,10 +78,20 @@ mod tests {
 
     #[test]
     fn on_target_the_task_is_the_feed_forward() {
-        let p = Isometry3::from_parts(Translation3::new(1.0, 2.0, 3.0), UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3));
-        let tw = Twist::new(Vector3::new(0.01, 0.0, -0.02), Vector3::new(0.0, 0.003, 0.0));
+        let p = Isometry3::from_parts(
+            Translation3::new(1.0, 2.0, 3.0),
+            UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
+        );
+        let tw = Twist::new(
+            Vector3::new(0.01, 0.0, -0.02),
+            Vector3::new(0.0, 0.003, 0.0),
+        );
         let (x, e) = primary_task(&p, &p, &tw, &TrackingSpec::default());
         assert!(e.position.norm() < 1e-15 && e.rotation.norm() < 1e-15);
-        assert_relative_eq!(x, Vector6::new(0.01, 0.0, -0.02, 0.0, 0.003, 0.0), epsilon = 1e-15);
+        assert_relative_eq!(
+            x,
+            Vector6::new(0.01, 0.0, -0.02, 0.0, 0.003, 0.0),
+            epsilon = 1e-15
+        );
     }
 }

@@ -58,7 +58,13 @@ impl<W: Write> CsvTrace<W> {
         }
         write!(out, ",{}", f.k)?;
         write_cells(out, ids, &f.clearance)?;
-        writeln!(out, ",{},{},{}", f.ee_error.position, f.ee_error.rotation, u8::from(f.alarm))
+        writeln!(
+            out,
+            ",{},{},{}",
+            f.ee_error.position,
+            f.ee_error.rotation,
+            u8::from(f.alarm)
+        )
     }
 
     /// Flushes and returns the writer.
@@ -227,10 +233,24 @@ impl SummaryBuilder {
         s.max_ee_error_position = s.max_ee_error_position.max(f.ee_error.position);
         for (i, (id, &d)) in f.d_hat.iter().enumerate() {
             let c = f.clearance.get(id.as_str()).copied().unwrap_or(f64::MAX);
-            let point = f.d_hat_point.0.get(i).map(|x| x.1.clone()).unwrap_or_else(|| Label::from("?"));
-            let link = f.clearance_link.get(id.as_str()).cloned().unwrap_or_else(|| Label::from("?"));
+            let point = f
+                .d_hat_point
+                .0
+                .get(i)
+                .map(|x| x.1.clone())
+                .unwrap_or_else(|| Label::from("?"));
+            let link = f
+                .clearance_link
+                .get(id.as_str())
+                .cloned()
+                .unwrap_or_else(|| Label::from("?"));
             if c <= 0.0 && s.first_contact.is_none() {
-                s.first_contact = Some(Contact { t: f.t, obstacle: id.clone(), link: link.clone(), clearance: c });
+                s.first_contact = Some(Contact {
+                    t: f.t,
+                    obstacle: id.clone(),
+                    link: link.clone(),
+                    clearance: c,
+                });
             }
             let entry = match s.obstacles.0.iter_mut().position(|(k, _)| k == id) {
                 Some(j) => &mut s.obstacles.0[j].1,
@@ -267,7 +287,11 @@ impl SummaryBuilder {
     /// The summary, with the wall time and the prediction fallbacks filled in.
     pub fn finish(mut self, wall_time_s: f64, prediction_fallbacks: u64) -> Summary {
         self.summary.wall_time_s = wall_time_s;
-        self.summary.steps_per_s = if wall_time_s > 0.0 { self.summary.steps as f64 / wall_time_s } else { 0.0 };
+        self.summary.steps_per_s = if wall_time_s > 0.0 {
+            self.summary.steps as f64 / wall_time_s
+        } else {
+            0.0
+        };
         self.summary.prediction_fallbacks = prediction_fallbacks;
         self.summary
     }

@@ -1,0 +1,190 @@
+//! Scenario format: the committed schema, the examples, and errors that name their JSON path.
+
+use nullspace::sim::{Simulation, ValidationError, parse_scenario, scenario_schema_json};
+
+const EXAMPLES: [&str; 3] = ["paper-5-2", "paper-5-3-oscillating", "stress-crossing"];
+
+fn example(name: &str) -> String {
+    let path = format!("{}/api/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn err(text: &str) -> ValidationError {
+    parse_scenario(text).expect_err("must be rejected")
+}
+
+/// The stress example with one edit applied to its JSON.
+fn edited(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(&example("stress-crossing")).unwrap();
+    edit(&mut v);
+    v.to_string()
+}
+
+#[test]
+fn committed_schema_matches_the_types() {
+    let path = format!("{}/api/scenario.schema.json", env!("CARGO_MANIFEST_DIR"));
+    let generated = scenario_schema_json();
+    if std::env::var_os("UPDATE_SCHEMA").is_some() {
+        std::fs::write(&path, &generated).unwrap();
+        return;
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "api/scenario.schema.json is out of date with the scenario types; regenerate it with\n  \
+         cargo run -q -- schema > api/scenario.schema.json\nor\n  UPDATE_SCHEMA=1 cargo test --test scenario"
+    );
+}
+
+#[test]
+fn every_example_parses_validates_and_builds() {
+    for name in EXAMPLES {
+        let s = parse_scenario(&example(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(s.name, name);
+        assert_eq!(s.obstacles.len(), 2);
+        let sim = Simulation::new(&s).unwrap();
+        assert_eq!(sim.total_steps(), 32_000);
+    }
+}
+
+#[test]
+fn paper_theta0_gives_the_documented_initial_pose() {
+    let mut sim = Simulation::new(&parse_scenario(&example("paper-5-2")).unwrap()).unwrap();
+    let f = sim.step();
+    let p = f.ee.position;
+    for (a, b) in p.iter().zip([0.680, 0.550, 5.596]) {
+        assert!((a - b).abs() < 1e-3, "ee at {p:?}");
+    }
+    assert_eq!(f.target.position, [3.94, 1.62, 5.96]);
+}
+
+#[test]
+fn unknown_fields_are_rejected_with_their_path() {
+    let e = err(&edited(|v| {
+        v["obstacles"][1]["primitives"][0]["shape"]["colour"] = "red".into()
+    }));
+    assert_eq!(e.path, "obstacles[1].primitives[0].shape");
+    assert!(e.message.contains("colour"), "{e}");
+    let e = err(&edited(|v| v["planner"]["kmax"] = 0.2.into()));
+    assert_eq!(e.path, "planner.kmax");
+    assert!(e.message.contains("unknown field"), "{e}");
+}
+
+#[test]
+fn bad_sizes_name_the_json_path() {
+    let e = err(&edited(|v| {
+        v["obstacles"][1]["primitives"][0]["shape"]["radius"] = (-1.0).into()
+    }));
+    assert_eq!(e.path, "obstacles[1].primitives[0].shape.radius");
+    assert!(
+        e.to_string()
+            .starts_with("obstacles[1].primitives[0].shape.radius: must be > 0"),
+        "{e}"
+    );
+    let e = err(&edited(|v| {
+        v["obstacles"][0]["primitives"][0]["shape"]["radius"] = 1e9.into()
+    }));
+    assert_eq!(e.path, "obstacles[0].primitives[0].shape.radius");
+}
+
+#[test]
+fn wrong_types_and_non_finite_numbers_name_the_json_path() {
+    let e = err(&edited(|v| {
+        v["target"]["pose"]["position"][1] = "north".into()
+    }));
+    assert_eq!(e.path, "target.pose.position[1]");
+    // 1e999 is not a finite f64: serde_json refuses it where it stands.
+    let text =
+        edited(|v| v["duration"] = 1.0.into()).replace("\"duration\":1.0", "\"duration\":1e999");
+    let e = err(&text);
+    assert!(e.path.is_empty() || e.path == "duration", "{e}");
+}
+
+#[test]
+fn absurd_times_and_counts_are_refused() {
+    let e = err(&edited(|v| v["planner"]["dt"] = 0.0.into()));
+    assert_eq!(e.path, "planner.dt");
+    let e = err(&edited(|v| v["duration"] = 1e5.into()));
+    assert_eq!(e.path, "duration");
+    assert!(e.message.contains("steps"), "{e}");
+    let e = err(&edited(|v| {
+        v["planner"]["tracking"] = serde_json::json!({"position_gain": 500.0})
+    }));
+    assert_eq!(e.path, "planner.tracking.position_gain");
+    let e = err(&edited(|v| {
+        let prim = v["obstacles"][0]["primitives"][0].clone();
+        v["obstacles"][0]["primitives"] = serde_json::Value::Array(vec![prim; 65]);
+    }));
+    assert_eq!(e.path, "obstacles[0].primitives");
+    let e = err(&edited(|v| {
+        let o = v["obstacles"][0].clone();
+        v["obstacles"] = serde_json::Value::Array(vec![o; 1001]);
+    }));
+    assert_eq!(e.path, "obstacles");
+}
+
+#[test]
+fn ids_must_be_unique_and_plain() {
+    let e = err(&edited(|v| v["obstacles"][1]["id"] = "sphere".into()));
+    assert_eq!(e.path, "obstacles[1].id");
+    assert!(e.message.contains("duplicate"));
+    let e = err(&edited(|v| v["obstacles"][0]["id"] = "a,b".into()));
+    assert_eq!(e.path, "obstacles[0].id");
+}
+
+#[test]
+fn only_seven_joint_chains_are_simulated() {
+    let e =
+        err(&edited(
+            |v| v["arm"] = serde_json::json!({"dh": vec![serde_json::json!({"d": 1.0}); 8]}),
+        ));
+    assert_eq!(e.path, "arm.dh");
+    let e = err(&edited(|v| {
+        v["arm"] = serde_json::json!({"link_radii": [0.1, 0.1]})
+    }));
+    assert_eq!(e.path, "arm.link_radii");
+}
+
+#[test]
+fn the_three_orientation_forms_agree() {
+    use nalgebra::UnitQuaternion;
+    use nullspace::sim::scenario::Orientation;
+    let (z, y, x) = (0.3, -0.2, 0.1);
+    let zyx = Orientation::EulerZyx([z, y, x]).to_quaternion();
+    let q = UnitQuaternion::from_euler_angles(x, y, z); // nalgebra: roll, pitch, yaw = Rz·Ry·Rx
+    assert!(zyx.angle_to(&q) < 1e-12);
+    let json = serde_json::to_value(Orientation::from_quaternion(&q)).unwrap();
+    let back: Orientation = serde_json::from_value(json).unwrap();
+    assert!(back.to_quaternion().angle_to(&q) < 1e-12);
+    let e =
+        err(&edited(
+            |v| {
+                v["obstacles"][0]["pose"]["orientation"] =
+                    serde_json::json!({"quaternion": {"w": 0, "x": 0, "y": 0, "z": 0}})
+            },
+        ));
+    assert_eq!(e.path, "obstacles[0].pose.orientation.quaternion");
+    let e = err(&edited(|v| {
+        v["obstacles"][0]["pose"]["orientation"] = serde_json::json!({"euler_xzy": [0, 0, 0]})
+    }));
+    assert!(e.path.starts_with("obstacles[0].pose.orientation"), "{e}");
+}
+
+#[test]
+fn waypoint_motion_needs_increasing_times_and_makes_pose_optional() {
+    let ok = edited(|v| {
+        v["obstacles"][0].as_object_mut().unwrap().remove("pose");
+        v["obstacles"][0]["motion"] = serde_json::json!({"type": "waypoints", "waypoints": [
+            {"t": 0.0, "pose": {"position": [0, 4, 3]}}, {"t": 10.0, "pose": {"position": [0, 3, 3]}}]});
+    });
+    parse_scenario(&ok).unwrap();
+    let e = err(&edited(|v| {
+        v["obstacles"][0]["motion"] = serde_json::json!({"type": "waypoints", "waypoints": [
+            {"t": 5.0, "pose": {"position": [0, 4, 3]}}, {"t": 5.0, "pose": {"position": [0, 3, 3]}}]});
+    }));
+    assert_eq!(e.path, "obstacles[0].motion.waypoints[1].t");
+    let e = err(&edited(|v| {
+        v["obstacles"][0].as_object_mut().unwrap().remove("pose");
+    }));
+    assert_eq!(e.path, "obstacles[0].pose");
+}

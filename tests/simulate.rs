@@ -1,0 +1,318 @@
+//! The loop end to end on the shipped examples: acceptance (issue 3 §7), Frames, mutations, outputs.
+
+use nullspace::sim::output::{RunOptions, run_to_end, simulate_to_dir};
+use nullspace::sim::scenario::{
+    MotionSpec, ObstacleSpec, PoseSpec, PrimitiveSpec, SamplingSpec, ShapeSpec, TwistSpec,
+};
+use nullspace::sim::{PlannerPatch, Scenario, SimError, Simulation, parse_scenario};
+
+fn example(name: &str) -> Scenario {
+    let path = format!("{}/api/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    parse_scenario(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+fn run(s: &Scenario) -> nullspace::sim::trace::Summary {
+    let mut sim = Simulation::new(s).unwrap();
+    run_to_end(
+        &mut sim,
+        s.planner.avoidance,
+        |f| {
+            assert!(frame_is_finite(f), "non-finite Frame at t = {}", f.t);
+            Ok(())
+        },
+        |_, _| {},
+    )
+    .unwrap()
+    .0
+}
+
+/// Every number of a Frame is finite (serde_json would write NaN as null, so check the values).
+fn frame_is_finite(f: &nullspace::sim::Frame) -> bool {
+    let poses = std::iter::once(&f.ee)
+        .chain(std::iter::once(&f.target))
+        .chain(f.obstacles.iter().map(|(_, p)| p));
+    let pose_ok = poses
+        .into_iter()
+        .all(|p| p.position.iter().all(|x| x.is_finite()));
+    let scalars = [
+        f.t,
+        f.k,
+        f.sigma_min,
+        f.damping,
+        f.rate_scale,
+        f.ee_error.position,
+        f.ee_error.rotation,
+    ];
+    pose_ok
+        && scalars
+            .iter()
+            .chain(&f.q)
+            .chain(&f.qdot)
+            .all(|x| x.is_finite())
+        && f.d_hat
+            .iter()
+            .chain(f.clearance.iter())
+            .all(|(_, x)| x.is_finite())
+        && f.d_min.is_none_or(f64::is_finite)
+}
+
+/// Full length (320 s, 32,000 ticks): the acceptance run. With the defaults the clearance stays
+/// positive; without avoidance the sphere hits the upper arm and the summary says when and where.
+#[test]
+fn stress_crossing_full_length_stays_clear_with_defaults_and_collides_without_avoidance() {
+    let s = example("stress-crossing");
+    let with = run(&s);
+    assert_eq!(with.steps, 32_000);
+    assert!(with.first_contact.is_none(), "{:?}", with.first_contact);
+    let sphere = with.obstacles.get("sphere").unwrap();
+    assert!(
+        sphere.min_clearance > 0.1,
+        "min clearance {}",
+        sphere.min_clearance
+    );
+    assert!(with.engaged_steps > 0);
+
+    let mut plain = s.clone();
+    plain.planner.avoidance = false;
+    let without = run(&plain);
+    let contact = without
+        .first_contact
+        .expect("the sphere must hit the arm without avoidance");
+    assert_eq!(contact.obstacle.as_str(), "sphere");
+    assert_eq!(contact.link.as_str(), "S-E1");
+    assert!(
+        (100.0..120.0).contains(&contact.t),
+        "contact at {}",
+        contact.t
+    );
+    assert_eq!(without.engaged_steps, 0);
+}
+
+/// The paper's ten key points let the sphere slip between S and M1: d̂ stays > 0 while the true
+/// clearance goes negative — the reason the default sampling is 3 points per segment.
+#[test]
+fn paper_key_points_miss_the_crossing_sphere() {
+    let mut s = example("stress-crossing");
+    s.arm.key_points = SamplingSpec::Paper;
+    s.duration = 115.0;
+    let summary = run(&s);
+    let sphere = summary.obstacles.get("sphere").unwrap();
+    assert!(sphere.min_d_hat > 0.0);
+    assert!(
+        sphere.min_clearance < 0.0,
+        "min clearance {}",
+        sphere.min_clearance
+    );
+}
+
+#[test]
+fn paper_5_2_shortened_stays_clear_and_never_engages() {
+    let mut s = example("paper-5-2");
+    s.duration = 160.0;
+    let summary = run(&s);
+    assert!(summary.first_contact.is_none());
+    for (_, o) in summary.obstacles.iter() {
+        assert!(o.min_clearance > 1.0, "{o:?}");
+        assert!(o.min_d_hat > s.planner.lambda, "{o:?}");
+    }
+    assert_eq!(summary.engaged_steps, 0);
+    assert!(
+        summary.final_ee_error.position < 0.05,
+        "{:?}",
+        summary.final_ee_error
+    );
+}
+
+#[test]
+fn paper_5_3_closest_approach_is_at_the_wrist_near_293_s() {
+    // Shortened: from 280 s to 300 s is where the oscillating sphere comes closest; start there by
+    // running at a coarser Δt up to it would change the path, so run the whole at Δt = 0.05 s.
+    let mut s = example("paper-5-3-oscillating");
+    s.planner.dt = 0.05;
+    let summary = run(&s);
+    assert!(summary.first_contact.is_none());
+    let sphere = summary.obstacles.get("sphere").unwrap();
+    assert!(
+        sphere.min_clearance > 0.0 && sphere.min_clearance < 0.2,
+        "{sphere:?}"
+    );
+    assert!(
+        (285.0..300.0).contains(&sphere.min_clearance_t),
+        "{sphere:?}"
+    );
+    assert_eq!(sphere.min_d_hat_point.as_str(), "W");
+}
+
+#[test]
+fn no_obstacles_gives_null_d_min_and_no_alarm() {
+    let mut s = example("paper-5-2");
+    s.obstacles.clear();
+    s.duration = 1.0;
+    let mut sim = Simulation::new(&s).unwrap();
+    let f = sim.step();
+    assert!(f.d_min.is_none() && f.active.is_none() && !f.alarm && f.k == 0.0);
+    let v: serde_json::Value = serde_json::to_value(f).unwrap();
+    assert!(v["d_min"].is_null());
+    assert_eq!(v["d_hat"], serde_json::json!({}));
+    assert!(v["ee"]["orientation"]["quaternion"]["w"].is_number());
+}
+
+#[test]
+fn frame_maps_are_keyed_by_id_in_scenario_order() {
+    let mut sim = Simulation::new(&example("paper-5-2")).unwrap();
+    let text = serde_json::to_string(sim.step()).unwrap();
+    let sphere = text.find("\"sphere\":").unwrap();
+    let hybrid = text.find("\"hybrid\":").unwrap();
+    assert!(sphere < hybrid);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["active"]["obstacle"], "hybrid"); // at t = 0 the hybrid is the nearer
+    assert!(v["clearance"]["hybrid"].as_f64().unwrap() > 0.5);
+    let back: nullspace::sim::Frame = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.d_hat.0.len(), 2);
+}
+
+fn ball(id: &str, at: [f64; 3]) -> ObstacleSpec {
+    ObstacleSpec {
+        id: id.into(),
+        primitives: vec![PrimitiveSpec {
+            shape: ShapeSpec::Sphere { radius: 0.3 },
+            offset: PoseSpec::default(),
+        }],
+        pose: Some(PoseSpec {
+            position: at,
+            ..PoseSpec::default()
+        }),
+        motion: MotionSpec::Static,
+        margin: 0.1,
+        weight: 1.0,
+        envelope: None,
+    }
+}
+
+#[test]
+fn mutations_are_validated_and_take_effect_at_the_next_tick() {
+    let mut sim = Simulation::new(&example("paper-5-2")).unwrap();
+    sim.step();
+    // A ball right on the elbow: the alarm goes up at the next tick.
+    let elbow = {
+        let f = sim.step();
+        assert!(!f.alarm);
+        f.q
+    };
+    let _ = elbow;
+    let frames = sim.arm().frames(&nalgebra::SVector::from(sim.joints()));
+    let e1 = frames.origin(3);
+    sim.upsert_obstacle(ball("probe", [e1.x, e1.y, e1.z]))
+        .unwrap();
+    let f = sim.step();
+    assert!(f.alarm);
+    assert!(f.clearance.get("probe").unwrap() < &0.0);
+    assert!(f.clearance_link.get("probe").unwrap().as_str().contains("E1"));
+
+    // Move it away, then give it a twist.
+    sim.patch_obstacle(
+        "probe",
+        Some(PoseSpec {
+            position: [20.0, 20.0, 20.0],
+            ..PoseSpec::default()
+        }),
+        None,
+    )
+    .unwrap();
+    assert!(!sim.step().alarm);
+    sim.patch_obstacle(
+        "probe",
+        None,
+        Some(TwistSpec {
+            linear: [1.0, 0.0, 0.0],
+            angular: [0.0; 3],
+        }),
+    )
+    .unwrap();
+    let x0 = sim.step().obstacles.get("probe").unwrap().position[0];
+    let x1 = sim.step().obstacles.get("probe").unwrap().position[0];
+    assert!((x1 - x0 - sim.dt()).abs() < 1e-12);
+
+    // Errors.
+    assert!(matches!(
+        sim.patch_obstacle("nope", None, None),
+        Err(SimError::UnknownObstacle { .. })
+    ));
+    let mut bad = ball("bad", [0.0; 3]);
+    bad.primitives[0].shape = ShapeSpec::Sphere { radius: -1.0 };
+    match sim.upsert_obstacle(bad) {
+        Err(SimError::Invalid(e)) => assert_eq!(e.path, "primitives[0].shape.radius"),
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        sim.set_planner(PlannerPatch {
+            lambda: Some(-1.0),
+            ..PlannerPatch::default()
+        })
+        .is_err()
+    );
+    assert!(sim.set_measured_joints([f64::NAN; 7]).is_err());
+
+    sim.remove_obstacle("probe").unwrap();
+    assert!(sim.step().clearance.get("probe").is_none());
+
+    // Planner patch: sampling and avoidance.
+    sim.set_planner(PlannerPatch {
+        sampling: Some(SamplingSpec::Paper),
+        avoidance: Some(false),
+        ..PlannerPatch::default()
+    })
+    .unwrap();
+    assert_eq!(sim.arm().key_points().len(), 10);
+    assert_eq!(sim.step().k, 0.0);
+
+    // Measured joints replace the integrated ones at the next tick.
+    let q = [0.1, 0.2, 0.3, -0.4, 0.5, -0.6, 0.7];
+    sim.set_measured_joints(q).unwrap();
+    assert_eq!(sim.step().q, q);
+}
+
+#[test]
+fn simulate_writes_traces_summary_and_figures() {
+    let mut s = example("stress-crossing");
+    s.duration = 2.0;
+    s.planner.dt = 0.1;
+    let dir = std::env::temp_dir().join(format!("nullspace-sim-test-{}", std::process::id()));
+    let summary = simulate_to_dir(
+        &s,
+        &dir,
+        RunOptions {
+            compare: true,
+            progress: false,
+        },
+    )
+    .unwrap();
+    assert_eq!(summary.run.steps, 20);
+    assert!(summary.no_avoidance.is_some());
+    let csv = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "t,q1,q2,q3,q4,q5,q6,q7,qd1,qd2,qd3,qd4,qd5,qd6,qd7,d_hat_sphere,d_hat_hybrid,d_min,k,\
+         clearance_sphere,clearance_hybrid,ee_err_pos,ee_err_rot,alarm"
+    );
+    assert_eq!(csv.lines().count(), 21);
+    assert!(csv.lines().skip(1).all(|l| l.split(',').count() == 24));
+    let jsonl = std::fs::read_to_string(dir.join("trace.jsonl")).unwrap();
+    assert_eq!(jsonl.lines().count(), 20);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["obstacles"]["sphere"]["min_clearance"].is_number());
+    assert!(summary["no_avoidance"]["steps"].is_number());
+    for f in [
+        "joint_rates.svg",
+        "joint_rates_no_avoidance.svg",
+        "d_hat_sphere.svg",
+        "d_hat_hybrid.svg",
+        "clearance.svg",
+    ] {
+        let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("<polyline"), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
