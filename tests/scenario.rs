@@ -188,3 +188,17 @@ fn waypoint_motion_needs_increasing_times_and_makes_pose_optional() {
     }));
     assert_eq!(e.path, "obstacles[0].pose");
 }
+
+#[test]
+fn the_complete_example_in_the_docs_is_valid() {
+    let doc =
+        std::fs::read_to_string(format!("{}/docs/sim.md", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let start = doc.find("```json\n").expect("a json block") + 8;
+    let end = start + doc[start..].find("```").unwrap();
+    let s = parse_scenario(&doc[start..end]).unwrap_or_else(|e| panic!("docs/sim.md example: {e}"));
+    let mut sim = Simulation::new(&s).unwrap();
+    for _ in 0..100 {
+        sim.step();
+    }
+    assert_eq!(sim.frame().obstacles.len(), 2);
+}

@@ -207,7 +207,13 @@ fn mutations_are_validated_and_take_effect_at_the_next_tick() {
     let f = sim.step();
     assert!(f.alarm);
     assert!(f.clearance.get("probe").unwrap() < &0.0);
-    assert!(f.clearance_link.get("probe").unwrap().as_str().contains("E1"));
+    assert!(
+        f.clearance_link
+            .get("probe")
+            .unwrap()
+            .as_str()
+            .contains("E1")
+    );
 
     // Move it away, then give it a twist.
     sim.patch_obstacle(

@@ -1,0 +1,52 @@
+//! The simulation loop on `api/examples/paper-5-2.json` at Δt = 10 ms (32,000 ticks): planning
+//! alone, and planning while writing the CSV and JSON Lines traces (to memory, so the disk is not
+//! what is measured).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use nullspace::sim::trace::{CsvTrace, JsonlTrace};
+use nullspace::sim::{Scenario, Simulation, parse_scenario};
+
+fn scenario() -> Scenario {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/api/examples/paper-5-2.json");
+    let text = std::fs::read_to_string(path).expect("the example ships with the crate");
+    let s = parse_scenario(&text).expect("the example is valid");
+    assert_eq!((s.duration / s.planner.dt).round() as u64, 32_000);
+    s
+}
+
+fn loop_bench(c: &mut Criterion) {
+    let s = scenario();
+    let mut group = c.benchmark_group("sim_paper_5_2");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(32_000));
+    group.bench_function("loop_no_output", |b| {
+        b.iter(|| {
+            let mut sim = Simulation::new(&s).expect("valid");
+            while !sim.done() {
+                black_box(sim.step());
+            }
+        })
+    });
+    let mut csv_buf = Vec::with_capacity(16 << 20);
+    let mut jsonl_buf = Vec::with_capacity(64 << 20);
+    group.bench_function("loop_with_csv_and_jsonl", |b| {
+        b.iter(|| {
+            csv_buf.clear();
+            jsonl_buf.clear();
+            let mut csv = CsvTrace::new(&mut csv_buf);
+            let mut jsonl = JsonlTrace::new(&mut jsonl_buf);
+            let mut sim = Simulation::new(&s).expect("valid");
+            while !sim.done() {
+                let f = sim.step();
+                csv.write(f).expect("memory");
+                jsonl.write(f).expect("memory");
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, loop_bench);
+criterion_main!(benches);
