@@ -1,0 +1,78 @@
+//! The `simulate` and `schema` subcommands as a user runs them.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_nullspace"))
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("nullspace-cli-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn simulate_writes_its_outputs_and_reports_an_invalid_file_by_path() {
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/api/examples/stress-crossing.json"
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(example).unwrap()).unwrap();
+    v["duration"] = 1.0.into();
+    let file = temp("short.json");
+    std::fs::write(&file, v.to_string()).unwrap();
+    let out = temp("out");
+    let status = bin()
+        .args([
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for f in [
+        "trace.csv",
+        "trace.jsonl",
+        "summary.json",
+        "joint_rates.svg",
+        "clearance.svg",
+        "d_hat_sphere.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+
+    v["obstacles"][0]["primitives"][0]["shape"]["radius"] = 0.0.into();
+    std::fs::write(&file, v.to_string()).unwrap();
+    let o = bin()
+        .args([
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("obstacles[0].primitives[0].shape.radius: must be > 0"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_file(&file);
+}
+
+#[test]
+fn schema_prints_the_committed_schema() {
+    let o = bin().arg("schema").output().unwrap();
+    assert!(o.status.success());
+    let committed = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/api/scenario.schema.json"
+    ))
+    .unwrap();
+    assert_eq!(String::from_utf8_lossy(&o.stdout), committed);
+}
