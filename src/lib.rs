@@ -12,6 +12,7 @@
 //! - [`geometry`]: superquadric primitives (S and ∇S), envelopes, obstacles as rigid bodies,
 //!   true solids and exact Euclidean clearance (parry3d).
 //! - [`planner`]: pseudo-distances, objective and gradient, adaptive gain, the step.
+//! - [`sim`]: scenarios, motion models, the stepping loop, Frames, traces and figures.
 //! - [`probe`]: the `nullspace probe` contract (reference-vector cases in, every intermediate out).
 //! - [`probe_free_floating`]: the same for free-floating files (mass properties in; H_b, H_bm, J_g… out).
 #![warn(missing_docs)]
@@ -22,3 +23,4 @@ pub mod kinematics;
 pub mod planner;
 pub mod probe;
 pub mod probe_free_floating;
+pub mod sim;
