@@ -18,6 +18,9 @@
 //! builds evaluate the same expressions in the same order, so they give the same bits — the same as
 //! the scalar [`ObstacleShape::value`].
 
+// Lane loops index several arrays in step; iterators would obscure that they are one SIMD op.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix3, Vector3};
 
 use super::{CONE_APEX_SENTINEL, Implicit, ObstacleShape, TERM_CAP, cone_value, power};
