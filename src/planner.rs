@@ -21,6 +21,8 @@
 //! Ties are broken toward the first index: obstacle, then key point, then primitive.
 //! With no obstacles, k = 0, d̂_min is `None` and ∇H = 0.
 
+mod coverage;
+pub mod safety;
 mod spd;
 
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
@@ -57,6 +59,30 @@ impl Singularity {
     };
 }
 
+/// Which objective drives the null space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Objective {
+    /// The paper's H = d̂_min: only the single closest (obstacle, point) acts, with gain k(d̂_min).
+    Paper,
+    /// Every threat acts: the drive is Σ k(d̂_p)·∇d̂_p over every pair p inside λ — each obstacle,
+    /// and with continuous coverage each (obstacle, link segment). It is ∇ of Σ K(d̂_p) with K' = k
+    /// (K = k_m (d̂ − λ)³ / 3λ² inside the band), so a point that the null space cannot move no longer
+    /// blinds the others, and since k and k' vanish at d̂ = λ, pairs enter and leave without a jump.
+    #[default]
+    Barrier,
+}
+
+/// Where along the links the pseudo-distance is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Coverage {
+    /// At the key points only (the paper's).
+    Samples,
+    /// Also the minimum of S along every link segment within reach of the band (module `coverage`):
+    /// exact for superquadrics (convex along a line), a local refinement for cones.
+    #[default]
+    Continuous,
+}
+
 /// Settings of the step. Each field's unit and default are given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlannerSettings<const N: usize> {
@@ -70,6 +96,22 @@ pub struct PlannerSettings<const N: usize> {
     pub joint_rate_limits: Option<SVector<f64, N>>,
     /// Whether the null-space term is applied at all. Default true.
     pub avoidance: bool,
+    /// The objective. Default [`Objective::Barrier`] (the paper's is [`Objective::Paper`]).
+    pub objective: Objective,
+    /// The coverage of the links. Default [`Coverage::Continuous`] (the paper's is [`Coverage::Samples`]).
+    pub coverage: Coverage,
+}
+
+impl<const N: usize> PlannerSettings<N> {
+    /// The paper's method exactly: min objective at the key points, exact pseudo-inverse.
+    pub fn paper() -> Self {
+        Self {
+            singularity: Singularity::EXACT,
+            objective: Objective::Paper,
+            coverage: Coverage::Samples,
+            ..Self::default()
+        }
+    }
 }
 
 impl<const N: usize> Default for PlannerSettings<N> {
@@ -80,8 +122,26 @@ impl<const N: usize> Default for PlannerSettings<N> {
             singularity: Singularity::default(),
             joint_rate_limits: None,
             avoidance: true,
+            objective: Objective::default(),
+            coverage: Coverage::default(),
         }
     }
+}
+
+/// One threat: an obstacle and where on the arm it is closest (a key point, or the minimiser on a
+/// link segment with continuous coverage).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    /// Obstacle index.
+    pub obstacle: usize,
+    /// Link segment (between anchors `segment` and `segment + 1`).
+    pub segment: usize,
+    /// Position along the segment, 0..=1.
+    pub s: f64,
+    /// Primitive index.
+    pub primitive: usize,
+    /// d̂ of this pair.
+    pub d_hat: f64,
 }
 
 /// The active (obstacle, key point, primitive) triple of the objective.
@@ -114,8 +174,16 @@ pub struct StepReport<const N: usize> {
     pub d_hat_min: Option<f64>,
     /// The active triple, `None` without obstacles.
     pub active: Option<Active>,
-    /// ∇H (rad⁻¹), zero without obstacles.
+    /// ∇d̂_min (rad⁻¹) at the active pair, zero without obstacles.
     pub grad_h: SVector<f64, N>,
+    /// Where the active pair's minimum lies with continuous coverage (segment, s); `None` when it is a key point.
+    pub active_on_segment: Option<(usize, f64)>,
+    /// Threats refined along the link segments (continuous coverage), in (obstacle, segment) order.
+    pub pairs: Vec<Pair>,
+    /// The vector projected into the null space (rad/s): k·∇d̂_min (paper) or Σ k(d̂_p)·∇d̂_p (barrier).
+    pub null_drive: SVector<f64, N>,
+    /// The primary-task scale α applied (1 = the full task).
+    pub task_scale: f64,
     /// The adaptive gain k.
     pub k: f64,
     /// σ_min of J.
@@ -145,6 +213,10 @@ impl<const N: usize> Default for StepReport<N> {
             d_hat_min: None,
             active: None,
             grad_h: SVector::zeros(),
+            active_on_segment: None,
+            pairs: Vec::new(),
+            null_drive: SVector::zeros(),
+            task_scale: 1.0,
             k: 0.0,
             sigma_min: 0.0,
             damping: 0.0,
@@ -357,6 +429,34 @@ impl<const N: usize> Planner<N> {
         xdot_e: &Vector6<f64>,
         settings: &PlannerSettings<N>,
     ) -> &StepReport<N> {
+        self.step_scaled(arm, q, shapes, poses_base_body, xdot_e, settings, 1.0)
+    }
+
+    /// [`Planner::step`] with the primary task scaled by α ∈ [0, 1] (task relaxation):
+    ///
+    /// ```text
+    /// Θ̇ = α·J⁺ẋₑ + (I − α·J⁺J)·drive
+    /// ```
+    ///
+    /// α = 1 is the paper's step; as α falls the task gives way and the avoidance drive, no longer
+    /// confined to the null space, moves even the points that the end-effector pose pins (W, T);
+    /// α = 0 abandons the task and only evades.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_scaled(
+        &mut self,
+        arm: &Arm<N>,
+        q: &SVector<f64, N>,
+        shapes: &[ObstacleShape],
+        poses_base_body: &[Pose],
+        xdot_e: &Vector6<f64>,
+        settings: &PlannerSettings<N>,
+        task_scale: f64,
+    ) -> &StepReport<N> {
+        let alpha = if task_scale.is_finite() {
+            task_scale.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let report = &mut self.report;
         report.frames = arm.frames(q);
         report.jacobian = arm.jacobian(&report.frames);
@@ -365,19 +465,56 @@ impl<const N: usize> Planner<N> {
         pseudo_distances(&self.points, shapes, poses_base_body, report);
 
         report.grad_h = SVector::zeros();
+        report.null_drive = SVector::zeros();
+        report.active_on_segment = None;
+        report.pairs.clear();
         report.k = 0.0;
+        if settings.coverage == Coverage::Continuous && !shapes.is_empty() {
+            refine_along_segments(arm, shapes, poses_base_body, settings.lambda, report);
+        }
         if let (Some(d_min), Some(active)) = (report.d_hat_min, report.active) {
-            report.grad_h = objective_gradient(
-                arm,
-                &report.frames,
-                &report.key_points[active.point],
-                active,
-                &shapes[active.obstacle],
-                &poses_base_body[active.obstacle],
-            );
+            report.grad_h = match report.active_on_segment {
+                Some((segment, s)) => {
+                    let pair = report
+                        .pairs
+                        .iter()
+                        .find(|p| p.obstacle == active.obstacle && p.segment == segment);
+                    let pair = pair.copied().unwrap_or(Pair {
+                        obstacle: active.obstacle,
+                        segment,
+                        s,
+                        primitive: active.primitive,
+                        d_hat: d_min,
+                    });
+                    pair_gradient(
+                        arm,
+                        &report.frames,
+                        &pair,
+                        &shapes[pair.obstacle],
+                        &poses_base_body[pair.obstacle],
+                    )
+                }
+                None => objective_gradient(
+                    arm,
+                    &report.frames,
+                    &report.key_points[active.point],
+                    active,
+                    &shapes[active.obstacle],
+                    &poses_base_body[active.obstacle],
+                ),
+            };
+            report.k = adaptive_gain(d_min, settings.k_max, settings.lambda);
             if settings.avoidance {
-                report.k = adaptive_gain(d_min, settings.k_max, settings.lambda);
+                report.null_drive = match settings.objective {
+                    Objective::Paper => report.grad_h * report.k,
+                    Objective::Barrier => {
+                        barrier_drive(arm, shapes, poses_base_body, settings, report)
+                    }
+                };
             }
+        }
+        if !settings.avoidance {
+            report.k = 0.0;
         }
 
         let pinv = pseudo_inverse(
@@ -387,17 +524,174 @@ impl<const N: usize> Planner<N> {
         );
         report.sigma_min = pinv.sigma_min;
         report.damping = pinv.damping;
-        let qdot = if report.k > 0.0 {
-            let null_drive = report.grad_h * report.k;
-            pinv.apply(&(xdot_e - report.jacobian * null_drive)) + null_drive
+        report.task_scale = alpha;
+        let drive = report.null_drive;
+        let qdot = if drive.iter().all(|x| *x == 0.0) {
+            pinv.apply(&(xdot_e * alpha))
         } else {
-            pinv.apply(xdot_e)
+            pinv.apply(&((xdot_e - report.jacobian * drive) * alpha)) + drive
         };
         report.qdot_unlimited = qdot;
         report.rate_scale = rate_scale(&qdot, settings.joint_rate_limits.as_ref());
         report.qdot = qdot * report.rate_scale;
         &self.report
     }
+}
+
+/// Continuous coverage: the minimum of every obstacle's S along every link segment that can reach
+/// the band (fills `report.pairs`); where it is below the key-point value it becomes the obstacle's
+/// d̂ (and the active pair moves onto the segment).
+fn refine_along_segments<const N: usize>(
+    arm: &Arm<N>,
+    shapes: &[ObstacleShape],
+    poses_base_body: &[Pose],
+    lambda: f64,
+    report: &mut StepReport<N>,
+) {
+    let segments = arm.segment_count();
+    let mut anchors = [Vector3::zeros(); 16];
+    let count = arm.anchors().len().min(anchors.len());
+    for (a, slot) in anchors.iter_mut().enumerate().take(count) {
+        *slot = arm.anchor_position(&report.frames, a);
+    }
+    // At most one pair per (obstacle, segment): reserving that once keeps later steps allocation-free.
+    report.pairs.reserve(shapes.len() * segments);
+    let mut best = report.d_hat_min.unwrap_or(f64::INFINITY);
+    for (i, (shape, pose)) in shapes.iter().zip(poses_base_body).enumerate() {
+        let rotation = pose.rotation.to_rotation_matrix();
+        let c = pose.translation.vector;
+        // S below this puts the pair inside the band d̂ < λ.
+        let band = lambda * shape.weight + shape.margin;
+        for seg in 0..segments.min(count - 1) {
+            let Some(m) = coverage::segment_min(
+                shape,
+                rotation.matrix(),
+                &c,
+                &anchors[seg],
+                &anchors[seg + 1],
+                band,
+            ) else {
+                continue;
+            };
+            let d_hat = (m.value - shape.margin) / shape.weight;
+            report.pairs.push(Pair {
+                obstacle: i,
+                segment: seg,
+                s: m.s,
+                primitive: m.primitive,
+                d_hat,
+            });
+            if d_hat < report.d_hat[i] {
+                report.d_hat[i] = d_hat;
+                report.d_tilde[i] = m.value - shape.margin;
+                report.closest[i] = (nearest_key_point(arm, seg, m.s), m.primitive);
+            }
+            if d_hat < best {
+                best = d_hat;
+                report.d_hat_min = Some(d_hat);
+                report.active = Some(Active {
+                    obstacle: i,
+                    point: nearest_key_point(arm, seg, m.s),
+                    primitive: m.primitive,
+                });
+                report.active_on_segment = Some((seg, m.s));
+            }
+        }
+    }
+}
+
+/// The key point nearest to position s on segment `seg` (for naming a segment minimiser).
+fn nearest_key_point<const N: usize>(arm: &Arm<N>, seg: usize, s: f64) -> usize {
+    let mut best = (f64::INFINITY, 0);
+    for (k, kp) in arm.key_points().iter().enumerate() {
+        let at = if kp.anchor_a == kp.anchor_b {
+            match kp.anchor_a {
+                a if a == seg => Some(0.0),
+                a if a == seg + 1 => Some(1.0),
+                _ => None,
+            }
+        } else if kp.anchor_a == seg && kp.anchor_b == seg + 1 {
+            Some(kp.s)
+        } else {
+            None
+        };
+        if let Some(at) = at
+            && (at - s).abs() < best.0
+        {
+            best = ((at - s).abs(), k);
+        }
+    }
+    best.1
+}
+
+/// ∇d̂ of a pair on a segment: (1/w)·J_p(s*)ᵀ·R·R_off·∇S(x*) (envelope theorem, module `coverage`).
+fn pair_gradient<const N: usize>(
+    arm: &Arm<N>,
+    frames: &Frames<N>,
+    pair: &Pair,
+    shape: &ObstacleShape,
+    pose_base_body: &Pose,
+) -> SVector<f64, N> {
+    let rotation = pose_base_body.rotation.to_rotation_matrix();
+    let a = arm.anchor_position(frames, pair.segment);
+    let b = arm.anchor_position(frames, pair.segment + 1);
+    let p = a + (b - a) * pair.s;
+    let p_body = rotation
+        .matrix()
+        .tr_mul(&(p - pose_base_body.translation.vector));
+    let grad_base = rotation.matrix() * shape.gradient_body(pair.primitive, &p_body) / shape.weight;
+    arm.segment_point_jacobian(frames, pair.segment, pair.s)
+        .tr_mul(&grad_base)
+}
+
+/// Σ k(d̂_p)·∇d̂_p over the pairs inside λ: with continuous coverage every (obstacle, segment) pair
+/// found, else every obstacle at its closest key point.
+fn barrier_drive<const N: usize>(
+    arm: &Arm<N>,
+    shapes: &[ObstacleShape],
+    poses_base_body: &[Pose],
+    settings: &PlannerSettings<N>,
+    report: &StepReport<N>,
+) -> SVector<f64, N> {
+    let mut drive = SVector::<f64, N>::zeros();
+    if settings.coverage == Coverage::Continuous {
+        for pair in &report.pairs {
+            let k = adaptive_gain(pair.d_hat, settings.k_max, settings.lambda);
+            if k > 0.0 {
+                drive += pair_gradient(
+                    arm,
+                    &report.frames,
+                    pair,
+                    &shapes[pair.obstacle],
+                    &poses_base_body[pair.obstacle],
+                ) * k;
+            }
+        }
+    }
+    // Obstacles with no pair on a segment (samples coverage, or not refined) act at their closest key point.
+    for (i, &d_hat) in report.d_hat.iter().enumerate() {
+        let refined = settings.coverage == Coverage::Continuous
+            && report.pairs.iter().any(|p| p.obstacle == i);
+        let k = adaptive_gain(d_hat, settings.k_max, settings.lambda);
+        if refined || k == 0.0 {
+            continue;
+        }
+        let (point, primitive) = report.closest[i];
+        let active = Active {
+            obstacle: i,
+            point,
+            primitive,
+        };
+        drive += objective_gradient(
+            arm,
+            &report.frames,
+            &report.key_points[point],
+            active,
+            &shapes[i],
+            &poses_base_body[i],
+        ) * k;
+    }
+    drive
 }
 
 /// The largest factor s ≤ 1 with |s·θ̇ᵢ| ≤ limitᵢ for every joint.

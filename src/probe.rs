@@ -12,7 +12,7 @@ use serde_json::{Value, json};
 use crate::frames::{self, Pose, Twist};
 use crate::geometry::{Envelope, GeometryError, ObstacleShape, Primitive, prefix_field};
 use crate::kinematics::{Arm, DhRow, KeyPointSampling, paper_anchors};
-use crate::planner::{Planner, PlannerSettings, Singularity};
+use crate::planner::{Planner, PlannerSettings};
 
 /// Errors reading a probe file; `field` is a JSON path.
 #[derive(Debug, thiserror::Error)]
@@ -225,11 +225,11 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
         get(inputs, "xdot_e", path)?,
         &format!("{path}.xdot_e"),
     )?);
+    // The vectors' conventions are the paper's method exactly.
     let settings = PlannerSettings::<7> {
         k_max: num_at(inputs, "k_m", path)?,
         lambda: num_at(inputs, "lambda", path)?,
-        singularity: Singularity::EXACT,
-        ..PlannerSettings::default()
+        ..PlannerSettings::paper()
     };
     let obstacles_json = get(inputs, "obstacles", path)?
         .as_array()

@@ -2,13 +2,23 @@
 
 use nullspace::sim::output::{RunOptions, run_to_end, simulate_to_dir};
 use nullspace::sim::scenario::{
-    MotionSpec, ObstacleSpec, PoseSpec, PrimitiveSpec, SamplingSpec, ShapeSpec, TwistSpec,
+    CoverageSpec, MotionSpec, ObjectiveSpec, ObstacleSpec, PoseSpec, PrimitiveSpec, SamplingSpec,
+    ShapeSpec, TwistSpec,
 };
 use nullspace::sim::{PlannerPatch, Scenario, SimError, Simulation, parse_scenario};
 
 fn example(name: &str) -> Scenario {
     let path = format!("{}/api/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));
     parse_scenario(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+/// The paper's method exactly: its ten key points, min objective, key points only, no task relaxation.
+fn paper_method(s: &mut Scenario) {
+    s.arm.key_points = SamplingSpec::Paper;
+    s.planner.objective = ObjectiveSpec::Paper;
+    s.planner.coverage = CoverageSpec::Samples;
+    s.planner.safety.enabled = false;
+    s.planner.safety.max_joint_acceleration = None;
 }
 
 fn run(s: &Scenario) -> nullspace::sim::trace::Summary {
@@ -93,7 +103,7 @@ fn stress_crossing_full_length_stays_clear_with_defaults_and_collides_without_av
 #[test]
 fn paper_key_points_miss_the_crossing_sphere() {
     let mut s = example("stress-crossing");
-    s.arm.key_points = SamplingSpec::Paper;
+    paper_method(&mut s);
     s.duration = 115.0;
     let summary = run(&s);
     let sphere = summary.obstacles.get("sphere").unwrap();
@@ -128,6 +138,7 @@ fn paper_5_3_closest_approach_is_at_the_wrist_near_293_s() {
     // Shortened: from 280 s to 300 s is where the oscillating sphere comes closest; start there by
     // running at a coarser Δt up to it would change the path, so run the whole at Δt = 0.05 s.
     let mut s = example("paper-5-3-oscillating");
+    paper_method(&mut s);
     s.planner.dt = 0.05;
     let summary = run(&s);
     assert!(summary.first_contact.is_none());

@@ -183,6 +183,95 @@ pub struct Frame {
     pub damping: f64,
     /// Factor (≤ 1) applied to Θ̇ for the joint-rate limits.
     pub rate_scale: f64,
+    /// What the safety supervisor decided this tick.
+    pub safety: SafetyFrame,
+}
+
+/// The supervisor's state in a Frame: `ok`, `avoiding`, `decelerating`, `halted` or `collision`,
+/// the task scale α, and the threat that set it.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SafetyFrame {
+    /// `ok` | `avoiding` | `decelerating` | `halted` | `collision`.
+    pub state: SafetyStateName,
+    /// α applied to the primary task (1 = full).
+    pub task_scale: f64,
+    /// The limiting threat's obstacle; null when nothing is near.
+    pub obstacle: Option<ObstacleId>,
+    /// The link segment it is closest to.
+    pub link: Option<Label>,
+    /// Its clearance, m.
+    pub clearance: Option<f64>,
+    /// How fast it closes in, m/s (> 0 approaching).
+    pub closing_speed: Option<f64>,
+    /// A sentence for operators (null when `ok`).
+    pub reason: Option<String>,
+}
+
+/// [`crate::planner::safety::SafetyState`] as it reads in JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SafetyStateName {
+    /// Nothing inside the band.
+    #[default]
+    Ok,
+    /// Avoidance active, the task at full speed.
+    Avoiding,
+    /// The task is scaled down.
+    Decelerating,
+    /// The task is suspended; the arm only evades.
+    Halted,
+    /// Some clearance is ≤ 0.
+    Collision,
+}
+
+impl SafetyFrame {
+    /// The frame entry for a state, α and the limiting threat (obstacle, link, clearance, closing speed).
+    pub fn new(
+        state: crate::planner::safety::SafetyState,
+        task_scale: f64,
+        limiting: Option<(ObstacleId, Label, f64, f64)>,
+    ) -> Self {
+        use crate::planner::safety::SafetyState as S;
+        let state = match state {
+            S::Ok => SafetyStateName::Ok,
+            S::Avoiding => SafetyStateName::Avoiding,
+            S::Decelerating => SafetyStateName::Decelerating,
+            S::Halted => SafetyStateName::Halted,
+            S::Collision => SafetyStateName::Collision,
+        };
+        let reason = limiting.as_ref().and_then(|(id, link, d, c)| {
+            let closing = if *c > 0.0 {
+                format!("closing at {:.3} m/s", c)
+            } else {
+                "not closing".to_string()
+            };
+            match state {
+                SafetyStateName::Ok => None,
+                SafetyStateName::Avoiding => {
+                    Some(format!("avoiding {id}: {d:.3} m from {link}, {closing}"))
+                }
+                SafetyStateName::Decelerating => Some(format!(
+                    "task slowed to {:.0}%: {id} is {d:.3} m from {link}, {closing}",
+                    task_scale * 100.0
+                )),
+                SafetyStateName::Halted => Some(format!(
+                    "task halted, evading: {id} is {d:.3} m from {link}, {closing}"
+                )),
+                SafetyStateName::Collision => {
+                    Some(format!("contact: {id} touches {link} ({d:.3} m)"))
+                }
+            }
+        });
+        Self {
+            state,
+            task_scale,
+            obstacle: limiting.as_ref().map(|l| l.0.clone()),
+            link: limiting.as_ref().map(|l| l.1.clone()),
+            clearance: limiting.as_ref().map(|l| l.2),
+            closing_speed: limiting.as_ref().map(|l| l.3),
+            reason,
+        }
+    }
 }
 
 impl Default for Frame {
@@ -207,6 +296,7 @@ impl Default for Frame {
             sigma_min: 0.0,
             damping: 0.0,
             rate_scale: 1.0,
+            safety: SafetyFrame::default(),
         }
     }
 }

@@ -15,17 +15,19 @@
 
 use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion};
 
-use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId};
+use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId, SafetyFrame};
 use super::motion::Motion;
 use super::scenario::{
-    ArmSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObstacleSpec, PlannerSpec,
-    PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError,
+    ArmSpec, CoverageSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObjectiveSpec,
+    ObstacleSpec, PlannerSpec, PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec,
+    ValidationError,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
 use crate::geometry::{self, ObstacleShape, Solid};
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
-use crate::planner::{Planner, PlannerSettings, Singularity};
+use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
+use crate::planner::{Coverage, Objective, Planner, PlannerSettings, Singularity};
 
 /// Errors of the mutation methods.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -107,6 +109,12 @@ pub struct Simulation {
     anchors: Vec<Point3<f64>>,
     prediction_fallbacks: u64,
     frame: Frame,
+    safety: SafetySettings,
+    supervisor: Supervisor,
+    /// Θ̇ of the last tick (acceleration bound, closing speeds).
+    qdot_prev: SVector<f64, 7>,
+    clearances: Vec<ObstacleClearance>,
+    threats: Vec<Threat>,
 }
 
 fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
@@ -123,6 +131,14 @@ fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
         },
         joint_rate_limits: arm.joint_rate_limits.map(SVector::from),
         avoidance: spec.avoidance,
+        objective: match spec.objective {
+            ObjectiveSpec::Barrier => Objective::Barrier,
+            ObjectiveSpec::Paper => Objective::Paper,
+        },
+        coverage: match spec.coverage {
+            CoverageSpec::Continuous => Coverage::Continuous,
+            CoverageSpec::Samples => Coverage::Samples,
+        },
     }
 }
 
@@ -171,6 +187,11 @@ impl Simulation {
             anchors: Vec::with_capacity(6),
             prediction_fallbacks: 0,
             frame: Frame::default(),
+            safety: scenario.planner.safety.to_settings(),
+            supervisor: Supervisor::new(),
+            qdot_prev: SVector::zeros(),
+            clearances: Vec::with_capacity(scenario.obstacles.len()),
+            threats: Vec::with_capacity(scenario.obstacles.len()),
         };
         for (i, o) in scenario.obstacles.iter().enumerate() {
             sim.upsert_obstacle(o.clone()).map_err(|e| match e {
@@ -451,21 +472,55 @@ impl Simulation {
             &self.planner_spec.tracking,
         );
 
-        // 3. Plan.
-        let report = self.planner.step(
+        // 3. Exact clearance at Θ_k against the solids at t_k, and how fast each obstacle closes in.
+        self.anchors.clear();
+        for a in 0..self.arm.anchors().len() {
+            self.anchors
+                .push(Point3::from(self.arm.anchor_position(&fk, a)));
+        }
+        let range = self.planner_spec.clearance_range;
+        self.clearances.clear();
+        self.threats.clear();
+        for (o, pose) in self.obstacles.iter().zip(&self.poses) {
+            let c = clearance_obstacle(&self.anchors, &self.link_radii, &o.solids, pose, range);
+            let closing_speed = closing_speed(
+                &self.arm,
+                &fk,
+                &self.anchors,
+                &c,
+                pose,
+                &o.motion.twist_at(t),
+                &self.qdot_prev,
+            );
+            self.threats.push(Threat {
+                distance: c.distance,
+                closing_speed,
+            });
+            self.clearances.push(c);
+        }
+        let assessment = self.supervisor.assess(&self.threats, &self.safety, dt);
+
+        // 4. Plan, with the task scaled by the supervisor; then bound the accelerations.
+        let report = self.planner.step_scaled(
             &self.arm,
             &self.q,
             &self.shapes,
             &self.poses_next,
             &xdot_e,
             &self.settings,
+            assessment.task_scale,
         );
-        let mut qdot = report.qdot;
+        let mut qdot = safety::limit_acceleration(
+            &report.qdot,
+            &self.qdot_prev,
+            self.safety.max_joint_acceleration,
+            dt,
+        );
         if !qdot.iter().all(|x| x.is_finite()) {
             qdot = SVector::zeros();
         }
 
-        // 4. Frame.
+        // 5. Frame.
         let f = &mut self.frame;
         f.t = t;
         f.step = self.step;
@@ -501,27 +556,35 @@ impl Simulation {
             position: err.position.norm(),
             rotation: err.rotation.norm(),
         };
-
-        // Exact clearance at Θ_k against the solids at t_k.
-        self.anchors.clear();
-        for a in 0..self.arm.anchors().len() {
-            self.anchors
-                .push(Point3::from(self.arm.anchor_position(&report.frames, a)));
-        }
         f.clearance.0.clear();
         f.clearance_link.0.clear();
-        let mut alarm = f.d_min.is_some_and(|d| d <= 0.0);
-        let range = self.planner_spec.clearance_range;
-        for (o, pose) in self.obstacles.iter().zip(&self.poses) {
-            let (c, link) =
-                clearance_obstacle(&self.anchors, &self.link_radii, &o.solids, pose, range);
-            alarm |= c <= 0.0;
-            f.clearance.0.push((o.id.clone(), c));
+        let mut min_clearance: Option<f64> = None;
+        for (o, c) in self.obstacles.iter().zip(&self.clearances) {
+            min_clearance = Some(min_clearance.map_or(c.distance, |m| m.min(c.distance)));
+            f.clearance.0.push((o.id.clone(), c.distance));
             f.clearance_link
                 .0
-                .push((o.id.clone(), self.link_labels[link].clone()));
+                .push((o.id.clone(), self.link_labels[c.segment].clone()));
         }
-        f.alarm = alarm;
+        let state = safety::classify(assessment.task_scale, report.k, min_clearance);
+        let limiting = assessment
+            .limiting
+            .map(|i| (i, self.threats[i], &self.clearances[i]));
+        f.safety = SafetyFrame::new(
+            state,
+            assessment.task_scale,
+            limiting.map(|(i, threat, c)| {
+                (
+                    self.obstacles[i].id.clone(),
+                    self.link_labels[c.segment].clone(),
+                    threat.distance,
+                    finite_or(threat.closing_speed, 0.0),
+                )
+            }),
+        );
+        f.alarm = f.d_min.is_some_and(|d| d <= 0.0)
+            || matches!(state, SafetyState::Collision | SafetyState::Halted);
+        self.qdot_prev = qdot;
 
         // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt.
         self.q += qdot * dt;
@@ -540,6 +603,17 @@ fn finite_or(x: f64, fallback: f64) -> f64 {
     if x.is_finite() { x } else { fallback }
 }
 
+/// The least clearance between one obstacle and the link capsules.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleClearance {
+    /// Clearance, m (≤ 0 is contact; at or above the range, a broad-phase lower bound).
+    pub distance: f64,
+    /// The link segment where it is reached.
+    pub segment: usize,
+    /// Closest points (link, solid) in the base frame, when measured exactly.
+    pub points: Option<(Point3<f64>, Point3<f64>)>,
+}
+
 /// The least clearance between the link capsules (anchors[s]–anchors[s+1], radius radii[s]) and
 /// the solids of one obstacle at `pose_base_body`, and the link segment where it is reached.
 /// Pairs whose lower bound is already above the best found are skipped; pairs whose lower bound
@@ -550,28 +624,78 @@ pub fn clearance_obstacle(
     solids: &[(Solid, Pose)],
     pose_base_body: &Pose,
     range: f64,
-) -> (f64, usize) {
-    let mut best = f64::INFINITY;
-    let mut best_link = 0;
+) -> ObstacleClearance {
+    let mut best = ObstacleClearance {
+        distance: f64::INFINITY,
+        segment: 0,
+        points: None,
+    };
     let segments = anchors.len().saturating_sub(1).min(radii.len());
     for (solid, pose_body_solid) in solids {
         let pose_world_solid = pose_base_body * pose_body_solid;
         for s in 0..segments {
             let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
             let lb = geometry::solid::clearance_lower_bound(a, b, r, solid, &pose_world_solid);
-            if lb.is_nan() || lb >= best {
+            if lb.is_nan() || lb >= best.distance {
                 continue;
             }
-            let c = if lb > range {
-                lb
+            let (d, points) = if lb > range {
+                (lb, None)
             } else {
-                geometry::solid::clearance_capsule_solid(a, b, r, solid, &pose_world_solid).distance
+                let c = geometry::solid::clearance_capsule_solid(a, b, r, solid, &pose_world_solid);
+                (c.distance, Some((c.point_on_link, c.point_on_solid)))
             };
-            if c < best {
-                best = c;
-                best_link = s;
+            if d < best.distance {
+                best = ObstacleClearance {
+                    distance: d,
+                    segment: s,
+                    points,
+                };
             }
         }
     }
-    (finite_or(best, f64::MAX), best_link)
+    best.distance = finite_or(best.distance, f64::MAX);
+    best
+}
+
+/// −ḋ for one obstacle: the relative velocity of its closest point and the link's, along the
+/// normal from link to obstacle (> 0 approaching). Without exact closest points (far obstacles),
+/// the normal points from the closest point of the link axis to the obstacle's origin.
+fn closing_speed(
+    arm: &Arm<7>,
+    fk: &crate::kinematics::Frames<7>,
+    anchors: &[Point3<f64>],
+    c: &ObstacleClearance,
+    pose_base_body: &Pose,
+    twist: &frames::Twist,
+    qdot: &SVector<f64, 7>,
+) -> f64 {
+    let (a, b) = (anchors[c.segment], anchors[c.segment + 1]);
+    let ab = b - a;
+    let centre = Point3::from(pose_base_body.translation.vector);
+    let (p_link, p_obstacle) = c.points.unwrap_or_else(|| {
+        let len2 = ab.norm_squared();
+        let s = if len2 > 0.0 {
+            ((centre - a).dot(&ab) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + ab * s, centre)
+    });
+    let len2 = ab.norm_squared();
+    let s = if len2 > 0.0 {
+        ((p_link - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut n = p_obstacle - p_link;
+    if c.distance < 0.0 {
+        n = -n; // penetrating: the closest points swap sides
+    }
+    let Some(n) = frames::unit(&n) else {
+        return 0.0;
+    };
+    let v_link = arm.segment_point_jacobian(fk, c.segment, s) * qdot;
+    let v_obstacle = twist.linear + twist.angular.cross(&(p_obstacle - centre));
+    -n.dot(&(v_obstacle - v_link))
 }

@@ -919,6 +919,106 @@ impl Default for SingularitySpec {
     }
 }
 
+/// Which objective drives the null space (`planner::Objective`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectiveSpec {
+    /// Σ k(d̂)·∇d̂ over every pair inside λ: every threat acts.
+    #[default]
+    Barrier,
+    /// The paper's H = d̂_min: only the closest pair acts.
+    Paper,
+}
+
+/// Where along the links the pseudo-distance is measured (`planner::Coverage`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CoverageSpec {
+    /// Key points plus the minimum along every link segment.
+    #[default]
+    Continuous,
+    /// Key points only (the paper's).
+    Samples,
+}
+
+/// Task relaxation, halting and acceleration bounds (`planner::safety`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SafetySpec {
+    /// Whether the task may be slowed and halted. Default true (false = the paper's behaviour).
+    #[serde(default = "default_true")]
+    pub enabled: bool,
+    /// Clearance at which the task halts while an obstacle still closes, m. Default 0.05.
+    #[serde(default = "default_stop_distance")]
+    pub stop_distance: f64,
+    /// Slowing starts this far beyond the stop distance, m. Default 0.25.
+    #[serde(default = "default_slow_margin")]
+    pub slow_margin: f64,
+    /// ... and farther by closing speed × this, s. Default 8.
+    #[serde(default = "default_slow_time")]
+    pub slow_time: f64,
+    /// How fast the task scale may rise again, 1/s. Default 0.25.
+    #[serde(default = "default_recovery_rate")]
+    pub recovery_rate: f64,
+    /// Bound on every joint acceleration, rad/s²; null = unbounded. Default 0.5.
+    #[serde(default = "default_max_joint_acceleration")]
+    pub max_joint_acceleration: Option<f64>,
+}
+
+fn default_stop_distance() -> f64 {
+    0.05
+}
+fn default_slow_margin() -> f64 {
+    0.25
+}
+fn default_slow_time() -> f64 {
+    8.0
+}
+fn default_recovery_rate() -> f64 {
+    0.25
+}
+fn default_max_joint_acceleration() -> Option<f64> {
+    Some(0.5)
+}
+
+impl Default for SafetySpec {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            stop_distance: default_stop_distance(),
+            slow_margin: default_slow_margin(),
+            slow_time: default_slow_time(),
+            recovery_rate: default_recovery_rate(),
+            max_joint_acceleration: default_max_joint_acceleration(),
+        }
+    }
+}
+
+impl SafetySpec {
+    /// The planner's settings.
+    pub fn to_settings(&self) -> crate::planner::safety::SafetySettings {
+        crate::planner::safety::SafetySettings {
+            enabled: self.enabled,
+            stop_distance: self.stop_distance,
+            slow_margin: self.slow_margin,
+            slow_time: self.slow_time,
+            recovery_rate: self.recovery_rate,
+            max_joint_acceleration: self.max_joint_acceleration,
+        }
+    }
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        range(self.stop_distance, 0.0, 100.0, "stop_distance")?;
+        range(self.slow_margin, 0.0, 100.0, "slow_margin")?;
+        range(self.slow_time, 0.0, 1e4, "slow_time")?;
+        positive(self.recovery_rate, 1e3, "recovery_rate")?;
+        if let Some(a) = self.max_joint_acceleration {
+            positive(a, 1e4, "max_joint_acceleration")?;
+        }
+        Ok(())
+    }
+}
+
 /// Planner and loop settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -951,6 +1051,15 @@ pub struct PlannerSpec {
     /// clearance is then that lower bound (≥ this value), m. Default 2.
     #[serde(default = "default_clearance_range")]
     pub clearance_range: f64,
+    /// Objective. Default `"barrier"` (the paper's: `"paper"`).
+    #[serde(default)]
+    pub objective: ObjectiveSpec,
+    /// Link coverage. Default `"continuous"` (the paper's: `"samples"`).
+    #[serde(default)]
+    pub coverage: CoverageSpec,
+    /// Task relaxation, halting, acceleration bounds.
+    #[serde(default)]
+    pub safety: SafetySpec,
 }
 
 fn default_dt() -> f64 {
@@ -981,6 +1090,9 @@ impl Default for PlannerSpec {
             tracking: TrackingSpec::default(),
             singularity: SingularitySpec::default(),
             clearance_range: default_clearance_range(),
+            objective: ObjectiveSpec::default(),
+            coverage: CoverageSpec::default(),
+            safety: SafetySpec::default(),
         }
     }
 }
@@ -1022,6 +1134,7 @@ impl PlannerSpec {
             "singularity.max_damping",
         )?;
         range(self.clearance_range, 0.0, 1e4, "clearance_range")?;
+        self.safety.validate().map_err(|e| e.under("safety"))?;
         Ok(())
     }
 }
