@@ -111,7 +111,9 @@ fn bench_step(c: &mut Criterion) {
     let mut rng = Lcg(42);
     let qs = configurations(&mut rng, 256);
     let xdot = Vector6::new(-0.01, -0.002, -0.009, 0.0002, 0.007, 0.005);
-    let settings = PlannerSettings::<7>::default();
+    // The paper's method (min objective at the 10 key points, exact pseudo-inverse) is what the
+    // hand-tuned figures of the issue measure; `objective` below compares it with the defaults.
+    let settings = PlannerSettings::<7>::paper();
     let mut group = c.benchmark_group("step");
     for n in [1usize, 2, 10, 100, 1000] {
         let (shapes, poses) = obstacles(&mut rng, n);
@@ -148,5 +150,34 @@ fn bench_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_fk, bench_step);
+/// The defaults beside the paper's method: barrier objective + continuous coverage.
+fn bench_objective(c: &mut Criterion) {
+    let arm = Arm::paper();
+    let mut rng = Lcg(99);
+    let qs = configurations(&mut rng, 256);
+    let xdot = Vector6::new(-0.01, -0.002, -0.009, 0.0002, 0.007, 0.005);
+    let mut group = c.benchmark_group("objective");
+    for n in [2usize, 100] {
+        // Obstacles within reach of the arm, so that the band is populated.
+        let (shapes, poses) = obstacles(&mut rng, n);
+        for (label, settings) in [
+            ("paper", PlannerSettings::<7>::paper()),
+            ("barrier_continuous", PlannerSettings::<7>::default()),
+        ] {
+            let mut planner = Planner::new();
+            let mut i = 0;
+            group.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
+                b.iter(|| {
+                    i = (i + 1) & 255;
+                    let r =
+                        planner.step(&arm, black_box(&qs[i]), &shapes, &poses, &xdot, &settings);
+                    black_box(r.qdot);
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_fk, bench_step, bench_objective);
 criterion_main!(benches);
