@@ -562,6 +562,7 @@ fn refine_along_segments<const N: usize>(
         let c = pose.translation.vector;
         // S below this puts the pair inside the band d̂ < λ.
         let band = lambda * shape.weight + shape.margin;
+        let radii = coverage::band_radii(shape, band);
         for seg in 0..segments.min(count - 1) {
             let Some(m) = coverage::segment_min(
                 shape,
@@ -570,6 +571,7 @@ fn refine_along_segments<const N: usize>(
                 &anchors[seg],
                 &anchors[seg + 1],
                 band,
+                &radii,
             ) else {
                 continue;
             };

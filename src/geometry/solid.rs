@@ -317,6 +317,46 @@ impl Solid {
     }
 }
 
+/// Closed form for a ball at the solid frame's origin: the closest point of the axis to the centre,
+/// d = |c − p| − r_link − r_ball (the general path below gives the same to rounding; this one is ~20×
+/// cheaper and balls are the common obstacle).
+fn clearance_capsule_ball(
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    radius: f64,
+    ball_radius: f64,
+    pose_world_solid: &Isometry3<f64>,
+) -> Clearance {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let s = if len2 > 0.0 {
+        (-a.coords.dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let axis_point = a + ab * s;
+    let gap = axis_point.coords.norm();
+    // Unit normal from the centre toward the axis (any direction when the axis passes through it).
+    let n = if gap > 0.0 {
+        axis_point.coords / gap
+    } else {
+        let perpendicular = ab.cross(&Vector3::x());
+        let perpendicular = if perpendicular.norm_squared() > 0.0 {
+            perpendicular
+        } else {
+            ab.cross(&Vector3::y())
+        };
+        perpendicular.try_normalize(0.0).unwrap_or_else(Vector3::z)
+    };
+    let point_on_solid = Point3::from(n * ball_radius);
+    let point_on_link = axis_point - n * radius;
+    Clearance {
+        distance: gap - radius - ball_radius,
+        point_on_link: pose_world_solid * point_on_link,
+        point_on_solid: pose_world_solid * point_on_solid,
+    }
+}
+
 /// Distance between the capsule around the segment a–b (world frame) with `radius` >= 0 (0 = a
 /// bare segment) and `solid` placed at `pose_world_solid`.
 ///
@@ -347,6 +387,27 @@ pub fn clearance_capsule_solid(
         };
     }
     let solid = solid.sanitized();
+    if let Solid::Ball {
+        radius: ball_radius,
+    } = solid
+    {
+        // The closed form squares lengths: keep it to sizes where that cannot overflow or underflow.
+        let size = p_solid_a
+            .coords
+            .amax()
+            .max(p_solid_b.coords.amax())
+            .max(radius)
+            .max(ball_radius);
+        if size > 1e-100 && size < 1e100 {
+            return clearance_capsule_ball(
+                &p_solid_a,
+                &p_solid_b,
+                radius,
+                ball_radius,
+                pose_world_solid,
+            );
+        }
+    }
 
     // Exact power-of-two scaling to a unit-size problem.
     let size = p_solid_a
@@ -445,7 +506,71 @@ pub fn clearance_lower_bound(
             distance = centre_distance(2f64.powi(-exponent));
         }
     }
-    distance - radius - solid.bounding_radius()
+    let sphere_bound = distance - radius - solid.bounding_radius();
+    // Cylinders and frusta sit inside the capsule around their axis with their largest radius: the
+    // segment–segment distance to that axis gives a much tighter bound beside them.
+    let axis = match solid {
+        Solid::Cylinder {
+            radius: r,
+            half_height,
+        } => Some((*r, *half_height)),
+        Solid::TruncatedCone {
+            r_bottom,
+            r_top,
+            half_height,
+        } => Some((r_bottom.max(*r_top), *half_height)),
+        _ => None,
+    };
+    match axis {
+        Some((axis_radius, half_height))
+            if sphere_bound.is_finite() && sphere_bound.abs() < 1e100 =>
+        {
+            let z = pose_world_solid.rotation * Vector3::z() * half_height.max(0.0);
+            let centre = p_world_centre.coords;
+            let d = distance_segment_segment(&a.coords, &b.coords, &(centre - z), &(centre + z));
+            sphere_bound.max(d - radius - axis_radius.max(0.0))
+        }
+        _ => sphere_bound,
+    }
+}
+
+/// Distance between the segments p0–p1 and q0–q1 (closest points by clamped parameters).
+fn distance_segment_segment(
+    p0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    q0: &Vector3<f64>,
+    q1: &Vector3<f64>,
+) -> f64 {
+    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
+    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
+    let (s, t) = if a <= f64::MIN_POSITIVE && e <= f64::MIN_POSITIVE {
+        (0.0, 0.0)
+    } else if a <= f64::MIN_POSITIVE {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(&r);
+        if e <= f64::MIN_POSITIVE {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p0 + d1 * s) - (q0 + d2 * t)).norm()
 }
 
 /// nalgebra → parry (glam) vector.

@@ -625,33 +625,49 @@ pub fn clearance_obstacle(
     pose_base_body: &Pose,
     range: f64,
 ) -> ObstacleClearance {
+    // Broad phase: every (solid, segment) pair's lower bound, then exact distances in increasing
+    // order of the bound, stopping as soon as the next bound cannot beat the best found.
+    const MAX_PAIRS: usize = 64 * 5;
+    let mut pairs = [(0.0f64, 0u16, 0u8); MAX_PAIRS];
+    let mut count = 0;
+    let segments = anchors.len().saturating_sub(1).min(radii.len());
+    for (j, (solid, pose_body_solid)) in solids.iter().enumerate() {
+        let pose_world_solid = pose_base_body * pose_body_solid;
+        for s in 0..segments {
+            let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
+            let lb = geometry::solid::clearance_lower_bound(a, b, r, solid, &pose_world_solid);
+            if count < MAX_PAIRS && !lb.is_nan() {
+                pairs[count] = (lb, j as u16, s as u8);
+                count += 1;
+            }
+        }
+    }
+    let pairs = &mut pairs[..count];
+    pairs.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
     let mut best = ObstacleClearance {
         distance: f64::INFINITY,
         segment: 0,
         points: None,
     };
-    let segments = anchors.len().saturating_sub(1).min(radii.len());
-    for (solid, pose_body_solid) in solids {
-        let pose_world_solid = pose_base_body * pose_body_solid;
-        for s in 0..segments {
+    for &(lb, j, s) in pairs.iter() {
+        if lb >= best.distance {
+            break;
+        }
+        let (s, (solid, pose_body_solid)) = (usize::from(s), &solids[usize::from(j)]);
+        let (d, points) = if lb > range {
+            (lb, None)
+        } else {
+            let pose_world_solid = pose_base_body * pose_body_solid;
             let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
-            let lb = geometry::solid::clearance_lower_bound(a, b, r, solid, &pose_world_solid);
-            if lb.is_nan() || lb >= best.distance {
-                continue;
-            }
-            let (d, points) = if lb > range {
-                (lb, None)
-            } else {
-                let c = geometry::solid::clearance_capsule_solid(a, b, r, solid, &pose_world_solid);
-                (c.distance, Some((c.point_on_link, c.point_on_solid)))
+            let c = geometry::solid::clearance_capsule_solid(a, b, r, solid, &pose_world_solid);
+            (c.distance, Some((c.point_on_link, c.point_on_solid)))
+        };
+        if d < best.distance {
+            best = ObstacleClearance {
+                distance: d,
+                segment: s,
+                points,
             };
-            if d < best.distance {
-                best = ObstacleClearance {
-                    distance: d,
-                    segment: s,
-                    points,
-                };
-            }
         }
     }
     best.distance = finite_or(best.distance, f64::MAX);
