@@ -13,6 +13,8 @@
 //!   true solids and exact Euclidean clearance (parry3d).
 //! - [`planner`]: pseudo-distances, objective and gradient, adaptive gain, the step.
 //! - [`sim`]: scenarios, motion models, the stepping loop, Frames, traces and figures.
+//! - [`server`]: the planning server — REST, WebSocket, sessions, OpenAPI, persistence, metrics
+//!   (uses `sim`; nothing below it knows of HTTP).
 //! - [`probe`]: the `nullspace probe` contract (reference-vector cases in, every intermediate out).
 //! - [`probe_free_floating`]: the same for free-floating files (mass properties in; H_b, H_bm, J_g… out).
 #![warn(missing_docs)]
@@ -23,4 +25,5 @@ pub mod kinematics;
 pub mod planner;
 pub mod probe;
 pub mod probe_free_floating;
+pub mod server;
 pub mod sim;

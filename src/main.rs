@@ -39,6 +39,108 @@ enum Command {
     },
     /// Print the JSON Schema of scenarios (what api/scenario.schema.json holds).
     Schema,
+    /// Print the OpenAPI 3.1 document of the server (what api/openapi.json holds).
+    Openapi,
+    /// Run the planning server (REST + WebSocket + viewer); see docs/server.md.
+    Serve(ServeArgs),
+}
+
+#[derive(clap::Args)]
+struct ServeArgs {
+    /// Address to listen on.
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    addr: std::net::SocketAddr,
+    /// Bearer token for /api (required when the address is not loopback).
+    #[arg(long, env = "NULLSPACE_TOKEN", hide_env_values = true)]
+    token: Option<String>,
+    /// Directory of the session store.
+    #[arg(long, default_value = "./data")]
+    data: PathBuf,
+    /// Keep sessions in memory only (no store).
+    #[arg(long)]
+    no_persist: bool,
+    /// Do not start the demo session.
+    #[arg(long)]
+    no_demo: bool,
+    /// Try to open the viewer in a browser (xdg-open; best effort).
+    #[arg(long)]
+    open: bool,
+}
+
+fn serve(args: ServeArgs) -> ExitCode {
+    use nullspace::server;
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,tower_http=warn")),
+        )
+        .init();
+    let token = args.token.filter(|t| !t.is_empty());
+    if !args.addr.ip().is_loopback() && token.is_none() {
+        eprintln!(
+            "error: --addr {} is not loopback: a token is required (--token or NULLSPACE_TOKEN)",
+            args.addr
+        );
+        return ExitCode::from(2);
+    }
+    let runtime = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+    {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: tokio runtime: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    runtime.block_on(async move {
+        let config = server::Config {
+            token,
+            data_dir: (!args.no_persist).then_some(args.data.clone()),
+            limits: Default::default(),
+        };
+        let state = match server::AppState::new(config) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {}: {e}", args.data.display());
+                return ExitCode::from(1);
+            }
+        };
+        let listener = match tokio::net::TcpListener::bind(args.addr).await {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("error: cannot listen on {}: {e}", args.addr);
+                return ExitCode::from(1);
+            }
+        };
+        let local = listener.local_addr().unwrap_or(args.addr);
+        let url = format!("http://{local}/");
+        if !args.no_demo {
+            match state.demo_session().await {
+                Ok(s) => {
+                    tracing::info!(session = %s.id, "demo session (stress-crossing, realtime)");
+                    println!("demo session {} (stress-crossing, realtime)", s.id);
+                }
+                Err(e) => tracing::error!(error = %e, "demo session"),
+            }
+        }
+        println!("nullspace listening on {local}; viewer {url}  API docs {url}docs");
+        tracing::info!(addr = %local, "listening");
+        if args.open {
+            let _ = std::process::Command::new("xdg-open")
+                .arg(&url)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn();
+        }
+        match server::run(listener, state, server::shutdown_signal()).await {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        }
+    })
 }
 
 fn simulate(file: &std::path::Path, out: &std::path::Path, compare: bool, quiet: bool) -> ExitCode {
@@ -119,6 +221,11 @@ fn main() -> ExitCode {
             compare,
             quiet,
         } => simulate(&file, &out, compare, quiet),
+        Command::Openapi => {
+            print!("{}", nullspace::server::openapi::spec_json());
+            ExitCode::SUCCESS
+        }
+        Command::Serve(args) => serve(args),
         Command::Schema => {
             print!("{}", nullspace::sim::scenario_schema_json());
             ExitCode::SUCCESS

@@ -42,6 +42,15 @@ macro_rules! shared_name {
             }
         }
 
+        impl schemars::JsonSchema for $name {
+            fn schema_name() -> std::borrow::Cow<'static, str> {
+                std::borrow::Cow::Borrowed(stringify!($name))
+            }
+            fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+                schemars::json_schema!({"type": "string"})
+            }
+        }
+
         impl<'de> Deserialize<'de> for $name {
             fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
                 let s = String::deserialize(d)?;
@@ -101,6 +110,23 @@ impl<T: Serialize> Serialize for IdMap<T> {
     }
 }
 
+impl<T: schemars::JsonSchema> schemars::JsonSchema for IdMap<T> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("IdMap_{}", T::schema_name()).into()
+    }
+    fn inline_schema() -> bool {
+        true
+    }
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let value = generator.subschema_for::<T>();
+        schemars::json_schema!({
+            "type": "object",
+            "description": "Keyed by obstacle id, in scenario order.",
+            "additionalProperties": value
+        })
+    }
+}
+
 impl<'de, T: Deserialize<'de>> Deserialize<'de> for IdMap<T> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct V<T>(std::marker::PhantomData<T>);
@@ -122,7 +148,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for IdMap<T> {
 }
 
 /// The active pair of the objective: the obstacle with the least d̂ and its closest key point.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ActivePoint {
     /// Obstacle id.
     pub obstacle: ObstacleId,
@@ -131,7 +157,7 @@ pub struct ActivePoint {
 }
 
 /// Norms of the tracking error.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EeError {
     /// |p_target − p_ee|, m.
     pub position: f64,
@@ -142,7 +168,7 @@ pub struct EeError {
 /// One control period. `q`, `ee`, `obstacles` and `clearance` are the state at time `t`; `qdot`,
 /// `d_hat`, `d_min`, `active` and `k` are the planner's decision at `t`, taken against the
 /// obstacles predicted to `t + Δt` (DESIGN §2, paper 26–29). No field is ever NaN.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Frame {
     /// Time, s.
     pub t: f64,
@@ -183,6 +209,12 @@ pub struct Frame {
     pub damping: f64,
     /// Factor (≤ 1) applied to Θ̇ for the joint-rate limits.
     pub rate_scale: f64,
+    /// Key points at Θ (base frame, m), in the order of [`Simulation::key_point_names`](super::Simulation::key_point_names).
+    #[serde(default)]
+    pub key_points: Vec<[f64; 3]>,
+    /// The anchors O S E1 E2 W T at Θ (base frame, m): link segments are consecutive pairs.
+    #[serde(default)]
+    pub link_points: Vec<[f64; 3]>,
 }
 
 impl Default for Frame {
@@ -207,6 +239,8 @@ impl Default for Frame {
             sigma_min: 0.0,
             damping: 0.0,
             rate_scale: 1.0,
+            key_points: Vec::new(),
+            link_points: Vec::new(),
         }
     }
 }

@@ -241,6 +241,11 @@ impl Simulation {
             .map(|o| &o.spec)
     }
 
+    /// Key point names, in the order of [`Frame::key_points`].
+    pub fn key_point_names(&self) -> &[Label] {
+        &self.key_point_labels
+    }
+
     /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T).
     pub fn link_names(&self) -> &[Label; 5] {
         &self.link_labels
@@ -508,6 +513,12 @@ impl Simulation {
             self.anchors
                 .push(Point3::from(self.arm.anchor_position(&report.frames, a)));
         }
+        f.key_points.clear();
+        f.key_points
+            .extend(report.key_points.iter().map(|p| [p.x, p.y, p.z]));
+        f.link_points.clear();
+        f.link_points
+            .extend(self.anchors.iter().map(|p| [p.x, p.y, p.z]));
         f.clearance.0.clear();
         f.clearance_link.0.clear();
         let mut alarm = f.d_min.is_some_and(|d| d <= 0.0);

@@ -115,7 +115,7 @@ impl<W: Write> JsonlTrace<W> {
 }
 
 /// Extremes of one obstacle over a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ObstacleSummary {
     /// Least d̂.
     pub min_d_hat: f64,
@@ -134,7 +134,7 @@ pub struct ObstacleSummary {
 }
 
 /// The first tick with clearance ≤ 0.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Contact {
     /// Time, s.
     pub t: f64,
@@ -147,7 +147,7 @@ pub struct Contact {
 }
 
 /// What `summary.json` holds.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Summary {
     /// Scenario name.
     pub name: String,

@@ -1,0 +1,152 @@
+//! Prometheus metrics, hand-written: a few process-wide atomics and two fixed-bucket histograms,
+//! rendered in the text exposition format at `GET /metrics`. (A hand-written exposition keeps
+//! the dependency tree small; the metrics crates would add a recorder and a registry for the
+//! same eight series.)
+//!
+//! Series: `nullspace_sessions`, `nullspace_ws_clients` (gauges); `nullspace_ticks_total`,
+//! `nullspace_frames_sent_total`, `nullspace_frames_dropped_total` (counters);
+//! `nullspace_step_seconds` (CPU time of one `Simulation::step`) and
+//! `nullspace_tick_lateness_seconds` (wall time past a realtime tick's schedule), histograms.
+
+use std::fmt::Write;
+use std::sync::atomic::{AtomicI64, AtomicU64, Ordering};
+
+/// Upper bounds of the histogram buckets, s.
+const BUCKETS_S: [f64; 14] = [
+    1e-5, 2.5e-5, 5e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3, 5e-3, 1e-2, 2.5e-2, 5e-2, 0.1, 1.0,
+];
+
+/// A histogram with fixed buckets (cumulative only when rendered).
+#[derive(Debug)]
+pub struct Histogram {
+    counts: [AtomicU64; BUCKETS_S.len() + 1],
+    sum_ns: AtomicU64,
+    count: AtomicU64,
+}
+
+impl Histogram {
+    const fn new() -> Self {
+        Self {
+            counts: [const { AtomicU64::new(0) }; BUCKETS_S.len() + 1],
+            sum_ns: AtomicU64::new(0),
+            count: AtomicU64::new(0),
+        }
+    }
+
+    /// Records one observation, s.
+    pub fn observe(&self, seconds: f64) {
+        let s = if seconds.is_finite() {
+            seconds.max(0.0)
+        } else {
+            0.0
+        };
+        let i = BUCKETS_S
+            .iter()
+            .position(|b| s <= *b)
+            .unwrap_or(BUCKETS_S.len());
+        self.counts[i].fetch_add(1, Ordering::Relaxed);
+        self.sum_ns.fetch_add((s * 1e9) as u64, Ordering::Relaxed);
+        self.count.fetch_add(1, Ordering::Relaxed);
+    }
+
+    fn render(&self, name: &str, help: &str, out: &mut String) {
+        let _ = writeln!(out, "# HELP {name} {help}\n# TYPE {name} histogram");
+        let mut cumulative = 0;
+        for (i, b) in BUCKETS_S.iter().enumerate() {
+            cumulative += self.counts[i].load(Ordering::Relaxed);
+            let _ = writeln!(out, "{name}_bucket{{le=\"{b}\"}} {cumulative}");
+        }
+        cumulative += self.counts[BUCKETS_S.len()].load(Ordering::Relaxed);
+        let _ = writeln!(out, "{name}_bucket{{le=\"+Inf\"}} {cumulative}");
+        let _ = writeln!(
+            out,
+            "{name}_sum {}",
+            self.sum_ns.load(Ordering::Relaxed) as f64 * 1e-9
+        );
+        let _ = writeln!(out, "{name}_count {}", self.count.load(Ordering::Relaxed));
+    }
+}
+
+/// The process's metrics.
+#[derive(Debug)]
+pub struct Metrics {
+    /// Live sessions.
+    pub sessions: AtomicI64,
+    /// Open WebSocket connections.
+    pub ws_clients: AtomicI64,
+    /// Ticks taken by all sessions.
+    pub ticks: AtomicU64,
+    /// Frame messages sent to subscribers.
+    pub frames_sent: AtomicU64,
+    /// Frames a subscriber never got because a newer one replaced them.
+    pub frames_dropped: AtomicU64,
+    /// CPU time of one step, s.
+    pub step_seconds: Histogram,
+    /// Lateness of realtime ticks, s.
+    pub tick_lateness_seconds: Histogram,
+}
+
+/// The one instance.
+pub static METRICS: Metrics = Metrics {
+    sessions: AtomicI64::new(0),
+    ws_clients: AtomicI64::new(0),
+    ticks: AtomicU64::new(0),
+    frames_sent: AtomicU64::new(0),
+    frames_dropped: AtomicU64::new(0),
+    step_seconds: Histogram::new(),
+    tick_lateness_seconds: Histogram::new(),
+};
+
+/// The text exposition of every series.
+pub fn render() -> String {
+    let m = &METRICS;
+    let mut out = String::with_capacity(4096);
+    for (name, kind, help, v) in [
+        (
+            "nullspace_sessions",
+            "gauge",
+            "Live sessions.",
+            m.sessions.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_ws_clients",
+            "gauge",
+            "Open WebSocket connections.",
+            m.ws_clients.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_ticks_total",
+            "counter",
+            "Control periods simulated by all sessions.",
+            m.ticks.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_frames_sent_total",
+            "counter",
+            "Frame messages sent to WebSocket subscribers.",
+            m.frames_sent.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_frames_dropped_total",
+            "counter",
+            "Frames replaced by a newer one before a slow subscriber took them.",
+            m.frames_dropped.load(Ordering::Relaxed) as f64,
+        ),
+    ] {
+        let _ = writeln!(
+            out,
+            "# HELP {name} {help}\n# TYPE {name} {kind}\n{name} {v}"
+        );
+    }
+    m.step_seconds.render(
+        "nullspace_step_seconds",
+        "Wall time of one simulation step.",
+        &mut out,
+    );
+    m.tick_lateness_seconds.render(
+        "nullspace_tick_lateness_seconds",
+        "How late a realtime tick ran after its schedule.",
+        &mut out,
+    );
+    out
+}

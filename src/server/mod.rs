@@ -1,0 +1,238 @@
+//! The planning server (`nullspace serve`): REST under `/api/v1`, a WebSocket stream per
+//! session, OpenAPI at `/api/v1/openapi.json` with Swagger UI at `/docs`, the viewer at `/`,
+//! `/healthz` and `/metrics`. The contract is docs/api.md.
+//!
+//! - [`error`]: the one [`ApiError`](error::ApiError) and the JSON extractor naming fields.
+//! - [`types`]: request and response bodies, WebSocket messages.
+//! - [`sessions`]: the registry and one task per session owning its `Simulation`.
+//! - [`routes`]: one module per resource, each with its `router()`.
+//! - [`ws`]: the stream (send task + receive task).
+//! - [`openapi`]: the OpenAPI 3.1 document.
+//! - [`store`]: SQLite persistence (creation request + input log per session).
+//! - [`metrics`]: Prometheus exposition. [`auth`]: the bearer token.
+//! - [`static_files`]: `web/`, built into the binary.
+//!
+//! [`app`] builds the whole router (tests drive it on `127.0.0.1:0`); [`run`] serves it until
+//! the shutdown future resolves, then closes the streams and records every session's progress.
+
+pub mod auth;
+pub mod error;
+pub mod metrics;
+pub mod openapi;
+pub mod routes;
+pub mod sessions;
+pub mod static_files;
+pub mod store;
+pub mod types;
+pub mod ws;
+
+use std::future::Future;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::StatusCode;
+use axum::routing::get;
+use tokio::net::TcpListener;
+use tokio::sync::watch;
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::TraceLayer;
+use utoipa_swagger_ui::SwaggerUi;
+
+use error::ApiError;
+use sessions::{Limits, Registry};
+use store::{Store, StoreError};
+use types::{CreateSession, Mode, Session};
+
+/// Largest request body, bytes (4 MiB).
+pub const MAX_BODY_BYTES: usize = 4 << 20;
+/// Longest a plain HTTP request may take (a `/simulate` of 100000 ticks fits).
+pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(120);
+/// How long shutdown waits for open connections.
+pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(10);
+
+/// Server settings.
+#[derive(Debug, Clone, Default)]
+pub struct Config {
+    /// Bearer token of `/api`; `None` = no authentication.
+    pub token: Option<String>,
+    /// Directory of the SQLite store; `None` = in memory only.
+    pub data_dir: Option<PathBuf>,
+    /// Registry limits.
+    pub limits: Limits,
+}
+
+struct Inner {
+    registry: Registry,
+    token: Option<String>,
+    shutdown: watch::Sender<bool>,
+}
+
+/// What every handler shares: the registry, the token, the shutdown signal.
+#[derive(Clone)]
+pub struct AppState(Arc<Inner>);
+
+impl AppState {
+    /// Opens the store (if any) and rebuilds its sessions.
+    pub fn new(config: Config) -> Result<Self, StoreError> {
+        let store = match &config.data_dir {
+            Some(dir) => Some(Arc::new(Store::open(dir)?)),
+            None => None,
+        };
+        let registry = Registry::new(store, config.limits);
+        let (shutdown, _) = watch::channel(false);
+        let state = Self(Arc::new(Inner {
+            registry,
+            token: config.token,
+            shutdown,
+        }));
+        let n = state.registry().restore();
+        if n > 0 {
+            tracing::info!(sessions = n, "sessions rebuilt from the store");
+        }
+        Ok(state)
+    }
+
+    /// The session registry.
+    pub fn registry(&self) -> &Registry {
+        &self.0.registry
+    }
+
+    /// The token, when authentication is on.
+    pub fn token(&self) -> Option<&str> {
+        self.0.token.as_deref()
+    }
+
+    /// A receiver that changes when shutdown begins.
+    pub fn shutdown_signal(&self) -> watch::Receiver<bool> {
+        self.0.shutdown.subscribe()
+    }
+
+    /// The demo session: an existing session named "demo" (played), or a new realtime one of
+    /// `api/examples/stress-crossing.json`.
+    pub async fn demo_session(&self) -> Result<Session, ApiError> {
+        if let Some(h) = self
+            .registry()
+            .list()
+            .into_iter()
+            .find(|h| h.name == "demo")
+        {
+            if h.mode == Mode::Realtime {
+                let _ = h
+                    .call(sessions::Op::Control {
+                        action: types::Action::Play,
+                        speed: None,
+                    })
+                    .await;
+            }
+            return h.session().await;
+        }
+        let text = routes::examples::example_text("stress-crossing").ok_or(ApiError::Internal)?;
+        let mut scenario: crate::sim::Scenario = error::parse_json(text.as_bytes())?;
+        scenario.name = "demo".into();
+        self.registry()
+            .create(CreateSession {
+                scenario,
+                mode: Mode::Realtime,
+                speed: 1.0,
+                paused: false,
+            })
+            .await
+    }
+}
+
+async fn not_found() -> ApiError {
+    ApiError::NotFound("no such route".into())
+}
+
+async fn method_not_allowed() -> ApiError {
+    ApiError::MethodNotAllowed
+}
+
+/// The whole application.
+pub fn app(state: AppState) -> Router {
+    let (api, _) = utoipa_axum::router::OpenApiRouter::<AppState>::new()
+        .merge(routes::api_router())
+        .split_for_parts();
+    let api = api
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .route_layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            auth::require_token,
+        ));
+    Router::new()
+        .route("/api/v1/openapi.json", get(openapi::openapi_json))
+        .nest("/api/v1", api)
+        .merge(
+            SwaggerUi::new("/docs").config(utoipa_swagger_ui::Config::from("/api/v1/openapi.json")),
+        )
+        .route("/healthz", get(openapi::healthz))
+        .route("/metrics", get(openapi::metrics))
+        .route("/", get(static_files::index))
+        .route("/{*path}", get(static_files::asset))
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(DefaultBodyLimit::max(MAX_BODY_BYTES))
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::SERVICE_UNAVAILABLE,
+            REQUEST_TIMEOUT,
+        ))
+        .layer(TraceLayer::new_for_http())
+        .with_state(state)
+}
+
+/// Serves `app(state)` on `listener` until `shutdown` resolves; then tells every stream to
+/// close, waits up to [`SHUTDOWN_GRACE`] for connections, and records the sessions' progress.
+pub async fn run(
+    listener: TcpListener,
+    state: AppState,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    let signal = state.0.shutdown.clone();
+    let (done_tx, done_rx) = tokio::sync::oneshot::channel::<()>();
+    let server = axum::serve(listener, app(state.clone())).with_graceful_shutdown(async move {
+        shutdown.await;
+        tracing::info!("shutting down");
+        let _ = signal.send(true);
+        let _ = done_tx.send(());
+    });
+    let server = tokio::spawn(async move { server.await });
+    // Bound the wait for open connections once shutdown has begun.
+    let result = tokio::select! {
+        r = server => r.unwrap_or_else(|e| Err(std::io::Error::other(e))),
+        _ = async {
+            let _ = done_rx.await;
+            tokio::time::sleep(SHUTDOWN_GRACE).await;
+        } => {
+            tracing::warn!("connections still open after the grace period; closing");
+            Ok(())
+        }
+    };
+    state.registry().shutdown().await;
+    result
+}
+
+/// Resolves on SIGINT (Ctrl-C) or SIGTERM.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = term => {},
+    }
+}

@@ -1,0 +1,258 @@
+//! `/sessions`: create, list, get, delete, control, step, target, planner, joints.
+
+use axum::extract::{Path, State};
+use axum::http::{StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use crate::server::AppState;
+use crate::server::error::{ApiError, ErrorBody, Json};
+use crate::server::sessions::{Op, Reply};
+use crate::server::types::{
+    ControlRequest, CreateSession, Empty, JointsRequest, Session, SessionList, StepRequest,
+    StepResponse, check_steps,
+};
+use crate::sim::PlannerPatch;
+use crate::sim::scenario::TargetSpec;
+
+/// The routes of this module.
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new()
+        .routes(routes!(create, list))
+        .routes(routes!(get, delete))
+        .routes(routes!(control))
+        .routes(routes!(step))
+        .routes(routes!(put_target))
+        .routes(routes!(patch_planner))
+        .routes(routes!(put_joints))
+}
+
+fn session_reply(r: Reply) -> Result<Json<Session>, ApiError> {
+    match r {
+        Reply::Session(s) => Ok(Json(*s)),
+        _ => Err(ApiError::Internal),
+    }
+}
+
+/// Creates a session from a scenario.
+#[utoipa::path(
+    post, path = "/sessions", tag = "sessions",
+    request_body(content = CreateSession, example = json!({
+        "scenario": {"name": "one-sphere", "initial_joints": [0, 1.1519, 0, -1.4661, 0, -0.8727, 1.57],
+            "target": {"pose": {"position": [0.68, 0.55, 5.6]}},
+            "obstacles": [{"id": "ball", "primitives": [{"shape": {"type": "sphere", "radius": 0.5}}],
+                "pose": {"position": [0, 4.1, 2.6]}, "motion": {"type": "twist", "linear": [0, -0.03, 0]}}],
+            "duration": 60},
+        "mode": "lockstep"})),
+    responses(
+        (status = 201, description = "Created", body = Session,
+         headers(("Location" = String, description = "/api/v1/sessions/{id}"))),
+        (status = 400, description = "Not JSON", body = ErrorBody),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 413, description = "Body over 4 MiB", body = ErrorBody),
+        (status = 422, description = "Invalid scenario (field = JSON path)", body = ErrorBody),
+        (status = 429, description = "Too many sessions", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn create(
+    State(state): State<AppState>,
+    Json(req): Json<CreateSession>,
+) -> Result<Response, ApiError> {
+    let session = state.registry().create(req).await?;
+    let location = format!("/api/v1/sessions/{}", session.id);
+    Ok((
+        StatusCode::CREATED,
+        [(header::LOCATION, location)],
+        Json(session),
+    )
+        .into_response())
+}
+
+/// Lists the sessions (without scenario and frame).
+#[utoipa::path(
+    get, path = "/sessions", tag = "sessions",
+    responses(
+        (status = 200, description = "Sessions in creation order", body = SessionList),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn list(State(state): State<AppState>) -> Json<SessionList> {
+    Json(SessionList {
+        sessions: state
+            .registry()
+            .list()
+            .iter()
+            .map(|h| h.summary())
+            .collect(),
+    })
+}
+
+/// One session: configuration, state, latest frame.
+#[utoipa::path(
+    get, path = "/sessions/{id}", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    responses(
+        (status = 200, description = "The session", body = Session),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn get(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Session>, ApiError> {
+    Ok(Json(state.registry().find(&id)?.session().await?))
+}
+
+/// Deletes a session; subscribers get `session_deleted`, then their socket closes.
+#[utoipa::path(
+    delete, path = "/sessions/{id}", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    responses(
+        (status = 204, description = "Deleted"),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn delete(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<StatusCode, ApiError> {
+    state.registry().delete(&id).await?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
+/// Play, pause or reset (reset: t = 0 with the current configuration, paused).
+#[utoipa::path(
+    post, path = "/sessions/{id}/control", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    request_body(content = ControlRequest, example = json!({"action": "play", "speed": 2.0})),
+    responses(
+        (status = 200, description = "The session after the action", body = Session),
+        (status = 400, description = "Not JSON", body = ErrorBody),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+        (status = 409, description = "Play on a lockstep or finished session", body = ErrorBody),
+        (status = 422, description = "Invalid body", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn control(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Json(req): Json<ControlRequest>,
+) -> Result<Json<Session>, ApiError> {
+    let h = state.registry().find(&id)?;
+    session_reply(
+        h.call(Op::Control {
+            action: req.action,
+            speed: req.speed,
+        })
+        .await?,
+    )
+}
+
+/// Takes ticks (lockstep sessions, or paused realtime ones); answers the last frame.
+#[utoipa::path(
+    post, path = "/sessions/{id}/step", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    request_body(content = StepRequest, example = json!({"steps": 10})),
+    responses(
+        (status = 200, description = "The last frame", body = StepResponse),
+        (status = 400, description = "Not JSON", body = ErrorBody),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+        (status = 409, description = "A realtime session that is playing", body = ErrorBody),
+        (status = 422, description = "steps outside 1..=100000", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn step(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Json(req): Json<StepRequest>,
+) -> Result<Json<StepResponse>, ApiError> {
+    let h = state.registry().find(&id)?;
+    check_steps(req.steps, "steps")?;
+    match h.call(Op::Step(req.steps)).await? {
+        Reply::Frame(frame) => Ok(Json(StepResponse { frame: *frame })),
+        _ => Err(ApiError::Internal),
+    }
+}
+
+/// Replaces the target (pose + motion, or waypoints); applies at the next tick.
+#[utoipa::path(
+    put, path = "/sessions/{id}/target", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    request_body(content = TargetSpec, example = json!({
+        "pose": {"position": [3.9, 1.6, 5.9], "orientation": {"euler_zyx": [-0.17, 0.03, -0.26]}},
+        "motion": {"type": "twist", "linear": [-0.01, 0, 0]}})),
+    responses(
+        (status = 200, description = "The session", body = Session),
+        (status = 400, description = "Not JSON", body = ErrorBody),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+        (status = 422, description = "Invalid target", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn put_target(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Json(target): Json<TargetSpec>,
+) -> Result<Json<Session>, ApiError> {
+    let h = state.registry().find(&id)?;
+    session_reply(h.call(Op::Target(target)).await?)
+}
+
+/// Changes planner settings (k_max, lambda, sampling, envelope, avoidance).
+#[utoipa::path(
+    patch, path = "/sessions/{id}/planner", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    request_body(content = PlannerPatch, example = json!({"k_max": 0.2, "avoidance": true})),
+    responses(
+        (status = 200, description = "The session", body = Session),
+        (status = 400, description = "Not JSON", body = ErrorBody),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+        (status = 422, description = "Invalid setting", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn patch_planner(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Json(patch): Json<PlannerPatch>,
+) -> Result<Json<Session>, ApiError> {
+    let h = state.registry().find(&id)?;
+    session_reply(h.call(Op::Planner(patch)).await?)
+}
+
+/// Measured joint angles, used instead of the integrated ones from the next tick.
+#[utoipa::path(
+    put, path = "/sessions/{id}/joints", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    request_body(content = JointsRequest, example = json!({"q": [0, 1.15, 0, -1.47, 0, -0.87, 1.57]})),
+    responses(
+        (status = 202, description = "Accepted", body = Empty),
+        (status = 400, description = "Not JSON", body = ErrorBody),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+        (status = 422, description = "Invalid angles", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn put_joints(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Json(req): Json<JointsRequest>,
+) -> Result<(StatusCode, Json<Empty>), ApiError> {
+    let h = state.registry().find(&id)?;
+    h.call(Op::Joints(req.q)).await?;
+    Ok((StatusCode::ACCEPTED, Json(Empty {})))
+}

@@ -1,0 +1,1115 @@
+//! The session registry and one tokio task per session, which owns its [`Simulation`].
+//!
+//! ```text
+//! handlers ──Cmd (bounded mpsc, 64)──▶ session task ──watch<Published>──▶ subscribers (newest frame)
+//!          ◀──────── oneshot reply ───┘            └──broadcast<event> (64)──▶ subscribers
+//! ```
+//!
+//! Frames go out through a `tokio::sync::watch`: it holds only the newest frame, so a slow
+//! subscriber can never grow a queue; it counts what it missed from the frame's `step`. A frame
+//! is serialised once per tick, and only while someone is subscribed.
+//!
+//! Realtime ticking: a `tokio::time::interval` of period max(Δt/speed, 1 ms) with
+//! `MissedTickBehavior::Skip` wakes the task; each wake takes every tick due by the wall clock
+//! (`floor(elapsed·speed/Δt)`), at most [`MAX_CATCH_UP`] at once. A backlog beyond that is
+//! dropped: session time then falls behind the wall clock instead of bursting.
+//!
+//! Everything a client changes is an [`Input`], applied by [`Core::apply`] both live and on
+//! rebuild from the store, so the two paths cannot diverge.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, RwLock};
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+use tokio::sync::{broadcast, mpsc, oneshot, watch};
+use tokio::time::{Instant, MissedTickBehavior};
+use uuid::Uuid;
+
+use super::error::ApiError;
+use super::metrics::METRICS;
+use super::store::{Store, StoredSession};
+use super::types::{
+    Action, CreateSession, Mode, ObstaclePatch, RunState, Session, SessionSummary, check_speed,
+    check_steps,
+};
+use crate::frames::{Pose, Twist};
+use crate::sim::scenario::{
+    MAX_OBSTACLES, MAX_SPEED, MotionSpec, ObstacleSpec, PoseSpec, Scenario, TargetSpec, TwistSpec,
+};
+use crate::sim::{Frame, PlannerPatch, Simulation};
+
+/// Most ticks one realtime wake takes to catch up.
+pub const MAX_CATCH_UP: u64 = 10;
+/// Commands queued per session before senders wait.
+const COMMAND_QUEUE: usize = 64;
+/// Events queued per subscriber before the oldest are dropped.
+const EVENT_QUEUE: usize = 64;
+/// Long step requests yield to the executor this often.
+const YIELD_EVERY: u64 = 256;
+/// Realtime progress is written to the store this often while playing.
+const CHECKPOINT_EVERY: Duration = Duration::from_secs(2);
+
+/// Limits of the registry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Most live sessions (default 2000).
+    pub max_sessions: usize,
+    /// Most WebSocket subscribers per session (default 256).
+    pub max_subscribers: u32,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_sessions: 2000,
+            max_subscribers: 256,
+        }
+    }
+}
+
+/// A change a client makes to a session; what the store logs and a rebuild replays.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Input {
+    /// Add or replace an obstacle.
+    ObstaclePut {
+        /// The validated spec.
+        obstacle: ObstacleSpec,
+    },
+    /// New pose and/or twist (a twist estimated from poses is stored resolved).
+    ObstaclePatch {
+        /// Obstacle id.
+        id: String,
+        /// New pose.
+        pose: Option<PoseSpec>,
+        /// New twist.
+        twist: Option<TwistSpec>,
+        /// Session time of the pose, s.
+        t: f64,
+    },
+    /// Remove an obstacle.
+    ObstacleDelete {
+        /// Obstacle id.
+        id: String,
+    },
+    /// Replace the target.
+    Target {
+        /// The new target.
+        target: TargetSpec,
+    },
+    /// Planner settings.
+    Planner {
+        /// The patch.
+        planner: PlannerPatch,
+    },
+    /// Measured joints.
+    Joints {
+        /// Θ, rad.
+        q: [f64; 7],
+    },
+}
+
+/// The replayable state of a session: the simulation, its current configuration, and the last
+/// pose update per obstacle (for the pose-only twist estimate).
+#[derive(Debug, Clone)]
+pub struct Core {
+    /// The simulation.
+    pub sim: Simulation,
+    /// The scenario with every applied update.
+    pub scenario: Scenario,
+    last_pose: HashMap<String, (f64, Pose)>,
+}
+
+impl Core {
+    /// A core at t = 0 (the scenario must be valid; paths relative to it).
+    pub fn new(scenario: &Scenario) -> Result<Self, ApiError> {
+        let sim =
+            Simulation::new(scenario).map_err(|e| ApiError::from_validation(e, "scenario"))?;
+        Ok(Self {
+            sim,
+            scenario: scenario.clone(),
+            last_pose: HashMap::new(),
+        })
+    }
+
+    /// Resolves an obstacle patch at the current time: a pose without a twist estimates the
+    /// twist from the previous pose update, v = Δp/Δt and ω = log(R_new·R_oldᵀ)/Δt (keeps the
+    /// twist when there is none, or Δt ≤ 0). Field paths relative to the patch body.
+    pub fn resolve_patch(&self, id: &str, patch: ObstaclePatch) -> Result<Input, ApiError> {
+        if self.sim.obstacle_spec(id).is_none() {
+            return Err(ApiError::NotFound(format!("no obstacle with id {id:?}")));
+        }
+        let t = patch.t.unwrap_or_else(|| self.sim.time());
+        if !(t.is_finite() && (0.0..=1e9).contains(&t)) {
+            return Err(ApiError::invalid(
+                "t",
+                "must be a finite time in [0, 1e9] s",
+            ));
+        }
+        if let Some(p) = &patch.pose {
+            p.validate()
+                .map_err(|e| ApiError::from_validation(e, "pose"))?;
+        }
+        if let Some(tw) = &patch.twist {
+            tw.validate()
+                .map_err(|e| ApiError::from_validation(e, "twist"))?;
+        }
+        let mut twist = patch.twist;
+        if let (Some(pose), None) = (&patch.pose, twist)
+            && let Some((t0, p0)) = self.last_pose.get(id)
+            && t - t0 > 0.0
+        {
+            let p1 = pose.to_pose();
+            let dt = t - t0;
+            let v = (p1.translation.vector - p0.translation.vector) / dt;
+            let w = (p1.rotation * p0.rotation.inverse()).scaled_axis() / dt;
+            let est = TwistSpec::from_twist(&Twist::new(v, w));
+            est.validate().map_err(|_| {
+                ApiError::invalid(
+                    "pose",
+                    format!(
+                        "the twist estimated from the previous pose ({dt} s earlier) exceeds \
+                         ±{MAX_SPEED}; send a twist or a later t"
+                    ),
+                )
+            })?;
+            twist = Some(est);
+        }
+        Ok(Input::ObstaclePatch {
+            id: id.to_string(),
+            pose: patch.pose,
+            twist,
+            t,
+        })
+    }
+
+    /// Applies an input (validated by sim; paths relative to the input's value).
+    pub fn apply(&mut self, input: &Input) -> Result<(), ApiError> {
+        match input {
+            Input::ObstaclePut { obstacle } => {
+                let exists = self.sim.obstacle_spec(&obstacle.id).is_some();
+                if !exists && self.sim.obstacle_ids().count() >= MAX_OBSTACLES {
+                    return Err(ApiError::TooMany(format!(
+                        "at most {MAX_OBSTACLES} obstacles per session"
+                    )));
+                }
+                self.sim
+                    .upsert_obstacle(obstacle.clone())
+                    .map_err(|e| ApiError::from_sim(e, ""))?;
+                match self
+                    .scenario
+                    .obstacles
+                    .iter_mut()
+                    .find(|o| o.id == obstacle.id)
+                {
+                    Some(o) => *o = obstacle.clone(),
+                    None => self.scenario.obstacles.push(obstacle.clone()),
+                }
+                self.last_pose.remove(&obstacle.id);
+            }
+            Input::ObstaclePatch { id, pose, twist, t } => {
+                self.sim
+                    .patch_obstacle(id, *pose, *twist)
+                    .map_err(|e| ApiError::from_sim(e, ""))?;
+                if let Some(o) = self.scenario.obstacles.iter_mut().find(|o| &o.id == id) {
+                    if let Some(p) = pose {
+                        o.pose = Some(*p);
+                        if matches!(o.motion, MotionSpec::Waypoints { .. }) {
+                            o.motion = MotionSpec::Static;
+                        }
+                    }
+                    if let Some(tw) = twist {
+                        o.motion = MotionSpec::Twist {
+                            linear: tw.linear,
+                            angular: tw.angular,
+                        };
+                    }
+                }
+                if let Some(p) = pose {
+                    self.last_pose.insert(id.clone(), (*t, p.to_pose()));
+                }
+            }
+            Input::ObstacleDelete { id } => {
+                self.sim
+                    .remove_obstacle(id)
+                    .map_err(|e| ApiError::from_sim(e, ""))?;
+                self.scenario.obstacles.retain(|o| &o.id != id);
+                self.last_pose.remove(id);
+            }
+            Input::Target { target } => {
+                self.sim
+                    .set_target(target.clone())
+                    .map_err(|e| ApiError::from_sim(e, ""))?;
+                self.scenario.target = target.clone();
+            }
+            Input::Planner { planner } => {
+                self.sim
+                    .set_planner(*planner)
+                    .map_err(|e| ApiError::from_sim(e, ""))?;
+                let spec = *self.sim.planner_spec();
+                self.scenario.planner = spec;
+                if let Some(s) = planner.sampling {
+                    self.scenario.arm.key_points = s;
+                }
+            }
+            Input::Joints { q } => {
+                self.sim
+                    .set_measured_joints(*q)
+                    .map_err(|e| ApiError::from_sim(e, "q"))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Key point names, in the Frame's order.
+    pub fn key_point_names(&self) -> Vec<String> {
+        self.sim
+            .key_point_names()
+            .iter()
+            .map(|l| l.to_string())
+            .collect()
+    }
+
+    /// Link segment names.
+    pub fn link_names(&self) -> Vec<String> {
+        self.sim
+            .link_names()
+            .iter()
+            .map(|l| l.to_string())
+            .collect()
+    }
+}
+
+/// The newest frame of a session, serialised once for every subscriber.
+#[derive(Debug, Clone)]
+pub struct Published {
+    /// The frame's step.
+    pub step: u64,
+    /// The Frame as JSON.
+    pub json: Arc<str>,
+}
+
+/// What a handler asks of a session task.
+#[derive(Debug)]
+pub enum Op {
+    /// The session as it is.
+    Get,
+    /// Play, pause or reset; maybe a new speed.
+    Control {
+        /// The action.
+        action: Action,
+        /// New speed factor.
+        speed: Option<f64>,
+    },
+    /// Only change the speed.
+    Speed(f64),
+    /// Take ticks.
+    Step(u32),
+    /// Add or replace an obstacle (the path's id is in the spec).
+    PutObstacle(ObstacleSpec),
+    /// Patch an obstacle.
+    PatchObstacle(String, ObstaclePatch),
+    /// Remove an obstacle.
+    DeleteObstacle(String),
+    /// Replace the target.
+    Target(TargetSpec),
+    /// Planner settings.
+    Planner(PlannerPatch),
+    /// Measured joints.
+    Joints([f64; 7]),
+    /// Delete the session (subscribers get `session_deleted`).
+    Delete,
+    /// Record progress and stop (server shutdown).
+    Shutdown,
+}
+
+/// A session task's answer.
+#[derive(Debug)]
+pub enum Reply {
+    /// The session.
+    Session(Box<Session>),
+    /// The last frame of a step request.
+    Frame(Box<Frame>),
+    /// An obstacle after PUT (`created`) or PATCH.
+    Obstacle {
+        /// Whether PUT added it.
+        created: bool,
+        /// Its spec now.
+        spec: Box<ObstacleSpec>,
+    },
+    /// Done, nothing to return.
+    Done,
+}
+
+struct Cmd {
+    op: Op,
+    reply: oneshot::Sender<Result<Reply, ApiError>>,
+}
+
+#[derive(Debug, Clone)]
+struct Status {
+    state: RunState,
+    speed: f64,
+    t: f64,
+    steps: u64,
+    key_points: Arc<Vec<String>>,
+    links: Arc<Vec<String>>,
+}
+
+/// What the task and its handle share. The status mutex is taken for a copy and released at
+/// once (no `.await` inside), which a `std::sync::Mutex` does best.
+#[derive(Debug)]
+struct Shared {
+    status: Mutex<Status>,
+    subscribers: AtomicU32,
+}
+
+impl Shared {
+    fn status(&self) -> Status {
+        self.status
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+}
+
+/// A handle on a live session.
+#[derive(Debug)]
+pub struct SessionHandle {
+    /// Its id.
+    pub id: Uuid,
+    /// Its name.
+    pub name: String,
+    /// Its mode.
+    pub mode: Mode,
+    cmd: mpsc::Sender<Cmd>,
+    frames: watch::Receiver<Option<Published>>,
+    events: broadcast::Sender<Arc<str>>,
+    shared: Arc<Shared>,
+}
+
+impl SessionHandle {
+    /// Asks the task; 503 if it has stopped.
+    pub async fn call(&self, op: Op) -> Result<Reply, ApiError> {
+        let (tx, rx) = oneshot::channel();
+        self.cmd
+            .send(Cmd { op, reply: tx })
+            .await
+            .map_err(|_| ApiError::Unavailable("the session has stopped".into()))?;
+        rx.await
+            .map_err(|_| ApiError::Unavailable("the session has stopped".into()))?
+    }
+
+    /// The session as it is (from its task).
+    pub async fn session(&self) -> Result<Session, ApiError> {
+        match self.call(Op::Get).await? {
+            Reply::Session(s) => Ok(*s),
+            _ => Err(ApiError::Internal),
+        }
+    }
+
+    /// The summary (without asking the task).
+    pub fn summary(&self) -> SessionSummary {
+        let s = self.shared.status();
+        SessionSummary {
+            id: self.id,
+            name: self.name.clone(),
+            mode: self.mode,
+            state: s.state,
+            speed: s.speed,
+            t: s.t,
+            steps: s.steps,
+            subscribers: self.shared.subscribers.load(Ordering::Relaxed),
+            key_points: s.key_points.to_vec(),
+            links: s.links.to_vec(),
+        }
+    }
+
+    /// A new frame receiver (newest-frame semantics).
+    pub fn frames(&self) -> watch::Receiver<Option<Published>> {
+        self.frames.clone()
+    }
+
+    /// A new event receiver.
+    pub fn events(&self) -> broadcast::Receiver<Arc<str>> {
+        self.events.subscribe()
+    }
+
+    /// Counts a subscriber in, up to `max`; `None` when full. The guard counts it out.
+    pub fn add_subscriber(self: &Arc<Self>, max: u32) -> Option<SubscriberGuard> {
+        self.shared
+            .subscribers
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
+                (n < max).then_some(n + 1)
+            })
+            .ok()
+            .map(|_| SubscriberGuard(self.shared.clone()))
+    }
+}
+
+/// Counts one subscriber while alive.
+#[derive(Debug)]
+pub struct SubscriberGuard(Arc<Shared>);
+
+impl Drop for SubscriberGuard {
+    fn drop(&mut self) {
+        self.0.subscribers.fetch_sub(1, Ordering::AcqRel);
+    }
+}
+
+/// All live sessions. The map's `std::sync::RwLock` is held only to clone or insert an `Arc`.
+#[derive(Debug)]
+pub struct Registry {
+    sessions: RwLock<HashMap<Uuid, (u64, Arc<SessionHandle>)>>,
+    store: Option<Arc<Store>>,
+    limits: Limits,
+    seq: AtomicU64,
+}
+
+impl Registry {
+    /// An empty registry, persisting into `store` when given.
+    pub fn new(store: Option<Arc<Store>>, limits: Limits) -> Self {
+        let seq = store.as_ref().and_then(|s| s.next_seq().ok()).unwrap_or(1);
+        Self {
+            sessions: RwLock::new(HashMap::new()),
+            store,
+            limits,
+            seq: AtomicU64::new(seq),
+        }
+    }
+
+    /// The limits.
+    pub fn limits(&self) -> Limits {
+        self.limits
+    }
+
+    /// A session by id.
+    pub fn get(&self, id: Uuid) -> Option<Arc<SessionHandle>> {
+        self.read().get(&id).map(|(_, h)| h.clone())
+    }
+
+    /// A session by its id in text (unknown or malformed ids are 404s).
+    pub fn find(&self, id: &str) -> Result<Arc<SessionHandle>, ApiError> {
+        Uuid::parse_str(id)
+            .ok()
+            .and_then(|id| self.get(id))
+            .ok_or_else(|| ApiError::NotFound(format!("no session with id {id:?}")))
+    }
+
+    fn read(&self) -> std::sync::RwLockReadGuard<'_, HashMap<Uuid, (u64, Arc<SessionHandle>)>> {
+        self.sessions.read().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn write(&self) -> std::sync::RwLockWriteGuard<'_, HashMap<Uuid, (u64, Arc<SessionHandle>)>> {
+        self.sessions.write().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Every session in creation order.
+    pub fn list(&self) -> Vec<Arc<SessionHandle>> {
+        let mut all: Vec<_> = self.read().values().cloned().collect();
+        all.sort_by_key(|(seq, _)| *seq);
+        all.into_iter().map(|(_, h)| h).collect()
+    }
+
+    /// Number of live sessions.
+    pub fn len(&self) -> usize {
+        self.read().len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Creates a session (validated; stored before it is acknowledged).
+    pub async fn create(&self, req: CreateSession) -> Result<Session, ApiError> {
+        req.validate()?;
+        if self.len() >= self.limits.max_sessions {
+            return Err(ApiError::TooMany(format!(
+                "at most {} sessions",
+                self.limits.max_sessions
+            )));
+        }
+        let core = Core::new(&req.scenario)?;
+        let id = Uuid::new_v4();
+        let seq = self.seq.fetch_add(1, Ordering::Relaxed);
+        if let Some(store) = &self.store {
+            store.create(id, seq, &req).map_err(|e| {
+                tracing::error!(error = %e, "store: create");
+                ApiError::Internal
+            })?;
+        }
+        let state = if req.mode == Mode::Lockstep || req.paused {
+            RunState::Paused
+        } else {
+            RunState::Playing
+        };
+        let handle = self.spawn(id, seq, req, core, state, None);
+        tracing::info!(session = %id, name = %handle.name, mode = ?handle.mode, "session created");
+        handle.session().await
+    }
+
+    fn spawn(
+        &self,
+        id: Uuid,
+        seq: u64,
+        req: CreateSession,
+        core: Core,
+        state: RunState,
+        replay: Option<StoredSession>,
+    ) -> Arc<SessionHandle> {
+        let (cmd_tx, cmd_rx) = mpsc::channel(COMMAND_QUEUE);
+        let (frames_tx, frames_rx) = watch::channel(None);
+        let (events_tx, _) = broadcast::channel(EVENT_QUEUE);
+        let shared = Arc::new(Shared {
+            status: Mutex::new(Status {
+                state,
+                speed: req.speed,
+                t: 0.0,
+                steps: 0,
+                key_points: Arc::new(core.key_point_names()),
+                links: Arc::new(core.link_names()),
+            }),
+            subscribers: AtomicU32::new(0),
+        });
+        let handle = Arc::new(SessionHandle {
+            id,
+            name: req.scenario.name.clone(),
+            mode: req.mode,
+            cmd: cmd_tx,
+            frames: frames_rx,
+            events: events_tx.clone(),
+            shared: shared.clone(),
+        });
+        let task = SessionTask {
+            id,
+            name: handle.name.clone(),
+            mode: req.mode,
+            state,
+            speed: req.speed,
+            core,
+            store: self.store.clone(),
+            frames: frames_tx,
+            events: events_tx,
+            shared,
+            last_alarm: false,
+            clock: None,
+            last_checkpoint: Instant::now(),
+        };
+        self.write().insert(id, (seq, handle.clone()));
+        METRICS.sessions.fetch_add(1, Ordering::Relaxed);
+        tokio::spawn(task.run(cmd_rx, replay));
+        handle
+    }
+
+    /// Deletes a session.
+    pub async fn delete(&self, id: &str) -> Result<(), ApiError> {
+        let handle = self.find(id)?;
+        let removed = self.write().remove(&handle.id).is_some();
+        if removed {
+            METRICS.sessions.fetch_sub(1, Ordering::Relaxed);
+        }
+        handle.call(Op::Delete).await.map(|_| ())
+    }
+
+    /// Rebuilds every stored session (realtime ones paused at their last time). Replays run in
+    /// the sessions' own tasks, so the server answers while they catch up.
+    pub fn restore(&self) -> usize {
+        let Some(store) = &self.store else { return 0 };
+        let stored = match store.load() {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::error!(error = %e, "store: load");
+                return 0;
+            }
+        };
+        let mut n = 0;
+        for (i, s) in stored.into_iter().enumerate() {
+            let core = match Core::new(&s.create.scenario) {
+                Ok(c) => c,
+                Err(e) => {
+                    tracing::warn!(session = %s.id, error = %e, "stored scenario no longer valid; skipped");
+                    continue;
+                }
+            };
+            let mut req = s.create.clone();
+            req.speed = s.speed;
+            let seq = self.seq.fetch_add(1, Ordering::Relaxed).max(i as u64);
+            self.spawn(s.id, seq, req, core, RunState::Paused, Some(s));
+            n += 1;
+        }
+        n
+    }
+
+    /// Records every session's progress and stops their tasks.
+    pub async fn shutdown(&self) {
+        let all = self.list();
+        for h in all {
+            let _ = h.call(Op::Shutdown).await;
+        }
+    }
+}
+
+/// Wall-clock anchor of a playing realtime session.
+#[derive(Debug, Clone, Copy)]
+struct Clock {
+    epoch: Instant,
+    epoch_step: u64,
+    /// Ticks dropped after falling too far behind.
+    skipped: u64,
+}
+
+struct SessionTask {
+    id: Uuid,
+    name: String,
+    mode: Mode,
+    state: RunState,
+    speed: f64,
+    core: Core,
+    store: Option<Arc<Store>>,
+    frames: watch::Sender<Option<Published>>,
+    events: broadcast::Sender<Arc<str>>,
+    shared: Arc<Shared>,
+    last_alarm: bool,
+    clock: Option<Clock>,
+    last_checkpoint: Instant,
+}
+
+async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
+    match interval {
+        Some(i) => i.tick().await,
+        None => std::future::pending().await,
+    }
+}
+
+impl SessionTask {
+    async fn run(mut self, mut commands: mpsc::Receiver<Cmd>, replay: Option<StoredSession>) {
+        if let Some(s) = replay {
+            self.replay(s).await;
+        }
+        let mut interval = None;
+        if self.state == RunState::Playing {
+            interval = Some(self.start_clock());
+        }
+        loop {
+            tokio::select! {
+                biased;
+                cmd = commands.recv() => {
+                    let Some(cmd) = cmd else { break };
+                    let stop = matches!(cmd.op, Op::Delete | Op::Shutdown);
+                    let result = self.handle(cmd.op, &mut interval).await;
+                    let _ = cmd.reply.send(result);
+                    if stop {
+                        break;
+                    }
+                }
+                now = tick(&mut interval) => {
+                    self.realtime_tick(now, &mut interval);
+                }
+            }
+        }
+        tracing::debug!(session = %self.id, "session task stopped");
+    }
+
+    async fn replay(&mut self, stored: StoredSession) {
+        let last_tick = stored.inputs.iter().map(|(t, _)| *t).max().unwrap_or(0);
+        let target = stored.steps.max(last_tick);
+        for (tick, input) in &stored.inputs {
+            self.step_to(*tick).await;
+            if let Err(e) = self.core.apply(input) {
+                tracing::warn!(session = %self.id, error = %e, "replayed input rejected");
+            }
+        }
+        self.step_to(target).await;
+        self.update_status();
+        tracing::info!(session = %self.id, name = %self.name, steps = target, "session rebuilt");
+    }
+
+    async fn step_to(&mut self, tick: u64) {
+        while self.core.sim.steps_taken() < tick {
+            self.core.sim.step();
+            if self.core.sim.steps_taken().is_multiple_of(YIELD_EVERY) {
+                tokio::task::yield_now().await;
+            }
+        }
+        self.last_alarm = self.core.sim.frame().alarm;
+    }
+
+    fn period(&self) -> Duration {
+        Duration::from_secs_f64((self.core.sim.dt() / self.speed).max(1e-3))
+    }
+
+    fn start_clock(&mut self) -> tokio::time::Interval {
+        let now = Instant::now();
+        self.clock = Some(Clock {
+            epoch: now,
+            epoch_step: self.core.sim.steps_taken(),
+            skipped: 0,
+        });
+        let mut i = tokio::time::interval_at(now + self.period(), self.period());
+        i.set_missed_tick_behavior(MissedTickBehavior::Skip);
+        i
+    }
+
+    fn realtime_tick(&mut self, now: Instant, interval: &mut Option<tokio::time::Interval>) {
+        let Some(mut clock) = self.clock else {
+            *interval = None;
+            return;
+        };
+        let tick_s = self.core.sim.dt() / self.speed;
+        let elapsed = now.saturating_duration_since(clock.epoch).as_secs_f64();
+        let due_total = (elapsed / tick_s).floor() as u64;
+        let target = (clock.epoch_step + due_total).saturating_sub(clock.skipped);
+        let taken = self.core.sim.steps_taken();
+        let mut n = target.saturating_sub(taken);
+        if n > MAX_CATCH_UP {
+            clock.skipped += n - MAX_CATCH_UP;
+            n = MAX_CATCH_UP;
+        }
+        self.clock = Some(clock);
+        if n == 0 {
+            return;
+        }
+        for _ in 0..n {
+            if self.core.sim.done() {
+                break;
+            }
+            self.step_once();
+        }
+        let scheduled_s = (target - clock.epoch_step + clock.skipped) as f64 * tick_s;
+        let lateness = Instant::now()
+            .saturating_duration_since(clock.epoch)
+            .as_secs_f64()
+            - scheduled_s;
+        METRICS.tick_lateness_seconds.observe(lateness);
+        self.publish();
+        if self.core.sim.done() {
+            *interval = None;
+            self.clock = None;
+            self.set_state(RunState::Finished);
+            self.checkpoint();
+        } else if self.last_checkpoint.elapsed() >= CHECKPOINT_EVERY {
+            self.checkpoint();
+        }
+        self.update_status();
+    }
+
+    fn step_once(&mut self) {
+        let start = std::time::Instant::now();
+        let alarm = self.core.sim.step().alarm;
+        METRICS.step_seconds.observe(start.elapsed().as_secs_f64());
+        METRICS.ticks.fetch_add(1, Ordering::Relaxed);
+        if alarm != self.last_alarm {
+            self.last_alarm = alarm;
+            let f = self.core.sim.frame();
+            let detail = serde_json::json!({
+                "step": f.step,
+                "d_min": f.d_min,
+                "active": f.active,
+            });
+            self.event(
+                if alarm {
+                    "alarm_raised"
+                } else {
+                    "alarm_cleared"
+                },
+                detail,
+            );
+        }
+    }
+
+    fn publish(&mut self) {
+        if self.shared.subscribers.load(Ordering::Relaxed) == 0 {
+            return;
+        }
+        let f = self.core.sim.frame();
+        match serde_json::to_string(f) {
+            Ok(json) => {
+                self.frames.send_replace(Some(Published {
+                    step: f.step,
+                    json: json.into(),
+                }));
+            }
+            Err(e) => tracing::error!(session = %self.id, error = %e, "frame serialisation"),
+        }
+    }
+
+    fn event(&self, kind: &str, detail: serde_json::Value) {
+        let msg = serde_json::json!({
+            "type": "event",
+            "event": kind,
+            "t": self.core.sim.time(),
+            "detail": detail,
+        });
+        let _ = self.events.send(msg.to_string().into());
+    }
+
+    fn set_state(&mut self, state: RunState) {
+        if self.state != state {
+            self.state = state;
+            self.event(
+                "state_changed",
+                serde_json::json!({"state": state, "speed": self.speed}),
+            );
+        }
+    }
+
+    fn update_status(&self) {
+        let mut s = self.shared.status.lock().unwrap_or_else(|e| e.into_inner());
+        s.state = self.state;
+        s.speed = self.speed;
+        s.t = self.core.sim.time();
+        s.steps = self.core.sim.steps_taken();
+    }
+
+    fn update_names(&self) {
+        let mut s = self.shared.status.lock().unwrap_or_else(|e| e.into_inner());
+        s.key_points = Arc::new(self.core.key_point_names());
+    }
+
+    fn checkpoint(&mut self) {
+        self.last_checkpoint = Instant::now();
+        if let Some(store) = &self.store
+            && let Err(e) = store.progress(self.id, self.core.sim.steps_taken(), self.speed)
+        {
+            tracing::error!(session = %self.id, error = %e, "store: progress");
+        }
+    }
+
+    fn session(&self) -> Session {
+        let steps = self.core.sim.steps_taken();
+        Session {
+            id: self.id,
+            name: self.name.clone(),
+            mode: self.mode,
+            state: self.state,
+            speed: self.speed,
+            t: self.core.sim.time(),
+            steps,
+            subscribers: self.shared.subscribers.load(Ordering::Relaxed),
+            scenario: self.core.scenario.clone(),
+            key_points: self.core.key_point_names(),
+            links: self.core.link_names(),
+            frame: (steps > 0).then(|| self.core.sim.frame().clone()),
+        }
+    }
+
+    /// Applies and logs an input (logged before the caller is answered).
+    fn input(&mut self, input: Input) -> Result<(), ApiError> {
+        self.core.apply(&input)?;
+        if let Some(store) = &self.store
+            && let Err(e) = store.append(self.id, self.core.sim.steps_taken(), &input)
+        {
+            tracing::error!(session = %self.id, error = %e, "store: append");
+            return Err(ApiError::Internal);
+        }
+        Ok(())
+    }
+
+    fn set_speed(&mut self, speed: f64, interval: &mut Option<tokio::time::Interval>) {
+        self.speed = speed;
+        if interval.is_some() {
+            *interval = Some(self.start_clock());
+        }
+        self.checkpoint();
+    }
+
+    async fn handle(
+        &mut self,
+        op: Op,
+        interval: &mut Option<tokio::time::Interval>,
+    ) -> Result<Reply, ApiError> {
+        let reply = match op {
+            Op::Get => Reply::Session(Box::new(self.session())),
+            Op::Speed(speed) => {
+                check_speed(speed, "speed")?;
+                self.set_speed(speed, interval);
+                self.event(
+                    "state_changed",
+                    serde_json::json!({"state": self.state, "speed": self.speed}),
+                );
+                Reply::Session(Box::new(self.session()))
+            }
+            Op::Control { action, speed } => {
+                if let Some(s) = speed {
+                    check_speed(s, "speed")?;
+                }
+                match action {
+                    Action::Play => {
+                        if self.mode == Mode::Lockstep {
+                            return Err(ApiError::Conflict(
+                                "a lockstep session advances only on step requests".into(),
+                            ));
+                        }
+                        if self.state == RunState::Finished {
+                            return Err(ApiError::Conflict(
+                                "the session has finished; reset it first".into(),
+                            ));
+                        }
+                        if let Some(s) = speed {
+                            self.speed = s;
+                        }
+                        if self.state != RunState::Playing {
+                            *interval = Some(self.start_clock());
+                            self.set_state(RunState::Playing);
+                        } else if speed.is_some() {
+                            self.set_speed(self.speed, interval);
+                        }
+                    }
+                    Action::Pause => {
+                        if let Some(s) = speed {
+                            self.speed = s;
+                        }
+                        *interval = None;
+                        self.clock = None;
+                        if self.state == RunState::Playing {
+                            self.set_state(RunState::Paused);
+                        }
+                        self.checkpoint();
+                    }
+                    Action::Reset => {
+                        if let Some(s) = speed {
+                            self.speed = s;
+                        }
+                        *interval = None;
+                        self.clock = None;
+                        let core = Core::new(&self.core.scenario)?;
+                        self.core = core;
+                        self.last_alarm = false;
+                        if let Some(store) = &self.store {
+                            let req = CreateSession {
+                                scenario: self.core.scenario.clone(),
+                                mode: self.mode,
+                                speed: self.speed,
+                                paused: true,
+                            };
+                            store.reset(self.id, &req).map_err(|e| {
+                                tracing::error!(session = %self.id, error = %e, "store: reset");
+                                ApiError::Internal
+                            })?;
+                        }
+                        self.state = RunState::Paused;
+                        self.event(
+                            "state_changed",
+                            serde_json::json!({"state": self.state, "speed": self.speed, "reset": true}),
+                        );
+                        self.update_names();
+                    }
+                }
+                if action != Action::Reset {
+                    self.checkpoint();
+                }
+                Reply::Session(Box::new(self.session()))
+            }
+            Op::Step(n) => {
+                check_steps(n, "steps")?;
+                if self.state == RunState::Playing {
+                    return Err(ApiError::Conflict(
+                        "step needs a lockstep session or a paused realtime one".into(),
+                    ));
+                }
+                for i in 0..u64::from(n) {
+                    self.step_once();
+                    if (i + 1).is_multiple_of(YIELD_EVERY) {
+                        tokio::task::yield_now().await;
+                    }
+                }
+                self.publish();
+                self.checkpoint();
+                if self.core.sim.done() && self.state != RunState::Finished {
+                    self.set_state(RunState::Finished);
+                }
+                Reply::Frame(Box::new(self.core.sim.frame().clone()))
+            }
+            Op::PutObstacle(spec) => {
+                spec.validate()
+                    .map_err(|e| ApiError::from_validation(e, ""))?;
+                let created = self.core.sim.obstacle_spec(&spec.id).is_none();
+                let id = spec.id.clone();
+                self.input(Input::ObstaclePut { obstacle: spec })?;
+                self.event(
+                    "obstacles_changed",
+                    serde_json::json!({"id": id, "change": if created { "added" } else { "replaced" }}),
+                );
+                let spec = self
+                    .core
+                    .scenario
+                    .obstacles
+                    .iter()
+                    .find(|o| o.id == id)
+                    .cloned()
+                    .ok_or(ApiError::Internal)?;
+                Reply::Obstacle {
+                    created,
+                    spec: Box::new(spec),
+                }
+            }
+            Op::PatchObstacle(id, patch) => {
+                let input = self.core.resolve_patch(&id, patch)?;
+                self.input(input)?;
+                self.event(
+                    "obstacles_changed",
+                    serde_json::json!({"id": id, "change": "patched"}),
+                );
+                let spec = self
+                    .core
+                    .scenario
+                    .obstacles
+                    .iter()
+                    .find(|o| o.id == id)
+                    .cloned()
+                    .ok_or(ApiError::Internal)?;
+                Reply::Obstacle {
+                    created: false,
+                    spec: Box::new(spec),
+                }
+            }
+            Op::DeleteObstacle(id) => {
+                self.input(Input::ObstacleDelete { id: id.clone() })?;
+                self.event(
+                    "obstacles_changed",
+                    serde_json::json!({"id": id, "change": "removed"}),
+                );
+                Reply::Done
+            }
+            Op::Target(target) => {
+                self.input(Input::Target { target })?;
+                self.event("target_changed", serde_json::json!({}));
+                Reply::Session(Box::new(self.session()))
+            }
+            Op::Planner(planner) => {
+                self.input(Input::Planner { planner })?;
+                self.update_names();
+                self.event(
+                    "settings_changed",
+                    serde_json::to_value(planner).unwrap_or_default(),
+                );
+                Reply::Session(Box::new(self.session()))
+            }
+            Op::Joints(q) => {
+                self.input(Input::Joints { q })?;
+                Reply::Done
+            }
+            Op::Delete => {
+                *interval = None;
+                if let Some(store) = &self.store
+                    && let Err(e) = store.delete(self.id)
+                {
+                    tracing::error!(session = %self.id, error = %e, "store: delete");
+                }
+                self.event("session_deleted", serde_json::json!({"id": self.id}));
+                tracing::info!(session = %self.id, "session deleted");
+                Reply::Done
+            }
+            Op::Shutdown => {
+                *interval = None;
+                self.checkpoint();
+                Reply::Done
+            }
+        };
+        self.update_status();
+        Ok(reply)
+    }
+}
