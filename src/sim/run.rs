@@ -262,6 +262,11 @@ impl Simulation {
             .map(|o| &o.spec)
     }
 
+    /// Key point names, in the order of [`Frame::key_points`].
+    pub fn key_point_names(&self) -> &[Label] {
+        &self.key_point_labels
+    }
+
     /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T).
     pub fn link_names(&self) -> &[Label; 5] {
         &self.link_labels
@@ -556,6 +561,13 @@ impl Simulation {
             position: err.position.norm(),
             rotation: err.rotation.norm(),
         };
+        // Drawing data: key points and anchors at Θ_k (the anchors were filled before planning).
+        f.key_points.clear();
+        f.key_points
+            .extend(report.key_points.iter().map(|p| [p.x, p.y, p.z]));
+        f.link_points.clear();
+        f.link_points
+            .extend(self.anchors.iter().map(|p| [p.x, p.y, p.z]));
         f.clearance.0.clear();
         f.clearance_link.0.clear();
         let mut min_clearance: Option<f64> = None;
