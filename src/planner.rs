@@ -18,6 +18,15 @@
 //! iteration warm-started from the previous step (Rayleigh quotient converged to 1e-13 relative). Joint-rate limits scale Θ̇ uniformly, so its direction
 //! (and with it the ratio of primary to secondary task) is kept.
 //!
+//! A moving base (free-floating robot, [`Planner::step_moving_base`]): the tool Jacobian J is
+//! supplied (J_g in the arm's base axes, paper 3), and every point Jacobian used for ∇H gains the
+//! velocity the base motion induces at that point, with V, Ω (3×N) the arm frame's origin velocity
+//! and angular velocity per unit Θ̇, in its own axes:
+//!
+//! ```text
+//! J_p,moving(p) = J_p(p) + V − [p]×Ω       so   J_p,movingᵀ·g = J_pᵀ·g + Vᵀ·g + Ωᵀ·(p × g)
+//! ```
+//!
 //! Ties are broken toward the first index: obstacle, then key point, then primitive.
 //! With no obstacles, k = 0, d̂_min is `None` and ∇H = 0.
 
@@ -296,6 +305,25 @@ pub fn objective_gradient<const N: usize>(
     jp.tr_mul(&grad_base)
 }
 
+/// [`objective_gradient`] with the moving base's term (module doc).
+fn objective_gradient_moving<const N: usize>(
+    arm: &Arm<N>,
+    frames: &Frames<N>,
+    key_point: &Vector3<f64>,
+    active: Active,
+    shape: &ObstacleShape,
+    pose_base_body: &Pose,
+    moving: Option<&MovingBase<N>>,
+) -> SVector<f64, N> {
+    let grad = objective_gradient(arm, frames, key_point, active, shape, pose_base_body);
+    let Some(m) = moving else { return grad };
+    let rotation = pose_base_body.rotation.to_rotation_matrix();
+    let r = rotation.matrix();
+    let p_body = r.tr_mul(&(key_point - pose_base_body.translation.vector));
+    let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight;
+    with_base_motion(grad, key_point, &grad_base, Some(m))
+}
+
 /// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ with the (σ_min, μ) it was built with.
 struct PseudoInverse<'a, const N: usize> {
     jacobian: &'a Jacobian<N>,
@@ -388,6 +416,36 @@ fn pseudo_inverse<'a, const N: usize>(
 /// A fixed unit start vector for σ_min's power iteration (any vector with no special structure).
 const SIGMA_START: [f64; 6] = [0.5476, 0.4545, 0.3888, 0.3395, 0.3012, 0.2683];
 
+/// How the arm's base frame moves with the joints (a free-floating robot), for
+/// [`Planner::step_moving_base`]. Every quantity in the arm's base-frame axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MovingBase<const N: usize> {
+    /// The tool Jacobian to plan with instead of the fixed-base one: J_g (tool twist in the
+    /// inertial frame per unit Θ̇, expressed in base-frame axes).
+    pub jacobian: Jacobian<N>,
+    /// Rows 0..3: V, the velocity of the base frame's origin per unit Θ̇ (m/rad); rows 3..6: Ω, its
+    /// angular velocity per unit Θ̇ (inertial, base-frame axes).
+    pub frame_motion: SMatrix<f64, 6, N>,
+}
+
+/// ∇ through a point Jacobian J_p: J_pᵀ·g, plus the moving base's Vᵀ·g + Ωᵀ·(p × g).
+#[inline]
+fn with_base_motion<const N: usize>(
+    grad: SVector<f64, N>,
+    point: &Vector3<f64>,
+    g: &Vector3<f64>,
+    moving: Option<&MovingBase<N>>,
+) -> SVector<f64, N> {
+    match moving {
+        None => grad,
+        Some(m) => {
+            let v = m.frame_motion.fixed_view::<3, N>(0, 0);
+            let w = m.frame_motion.fixed_view::<3, N>(3, 0);
+            grad + v.tr_mul(g) + w.tr_mul(&point.cross(g))
+        }
+    }
+}
+
 /// The redundancy-resolution step, owning its reusable report.
 #[derive(Debug, Clone)]
 pub struct Planner<const N: usize> {
@@ -452,6 +510,34 @@ impl<const N: usize> Planner<N> {
         settings: &PlannerSettings<N>,
         task_scale: f64,
     ) -> &StepReport<N> {
+        self.step_moving_base(
+            arm,
+            q,
+            shapes,
+            poses_base_body,
+            xdot_e,
+            settings,
+            task_scale,
+            None,
+        )
+    }
+
+    /// [`Planner::step_scaled`] for an arm whose base frame moves with the joints (a free-floating
+    /// robot): plans with `moving.jacobian` (J_g) and adds the base motion to every point
+    /// Jacobian of ∇H (module doc). `poses_base_body` and `xdot_e` are in the arm's *current*
+    /// base frame; `None` is exactly [`Planner::step_scaled`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_moving_base(
+        &mut self,
+        arm: &Arm<N>,
+        q: &SVector<f64, N>,
+        shapes: &[ObstacleShape],
+        poses_base_body: &[Pose],
+        xdot_e: &Vector6<f64>,
+        settings: &PlannerSettings<N>,
+        task_scale: f64,
+        moving: Option<&MovingBase<N>>,
+    ) -> &StepReport<N> {
         let alpha = if task_scale.is_finite() {
             task_scale.clamp(0.0, 1.0)
         } else {
@@ -459,7 +545,10 @@ impl<const N: usize> Planner<N> {
         };
         let report = &mut self.report;
         report.frames = arm.frames(q);
-        report.jacobian = arm.jacobian(&report.frames);
+        report.jacobian = match moving {
+            Some(m) => m.jacobian,
+            None => arm.jacobian(&report.frames),
+        };
         arm.key_point_positions(&report.frames, &mut report.key_points);
         self.points.fill(&report.key_points);
         pseudo_distances(&self.points, shapes, poses_base_body, report);
@@ -492,15 +581,17 @@ impl<const N: usize> Planner<N> {
                         &pair,
                         &shapes[pair.obstacle],
                         &poses_base_body[pair.obstacle],
+                        moving,
                     )
                 }
-                None => objective_gradient(
+                None => objective_gradient_moving(
                     arm,
                     &report.frames,
                     &report.key_points[active.point],
                     active,
                     &shapes[active.obstacle],
                     &poses_base_body[active.obstacle],
+                    moving,
                 ),
             };
             report.k = adaptive_gain(d_min, settings.k_max, settings.lambda);
@@ -508,7 +599,7 @@ impl<const N: usize> Planner<N> {
                 report.null_drive = match settings.objective {
                     Objective::Paper => report.grad_h * report.k,
                     Objective::Barrier => {
-                        barrier_drive(arm, shapes, poses_base_body, settings, report)
+                        barrier_drive(arm, shapes, poses_base_body, settings, report, moving)
                     }
                 };
             }
@@ -631,6 +722,7 @@ fn pair_gradient<const N: usize>(
     pair: &Pair,
     shape: &ObstacleShape,
     pose_base_body: &Pose,
+    moving: Option<&MovingBase<N>>,
 ) -> SVector<f64, N> {
     let rotation = pose_base_body.rotation.to_rotation_matrix();
     let a = arm.anchor_position(frames, pair.segment);
@@ -640,8 +732,10 @@ fn pair_gradient<const N: usize>(
         .matrix()
         .tr_mul(&(p - pose_base_body.translation.vector));
     let grad_base = rotation.matrix() * shape.gradient_body(pair.primitive, &p_body) / shape.weight;
-    arm.segment_point_jacobian(frames, pair.segment, pair.s)
-        .tr_mul(&grad_base)
+    let grad = arm
+        .segment_point_jacobian(frames, pair.segment, pair.s)
+        .tr_mul(&grad_base);
+    with_base_motion(grad, &p, &grad_base, moving)
 }
 
 /// Σ k(d̂_p)·∇d̂_p over the pairs inside λ: with continuous coverage every (obstacle, segment) pair
@@ -652,6 +746,7 @@ fn barrier_drive<const N: usize>(
     poses_base_body: &[Pose],
     settings: &PlannerSettings<N>,
     report: &StepReport<N>,
+    moving: Option<&MovingBase<N>>,
 ) -> SVector<f64, N> {
     let mut drive = SVector::<f64, N>::zeros();
     if settings.coverage == Coverage::Continuous {
@@ -664,6 +759,7 @@ fn barrier_drive<const N: usize>(
                     pair,
                     &shapes[pair.obstacle],
                     &poses_base_body[pair.obstacle],
+                    moving,
                 ) * k;
             }
         }
@@ -682,13 +778,14 @@ fn barrier_drive<const N: usize>(
             point,
             primitive,
         };
-        drive += objective_gradient(
+        drive += objective_gradient_moving(
             arm,
             &report.frames,
             &report.key_points[point],
             active,
             &shapes[i],
             &poses_base_body[i],
+            moving,
         ) * k;
     }
     drive
