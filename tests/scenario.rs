@@ -2,7 +2,12 @@
 
 use nullspace::sim::{Simulation, ValidationError, parse_scenario, scenario_schema_json};
 
-const EXAMPLES: [&str; 3] = ["paper-5-2", "paper-5-3-oscillating", "stress-crossing"];
+const EXAMPLES: [&str; 4] = [
+    "paper-5-2",
+    "paper-5-3-oscillating",
+    "stress-crossing",
+    "free-floating-5-2",
+];
 
 fn example(name: &str) -> String {
     let path = format!("{}/api/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));

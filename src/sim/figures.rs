@@ -257,6 +257,19 @@ pub struct Recorder {
     pub d_hat: Vec<Vec<f64>>,
     /// Clearance per obstacle per kept tick, m.
     pub clearance: Vec<Vec<f64>>,
+    /// Free-floating base only: its attitude drift per kept tick, the rotation vector
+    /// log(R₀(t)·R₀(0)ᵀ) in inertial axes, rad (empty for a fixed base).
+    pub base_attitude: Vec<[f64; 3]>,
+    /// R₀(0), the base attitude of the first Frame.
+    base_initial: Option<nalgebra::UnitQuaternion<f64>>,
+}
+
+/// |log(R₀(t)·R₀(0)ᵀ)| of each kept tick, rad.
+pub fn attitude_drift_angles(r: &Recorder) -> Vec<f64> {
+    r.base_attitude
+        .iter()
+        .map(|v| nalgebra::Vector3::from(*v).norm())
+        .collect()
 }
 
 impl Recorder {
@@ -283,6 +296,12 @@ impl Recorder {
         for (i, id) in self.ids.iter().enumerate() {
             self.d_hat[i].push(f.d_hat.get(id).copied().unwrap_or(f64::NAN));
             self.clearance[i].push(f.clearance.get(id).copied().unwrap_or(f64::NAN));
+        }
+        if let Some(b) = &f.base {
+            let now = b.pose.orientation.to_quaternion();
+            let start = *self.base_initial.get_or_insert(now);
+            self.base_attitude
+                .push((now * start.inverse()).scaled_axis().into());
         }
     }
 }
@@ -407,7 +426,62 @@ pub fn run_figures(
         }],
     };
     out.push(("clearance.svg".into(), chart.to_svg()));
+    if !run.base_attitude.is_empty() {
+        out.push((
+            "base_attitude.svg".into(),
+            base_attitude_chart(run, baseline, title),
+        ));
+    }
     out
+}
+
+/// The free-floating base's attitude drift |log(R₀(t)·R₀(0)ᵀ)| (deg) and its components in
+/// inertial axes; with `baseline` (no avoidance) its drift dashed.
+fn base_attitude_chart(run: &Recorder, baseline: Option<&Recorder>, title: &str) -> String {
+    let deg = |r: &Recorder| -> Vec<f64> {
+        attitude_drift_angles(r)
+            .into_iter()
+            .map(f64::to_degrees)
+            .collect()
+    };
+    let mut s = vec![series(
+        "|drift|, with avoidance".into(),
+        &run.t,
+        deg(run).into_iter(),
+        false,
+        0,
+    )];
+    if let Some(b) = baseline
+        && !b.base_attitude.is_empty()
+    {
+        s.push(series(
+            "|drift|, no avoidance".into(),
+            &b.t,
+            deg(b).into_iter(),
+            true,
+            1,
+        ));
+    }
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        s.push(series(
+            format!("{axis} component"),
+            &run.t,
+            run.base_attitude.iter().map(|v| v[k].to_degrees()),
+            false,
+            k + 2,
+        ));
+    }
+    Chart {
+        title: format!("{title}: base attitude drift"),
+        x_label: "t (s)".into(),
+        y_label: "rotation from R₀(0) (deg, inertial axes)".into(),
+        series: s,
+        references: vec![Reference {
+            y: 0.0,
+            label: "0".into(),
+        }],
+    }
+    .to_svg()
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::scenario::PoseSpec;
+use super::scenario::{PoseSpec, TwistSpec};
 
 macro_rules! shared_name {
     ($(#[$m:meta])* $name:ident) => {
@@ -185,6 +185,19 @@ pub struct Frame {
     pub rate_scale: f64,
     /// What the safety supervisor decided this tick.
     pub safety: SafetyFrame,
+    /// The free-floating base at t (inertial frame); null for a fixed base.
+    #[serde(default)]
+    pub base: Option<BaseFrame>,
+}
+
+/// A free-floating base in a Frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct BaseFrame {
+    /// Pose of the base centre-of-mass frame in the inertial frame at t.
+    pub pose: PoseSpec,
+    /// Its twist over [t, t + Δt] (t₀ = base_map·Θ̇): `linear` the velocity of the base CoM, m/s,
+    /// `angular` its angular velocity, rad/s, both in inertial axes.
+    pub twist: TwistSpec,
 }
 
 /// The supervisor's state in a Frame: `ok`, `avoiding`, `decelerating`, `halted` or `collision`,
@@ -297,6 +310,7 @@ impl Default for Frame {
             damping: 0.0,
             rate_scale: 1.0,
             safety: SafetyFrame::default(),
+            base: None,
         }
     }
 }

@@ -9,13 +9,24 @@
 //!    — or the measured Θ given by `set_measured_joints`, which replaces it from the next tick.
 //! ```
 //!
+//! Free-floating base (`base.mode = "free_floating"`; docs/free_floating_sim.md): obstacles and the
+//! target live in the inertial frame W; the planner stays in the arm's base frame A = DH frame 0,
+//! whose pose is ᵂT_A = ᵂT_B·T_b_mount (B the base CoM frame). Each tick:
+//!
+//! ```text
+//! poses_A_obstacle = ᵂT_A⁻¹ · ᵂT_obstacle(t + Δt),   T_A_target = ᵂT_A⁻¹ · ᵂT_target   (current A)
+//! J = blockdiag(R_AW, R_AW)·J_g      V, Ω = R_AW·(base_map_v + base_map_ω × (o_A − r₀)), R_AW·base_map_ω
+//! Θ̇ = planner::step_moving_base(..., J, V, Ω)                                         [paper 3, 34]
+//! t₀ = base_map·Θ̇,   ᵂT_B ← (r₀ + v₀Δt, exp(ω₀Δt)·R₀)                      (zero total momentum)
+//! ```
+//!
 //! Mutations (obstacles, target, planner settings, measured joints) are validated when made and
 //! take effect at the next tick. A non-finite Θ̇ (which the core should never produce) is replaced
 //! by zero, so a Frame never holds NaN.
 
-use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion, Vector3, Vector6};
 
-use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId, SafetyFrame};
+use super::frame::{ActivePoint, BaseFrame, EeError, Frame, Label, ObstacleId, SafetyFrame};
 use super::motion::Motion;
 use super::scenario::{
     ArmSpec, CoverageSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObjectiveSpec,
@@ -25,9 +36,10 @@ use super::scenario::{
 use super::task::primary_task;
 use crate::frames::{self, Pose};
 use crate::geometry::{self, ObstacleShape, Solid};
+use crate::kinematics::free_floating::FreeFloatingModel;
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
 use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
-use crate::planner::{Coverage, Objective, Planner, PlannerSettings, Singularity};
+use crate::planner::{Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity};
 
 /// Errors of the mutation methods.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -83,6 +95,17 @@ struct ObstacleState {
     solids: Vec<(Solid, Pose)>,
 }
 
+/// The state of a free-floating base.
+#[derive(Debug, Clone)]
+struct FloatingBase {
+    model: FreeFloatingModel<7>,
+    /// ᵂT_B: the base CoM frame in the inertial frame.
+    pose_world_base: Pose,
+    /// Velocity of the arm frame's origin and its angular velocity at the last tick (W axes),
+    /// for the closing speeds of the next.
+    arm_frame_velocity: (Vector3<f64>, Vector3<f64>),
+}
+
 /// A running simulation: owns the arm, the obstacles, the target, the planner and its last Frame.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -115,6 +138,11 @@ pub struct Simulation {
     qdot_prev: SVector<f64, 7>,
     clearances: Vec<ObstacleClearance>,
     threats: Vec<Threat>,
+    /// The free-floating base; `None` for a fixed one.
+    floating: Option<FloatingBase>,
+    /// Obstacle poses at t and t + Δt in the arm's base frame (= `poses`, `poses_next` when fixed).
+    poses_arm: Vec<Pose>,
+    poses_next_arm: Vec<Pose>,
 }
 
 fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
@@ -159,6 +187,15 @@ impl Simulation {
         let total_steps = (scenario.duration / dt - 1e-9).ceil().max(0.0) as u64;
         let target_motion = Motion::from_spec(&scenario.target.motion);
         let target_pose = body_pose(&scenario.target.pose, &target_motion, 0.0);
+        let floating = scenario
+            .base
+            .free_floating()
+            .map_err(|e| e.under("base"))?
+            .map(|(model, pose_world_base)| FloatingBase {
+                model,
+                pose_world_base,
+                arm_frame_velocity: (Vector3::zeros(), Vector3::zeros()),
+            });
         let mut sim = Self {
             name: scenario.name.clone(),
             arm_spec: scenario.arm.clone(),
@@ -192,6 +229,9 @@ impl Simulation {
             qdot_prev: SVector::zeros(),
             clearances: Vec::with_capacity(scenario.obstacles.len()),
             threats: Vec::with_capacity(scenario.obstacles.len()),
+            floating,
+            poses_arm: Vec::with_capacity(scenario.obstacles.len()),
+            poses_next_arm: Vec::with_capacity(scenario.obstacles.len()),
         };
         for (i, o) in scenario.obstacles.iter().enumerate() {
             sim.upsert_obstacle(o.clone()).map_err(|e| match e {
@@ -275,6 +315,24 @@ impl Simulation {
     /// The last Frame (the default Frame before the first step).
     pub fn frame(&self) -> &Frame {
         &self.frame
+    }
+
+    /// ᵂT_A: the pose of the arm's base frame (DH frame 0, where `q`, the key points and the
+    /// planner live) in the inertial frame at the current time; identity for a fixed base.
+    pub fn pose_world_arm(&self) -> Pose {
+        self.floating.as_ref().map_or_else(Pose::identity, |b| {
+            b.pose_world_base * b.model.pose_base_mount
+        })
+    }
+
+    /// ᵂT_B: the pose of the free-floating base's CoM frame in the inertial frame; `None` when fixed.
+    pub fn pose_world_base(&self) -> Option<Pose> {
+        self.floating.as_ref().map(|b| b.pose_world_base)
+    }
+
+    /// The free-floating model (mass properties); `None` for a fixed base.
+    pub fn free_floating_model(&self) -> Option<&FreeFloatingModel<7>> {
+        self.floating.as_ref().map(|b| &b.model)
     }
 
     fn index_of(&self, id: &str) -> Option<usize> {
@@ -453,24 +511,89 @@ impl Simulation {
         let t = self.time();
         let prediction = self.planner_spec.prediction;
 
-        // 1. Obstacles at t + Δt.
+        // 0. Where the arm's base frame A is (free-floating: it moves; fixed: A = W).
+        let pose_world_arm = self.pose_world_arm();
+        let pose_arm_world = pose_world_arm.inverse();
+        let rotation_arm_world = pose_arm_world.rotation;
+        let fixed = self.floating.is_none();
+        let to_arm = |p: &Pose| if fixed { *p } else { pose_arm_world * p };
+
+        // 1. Obstacles at t + Δt (inertial), and both poses in A.
         self.poses_next.clear();
+        self.poses_arm.clear();
+        self.poses_next_arm.clear();
         for (o, pose) in self.obstacles.iter().zip(&self.poses) {
             let (next, fell_back) = o.motion.advance(pose, t, dt, prediction);
             self.prediction_fallbacks += u64::from(fell_back);
             self.poses_next.push(next);
+            self.poses_arm.push(to_arm(pose));
+            self.poses_next_arm.push(to_arm(&next));
         }
 
-        // 2. Primary task from the current end-effector pose.
+        // 2. Primary task from the current end-effector pose (in A; the target twist rotated into A).
         let fk = self.arm.frames(&self.q);
         let pose_base_ee = frames::pose_from_parts(&fk.tool_position(), &fk.tool_rotation());
-        let twist_target = self.target_motion.twist_at(t);
+        let twist_world_target = self.target_motion.twist_at(t);
+        let twist_target = if fixed {
+            twist_world_target
+        } else {
+            frames::Twist::new(
+                rotation_arm_world * twist_world_target.linear,
+                rotation_arm_world * twist_world_target.angular,
+            )
+        };
         let (xdot_e, err) = primary_task(
             &pose_base_ee,
-            &self.target_pose,
+            &to_arm(&self.target_pose),
             &twist_target,
             &self.planner_spec.tracking,
         );
+
+        // 2b. Free-floating: J_g and the base map at (ᵂT_B, Θ), the arm frame's motion per Θ̇ (in A).
+        let floating = self.floating.as_ref().and_then(|b| {
+            let jac = b
+                .model
+                .jacobians(&self.arm, &b.pose_world_base, &self.q)
+                .ok()?;
+            let r = rotation_arm_world.to_rotation_matrix().into_inner();
+            let lever = pose_world_arm.translation.vector - b.pose_world_base.translation.vector;
+            let mut moving = MovingBase {
+                jacobian: jac.j_g,
+                frame_motion: jac.base_map,
+            };
+            for c in 0..7 {
+                let v = jac.base_map.fixed_view::<3, 1>(0, c).into_owned();
+                let w = jac.base_map.fixed_view::<3, 1>(3, c).into_owned();
+                let jv = jac.j_g.fixed_view::<3, 1>(0, c).into_owned();
+                let jw = jac.j_g.fixed_view::<3, 1>(3, c).into_owned();
+                moving
+                    .jacobian
+                    .fixed_view_mut::<3, 1>(0, c)
+                    .copy_from(&(r * jv));
+                moving
+                    .jacobian
+                    .fixed_view_mut::<3, 1>(3, c)
+                    .copy_from(&(r * jw));
+                moving
+                    .frame_motion
+                    .fixed_view_mut::<3, 1>(0, c)
+                    .copy_from(&(r * (v + w.cross(&lever))));
+                moving
+                    .frame_motion
+                    .fixed_view_mut::<3, 1>(3, c)
+                    .copy_from(&(r * w));
+            }
+            Some((jac.base_map, lever, moving))
+        });
+        let (frame_v, frame_w) =
+            self.floating
+                .as_ref()
+                .map_or((Vector3::zeros(), Vector3::zeros()), |b| {
+                    (
+                        rotation_arm_world * b.arm_frame_velocity.0,
+                        rotation_arm_world * b.arm_frame_velocity.1,
+                    )
+                });
 
         // 3. Exact clearance at Θ_k against the solids at t_k, and how fast each obstacle closes in.
         self.anchors.clear();
@@ -481,16 +604,26 @@ impl Simulation {
         let range = self.planner_spec.clearance_range;
         self.clearances.clear();
         self.threats.clear();
-        for (o, pose) in self.obstacles.iter().zip(&self.poses) {
+        for (o, pose) in self.obstacles.iter().zip(&self.poses_arm) {
             let c = clearance_obstacle(&self.anchors, &self.link_radii, &o.solids, pose, range);
+            let twist = o.motion.twist_at(t);
+            let twist = if fixed {
+                twist
+            } else {
+                frames::Twist::new(
+                    rotation_arm_world * twist.linear,
+                    rotation_arm_world * twist.angular,
+                )
+            };
             let closing_speed = closing_speed(
                 &self.arm,
                 &fk,
                 &self.anchors,
                 &c,
                 pose,
-                &o.motion.twist_at(t),
+                &twist,
                 &self.qdot_prev,
+                (&frame_v, &frame_w),
             );
             self.threats.push(Threat {
                 distance: c.distance,
@@ -501,14 +634,15 @@ impl Simulation {
         let assessment = self.supervisor.assess(&self.threats, &self.safety, dt);
 
         // 4. Plan, with the task scaled by the supervisor; then bound the accelerations.
-        let report = self.planner.step_scaled(
+        let report = self.planner.step_moving_base(
             &self.arm,
             &self.q,
             &self.shapes,
-            &self.poses_next,
+            &self.poses_next_arm,
             &xdot_e,
             &self.settings,
             assessment.task_scale,
+            floating.as_ref().map(|f| &f.2),
         );
         let mut qdot = safety::limit_acceleration(
             &report.qdot,
@@ -550,7 +684,7 @@ impl Simulation {
                 .0
                 .push((o.id.clone(), PoseSpec::from_pose(&self.poses[i])));
         }
-        f.ee = PoseSpec::from_pose(&pose_base_ee);
+        f.ee = PoseSpec::from_pose(&(pose_world_arm * pose_base_ee));
         f.target = PoseSpec::from_pose(&self.target_pose);
         f.ee_error = EeError {
             position: err.position.norm(),
@@ -586,7 +720,30 @@ impl Simulation {
             || matches!(state, SafetyState::Collision | SafetyState::Halted);
         self.qdot_prev = qdot;
 
-        // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt.
+        // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt; the base by its twist
+        //    t₀ = base_map·Θ̇ (exact exponential on the attitude).
+        f.base = None;
+        if let Some(b) = self.floating.as_mut() {
+            let (base_map, lever, _) = floating.map_or(
+                (
+                    nalgebra::SMatrix::<f64, 6, 7>::zeros(),
+                    Vector3::zeros(),
+                    None,
+                ),
+                |(m, l, mv)| (m, l, Some(mv)),
+            );
+            let t0: Vector6<f64> = base_map * qdot;
+            let twist = frames::Twist::new(
+                t0.fixed_rows::<3>(0).into_owned(),
+                t0.fixed_rows::<3>(3).into_owned(),
+            );
+            f.base = Some(BaseFrame {
+                pose: PoseSpec::from_pose(&b.pose_world_base),
+                twist: TwistSpec::from_twist(&twist),
+            });
+            b.arm_frame_velocity = (twist.linear + twist.angular.cross(&lever), twist.angular);
+            b.pose_world_base = frames::predict_pose_exact(&b.pose_world_base, &twist, dt);
+        }
         self.q += qdot * dt;
         std::mem::swap(&mut self.poses, &mut self.poses_next);
         let (target_next, fell_back) =
@@ -661,6 +818,8 @@ pub fn clearance_obstacle(
 /// −ḋ for one obstacle: the relative velocity of its closest point and the link's, along the
 /// normal from link to obstacle (> 0 approaching). Without exact closest points (far obstacles),
 /// the normal points from the closest point of the link axis to the obstacle's origin.
+/// `frame_v`, `frame_w`: the arm frame's own motion (a free-floating base; zero when fixed).
+#[allow(clippy::too_many_arguments)]
 fn closing_speed(
     arm: &Arm<7>,
     fk: &crate::kinematics::Frames<7>,
@@ -669,6 +828,7 @@ fn closing_speed(
     pose_base_body: &Pose,
     twist: &frames::Twist,
     qdot: &SVector<f64, 7>,
+    (frame_v, frame_w): (&Vector3<f64>, &Vector3<f64>),
 ) -> f64 {
     let (a, b) = (anchors[c.segment], anchors[c.segment + 1]);
     let ab = b - a;
@@ -695,7 +855,10 @@ fn closing_speed(
     let Some(n) = frames::unit(&n) else {
         return 0.0;
     };
-    let v_link = arm.segment_point_jacobian(fk, c.segment, s) * qdot;
+    // Inertial velocity of the link point (A axes): the arm's own motion plus the base frame's.
+    let v_link = arm.segment_point_jacobian(fk, c.segment, s) * qdot
+        + frame_v
+        + frame_w.cross(&p_link.coords);
     let v_obstacle = twist.linear + twist.angular.cross(&(p_obstacle - centre));
     -n.dot(&(v_obstacle - v_link))
 }

@@ -11,12 +11,13 @@
 
 use std::collections::HashSet;
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::frames::{self, Pose, Twist};
 use crate::geometry::{Envelope, GeometryError, MAX_SIZE, Primitive};
+use crate::kinematics::free_floating::{FreeFloatingError, FreeFloatingModel, RigidBodyInertia};
 use crate::kinematics::{Arm, DhRow, KeyPointSampling, MAX_SAMPLES_PER_SEGMENT};
 
 /// Most obstacles in one scenario.
@@ -483,13 +484,182 @@ impl ArmSpec {
     }
 }
 
-/// The base of the arm. Only `{"mode": "fixed"}` for now; `free_floating` will join this enum.
+/// The base of the arm: fixed, or free-floating (a space robot whose base moves in reaction to
+/// the arm under zero total momentum, paper eq. 3; module `sim::run` and
+/// `docs/free_floating_sim.md`). A struct with a `mode` (not a tagged enum) so that errors inside
+/// `mass_properties` keep their full JSON path.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BaseSpec {
+    /// `fixed` (default) or `free_floating`.
+    pub mode: BaseMode,
+    /// Free-floating only: mass properties of base and links. Default:
+    /// `FreeFloatingModel::paper_default()`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_properties: Option<MassPropertiesSpec>,
+    /// Free-floating only: initial pose of the base centre-of-mass frame in the inertial frame.
+    /// Default: the pose that puts the arm's mount (DH frame 0) at the inertial origin, unrotated,
+    /// so that a fixed-base scenario's coordinates mean the same at t = 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_pose: Option<PoseSpec>,
+}
+
+/// How the base moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
-pub enum BaseSpec {
-    /// The base does not move.
+#[serde(rename_all = "snake_case")]
+pub enum BaseMode {
+    /// The base does not move; the inertial frame is DH frame 0.
     #[default]
     Fixed,
+    /// The base floats freely: the planner uses the generalised Jacobian J_g and the base pose is
+    /// integrated from momentum conservation.
+    FreeFloating,
+}
+
+/// Largest mass accepted for a body, kg (a base scaled far beyond any spacecraft is still a test).
+pub const MAX_MASS_KG: f64 = 1e15;
+/// Largest |entry| accepted in an inertia tensor, kg·m².
+pub const MAX_INERTIA_KG_M2: f64 = 1e18;
+
+/// Mass properties of a free-floating robot; every part defaults to the paper default's.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MassPropertiesSpec {
+    /// The base body. Default: 3000 kg uniform box 2.4 × 2.4 × 3.0 m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<BaseBodySpec>,
+    /// Pose of the arm's mount (DH frame 0) in the base centre-of-mass frame (`T_b_mount`).
+    /// Default: position (0, 0, 1.5) m, no rotation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mount: Option<PoseSpec>,
+    /// Links 1..7 in order (exactly 7). Default: the thin-tube links of the paper default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<LinkMassSpec>>,
+}
+
+/// The base body: its frame is its centre-of-mass frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BaseBodySpec {
+    /// Mass, kg (> 0).
+    pub mass: f64,
+    /// Inertia tensor about the CoM, base axes, kg·m² (rows; symmetric, positive definite,
+    /// triangle inequality).
+    pub inertia: [[f64; 3]; 3],
+}
+
+/// One link: rigidly attached to DH frame i.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LinkMassSpec {
+    /// Mass, kg (> 0).
+    pub mass: f64,
+    /// Centre of mass in DH frame i, m.
+    pub com: [f64; 3],
+    /// Inertia tensor about the CoM, frame-i axes, kg·m² (rows; symmetric, positive definite,
+    /// triangle inequality).
+    pub inertia: [[f64; 3]; 3],
+}
+
+fn matrix3(rows: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| rows[r][c])
+}
+
+fn mass_and_inertia(mass: f64, inertia: &[[f64; 3]; 3]) -> Result<(), ValidationError> {
+    positive(mass, MAX_MASS_KG, "mass")?;
+    for (r, row) in inertia.iter().enumerate() {
+        for (c, x) in row.iter().enumerate() {
+            bounded(*x, MAX_INERTIA_KG_M2, &format!("inertia[{r}][{c}]"))?;
+        }
+    }
+    Ok(())
+}
+
+impl MassPropertiesSpec {
+    /// The model (defaults filled in) after the range checks; the physical checks of
+    /// [`FreeFloatingModel::validate`] name `base.…`, `links[i].…` or `mount`.
+    pub fn to_model(&self) -> Result<FreeFloatingModel<7>, ValidationError> {
+        let mut model = FreeFloatingModel::paper_default();
+        if let Some(b) = &self.base {
+            mass_and_inertia(b.mass, &b.inertia).map_err(|e| e.under("base"))?;
+            model.base = RigidBodyInertia::new(b.mass, Vector3::zeros(), matrix3(&b.inertia));
+        }
+        if let Some(m) = &self.mount {
+            m.validate().map_err(|e| e.under("mount"))?;
+            model.pose_base_mount = m.to_pose();
+        }
+        if let Some(links) = &self.links {
+            if links.len() != 7 {
+                return Err(ValidationError::new(
+                    "links",
+                    format!("must list 7 links (one per joint), got {}", links.len()),
+                ));
+            }
+            for (i, (l, slot)) in links.iter().zip(model.links.iter_mut()).enumerate() {
+                let path = format!("links[{i}]");
+                mass_and_inertia(l.mass, &l.inertia).map_err(|e| e.under(&path))?;
+                for (k, x) in l.com.iter().enumerate() {
+                    bounded(*x, MAX_SIZE, &format!("{path}.com[{k}]"))?;
+                }
+                *slot = RigidBodyInertia::new(l.mass, Vector3::from(l.com), matrix3(&l.inertia));
+            }
+        }
+        model.validate().map_err(|e| match e {
+            FreeFloatingError::Invalid { field, reason } => {
+                let field = if field == "pose_base_mount" {
+                    "mount".to_string()
+                } else {
+                    field
+                };
+                ValidationError::new(field, reason)
+            }
+            FreeFloatingError::SingularInertia => {
+                ValidationError::new("", "the system inertia is not positive definite")
+            }
+        })?;
+        Ok(model)
+    }
+}
+
+impl BaseSpec {
+    /// Checks the mass properties and the initial pose; paths relative to `base`.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        self.free_floating().map(|_| ())
+    }
+
+    /// For a free-floating base, its model and the initial pose of the base CoM frame in the
+    /// inertial frame; `None` for a fixed base.
+    pub fn free_floating(&self) -> Result<Option<(FreeFloatingModel<7>, Pose)>, ValidationError> {
+        if self.mode == BaseMode::Fixed {
+            for (given, path) in [
+                (self.mass_properties.is_some(), "mass_properties"),
+                (self.initial_pose.is_some(), "initial_pose"),
+            ] {
+                if given {
+                    return Err(ValidationError::new(
+                        path,
+                        "only for \"mode\": \"free_floating\"",
+                    ));
+                }
+            }
+            return Ok(None);
+        }
+        let model = self
+            .mass_properties
+            .as_ref()
+            .map(|m| m.to_model())
+            .transpose()
+            .map_err(|e| e.under("mass_properties"))?
+            .unwrap_or_else(FreeFloatingModel::paper_default);
+        let pose = match &self.initial_pose {
+            Some(p) => {
+                p.validate().map_err(|e| e.under("initial_pose"))?;
+                p.to_pose()
+            }
+            None => model.pose_base_mount.inverse(),
+        };
+        Ok(Some((model, pose)))
+    }
 }
 
 /// One time-stamped segment of a piecewise-constant twist.
@@ -1146,6 +1316,7 @@ impl Scenario {
             return Err(ValidationError::new("name", "must be at most 200 bytes"));
         }
         self.arm.validate().map_err(|e| e.under("arm"))?;
+        self.base.validate().map_err(|e| e.under("base"))?;
         for (i, q) in self.initial_joints.iter().enumerate() {
             bounded(*q, MAX_JOINT_ANGLE, &format!("initial_joints[{i}]"))?;
         }
