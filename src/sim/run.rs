@@ -36,7 +36,7 @@ use super::scenario::{
 use super::task::primary_task;
 use crate::frames::{self, Pose};
 use crate::geometry::{self, ObstacleShape, Solid};
-use crate::kinematics::free_floating::FreeFloatingModel;
+use crate::kinematics::free_floating::{FreeFloatingJacobians, FreeFloatingModel};
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
 use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
 use crate::planner::{Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity};
@@ -555,35 +555,12 @@ impl Simulation {
                 .model
                 .jacobians(&self.arm, &b.pose_world_base, &self.q)
                 .ok()?;
-            let r = rotation_arm_world.to_rotation_matrix().into_inner();
             let lever = pose_world_arm.translation.vector - b.pose_world_base.translation.vector;
-            let mut moving = MovingBase {
-                jacobian: jac.j_g,
-                frame_motion: jac.base_map,
-            };
-            for c in 0..7 {
-                let v = jac.base_map.fixed_view::<3, 1>(0, c).into_owned();
-                let w = jac.base_map.fixed_view::<3, 1>(3, c).into_owned();
-                let jv = jac.j_g.fixed_view::<3, 1>(0, c).into_owned();
-                let jw = jac.j_g.fixed_view::<3, 1>(3, c).into_owned();
-                moving
-                    .jacobian
-                    .fixed_view_mut::<3, 1>(0, c)
-                    .copy_from(&(r * jv));
-                moving
-                    .jacobian
-                    .fixed_view_mut::<3, 1>(3, c)
-                    .copy_from(&(r * jw));
-                moving
-                    .frame_motion
-                    .fixed_view_mut::<3, 1>(0, c)
-                    .copy_from(&(r * (v + w.cross(&lever))));
-                moving
-                    .frame_motion
-                    .fixed_view_mut::<3, 1>(3, c)
-                    .copy_from(&(r * w));
-            }
-            Some((jac.base_map, lever, moving))
+            Some((
+                jac.base_map,
+                lever,
+                moving_base(&jac, &b.pose_world_base, &pose_world_arm),
+            ))
         });
         let (frame_v, frame_w) =
             self.floating
@@ -754,6 +731,44 @@ impl Simulation {
         self.step += 1;
         &self.frame
     }
+}
+
+/// The planner's view of a free-floating base (module doc): J_g and the motion of the arm frame A
+/// per unit Θ̇, both in A's axes, from the free-floating quantities (W axes) at ᵂT_B
+/// (`pose_world_base`) and ᵂT_A (`pose_world_arm` = ᵂT_B·T_b_mount):
+///
+/// ```text
+/// J = blockdiag(R_AW, R_AW)·J_g,   V = R_AW·(base_map_v + base_map_ω × (o_A − r₀)),   Ω = R_AW·base_map_ω
+/// ```
+pub fn moving_base(
+    jac: &FreeFloatingJacobians<7>,
+    pose_world_base: &Pose,
+    pose_world_arm: &Pose,
+) -> MovingBase<7> {
+    let r = pose_world_arm
+        .rotation
+        .inverse()
+        .to_rotation_matrix()
+        .into_inner();
+    let lever = pose_world_arm.translation.vector - pose_world_base.translation.vector;
+    let mut moving = MovingBase {
+        jacobian: jac.j_g,
+        frame_motion: jac.base_map,
+    };
+    for c in 0..7 {
+        let v = jac.base_map.fixed_view::<3, 1>(0, c).into_owned();
+        let w = jac.base_map.fixed_view::<3, 1>(3, c).into_owned();
+        let jv = jac.j_g.fixed_view::<3, 1>(0, c).into_owned();
+        let jw = jac.j_g.fixed_view::<3, 1>(3, c).into_owned();
+        let put = |m: &mut nalgebra::SMatrix<f64, 6, 7>, row: usize, x: Vector3<f64>| {
+            m.fixed_view_mut::<3, 1>(row, c).copy_from(&(r * x));
+        };
+        put(&mut moving.jacobian, 0, jv);
+        put(&mut moving.jacobian, 3, jw);
+        put(&mut moving.frame_motion, 0, v + w.cross(&lever));
+        put(&mut moving.frame_motion, 3, w);
+    }
+    moving
 }
 
 fn finite_or(x: f64, fallback: f64) -> f64 {
