@@ -223,7 +223,7 @@ pub struct Frame {
 }
 
 /// A free-floating base in a Frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BaseFrame {
     /// Pose of the base centre-of-mass frame in the inertial frame at t.
     pub pose: PoseSpec,

@@ -672,13 +672,19 @@ impl Simulation {
             position: err.position.norm(),
             rotation: err.rotation.norm(),
         };
-        // Drawing data: key points and anchors at Θ_k (the anchors were filled before planning).
+        // Drawing data: key points and anchors at Θ_k, in the inertial frame (the anchors were filled,
+        // in the arm's base frame, before planning).
+        let to_world = |p: Point3<f64>| if fixed { p } else { pose_world_arm * p };
         f.key_points.clear();
-        f.key_points
-            .extend(report.key_points.iter().map(|p| [p.x, p.y, p.z]));
+        f.key_points.extend(report.key_points.iter().map(|p| {
+            let w = to_world(Point3::from(*p));
+            [w.x, w.y, w.z]
+        }));
         f.link_points.clear();
-        f.link_points
-            .extend(self.anchors.iter().map(|p| [p.x, p.y, p.z]));
+        f.link_points.extend(self.anchors.iter().map(|p| {
+            let w = to_world(*p);
+            [w.x, w.y, w.z]
+        }));
         f.clearance.0.clear();
         f.clearance_link.0.clear();
         let mut min_clearance: Option<f64> = None;
