@@ -1,0 +1,185 @@
+// End-to-end test of the viewer in a real headless Chromium, against a running nullspace server.
+//
+//   NULLSPACE_URL=http://127.0.0.1:8099 CHROMIUM=/usr/bin/chromium SCREENSHOT=target/viewer.png node viewer.mjs
+//
+// Run by tests/viewer_e2e.rs (which starts the server). Drives the UI the way a user does, reads the
+// state the app exposes on `window.__nullspace`, and checks the server's side through REST.
+// Exit code 0 = pass; anything else prints what failed.
+
+import { chromium } from 'playwright-core';
+
+const BASE = (process.env.NULLSPACE_URL ?? 'http://127.0.0.1:8099').replace(/\/$/, '');
+const EXE = process.env.CHROMIUM ?? '/usr/bin/chromium';
+const SHOT = process.env.SCREENSHOT ?? 'viewer.png';
+const EXAMPLE = process.env.NULLSPACE_EXAMPLE ?? 'paper-5-3-oscillating';
+const origin = new URL(BASE).origin;
+
+const log = (...a) => console.log('[e2e]', ...a);
+function check(cond, what) {
+  if (!cond) throw new Error(`check failed: ${what}`);
+  log('ok:', what);
+}
+
+async function rest(method, path, body) {
+  const res = await fetch(`${BASE}/api/v1${path}`, {
+    method,
+    headers: body ? { 'Content-Type': 'application/json' } : {},
+    body: body ? JSON.stringify(body) : undefined,
+  });
+  const text = await res.text();
+  return { status: res.status, json: text ? JSON.parse(text) : null };
+}
+
+/** Poll `fn` (in Node) until it returns a truthy value or `ms` pass. */
+async function until(fn, what, ms = 10000) {
+  const end = Date.now() + ms;
+  let last;
+  while (Date.now() < end) {
+    last = await fn();
+    if (last) return last;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  throw new Error(`timed out after ${ms} ms waiting for ${what} (last: ${JSON.stringify(last)})`);
+}
+
+const browser = await chromium.launch({
+  executablePath: EXE,
+  headless: true,
+  // The flags Debian's Chromium needs here (../shared/DEPENDENCIES.md): no sandbox as root, no GPU,
+  // and no background traffic to Google (the network is closed; we also assert no foreign request).
+  // WebGL then runs on SwiftShader, which Chromium only allows when asked.
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--enable-unsafe-swiftshader'],
+});
+
+const consoleErrors = [];
+const foreign = [];
+let expected422 = 0;
+let failed = false;
+try {
+  const page = await browser.newPage({ viewport: { width: 1366, height: 768 } });
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    // The deliberately invalid scenario below is answered 422, and Chromium logs every 4xx.
+    if (expected422 > 0 && /status of 422/.test(m.text())) {
+      expected422 -= 1;
+      return;
+    }
+    consoleErrors.push(m.text());
+  });
+  page.on('pageerror', (e) => consoleErrors.push(`pageerror: ${e.message}`));
+  page.on('request', (r) => {
+    const u = r.url();
+    if (!u.startsWith('data:') && new URL(u).origin !== origin) foreign.push(u);
+  });
+  page.on('websocket', (ws) => {
+    if (new URL(ws.url()).host !== new URL(BASE).host) foreign.push(ws.url());
+  });
+  const ns = (expr) => page.evaluate(`window.__nullspace && (${expr})`);
+
+  // -- load
+  await page.goto(`${BASE}/`, { waitUntil: 'load' });
+  await page.waitForFunction(() => window.__nullspace !== undefined, null, { timeout: 10000 });
+  await page.waitForFunction(() => document.querySelectorAll('#example option').length > 0, null, { timeout: 10000 });
+  const examples = await page.$$eval('#example option', (os) => os.map((o) => o.value));
+  check(examples.includes(EXAMPLE), `the example list (${examples.join(', ')}) offers ${EXAMPLE}`);
+
+  // -- a bad pasted scenario: the server's 422 is shown with its field path
+  const bad = (await rest('GET', `/examples/${EXAMPLE}`)).json;
+  bad.obstacles[0].primitives[0].shape.radius = -1;
+  await page.click('#json-box summary');
+  await page.fill('#json-text', JSON.stringify(bad));
+  expected422 = 1;
+  await page.click('#create-json');
+  await page.waitForSelector('#json-error:not([hidden])', { timeout: 5000 });
+  const errPath = await page.textContent('#json-error .path');
+  check(/obstacles\[0\]\.primitives\[0\]\.shape\.radius/.test(errPath), `422 shown at its field path (${errPath})`);
+  await page.click('#json-box summary');
+
+  // -- create a session from an example, see frames arrive
+  await page.selectOption('#example', EXAMPLE);
+  const before = (await rest('GET', '/sessions')).json.sessions.map((s) => s.id);
+  await page.click('#create-example');
+  const sid = await until(async () => {
+    const id = await ns('__nullspace.sessionId');
+    return id && !before.includes(id) ? id : null;
+  }, 'the new session to be joined');
+  log('session', sid);
+  check((await rest('GET', `/sessions/${sid}`)).status === 200, 'the session exists on the server');
+  await page.waitForFunction(() => window.__nullspace.frames > 5, null, { timeout: 10000 });
+  const a = await ns('({t: __nullspace.t, n: __nullspace.plotSamples, lp: __nullspace.linkPoints})');
+  await page.waitForTimeout(700);
+  const b = await ns('({t: __nullspace.t, n: __nullspace.plotSamples, lp: __nullspace.linkPoints})');
+  check(b.t > a.t && b.n > a.n, `the plots advance (t ${a.t} → ${b.t}, samples ${a.n} → ${b.n})`);
+  const moved = Math.max(...b.lp.flat().map((x, i) => Math.abs(x - a.lp.flat()[i])));
+  check(moved > 1e-6, `the arm moves (largest anchor displacement ${moved.toExponential(2)} m)`);
+  check((await ns('__nullspace.connection')) === 'open', 'the stream is connected');
+
+  // -- pause, then step
+  await page.click('#play');
+  await until(async () => (await rest('GET', `/sessions/${sid}`)).json.state === 'paused', 'the session to pause');
+  await page.waitForTimeout(200);
+  const s0 = await ns('__nullspace.step');
+  await page.click('#step');
+  await page.waitForFunction((s) => window.__nullspace.step === s + 1, s0, { timeout: 5000 });
+  check(true, `step advanced the frame ${s0} → ${s0 + 1}`);
+  await page.keyboard.press('s'); // the shortcut
+  await page.waitForFunction((s) => window.__nullspace.step === s + 2, s0, { timeout: 5000 });
+  check(true, 'the "s" shortcut steps too');
+
+  // -- change λ in the UI; the server's planner settings follow
+  await page.fill('#lambda', '3.5');
+  await page.press('#lambda', 'Tab');
+  await until(async () => (await rest('GET', `/sessions/${sid}`)).json.scenario.planner.lambda === 3.5, 'planner.lambda = 3.5 on the server');
+  check(true, 'λ changed through the UI is the server\'s planner.lambda');
+
+  // -- move an obstacle through the UI (numeric fields: the gizmo's code path)
+  const oid = (await ns('__nullspace.obstacles'))[0];
+  await page.selectOption('#obstacle', oid);
+  check((await ns('__nullspace.selected')) === oid, `obstacle ${oid} selected`);
+  const target = [1.25, -2.5, 3.75];
+  for (const [f, v] of [['#ob-x', target[0]], ['#ob-y', target[1]], ['#ob-z', target[2]]]) {
+    await page.fill(f, String(v));
+    await page.press(f, 'Tab');
+  }
+  const near = (p) => p && p.every((x, i) => Math.abs(x - target[i]) < 0.05);
+  const posed = await until(async () => {
+    const s = (await rest('GET', `/sessions/${sid}`)).json;
+    const spec = s.scenario.obstacles.find((o) => o.id === oid)?.pose?.position;
+    const live = s.frame?.obstacles?.[oid]?.position;
+    if (near(spec) || near(live)) return spec ?? live;
+    // A paused session publishes the new pose with its next frame.
+    await rest('POST', `/sessions/${sid}/step`, { steps: 1 });
+    return null;
+  }, `obstacle ${oid} at ${target} on the server`);
+  check(true, `the server has obstacle ${oid} at ${posed.map((x) => x.toFixed(3))}`);
+
+  // -- play again, fit, screenshot
+  await page.click('#play');
+  await until(async () => (await rest('GET', `/sessions/${sid}`)).json.state === 'playing', 'the session to play');
+  await page.waitForTimeout(1500);
+  await page.click('#fit');
+  await page.waitForTimeout(300);
+  await page.screenshot({ path: SHOT });
+  log('screenshot', SHOT, 'fps', await ns('__nullspace.fps'), 'dropped', await ns('__nullspace.missed'));
+
+  // -- first frame after a fresh load of the session (auto-join by ?session=)
+  await page.goto(`${BASE}/?session=${sid}`, { waitUntil: 'load' });
+  await page.waitForFunction(() => window.__nullspace?.frames > 0, null, { timeout: 5000 });
+  const firstMs = await ns('__nullspace.firstFrameAt');
+  check(firstMs < 1000, `first frame ${firstMs.toFixed(0)} ms after navigation (< 1 s)`);
+
+  // -- deleting the session is announced clearly
+  await rest('DELETE', `/sessions/${sid}`);
+  await page.waitForFunction(() => window.__nullspace.connection === 'deleted', null, { timeout: 5000 });
+  check(/deleted/i.test(await page.textContent('#message')), 'the viewer says the session was deleted');
+
+  check(consoleErrors.length === 0, `no console errors (${JSON.stringify(consoleErrors)})`);
+  check(foreign.length === 0, `no request to any host but the server (${JSON.stringify(foreign)})`);
+} catch (e) {
+  failed = true;
+  console.error('[e2e] FAIL:', e.message);
+  if (consoleErrors.length) console.error('[e2e] console errors:', consoleErrors);
+} finally {
+  await browser.close();
+}
+process.exit(failed ? 1 : 0);

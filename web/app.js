@@ -1,0 +1,331 @@
+// The viewer: sessions, the live stream, and the glue between scene, plots and controls.
+//
+// Frames arrive at up to ~100/s; every one goes into the plots' ring buffers, but the scene and
+// the plots are redrawn once per animation frame from the latest one.
+
+import { api, SessionStream } from './api.js';
+import { Scene3D } from './scene.js';
+import { Plots, escapeHtml } from './plots.js';
+import { bindControls, showSettings } from './controls.js';
+
+const $ = (id) => document.getElementById(id);
+/** The viewer asks the server for at most this many frames per second (`subscribe.every`). */
+const MAX_FRAMES_PER_S = 100;
+
+class App {
+  constructor() {
+    this.sessionId = null;
+    this.session = null;
+    this.stream = null;
+    this.pending = null;
+    this.frames = 0;
+    this.missed = 0;
+    this.rxCount = 0;
+    this.rx = 0;
+    this.obstaclePatches = 0;
+    this.firstFrameMs = null;
+    this.joinedAt = 0;
+    this.connection = 'idle';
+    this.scene = new Scene3D($('view'), {
+      onSelect: (id) => this.onSelect(id),
+      onObstaclePose: (id, pose) => this.onObstaclePose?.(id, pose),
+    });
+    this.plots = new Plots({ dhat: $('plot-dhat'), clearance: $('plot-clearance'), rates: $('plot-rates') });
+    bindControls(this);
+    this.bindSessions();
+    this.exposeForTests();
+    setInterval(() => this.listSessions(true), 5000); // states and times of the others
+    this.tick = this.tick.bind(this);
+    requestAnimationFrame(this.tick);
+    setInterval(() => {
+      this.rx = this.rxCount;
+      this.rxCount = 0;
+      $('stat-fps').textContent = this.scene.fps;
+      $('stat-rx').textContent = this.rx;
+    }, 1000);
+  }
+
+  // -- sessions -------------------------------------------------------------------------------
+
+  bindSessions() {
+    $('sessions-refresh').onclick = () => this.listSessions();
+    $('create-example').onclick = async () => {
+      const name = $('example').value;
+      if (!name) return;
+      try {
+        const scenario = await api.example(name);
+        await this.create({ scenario, mode: $('mode').value, paused: $('start-paused').checked });
+      } catch (e) {
+        this.flash(e.message, true);
+      }
+    };
+    $('json-file').onchange = async (e) => {
+      const f = e.target.files?.[0];
+      if (f) $('json-text').value = await f.text();
+    };
+    $('create-json').onclick = () => this.createFromJson();
+  }
+
+  async init() {
+    try {
+      const { examples } = await api.examples();
+      $('example').innerHTML = examples.map((x) => `<option value="${escapeHtml(x.name)}">${escapeHtml(x.name)} — ${escapeHtml(x.title ?? '')}</option>`).join('');
+    } catch (e) {
+      this.flash(`examples: ${e.message}`, true);
+    }
+    const sessions = await this.listSessions();
+    const wanted = new URLSearchParams(location.search).get('session');
+    const id = wanted ?? sessions?.[0]?.id;
+    if (id) await this.join(id);
+    else $('empty').hidden = false;
+  }
+
+  async listSessions(quiet = false) {
+    let sessions;
+    try {
+      sessions = (await api.sessions()).sessions ?? [];
+    } catch (e) {
+      if (!quiet) this.flash(`sessions: ${e.message}`, true);
+      return null;
+    }
+    const ul = $('sessions');
+    ul.innerHTML = sessions.length ? '' : '<li class="none">none yet</li>';
+    for (const s of sessions) {
+      const li = document.createElement('li');
+      li.className = s.id === this.sessionId ? 'current' : '';
+      li.dataset.id = s.id;
+      li.innerHTML = `<span class="name" title="${escapeHtml(s.id)}">${escapeHtml(s.name)}</span><span class="meta">${escapeHtml(s.state)} · ${(+s.t).toFixed(1)} s · ${s.subscribers} viewer${s.subscribers === 1 ? '' : 's'}</span>`;
+      const join = document.createElement('button');
+      join.className = 'small';
+      join.textContent = 'join';
+      join.onclick = () => this.join(s.id);
+      const del = document.createElement('button');
+      del.className = 'small danger';
+      del.textContent = '✕';
+      del.title = 'delete this session';
+      del.onclick = async () => {
+        if (!confirm(`Delete session “${s.name}”?`)) return;
+        try {
+          await api.deleteSession(s.id);
+        } catch (e) {
+          this.flash(e.message, true);
+        }
+        this.listSessions();
+      };
+      li.append(join, del);
+      ul.append(li);
+    }
+    return sessions;
+  }
+
+  async create(body) {
+    const s = await api.createSession(body);
+    await this.listSessions();
+    await this.join(s.id, s);
+    return s;
+  }
+
+  /** A pasted or uploaded document: a Scenario, or a whole request body `{"scenario": …}`. */
+  async createFromJson() {
+    const box = $('json-error');
+    box.hidden = true;
+    let doc;
+    try {
+      doc = JSON.parse($('json-text').value);
+    } catch (e) {
+      this.fieldError('(JSON syntax)', e.message);
+      return;
+    }
+    const body = doc && typeof doc === 'object' && 'scenario' in doc ? doc : { scenario: doc, mode: $('mode').value, paused: $('start-paused').checked };
+    try {
+      await this.create(body);
+    } catch (e) {
+      this.fieldError(e.field ?? (e.status ? `HTTP ${e.status}` : ''), e.message.replace(`${e.field}: `, ''));
+    }
+  }
+
+  fieldError(path, message) {
+    const box = $('json-error');
+    box.querySelector('.path').textContent = path || '(document)';
+    box.querySelector('.msg').textContent = message;
+    box.hidden = false;
+  }
+
+  async join(id, known) {
+    this.stream?.stop('closed');
+    this.sessionId = id;
+    this.session = null;
+    this.frames = this.missed = 0;
+    this.firstFrameMs = null;
+    this.joinedAt = performance.now();
+    this.resetViews();
+    history.replaceState(null, '', `?session=${encodeURIComponent(id)}`);
+    $('empty').hidden = true;
+    this.flash('');
+    for (const li of $('sessions').children) li.classList.toggle('current', li.dataset.id === id);
+    // The stream's hello carries the Session (with its frame), so the first frame needs one round trip.
+    this.stream = new SessionStream(id, {
+      onState: (st, d) => this.onConnection(st, d),
+      onHello: (s) => this.applySession(s),
+      onFrame: (f, missed) => this.onFrame(f, missed),
+      onEvent: (m) => this.onEvent(m),
+      onError: (e) => this.flash(`server: ${e.field ? e.field + ': ' : ''}${e.message}`, true),
+    });
+    if (known) this.applySession(known);
+  }
+
+  /** A Session from the server: configuration (shapes, settings) and maybe a frame. */
+  applySession(s) {
+    if (!s || s.id !== this.sessionId) return;
+    this.session = s;
+    $('session-name').textContent = s.name;
+    $('session-name').title = s.id;
+    $('sim-state').textContent = `${s.state} · ${s.mode}${s.speed !== 1 ? ` · ×${s.speed}` : ''}`;
+    this.scene.setSession(s);
+    this.plots.setSession(s);
+    showSettings(s);
+    this.fillObstacleList(s);
+    const dt = s.scenario?.planner?.dt ?? 0.01;
+    this.stream?.subscribe(Math.max(1, Math.ceil((s.speed ?? 1) / (dt * MAX_FRAMES_PER_S))));
+    if (s.frame) this.onFrame(s.frame, 0);
+  }
+
+  fillObstacleList(s) {
+    const sel = $('obstacle');
+    const ids = (s.scenario?.obstacles ?? []).map((o) => o.id);
+    const have = [...sel.options].slice(1).map((o) => o.value);
+    if (ids.join('\n') !== have.join('\n')) {
+      sel.innerHTML = '<option value="">— click one in the view —</option>' + ids.map((id) => `<option>${escapeHtml(id)}</option>`).join('');
+    }
+    sel.value = this.scene.selected ?? '';
+  }
+
+  /** Re-read the Session soon (after events that change its configuration); coalesced. */
+  refreshSoon() {
+    clearTimeout(this.refreshTimer);
+    this.refreshTimer = setTimeout(async () => {
+      if (!this.sessionId) return;
+      try {
+        this.applySession(await api.session(this.sessionId));
+      } catch (e) {
+        if (e.status !== 404) this.flash(e.message, true);
+      }
+    }, 80);
+  }
+
+  // -- stream ---------------------------------------------------------------------------------
+
+  onConnection(state, d) {
+    this.connection = state;
+    const el = $('conn');
+    el.dataset.state = state;
+    const text = {
+      connecting: d.attempt ? `connecting (try ${d.attempt + 1})` : 'connecting',
+      open: 'live',
+      reconnecting: `server gone — retry in ${Math.round(d.inMs / 100) / 10} s`,
+      deleted: 'session deleted',
+      closed: 'closed',
+    }[state];
+    el.textContent = text ?? state;
+    if (state === 'deleted') {
+      this.flash('This session was deleted. Pick or create another one on the left.', true);
+      this.listSessions();
+    } else if (state === 'reconnecting') {
+      this.flash('The server is unreachable; reconnecting with backoff…', true);
+    } else if (state === 'open') {
+      this.flash('');
+    }
+  }
+
+  onFrame(frame, missed) {
+    if (this.firstFrameMs === null) this.firstFrameMs = performance.now() - this.joinedAt;
+    this.firstFrameAt ??= performance.now(); // since navigation start: the page's time to first frame
+    if (frame.t < (this.pending ?? this.lastFrame)?.t) this.resetViews(); // reset: start the plots over
+    this.frames += 1;
+    this.rxCount += 1;
+    this.missed += missed;
+    this.plots.push(frame);
+    this.pending = frame;
+  }
+
+  onEvent(m) {
+    switch (m.event) {
+      case 'state_changed':
+      case 'settings_changed':
+      case 'obstacles_changed':
+      case 'target_changed':
+        this.refreshSoon();
+        break;
+      case 'alarm_raised':
+        this.flash(`alarm at t = ${m.t.toFixed(2)} s`, true);
+        break;
+      case 'alarm_cleared':
+        this.flash('');
+        break;
+    }
+  }
+
+  onSelect(id) {
+    $('obstacle').value = id ?? '';
+    this.showSelectedPose?.(this.scene.selectedPose()?.position ?? null);
+  }
+
+  resetViews() {
+    this.plots.reset();
+    this.scene.clearTrail();
+    this.lastFrame = null;
+  }
+
+  flash(text, bad = false) {
+    const el = $('message');
+    el.textContent = text;
+    el.title = text;
+    el.classList.toggle('bad', bad);
+  }
+
+  /** Once per animation frame: apply the newest frame to the scene, redraw the plots if changed. */
+  tick() {
+    requestAnimationFrame(this.tick);
+    const f = this.pending;
+    if (f) {
+      this.pending = null;
+      this.lastFrame = f;
+      this.scene.setFrame(f);
+      $('stat-t').textContent = f.t.toFixed(2);
+      $('stat-step').textContent = f.step ?? '–';
+      $('stat-missed').textContent = this.missed;
+      $('alarm').hidden = !f.alarm;
+      $('ee-error').textContent = f.ee_error ? `ee error ${(f.ee_error.position * 1000).toFixed(2)} mm, ${((f.ee_error.rotation * 180) / Math.PI).toFixed(3)}°` : '';
+      if (this.scene.selected && !this.scene.gizmo.dragging) this.showSelectedPose?.(this.scene.selectedPose()?.position);
+    }
+    this.plots.draw();
+  }
+
+  /** State for the end-to-end test (tests/e2e/viewer.mjs); read-only by convention. */
+  exposeForTests() {
+    const app = this;
+    window.__nullspace = {
+      get sessionId() { return app.sessionId; },
+      get connection() { return app.connection; },
+      get state() { return app.session?.state ?? null; },
+      get frames() { return app.frames; },
+      get missed() { return app.missed; },
+      get t() { return app.lastFrame?.t ?? null; },
+      get step() { return app.lastFrame?.step ?? null; },
+      get linkPoints() { return app.lastFrame?.link_points ?? null; },
+      get plotSamples() { return app.plots.samples; },
+      get plotLastT() { return app.plots.store.lastT(); },
+      get firstFrameMs() { return app.firstFrameMs; },
+      get firstFrameAt() { return app.firstFrameAt ?? null; },
+      get fps() { return app.scene.fps; },
+      get obstaclePatches() { return app.obstaclePatches; },
+      get selected() { return app.scene.selected; },
+      get obstacles() { return [...app.scene.obstacles.keys()]; },
+      select: (id) => app.scene.select(id),
+      app,
+    };
+  }
+}
+
+const app = new App();
+app.init();
