@@ -94,7 +94,7 @@ class App {
       const li = document.createElement('li');
       li.className = s.id === this.sessionId ? 'current' : '';
       li.dataset.id = s.id;
-      li.innerHTML = `<span class="name" title="${escapeHtml(s.id)}">${escapeHtml(s.name)}</span><span class="meta">${escapeHtml(s.state)} · ${(+s.t).toFixed(1)} s · ${s.subscribers} viewer${s.subscribers === 1 ? '' : 's'}</span>`;
+      li.innerHTML = `<span class="who"><span class="name" title="${escapeHtml(s.id)}">${escapeHtml(s.name)}</span><span class="meta">${escapeHtml(s.state)} · ${(+s.t).toFixed(1)} s · ${s.subscribers} viewer${s.subscribers === 1 ? '' : 's'}</span></span>`;
       const join = document.createElement('button');
       join.className = 'small';
       join.textContent = 'join';

@@ -162,7 +162,9 @@ export class Plot {
       ctx.stroke();
       ctx.setLineDash([]);
       ctx.fillStyle = r.color;
-      ctx.fillText(r.label, L + 4, Y(r.y) - 3);
+      // Labels at alternate ends so that close lines (0 and a small λ) stay legible.
+      const tw = ctx.measureText(r.label).width;
+      ctx.fillText(r.label, r.right ? L + pw - tw - 4 : L + 4, Y(r.y) - 3);
     }
     // Per pixel column: min and max of the samples in it, joined to the previous column.
     ctx.lineWidth = 1.5;
@@ -259,7 +261,7 @@ export class Plots {
       title: 'pseudo-distance d̂',
       unit: '–',
       series: obs('d_hat:', true),
-      lines: () => [{ y: this.lambda, label: `λ = ${this.lambda}`, color: '#f4e06d' }, { y: 0, label: '0', color: '#ff5050' }],
+      lines: () => [{ y: this.lambda, label: `λ = ${this.lambda}`, color: '#f4e06d' }, { y: 0, label: 'd̂ = 0', color: '#ff5050', right: true }],
       // Far obstacles have huge d̂ (S grows with distance^e); clip at 20λ so the λ band stays readable.
       yRange: (lo, hi) => [Math.min(lo, 0), Math.min(hi, 20 * this.lambda)],
       format: (v) => (Math.abs(v) >= 1000 ? v.toExponential(2) : v.toFixed(3)),
@@ -268,7 +270,7 @@ export class Plots {
       title: 'exact clearance',
       unit: 'm',
       series: obs('clear:', false),
-      lines: () => [{ y: 0, label: 'contact', color: '#ff5050' }],
+      lines: () => [{ y: 0, label: 'contact', color: '#ff5050', right: true }],
       yRange: (lo, hi) => [Math.min(lo, 0), hi],
     });
     this.rates = new Plot(elements.rates, {

@@ -503,7 +503,7 @@ export class Scene3D {
     const sphere = box.getBoundingSphere(new THREE.Sphere());
     const fov = THREE.MathUtils.degToRad(this.camera.fov);
     const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * this.camera.aspect));
-    const dist = (sphere.radius * 1.1) / Math.sin(fit / 2);
+    const dist = (sphere.radius * 0.95) / Math.sin(fit / 2);
     const dir = new THREE.Vector3().subVectors(this.camera.position, this.orbit.target).normalize();
     this.orbit.target.copy(sphere.center);
     this.camera.position.copy(sphere.center).addScaledVector(dir, dist);
