@@ -159,6 +159,7 @@ class App {
     this.firstFrameMs = null;
     this.joinedAt = performance.now();
     this.resetViews();
+    this.scene.forgetFrame();
     history.replaceState(null, '', `?session=${encodeURIComponent(id)}`);
     $('empty').hidden = true;
     this.flash('');
@@ -187,7 +188,9 @@ class App {
     this.fillObstacleList(s);
     const dt = s.scenario?.planner?.dt ?? 0.01;
     this.stream?.subscribe(Math.max(1, Math.ceil((s.speed ?? 1) / (dt * MAX_FRAMES_PER_S))));
-    if (s.frame) this.onFrame(s.frame, 0);
+    // A re-read Session's frame is usually older than the streamed ones: use it only if newer.
+    const last = this.pending ?? this.lastFrame;
+    if (s.frame && (!last || s.frame.step > last.step)) this.onFrame(s.frame, 0);
   }
 
   fillObstacleList(s) {
@@ -228,7 +231,7 @@ class App {
     }[state];
     el.textContent = text ?? state;
     if (state === 'deleted') {
-      this.flash('This session was deleted. Pick or create another one on the left.', true);
+      this.flash('This session no longer exists on the server (deleted, or gone with a restart). Pick or create another one on the left.', true);
       this.listSessions();
     } else if (state === 'reconnecting') {
       this.flash('The server is unreachable; reconnecting with backoff…', true);
@@ -240,11 +243,13 @@ class App {
   onFrame(frame, missed) {
     if (this.firstFrameMs === null) this.firstFrameMs = performance.now() - this.joinedAt;
     this.firstFrameAt ??= performance.now(); // since navigation start: the page's time to first frame
-    if (frame.t < (this.pending ?? this.lastFrame)?.t) this.resetViews(); // reset: start the plots over
+    const last = this.pending ?? this.lastFrame;
+    if (last && frame.t < last.t) this.resetViews(); // a reset: start the plots and the trail over
     this.frames += 1;
     this.rxCount += 1;
     this.missed += missed;
-    this.plots.push(frame);
+    // A step's REST answer and its streamed copy are the same frame: plot it once.
+    if (!(last && frame.step === last.step && frame.t === last.t)) this.plots.push(frame);
     this.pending = frame;
   }
 
@@ -274,6 +279,7 @@ class App {
     this.plots.reset();
     this.scene.clearTrail();
     this.lastFrame = null;
+    this.pending = null;
   }
 
   flash(text, bad = false) {
@@ -286,6 +292,7 @@ class App {
   /** Once per animation frame: apply the newest frame to the scene, redraw the plots if changed. */
   tick() {
     requestAnimationFrame(this.tick);
+    const started = performance.now();
     const f = this.pending;
     if (f) {
       this.pending = null;
@@ -299,6 +306,8 @@ class App {
       if (this.scene.selected && !this.scene.gizmo.dragging) this.showSelectedPose?.(this.scene.selectedPose()?.position);
     }
     this.plots.draw();
+    // JS time per animation frame (scene update + plots), averaged: the 60 fps budget is 16.7 ms.
+    this.tickMs = 0.95 * (this.tickMs ?? 0) + 0.05 * (performance.now() - started);
   }
 
   /** State for the end-to-end test (tests/e2e/viewer.mjs); read-only by convention. */
@@ -318,6 +327,8 @@ class App {
       get firstFrameMs() { return app.firstFrameMs; },
       get firstFrameAt() { return app.firstFrameAt ?? null; },
       get fps() { return app.scene.fps; },
+      get tickMs() { return app.tickMs; },
+      get renderMs() { return app.scene.renderMs; },
       get obstaclePatches() { return app.obstaclePatches; },
       get selected() { return app.scene.selected; },
       get obstacles() { return [...app.scene.obstacles.keys()]; },

@@ -68,8 +68,9 @@ export function bindControls(app) {
   $('reset').onclick = async () => {
     if (!sid()) return;
     try {
-      app.applySession(await api.control(sid(), 'reset'));
-      app.resetViews();
+      const session = await api.control(sid(), 'reset');
+      app.resetViews(); // first, so that the answer's t = 0 frame is taken as the newest
+      app.applySession(session);
     } catch (e) {
       msg(e);
     }

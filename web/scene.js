@@ -170,7 +170,7 @@ export class Scene3D {
     });
     for (const id of [...this.obstacles.keys()]) if (!seen.has(id)) this.removeObstacle(id);
     if (this.selected && !this.obstacles.has(this.selected)) this.select(null);
-    if (session.frame) this.setFrame(session.frame);
+    if (this.frame) this.setFrame(this.frame); // redraw the last frame with the new shapes and λ
     this.dirty = true;
   }
 
@@ -432,6 +432,14 @@ export class Scene3D {
     geo.attributes.position.needsUpdate = true;
   }
 
+  /** Forget the last session's frame (a new one is joined): the next frame fits the view again. */
+  forgetFrame() {
+    this.frame = null;
+    this.arm.visible = false;
+    this.activeMark.visible = this.activeDir.visible = false;
+    this.clearTrail();
+  }
+
   clearTrail() {
     this.trailLen = 0;
     this.trail.geometry.setDrawRange(0, 0);
@@ -529,7 +537,9 @@ export class Scene3D {
     requestAnimationFrame(this.loop);
     if (!this.dirty) return;
     this.dirty = false;
+    const t0 = performance.now();
     this.renderer.render(this.scene, this.camera);
+    this.renderMs = 0.9 * (this.renderMs ?? 0) + 0.1 * (performance.now() - t0);
     this.renders += 1;
   }
 }
