@@ -151,6 +151,8 @@ export function bindControls(app) {
     if (t instanceof HTMLInputElement || t instanceof HTMLTextAreaElement || t instanceof HTMLSelectElement || e.ctrlKey || e.metaKey || e.altKey) return;
     if (e.key === ' ') {
       e.preventDefault();
+      // A focused button would also "click" on the key's release: take the focus away first.
+      if (t instanceof HTMLButtonElement) t.blur();
       playPause();
     } else if (e.key === 's' || e.key === 'ArrowRight') {
       e.preventDefault();

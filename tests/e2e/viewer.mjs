@@ -156,7 +156,11 @@ try {
   // -- play again, fit, screenshot
   await page.click('#play');
   await until(async () => (await rest('GET', `/sessions/${sid}`)).json.state === 'playing', 'the session to play');
-  await page.waitForTimeout(1500);
+  // Faster, so that the plots fill a little for the picture; the viewer then asks for every k-th frame.
+  await page.selectOption('#speed', '20');
+  await until(async () => (await rest('GET', `/sessions/${sid}`)).json.speed === 20, 'speed 20 on the server');
+  check(true, 'the speed set in the UI is the server\'s');
+  await page.waitForTimeout(2500);
   await page.click('#fit');
   await page.waitForTimeout(300);
   await page.screenshot({ path: SHOT });
