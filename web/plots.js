@@ -266,7 +266,7 @@ export class Plots {
       yRange: (lo, hi) => [Math.min(lo, 0), Math.min(hi, 20 * this.lambda)],
       format: (v) => (Math.abs(v) >= 1000 ? v.toExponential(2) : v.toFixed(3)),
     });
-    this.clear = new Plot(elements.clearance, {
+    this.clearance = new Plot(elements.clearance, {
       title: 'exact clearance',
       unit: 'm',
       series: obs('clear:', false),
@@ -283,7 +283,7 @@ export class Plots {
       },
       format: (v) => v.toFixed(2),
     });
-    this.all = [this.dhat, this.clear, this.rates];
+    this.all = [this.dhat, this.clearance, this.rates];
   }
 
   setSession(session) {

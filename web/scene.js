@@ -328,12 +328,12 @@ export class Scene3D {
    */
   updateKeyPoints(frame) {
     const kp = frame.key_points;
-    const mesh = this.keyPoints;
-    if (!kp || !mesh) return;
-    if (kp.length !== mesh.count) {
+    if (!kp || !this.keyPoints) return;
+    if (kp.length !== this.keyPoints.count) {
       // Sampling changed before the session was re-read: draw what the frame has.
       this.setKeyPointNames(kp.map((_, i) => this.keyPointNames[i] ?? `#${i}`));
     }
+    const mesh = this.keyPoints;
     for (const o of this.obstacles.values()) {
       o.group.updateMatrixWorld(true);
       for (const pr of o.prims) pr.inv.copy(pr.sub.matrixWorld).invert();
