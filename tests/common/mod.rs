@@ -1,0 +1,143 @@
+//! A server on 127.0.0.1:0 in this process, and small client helpers.
+#![allow(dead_code)]
+
+use std::net::SocketAddr;
+
+use nullspace::server::{self, AppState, Config};
+use serde_json::{Value, json};
+use tokio::sync::oneshot;
+
+pub struct TestServer {
+    pub addr: SocketAddr,
+    pub client: reqwest::Client,
+    pub token: Option<String>,
+    stop: Option<oneshot::Sender<()>>,
+    pub task: Option<tokio::task::JoinHandle<std::io::Result<()>>>,
+}
+
+impl TestServer {
+    pub async fn start(config: Config) -> Self {
+        let token = config.token.clone();
+        let state = AppState::new(config).expect("state");
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+            .await
+            .expect("bind");
+        let addr = listener.local_addr().expect("addr");
+        let (tx, rx) = oneshot::channel();
+        let task = tokio::spawn(server::run(listener, state, async move {
+            let _ = rx.await;
+        }));
+        Self {
+            addr,
+            client: reqwest::Client::new(),
+            token,
+            stop: Some(tx),
+            task: Some(task),
+        }
+    }
+
+    pub async fn plain() -> Self {
+        Self::start(Config::default()).await
+    }
+
+    pub fn url(&self, path: &str) -> String {
+        format!("http://{}{}", self.addr, path)
+    }
+
+    pub fn ws_url(&self, id: &str) -> String {
+        match &self.token {
+            Some(t) => format!("ws://{}/api/v1/sessions/{id}/stream?token={t}", self.addr),
+            None => format!("ws://{}/api/v1/sessions/{id}/stream", self.addr),
+        }
+    }
+
+    fn auth(&self, rb: reqwest::RequestBuilder) -> reqwest::RequestBuilder {
+        match &self.token {
+            Some(t) => rb.bearer_auth(t),
+            None => rb,
+        }
+    }
+
+    pub async fn send(
+        &self,
+        method: reqwest::Method,
+        path: &str,
+        body: Option<&Value>,
+    ) -> (u16, Value) {
+        let mut rb = self.auth(self.client.request(method, self.url(path)));
+        if let Some(b) = body {
+            rb = rb.json(b);
+        }
+        let r = rb.send().await.expect("request");
+        let status = r.status().as_u16();
+        let text = r.text().await.expect("body");
+        let v = if text.is_empty() {
+            Value::Null
+        } else {
+            serde_json::from_str(&text).unwrap_or(Value::String(text))
+        };
+        (status, v)
+    }
+
+    pub async fn get(&self, path: &str) -> (u16, Value) {
+        self.send(reqwest::Method::GET, path, None).await
+    }
+    pub async fn post(&self, path: &str, body: &Value) -> (u16, Value) {
+        self.send(reqwest::Method::POST, path, Some(body)).await
+    }
+    pub async fn put(&self, path: &str, body: &Value) -> (u16, Value) {
+        self.send(reqwest::Method::PUT, path, Some(body)).await
+    }
+    pub async fn patch(&self, path: &str, body: &Value) -> (u16, Value) {
+        self.send(reqwest::Method::PATCH, path, Some(body)).await
+    }
+    pub async fn delete(&self, path: &str) -> (u16, Value) {
+        self.send(reqwest::Method::DELETE, path, None).await
+    }
+
+    /// Creates a session; answers its id.
+    pub async fn create(&self, scenario: Value, mode: &str) -> String {
+        let (s, v) = self
+            .post(
+                "/api/v1/sessions",
+                &json!({"scenario": scenario, "mode": mode}),
+            )
+            .await;
+        assert_eq!(s, 201, "{v}");
+        v["id"].as_str().expect("id").to_string()
+    }
+
+    pub async fn stop(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        if let Some(t) = self.task.take() {
+            let _ = t.await;
+        }
+    }
+}
+
+/// A small scenario: the paper's arm, one sphere moving past, 1000 ticks.
+pub fn scenario() -> Value {
+    json!({
+        "name": "test",
+        "initial_joints": [0.0, 1.151917306316258, 0.0, -1.466076571675237, 0.0, -0.872664625997165, 1.570796326794897],
+        "target": {"pose": {"position": [0.68, 0.55, 5.6]}, "motion": {"type": "twist", "linear": [-0.01, 0.0, 0.0]}},
+        "obstacles": [{
+            "id": "ball",
+            "primitives": [{"shape": {"type": "sphere", "radius": 0.5}}],
+            "pose": {"position": [0.0, 4.1, 2.6]},
+            "motion": {"type": "twist", "linear": [0.0, -0.035, 0.0]}
+        }],
+        "duration": 10.0
+    })
+}
+
+pub fn example(name: &str) -> Value {
+    let text = std::fs::read_to_string(format!(
+        "{}/api/examples/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .expect("example");
+    serde_json::from_str(&text).expect("json")
+}
