@@ -121,7 +121,7 @@ impl TestServer {
 pub fn scenario() -> Value {
     json!({
         "name": "test",
-        "initial_joints": [0.0, 1.151917306316258, 0.0, -1.466076571675237, 0.0, -0.872664625997165, 1.570796326794897],
+        "initial_joints": [0.0, 1.151917306316258, 0.0, -1.466076571675237, 0.0, -0.872664625997165, std::f64::consts::FRAC_PI_2],
         "target": {"pose": {"position": [0.68, 0.55, 5.6]}, "motion": {"type": "twist", "linear": [-0.01, 0.0, 0.0]}},
         "obstacles": [{
             "id": "ball",
