@@ -193,6 +193,12 @@ pub async fn run(
 ) -> std::io::Result<()> {
     let signal = state.0.shutdown.clone();
     let (done_tx, done_rx) = tokio::sync::oneshot::channel::<()>();
+    // TCP_NODELAY: a frame or a small update must not wait ~40 ms for Nagle + delayed ACK.
+    let listener = axum::serve::ListenerExt::tap_io(listener, |tcp| {
+        if let Err(e) = tcp.set_nodelay(true) {
+            tracing::debug!(error = %e, "set_nodelay");
+        }
+    });
     let server = axum::serve(listener, app(state.clone())).with_graceful_shutdown(async move {
         shutdown.await;
         tracing::info!("shutting down");

@@ -760,7 +760,9 @@ impl SessionTask {
         };
         let tick_s = self.core.sim.dt() / self.speed;
         let elapsed = now.saturating_duration_since(clock.epoch).as_secs_f64();
-        let due_total = (elapsed / tick_s).floor() as u64;
+        // `now` is the interval's deadline, k·period exactly: the epsilon keeps k·period/period
+        // from flooring to k − 1 in floating point.
+        let due_total = (elapsed / tick_s + 1e-6).floor() as u64;
         let target = (clock.epoch_step + due_total).saturating_sub(clock.skipped);
         let taken = self.core.sim.steps_taken();
         let mut n = target.saturating_sub(taken);
@@ -778,12 +780,11 @@ impl SessionTask {
             }
             self.step_once();
         }
-        let scheduled_s = (target - clock.epoch_step + clock.skipped) as f64 * tick_s;
-        let lateness = Instant::now()
-            .saturating_duration_since(clock.epoch)
-            .as_secs_f64()
-            - scheduled_s;
-        METRICS.tick_lateness_seconds.observe(lateness);
+        // Lateness: wall time past the instant this wake was scheduled for (the interval's
+        // deadline, aligned with the tick schedule when Δt/speed ≥ 1 ms), after the ticks ran.
+        METRICS
+            .tick_lateness_seconds
+            .observe(Instant::now().saturating_duration_since(now).as_secs_f64());
         self.publish();
         if self.core.sim.done() {
             *interval = None;
