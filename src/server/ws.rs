@@ -113,7 +113,7 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                 }
                 event = events.recv() => match event {
                     Ok(text) => {
-                        let deleted = text.contains("\"session_deleted\"");
+                        let deleted = text.contains("\"event\":\"session_deleted\"");
                         if sink.send(Message::Text(text.as_ref().into())).await.is_err() { break; }
                         if deleted {
                             let _ = sink.send(Message::Close(Some(CloseFrame {
