@@ -120,8 +120,32 @@ export class Scene3D {
     base.rotation.x = Math.PI / 2;
     base.position.z = -0.1;
     this.arm.add(base);
+    this.pedestal = base;
     this.scene.add(this.arm);
     this.arm.visible = false;
+
+    // A free-floating base: a box at the base centre of mass (Frame.base.pose), sized from its inertia.
+    this.baseBody = new THREE.Mesh(
+      new THREE.BoxGeometry(1, 1, 1),
+      new THREE.MeshStandardMaterial({ color: 0x8a6d3b, metalness: 0.3, roughness: 0.6, transparent: true, opacity: 0.55 }),
+    );
+    this.baseBody.add(new THREE.AxesHelper(0.8));
+    this.baseBody.visible = false;
+    this.scene.add(this.baseBody);
+  }
+
+  /**
+   * Edges of the uniform box with the base's mass and (principal, CoM) inertia:
+   * a² = 6·(I_yy + I_zz − I_xx)/m and likewise; the default is the shipped 2.4 × 2.4 × 3.0 m servicer.
+   */
+  baseBoxEdges(base) {
+    const body = base?.mass_properties?.base;
+    if (!body) return [2.4, 2.4, 3.0];
+    const m = body.mass;
+    const I = body.inertia;
+    const [xx, yy, zz] = [I[0][0], I[1][1], I[2][2]];
+    const edge = (v) => Math.sqrt(Math.max((6 * v) / m, 1e-4));
+    return [edge(yy + zz - xx), edge(xx + zz - yy), edge(xx + yy - zz)];
   }
 
   buildMarkers() {
@@ -151,6 +175,13 @@ export class Scene3D {
   /** Rebuild what depends on the session's configuration (obstacle shapes, radii, key points). */
   setSession(session) {
     const sc = session.scenario ?? {};
+    this.floating = sc.base?.mode === 'free_floating';
+    if (this.floating) {
+      const [a, b, c] = this.baseBoxEdges(sc.base);
+      this.baseBody.scale.set(a, b, c);
+    }
+    this.baseBody.visible = false;
+    this.pedestal.visible = !this.floating;
     this.lambda = sc.planner?.lambda ?? 5;
     this.linkRadii = sc.arm?.link_radii ?? [0, 0, 0, 0, 0];
     this.setKeyPointNames(session.key_points ?? []);
@@ -280,6 +311,10 @@ export class Scene3D {
     const lp = frame.link_points;
     if (!lp || lp.length < 2) return;
     this.arm.visible = true;
+    if (frame.base?.pose) {
+      this.setAxes(this.baseBody, frame.base.pose);
+      this.baseBody.visible = true;
+    }
     const a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3();
     const up = new THREE.Vector3(0, 1, 0);
     for (let i = 0; i < this.links.length; i++) {
