@@ -124,6 +124,8 @@ fn serve(args: ServeArgs) -> ExitCode {
                 Err(e) => tracing::error!(error = %e, "demo session"),
             }
         }
+        // Handlers first, then the announcement (a signal right after it must not be lost).
+        let shutdown = server::shutdown_signal();
         println!("nullspace listening on {local}; viewer {url}  API docs {url}docs");
         tracing::info!(addr = %local, "listening");
         if args.open {
@@ -133,7 +135,7 @@ fn serve(args: ServeArgs) -> ExitCode {
                 .stderr(std::process::Stdio::null())
                 .spawn();
         }
-        match server::run(listener, state, server::shutdown_signal()).await {
+        match server::run(listener, state, shutdown).await {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e}");
