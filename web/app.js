@@ -5,6 +5,28 @@
 
 import { api, SessionStream } from './api.js';
 import { Scene3D } from './scene.js';
+
+/** A stand-in for Scene3D when WebGL cannot start: the same methods, doing nothing. */
+function noScene() {
+  const nothing = () => {};
+  return {
+    fps: 0,
+    renderMs: 0,
+    selected: null,
+    obstacles: new Map(),
+    gizmo: { dragging: false },
+    setSession: nothing,
+    setFrame: nothing,
+    forgetFrame: nothing,
+    clearTrail: nothing,
+    select: nothing,
+    setGizmoMode: nothing,
+    setSelectedPosition: nothing,
+    selectedPose: () => null,
+    fitAll: nothing,
+    resize: nothing,
+  };
+}
 import { Plots, escapeHtml } from './plots.js';
 import { bindControls, showSettings } from './controls.js';
 
@@ -26,10 +48,19 @@ class App {
     this.firstFrameMs = null;
     this.joinedAt = 0;
     this.connection = 'idle';
-    this.scene = new Scene3D($('view'), {
-      onSelect: (id) => this.onSelect(id),
-      onObstaclePose: (id, pose) => this.onObstaclePose?.(id, pose),
-    });
+    try {
+      this.scene = new Scene3D($('view'), {
+        onSelect: (id) => this.onSelect(id),
+        onObstaclePose: (id, pose) => this.onObstaclePose?.(id, pose),
+      });
+    } catch (e) {
+      // No WebGL (an old driver, a locked-down browser): keep the plots, controls and stream working.
+      this.scene = noScene();
+      const note = document.createElement('div');
+      note.className = 'no-webgl';
+      note.textContent = `3-D view unavailable (${e.message ?? e}); plots and controls still work.`;
+      $('view').append(note);
+    }
     this.plots = new Plots({ dhat: $('plot-dhat'), clearance: $('plot-clearance'), rates: $('plot-rates') });
     bindControls(this);
     this.bindSessions();
