@@ -492,24 +492,7 @@ impl Primitive {
     pub fn bounding_radius(&self, envelope: Envelope) -> f64 {
         let (solid, offset) = self.true_solid();
         let true_r = solid.bounding_radius() + offset.abs();
-        let implicit_r = match self.implicit(envelope) {
-            Implicit::Superquadric { inv_h, .. } => inv_h
-                .iter()
-                .map(|x| 1.0 / x)
-                .map(|h| h * h)
-                .sum::<f64>()
-                .sqrt(),
-            Implicit::Cone {
-                r_mid,
-                slope,
-                radial_scale,
-                inv_c,
-            } => {
-                let c = 1.0 / inv_c;
-                let r = radial_scale * (r_mid.abs() + slope.abs() * c);
-                (r * r + c * c).sqrt()
-            }
-        };
+        let implicit_r = self.implicit(envelope).level_radius(0.0);
         true_r.max(implicit_r)
     }
 }
@@ -584,6 +567,39 @@ impl Implicit {
                     Vector3::new(0.0, 0.0, daxial * inv_c)
                 };
                 (s, g)
+            }
+        }
+    }
+
+    /// Radius of a ball about the primitive's origin that contains the whole region S ≤ `level`
+    /// (level 0: the superquadric itself). Superquadric — the box |xᵢ| ≤ hᵢ·(level + 1)^(1/eᵢ);
+    /// cone — the cylinder |z| ≤ c·(level + 1)^(1/8), ρ ≤ √(level + 1)·k·(|r_mid| + |slope|·z_max) (the
+    /// radial term alone must stay ≤ level + 1, and r(z) is largest at the ends). A point farther
+    /// than this from the origin has S > level.
+    pub fn level_radius(&self, level: f64) -> f64 {
+        let level = (level + 1.0).max(0.0);
+        // level^(1/e), with square roots for the paper's exponents (powf costs ~50× more).
+        let root = |e: f64| match e {
+            2.0 => level.sqrt(),
+            4.0 => level.sqrt().sqrt(),
+            8.0 => level.sqrt().sqrt().sqrt(),
+            _ => level.powf(1.0 / e),
+        };
+        match self {
+            Implicit::Superquadric { inv_h, exponents } => (0..3)
+                .map(|i| root(exponents[i].value()) / inv_h[i])
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt(),
+            Implicit::Cone {
+                r_mid,
+                slope,
+                radial_scale,
+                inv_c,
+            } => {
+                let z_max = root(8.0) / inv_c;
+                let rho_max = level.sqrt() * radial_scale * (r_mid.abs() + slope.abs() * z_max);
+                z_max.hypot(rho_max)
             }
         }
     }

@@ -14,7 +14,7 @@
 //! ```
 //!
 //! Two bounds skip segments that cannot reach the band S ≤ band before any search: the band region
-//! lies inside a ball about the primitive's origin (`band_radius`), so a segment outside that ball
+//! lies inside a ball about the primitive's origin (`Implicit::level_radius`), so a segment outside that ball
 //! is out; and for a (convex) superquadric, the samples' secants bound S from below between them
 //! (`convex_lower_bound`). Spheres and ellipsoids need no search at all: S is quadratic along the
 //! segment (`quadratic_min`).
@@ -52,43 +52,12 @@ fn distance_point_segment(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) 
     (a + ab * s - p).norm()
 }
 
-/// Radius of a ball about the primitive's origin that contains the whole region S ≤ `band`:
-/// superquadric — the box |xᵢ| ≤ hᵢ·(band + 1)^(1/eᵢ); cone — the cylinder |z| ≤ c·(band + 1)^(1/8),
-/// ρ ≤ √(band + 1)·k·(|r_mid| + |slope|·z_max) (the radial term alone must stay ≤ band + 1, and r(z)
-/// is largest at the ends). A segment farther than this from the origin has S > band everywhere.
-fn band_radius(implicit: &Implicit, band: f64) -> f64 {
-    let level = (band + 1.0).max(0.0);
-    // level^(1/e), with square roots for the paper's exponents (powf costs ~50× more).
-    let root = |e: f64| match e {
-        2.0 => level.sqrt(),
-        4.0 => level.sqrt().sqrt(),
-        8.0 => level.sqrt().sqrt().sqrt(),
-        _ => level.powf(1.0 / e),
-    };
-    match implicit {
-        Implicit::Superquadric { inv_h, exponents } => (0..3)
-            .map(|i| root(exponents[i].value()) / inv_h[i])
-            .map(|x| x * x)
-            .sum::<f64>()
-            .sqrt(),
-        Implicit::Cone {
-            r_mid,
-            slope,
-            radial_scale,
-            inv_c,
-        } => {
-            let z_max = root(8.0) / inv_c;
-            let rho_max = level.sqrt() * radial_scale * (r_mid.abs() + slope.abs() * z_max);
-            z_max.hypot(rho_max)
-        }
-    }
-}
-
-/// [`band_radius`] of every primitive of `shape` (at most 64), computed once per obstacle and tick.
+/// [`Implicit::level_radius`] of every primitive of `shape` at `band` (at most 64), computed once per
+/// obstacle and tick.
 pub fn band_radii(shape: &ObstacleShape, band: f64) -> [f64; 64] {
     let mut out = [f64::INFINITY; 64];
     for (slot, prim) in out.iter_mut().zip(shape.primitives()) {
-        *slot = band_radius(prim.implicit(), band);
+        *slot = prim.implicit().level_radius(band);
     }
     out
 }
