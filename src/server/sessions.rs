@@ -123,6 +123,16 @@ pub struct Core {
 }
 
 impl Core {
+    /// The current spec of obstacle `id` (with every applied update).
+    fn obstacle(&self, id: &str) -> Result<ObstacleSpec, ApiError> {
+        self.scenario
+            .obstacles
+            .iter()
+            .find(|o| o.id == id)
+            .cloned()
+            .ok_or(ApiError::Internal)
+    }
+
     /// A core at t = 0 (the scenario must be valid; paths relative to it).
     pub fn new(scenario: &Scenario) -> Result<Self, ApiError> {
         let sim =
@@ -1034,14 +1044,7 @@ impl SessionTask {
                     "obstacles_changed",
                     serde_json::json!({"id": id, "change": if created { "added" } else { "replaced" }}),
                 );
-                let spec = self
-                    .core
-                    .scenario
-                    .obstacles
-                    .iter()
-                    .find(|o| o.id == id)
-                    .cloned()
-                    .ok_or(ApiError::Internal)?;
+                let spec = self.core.obstacle(&id)?;
                 Reply::Obstacle {
                     created,
                     spec: Box::new(spec),
@@ -1054,14 +1057,7 @@ impl SessionTask {
                     "obstacles_changed",
                     serde_json::json!({"id": id, "change": "patched"}),
                 );
-                let spec = self
-                    .core
-                    .scenario
-                    .obstacles
-                    .iter()
-                    .find(|o| o.id == id)
-                    .cloned()
-                    .ok_or(ApiError::Internal)?;
+                let spec = self.core.obstacle(&id)?;
                 Reply::Obstacle {
                     created: false,
                     spec: Box::new(spec),
