@@ -38,7 +38,8 @@ use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
 use crate::frames::Pose;
 use crate::geometry::ObstacleShape;
-use crate::geometry::batch::{PointsSoa, min_value_at_points};
+use crate::geometry::batch::PointsSoa;
+use crate::geometry::wide::Batches;
 use crate::kinematics::{Arm, Frames, Jacobian};
 
 /// How the pseudo-inverse behaves near singularities.
@@ -249,43 +250,46 @@ pub fn adaptive_gain(d_hat_min: f64, k_max: f64, lambda: f64) -> f64 {
     }
 }
 
-/// Pseudo-distances of every obstacle at the given key points (base frame): fills `report.d_tilde`,
-/// `d_hat`, `closest`, `d_hat_min` and `active`.
+/// Pseudo-distances of every obstacle at the key points `report.key_points` (base frame, packed
+/// in `soa` too): fills `report.d_tilde`, `d_hat`, `closest`, `d_hat_min` and `active`.
 pub fn pseudo_distances<const N: usize>(
-    key_points: &PointsSoa,
+    batches: &mut Batches,
+    soa: &PointsSoa,
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],
     report: &mut StepReport<N>,
 ) {
-    report.d_tilde.clear();
-    report.d_hat.clear();
-    report.closest.clear();
-    report.d_hat_min = None;
-    report.active = None;
-    let mut best = f64::INFINITY;
-    for (i, (shape, pose)) in shapes.iter().zip(poses_base_body).enumerate() {
-        let rotation = pose.rotation.to_rotation_matrix();
-        let m = min_value_at_points(
-            shape,
-            rotation.matrix(),
-            &pose.translation.vector,
-            key_points,
-        );
-        let d_tilde = m.value - shape.margin;
-        let d_hat = d_tilde / shape.weight;
-        report.d_tilde.push(d_tilde);
-        report.d_hat.push(d_hat);
-        report.closest.push((m.point, m.primitive));
-        if d_hat < best {
-            best = d_hat;
-            report.d_hat_min = Some(d_hat);
-            report.active = Some(Active {
-                obstacle: i,
-                point: m.point,
-                primitive: m.primitive,
-            });
+    let n = shapes.len();
+    report.d_tilde.resize(n, 0.0);
+    report.d_hat.resize(n, 0.0);
+    report.closest.resize(n, (0, 0));
+    let minima = batches.min_values(shapes, poses_base_body, &report.key_points, soa);
+    let mut best = (f64::INFINITY, 0);
+    let rows = report
+        .d_tilde
+        .iter_mut()
+        .zip(&mut report.d_hat)
+        .zip(&mut report.closest);
+    let inputs = shapes.iter().zip(minima);
+    for (i, (((d_tilde, d_hat), closest), (shape, m))) in rows.zip(inputs).enumerate() {
+        *d_tilde = m.value - shape.margin;
+        *d_hat = *d_tilde / shape.weight;
+        *closest = (m.point, m.primitive);
+        if *d_hat < best.0 {
+            best = (*d_hat, i);
         }
     }
+    (report.d_hat_min, report.active) = if best.0 == f64::INFINITY {
+        (None, None) // no obstacles (or no points)
+    } else {
+        let (point, primitive) = report.closest[best.1];
+        let active = Active {
+            obstacle: best.1,
+            point,
+            primitive,
+        };
+        (Some(best.0), Some(active))
+    };
 }
 
 /// ∇H at the active triple: (1/w)·J_p(k*)ᵀ·Rᵢ·R_off·∇S.
@@ -453,6 +457,7 @@ pub struct Planner<const N: usize> {
     /// Eigenvector of (JJᵀ)⁻¹ for σ_min at the last step (warm start of the next).
     sigma_vector: [f64; 6],
     points: PointsSoa,
+    batches: Batches,
 }
 
 impl<const N: usize> Default for Planner<N> {
@@ -461,6 +466,7 @@ impl<const N: usize> Default for Planner<N> {
             report: StepReport::default(),
             sigma_vector: SIGMA_START,
             points: PointsSoa::default(),
+            batches: Batches::default(),
         }
     }
 }
@@ -551,7 +557,13 @@ impl<const N: usize> Planner<N> {
         };
         arm.key_point_positions(&report.frames, &mut report.key_points);
         self.points.fill(&report.key_points);
-        pseudo_distances(&self.points, shapes, poses_base_body, report);
+        pseudo_distances(
+            &mut self.batches,
+            &self.points,
+            shapes,
+            poses_base_body,
+            report,
+        );
 
         report.grad_h = SVector::zeros();
         report.null_drive = SVector::zeros();

@@ -30,6 +30,7 @@
 
 pub mod batch;
 pub mod solid;
+pub mod wide;
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
@@ -663,9 +664,14 @@ impl PlacedPrimitive {
 
 /// An obstacle's shape: a rigid body of one or more primitives [11], with its security margin and
 /// normalising weight [31, 32]. Its pose lives elsewhere (it changes every tick).
-#[derive(Debug, Clone, PartialEq)]
+///
+/// The primitives are fixed once built; a process-unique `geometry_id` names them, so that caches
+/// of their packed form ([`wide::Batches`]) see a change without comparing every number. Clones
+/// share the id; equality compares the contents, not the id.
+#[derive(Debug, Clone)]
 pub struct ObstacleShape {
     primitives: Vec<PlacedPrimitive>,
+    geometry_id: u64,
     /// Security margin d_s subtracted from S [31] (dimensionless, like S).
     pub margin: f64,
     /// Normalising weight w > 0: d̂ = d̃ / w [32].
@@ -742,6 +748,7 @@ impl ObstacleShape {
         }
         Ok(Self {
             primitives: placed,
+            geometry_id: next_geometry_id(),
             margin,
             weight,
             envelope,
@@ -767,6 +774,7 @@ impl ObstacleShape {
     /// The same obstacle with another envelope.
     pub fn with_envelope(&self, envelope: Envelope) -> Self {
         let mut out = self.clone();
+        out.geometry_id = next_geometry_id();
         out.envelope = envelope;
         out.bounding_radius = 0.0;
         for p in &mut out.primitives {
@@ -776,6 +784,11 @@ impl ObstacleShape {
             );
         }
         out
+    }
+
+    /// Names the primitives: equal ids mean equal primitives (see the type's doc).
+    pub fn geometry_id(&self) -> u64 {
+        self.geometry_id
     }
 
     /// The primitives.
@@ -808,6 +821,22 @@ impl ObstacleShape {
         let (_, g) = prim.implicit.value_gradient(&prim.to_primitive(p_body));
         prim.rotation_body_primitive * g
     }
+}
+
+impl PartialEq for ObstacleShape {
+    fn eq(&self, other: &Self) -> bool {
+        self.primitives == other.primitives
+            && self.margin == other.margin
+            && self.weight == other.weight
+            && self.envelope == other.envelope
+    }
+}
+
+/// A fresh [`ObstacleShape::geometry_id`].
+fn next_geometry_id() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
 }
 
 /// Prefix a geometry error's field with a path (`primitives[0].` + `radius`).

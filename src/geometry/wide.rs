@@ -1,0 +1,791 @@
+//! Many obstacles at once: obstacles of one structure packed [`WIDTH`] to a batch, one obstacle per
+//! SIMD lane, every key point broadcast across the lanes.
+//!
+//! The point-major kernel of [`super::batch`] fills its lanes with the ten key points of one
+//! obstacle; with hundreds of obstacles the per-obstacle set-up (quaternion to matrix, the shape's
+//! dispatch, the reduction over lanes) costs as much as the arithmetic. Here the lanes are
+//! obstacles: each batch holds obstacles whose primitives have the same kinds, exponents and
+//! placement flags (their sizes and offsets may differ), so the dispatch happens once per batch
+//! and everything else — the pose's matrix from its quaternion, Rᵀ(p − c), the terms, the minimum
+//! over primitives and points — is one SIMD operation for eight obstacles.
+//!
+//! Only exponents 2, 4, 6 and 8 (every shape of the paper) are batched; other exponents, and
+//! groups too small to fill a batch, go through the point-major kernel. Both evaluate the same
+//! expressions in the same order as the scalar [`ObstacleShape::value`], and the matrix is
+//! nalgebra's `UnitQuaternion::to_rotation_matrix` formula term for term, so every path gives the
+//! same bits (Rust never contracts a·b + c into an FMA on its own).
+//!
+//! [`Batches`] caches the packing between steps and rebuilds it when the obstacles'
+//! [`ObstacleShape::geometry_id`]s change; in steady state a step allocates nothing.
+
+// Lane loops index several arrays in step; iterators would obscure that they are one SIMD op.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{Isometry3, Vector3};
+
+use super::batch::{MinValue, PointsSoa, min_value_at_points};
+use super::{CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, cone_value, power};
+
+/// Obstacles per batch (eight f64 fill one AVX-512 register).
+pub const WIDTH: usize = 8;
+/// A group smaller than this is left to the point-major kernel (a batch costs about as much as
+/// three obstacles there).
+const MIN_BATCH: usize = 3;
+
+type Wide = [f64; WIDTH];
+
+/// A primitive's part of a batch's structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// Superquadric with these exponents (each 2, 4, 6 or 8).
+    Superquadric([u8; 3]),
+    /// The cone form.
+    Cone,
+}
+
+/// Where a primitive sits in its body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Placement {
+    /// At the origin, unrotated: no second transform.
+    Origin,
+    /// Offset, unrotated: x − p_off (equal to R_offᵀ(x − p_off) with R_off = I up to the sign
+    /// of zeros, which S never sees: every coordinate enters squared or through |·|).
+    Translated,
+    /// Offset and rotated.
+    Posed,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Slot {
+    kind: Kind,
+    placement: Placement,
+}
+
+/// Per-lane constants of one primitive slot.
+#[derive(Debug, Clone, Default)]
+struct SlotLanes {
+    /// Superquadric: 1/h per axis; cone: r_mid, slope, radial_scale, 1/c.
+    params: [Wide; 4],
+    /// R_off, entry (i, j) at 3i + j (used when `Posed`).
+    rotation: [Wide; 9],
+    /// p_off.
+    translation: [Wide; 3],
+}
+
+/// Up to [`WIDTH`] obstacles of one structure.
+#[derive(Debug, Clone)]
+struct Batch {
+    slots: Vec<(Slot, SlotLanes)>,
+    /// Obstacle index per lane; lanes past `count` repeat the last one (their results are dropped).
+    obstacles: [usize; WIDTH],
+    count: usize,
+}
+
+/// The obstacles packed for the wide kernel, and the per-obstacle minima of the last call.
+#[derive(Debug, Clone, Default)]
+pub struct Batches {
+    ids: Vec<u64>,
+    batches: Vec<Batch>,
+    /// Obstacles evaluated one at a time by the point-major kernel.
+    single: Vec<usize>,
+    minima: Vec<MinValue>,
+}
+
+impl Batches {
+    /// min over points and primitives of S for every obstacle at its pose (base frame), in the
+    /// obstacles' order — the same values as [`min_value_at_points`] obstacle by obstacle.
+    /// `points` and `soa` hold the same points.
+    pub fn min_values(
+        &mut self,
+        shapes: &[ObstacleShape],
+        poses_base_body: &[Isometry3<f64>],
+        points: &[Vector3<f64>],
+        soa: &PointsSoa,
+    ) -> &[MinValue] {
+        self.sync(shapes);
+        let far = MinValue {
+            value: f64::INFINITY,
+            point: 0,
+            primitive: 0,
+        };
+        // Every entry is written below (each obstacle is in `single` or in a batch).
+        self.minima.resize(shapes.len(), far);
+        for &i in &self.single {
+            let pose = &poses_base_body[i];
+            let rotation = pose.rotation.to_rotation_matrix();
+            self.minima[i] =
+                min_value_at_points(&shapes[i], rotation.matrix(), &pose.translation.vector, soa);
+        }
+        if !points.is_empty() {
+            for batch in &self.batches {
+                let (value, code) = batch_min(batch, poses_base_body, points);
+                for lane in 0..batch.count {
+                    self.minima[batch.obstacles[lane]] = decode(value[lane], code[lane]);
+                }
+            }
+        }
+        &self.minima
+    }
+
+    /// Rebuilds the packing when the obstacles' geometry changed.
+    fn sync(&mut self, shapes: &[ObstacleShape]) {
+        let same = self.ids.len() == shapes.len()
+            && self
+                .ids
+                .iter()
+                .zip(shapes)
+                .all(|(id, s)| *id == s.geometry_id());
+        if same {
+            return;
+        }
+        self.ids.clear();
+        self.ids
+            .extend(shapes.iter().map(ObstacleShape::geometry_id));
+        self.batches.clear();
+        self.single.clear();
+        let mut groups: Vec<(Vec<Slot>, Vec<usize>)> = Vec::new();
+        for (i, shape) in shapes.iter().enumerate() {
+            let Some(structure) = structure(shape) else {
+                self.single.push(i);
+                continue;
+            };
+            match groups.iter_mut().find(|(s, _)| *s == structure) {
+                Some((_, members)) => members.push(i),
+                None => groups.push((structure, vec![i])),
+            }
+        }
+        for (structure, members) in groups {
+            for chunk in members.chunks(WIDTH) {
+                if chunk.len() < MIN_BATCH {
+                    self.single.extend_from_slice(chunk);
+                } else {
+                    self.batches.push(pack(shapes, &structure, chunk));
+                }
+            }
+        }
+    }
+}
+
+/// The batch structure of a shape, `None` if it has an exponent the wide kernel does not unroll.
+fn structure(shape: &ObstacleShape) -> Option<Vec<Slot>> {
+    if shape.primitives().len() >= PRIMITIVE_CODES as usize {
+        return None;
+    }
+    shape
+        .primitives()
+        .iter()
+        .map(|p| {
+            let kind = match p.implicit {
+                Implicit::Superquadric { exponents, .. } => {
+                    let mut e = [0u8; 3];
+                    for (slot, x) in e.iter_mut().zip(exponents) {
+                        *slot = match x.e {
+                            Exponent::Two => 2,
+                            Exponent::Int(n @ (4 | 6 | 8)) => n as u8,
+                            _ => return None,
+                        };
+                    }
+                    Kind::Superquadric(e)
+                }
+                Implicit::Cone { .. } => Kind::Cone,
+            };
+            let placement = if p.identity {
+                Placement::Origin
+            } else if p.rotation_body_primitive == nalgebra::Matrix3::identity() {
+                Placement::Translated
+            } else {
+                Placement::Posed
+            };
+            Some(Slot { kind, placement })
+        })
+        .collect()
+}
+
+fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batch {
+    let last = *members.last().expect("a batch has members");
+    let obstacles: [usize; WIDTH] = std::array::from_fn(|l| *members.get(l).unwrap_or(&last));
+    let slots = structure
+        .iter()
+        .enumerate()
+        .map(|(j, &slot)| {
+            let mut lanes = SlotLanes::default();
+            for (l, &i) in obstacles.iter().enumerate() {
+                let placed = &shapes[i].primitives()[j];
+                let params = match placed.implicit {
+                    Implicit::Superquadric { inv_h, .. } => [inv_h[0], inv_h[1], inv_h[2], 0.0],
+                    Implicit::Cone {
+                        r_mid,
+                        slope,
+                        radial_scale,
+                        inv_c,
+                    } => [r_mid, slope, radial_scale, inv_c],
+                };
+                for (w, v) in lanes.params.iter_mut().zip(params) {
+                    w[l] = v;
+                }
+                let r = &placed.rotation_body_primitive;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        lanes.rotation[3 * a + b][l] = r[(a, b)];
+                    }
+                }
+                let t = placed.pose_body_primitive.translation.vector;
+                for a in 0..3 {
+                    lanes.translation[a][l] = t[a];
+                }
+            }
+            (slot, lanes)
+        })
+        .collect();
+    Batch {
+        slots,
+        obstacles,
+        count: members.len(),
+    }
+}
+
+fn batch_min(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -> (Wide, Wide) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F (checked just above).
+            return unsafe { batch_min_avx512(batch, poses, points) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked just above).
+            return unsafe { batch_min_avx2(batch, poses, points) };
+        }
+    }
+    batch_min_kernel(batch, poses, points)
+}
+
+/// The kernel in AVX-512 intrinsics: the same operations as [`batch_min_kernel`] in the same
+/// order (LLVM turns the lane loops' selects into mask shuffles, so it is written out here), with
+/// the single-primitive sphere, cylinder and cuboid batches compiled for their exponents.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn batch_min_avx512(
+    batch: &Batch,
+    poses: &[Isometry3<f64>],
+    points: &[Vector3<f64>],
+) -> (Wide, Wide) {
+    use avx512::*;
+    let (q, c) = gather_poses(batch, poses);
+    let r = rotation(&q.each_ref().map(|w| load(w)));
+    let c = c.each_ref().map(|w| load(w));
+    let (best, code) = match batch.slots.as_slice() {
+        [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
+            Kind::Superquadric([2, 2, 2]) => single::<2, 2, 2>(&r, &c, lanes, points),
+            Kind::Superquadric([2, 2, 8]) => single::<2, 2, 8>(&r, &c, lanes, points),
+            Kind::Superquadric([8, 8, 8]) => single::<8, 8, 8>(&r, &c, lanes, points),
+            _ => general(batch, &r, &c, points),
+        },
+        _ => general(batch, &r, &c, points),
+    };
+    (store(best), store(code))
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::{
+        Batch, CAPS, CONE_APEX_SENTINEL, Kind, Placement, SlotLanes, TERM_CAP, Vector3, WIDTH,
+        Wide, encode,
+    };
+    use std::arch::x86_64::*;
+
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn load(w: &Wide) -> __m512d {
+        // SAFETY: `w` holds WIDTH = 8 f64.
+        unsafe { _mm512_loadu_pd(w.as_ptr()) }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn store(v: __m512d) -> Wide {
+        let mut out: Wide = [0.0; WIDTH];
+        // SAFETY: `out` holds WIDTH = 8 f64.
+        unsafe { _mm512_storeu_pd(out.as_mut_ptr(), v) };
+        out
+    }
+
+    /// nalgebra's `UnitQuaternion::to_rotation_matrix`, lane-wise; entry (i, j) at 3i + j.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn rotation(q: &[__m512d; 4]) -> [__m512d; 9] {
+        let [i, j, k, w] = *q;
+        let two = _mm512_set1_pd(2.0);
+        let (mul, add, sub) = (_mm512_mul_pd, _mm512_add_pd, _mm512_sub_pd);
+        let (ww, ii, jj, kk) = (mul(w, w), mul(i, i), mul(j, j), mul(k, k));
+        let (ij, wk, wj) = (
+            mul(mul(i, j), two),
+            mul(mul(w, k), two),
+            mul(mul(w, j), two),
+        );
+        let (ik, jk, wi) = (
+            mul(mul(i, k), two),
+            mul(mul(j, k), two),
+            mul(mul(w, i), two),
+        );
+        [
+            sub(sub(add(ww, ii), jj), kk),
+            sub(ij, wk),
+            add(wj, ik),
+            add(wk, ij),
+            sub(add(sub(ww, ii), jj), kk),
+            sub(jk, wi),
+            sub(ik, wj),
+            add(wi, jk),
+            add(sub(sub(ww, ii), jj), kk),
+        ]
+    }
+
+    /// Rᵀ(x − t), R's entry (i, j) at 3i + j.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn transform(r: &[__m512d; 9], t: &[__m512d; 3], x: &[__m512d; 3]) -> [__m512d; 3] {
+        let (mul, add, sub) = (_mm512_mul_pd, _mm512_add_pd, _mm512_sub_pd);
+        let (dx, dy, dz) = (sub(x[0], t[0]), sub(x[1], t[1]), sub(x[2], t[2]));
+        [0, 1, 2].map(|a| add(add(mul(r[a], dx), mul(r[3 + a], dy)), mul(r[6 + a], dz)))
+    }
+
+    /// min(|x|, cap)² as min(x², cap²): the same bits (squaring is monotonic in |x| and exact
+    /// at the sign), one operation fewer.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn clamped_square(x: __m512d, cap: f64) -> __m512d {
+        _mm512_min_pd(_mm512_mul_pd(x, x), _mm512_set1_pd(cap * cap))
+    }
+
+    /// s + |u·inv_h|^e, |u·inv_h| clamped to the exponent's cap; e ∈ {2, 4, 6, 8}.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn add_term(s: __m512d, u: __m512d, inv_h: __m512d, e: u8) -> __m512d {
+        let mul = _mm512_mul_pd;
+        let a2 = clamped_square(mul(u, inv_h), CAPS[usize::from(e / 2 - 1)]);
+        let power = match e {
+            2 => a2,
+            4 => mul(a2, a2),
+            6 => mul(mul(a2, a2), a2),
+            _ => {
+                let a4 = mul(a2, a2);
+                mul(a4, a4)
+            }
+        };
+        _mm512_add_pd(s, power)
+    }
+
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn superquadric(local: &[__m512d; 3], inv_h: &[__m512d; 3], e: [u8; 3]) -> __m512d {
+        let s = _mm512_set1_pd(-1.0);
+        let s = add_term(s, local[0], inv_h[0], e[0]);
+        let s = add_term(s, local[1], inv_h[1], e[1]);
+        add_term(s, local[2], inv_h[2], e[2])
+    }
+
+    /// The cone form, with the sentinel where r(z) ≤ 0.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn cone(local: &[__m512d; 3], params: &[__m512d; 4]) -> __m512d {
+        let (mul, add, sub) = (_mm512_mul_pd, _mm512_add_pd, _mm512_sub_pd);
+        let [r_mid, slope, radial_scale, inv_c] = *params;
+        let [x, y, z] = *local;
+        let r = mul(radial_scale, add(r_mid, mul(slope, z)));
+        let radial = _mm512_min_pd(
+            _mm512_div_pd(add(mul(x, x), mul(y, y)), mul(r, r)),
+            _mm512_set1_pd(TERM_CAP),
+        );
+        let a2 = clamped_square(mul(z, inv_c), CAPS[3]);
+        let a4 = mul(a2, a2);
+        let value = sub(add(radial, mul(a4, a4)), _mm512_set1_pd(1.0));
+        let positive = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r, _mm512_setzero_pd());
+        _mm512_mask_blend_pd(positive, _mm512_set1_pd(CONE_APEX_SENTINEL), value)
+    }
+
+    /// (min S, code of its point and primitive) for one superquadric at the body origin.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn single<const E0: u8, const E1: u8, const E2: u8>(
+        r: &[__m512d; 9],
+        c: &[__m512d; 3],
+        lanes: &SlotLanes,
+        points: &[Vector3<f64>],
+    ) -> (__m512d, __m512d) {
+        let inv_h = [0, 1, 2].map(|a| load(&lanes.params[a]));
+        let mut best = _mm512_set1_pd(f64::INFINITY);
+        let mut code = _mm512_setzero_pd();
+        for (index, p) in points.iter().enumerate() {
+            let x = [
+                _mm512_set1_pd(p.x),
+                _mm512_set1_pd(p.y),
+                _mm512_set1_pd(p.z),
+            ];
+            let s = superquadric(&transform(r, c, &x), &inv_h, [E0, E1, E2]);
+            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s, best);
+            best = _mm512_mask_blend_pd(better, best, s);
+            code = _mm512_mask_blend_pd(better, code, _mm512_set1_pd(encode(index, 0)));
+        }
+        (best, code)
+    }
+
+    /// (min S, code) for any batch.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn general(
+        batch: &Batch,
+        r: &[__m512d; 9],
+        c: &[__m512d; 3],
+        points: &[Vector3<f64>],
+    ) -> (__m512d, __m512d) {
+        let lt = |a, b| _mm512_cmp_pd_mask::<_CMP_LT_OQ>(a, b);
+        let mut best = _mm512_set1_pd(f64::INFINITY);
+        let mut best_code = _mm512_setzero_pd();
+        for (index, p) in points.iter().enumerate() {
+            let x = [
+                _mm512_set1_pd(p.x),
+                _mm512_set1_pd(p.y),
+                _mm512_set1_pd(p.z),
+            ];
+            let body = transform(r, c, &x);
+            let mut here = _mm512_set1_pd(f64::INFINITY);
+            let mut here_code = _mm512_setzero_pd();
+            for (slot_index, (slot, lanes)) in batch.slots.iter().enumerate() {
+                let local = match slot.placement {
+                    Placement::Origin => body,
+                    Placement::Translated => {
+                        let t = lanes.translation.each_ref().map(|w| load(w));
+                        [0, 1, 2].map(|a| _mm512_sub_pd(body[a], t[a]))
+                    }
+                    Placement::Posed => {
+                        let rotation = lanes.rotation.each_ref().map(|w| load(w));
+                        let translation = lanes.translation.each_ref().map(|w| load(w));
+                        transform(&rotation, &translation, &body)
+                    }
+                };
+                let params = lanes.params.each_ref().map(|w| load(w));
+                let s = match slot.kind {
+                    Kind::Superquadric(e) => {
+                        superquadric(&local, &[params[0], params[1], params[2]], e)
+                    }
+                    Kind::Cone => cone(&local, &params),
+                };
+                let better = lt(s, here);
+                here = _mm512_mask_blend_pd(better, here, s);
+                let code = _mm512_set1_pd(encode(index, slot_index));
+                here_code = _mm512_mask_blend_pd(better, here_code, code);
+            }
+            let better = lt(here, best);
+            best = _mm512_mask_blend_pd(better, best, here);
+            best_code = _mm512_mask_blend_pd(better, best_code, here_code);
+        }
+        (best, best_code)
+    }
+}
+
+/// Per-term caps TERM_CAP^(1/e) for e = 2, 4, 6, 8 (as [`super::ImplicitExponent`] computes them).
+const CAPS: [f64; 4] = [1e150, 1e75, 9.999999999999936e49, 3.1622776601683794e37];
+
+/// (point, primitive) as one f64 lane (exact: both below 2²⁰ · 2³³).
+#[inline(always)]
+fn encode(point: usize, primitive: usize) -> f64 {
+    (point as f64) * PRIMITIVE_CODES + primitive as f64
+}
+
+const PRIMITIVE_CODES: f64 = 1048576.0;
+
+#[inline(always)]
+fn decode(value: f64, code: f64) -> MinValue {
+    // Non-negative and exact in both types: the signed conversion is one instruction.
+    let code = code as i64;
+    MinValue {
+        value,
+        point: (code >> 20) as usize,
+        primitive: (code & 0xf_ffff) as usize,
+    }
+}
+
+/// The batch's quaternions (i, j, k, w) and translations, lane-wise.
+#[inline(always)]
+fn gather_poses(batch: &Batch, poses: &[Isometry3<f64>]) -> ([Wide; 4], [Wide; 3]) {
+    let mut q = [[0.0; WIDTH]; 4];
+    let mut c = [[0.0; WIDTH]; 3];
+    for (l, &i) in batch.obstacles.iter().enumerate() {
+        let pose = &poses[i];
+        for a in 0..4 {
+            q[a][l] = pose.rotation.coords[a];
+        }
+        for a in 0..3 {
+            c[a][l] = pose.translation.vector[a];
+        }
+    }
+    (q, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn batch_min_avx2(
+    batch: &Batch,
+    poses: &[Isometry3<f64>],
+    points: &[Vector3<f64>],
+) -> (Wide, Wide) {
+    batch_min_kernel(batch, poses, points)
+}
+
+/// x' = Rᵀ(x − t) per lane, R's entry (i, j) at 3i + j — the expression order of the point-major
+/// kernel's `transform`.
+#[inline(always)]
+fn transform(r: &[Wide; 9], t: &[Wide; 3], x: &[Wide; 3]) -> [Wide; 3] {
+    let mut out = [[0.0; WIDTH]; 3];
+    for l in 0..WIDTH {
+        let (dx, dy, dz) = (x[0][l] - t[0][l], x[1][l] - t[1][l], x[2][l] - t[2][l]);
+        out[0][l] = r[0][l] * dx + r[3][l] * dy + r[6][l] * dz;
+        out[1][l] = r[1][l] * dx + r[4][l] * dy + r[7][l] * dz;
+        out[2][l] = r[2][l] * dx + r[5][l] * dy + r[8][l] * dz;
+    }
+    out
+}
+
+/// s += |u·inv_h|^e (clamped) per lane; e ∈ {2, 4, 6, 8}.
+#[inline(always)]
+fn add_term(s: &mut Wide, u: &Wide, inv_h: &Wide, e: u8) {
+    macro_rules! lanes {
+        ($e:expr) => {{
+            let cap = CAPS[$e as usize / 2 - 1];
+            for l in 0..WIDTH {
+                s[l] += power((u[l] * inv_h[l]).abs().min(cap), $e);
+            }
+        }};
+    }
+    match e {
+        2 => lanes!(2.0),
+        4 => lanes!(4.0),
+        6 => lanes!(6.0),
+        _ => lanes!(8.0),
+    }
+}
+
+#[inline(always)]
+fn batch_min_kernel(
+    batch: &Batch,
+    poses: &[Isometry3<f64>],
+    points: &[Vector3<f64>],
+) -> (Wide, Wide) {
+    // The poses, lane-wise: translation and nalgebra's quaternion-to-matrix formula.
+    let (q, c) = gather_poses(batch, poses);
+    let mut r = [[0.0; WIDTH]; 9];
+    for l in 0..WIDTH {
+        let (i, j, k, w) = (q[0][l], q[1][l], q[2][l], q[3][l]);
+        let (ww, ii, jj, kk) = (w * w, i * i, j * j, k * k);
+        let (ij, wk, wj) = (i * j * 2.0, w * k * 2.0, w * j * 2.0);
+        let (ik, jk, wi) = (i * k * 2.0, j * k * 2.0, w * i * 2.0);
+        r[0][l] = ww + ii - jj - kk;
+        r[1][l] = ij - wk;
+        r[2][l] = wj + ik;
+        r[3][l] = wk + ij;
+        r[4][l] = ww - ii + jj - kk;
+        r[5][l] = jk - wi;
+        r[6][l] = ik - wj;
+        r[7][l] = wi + jk;
+        r[8][l] = ww - ii - jj + kk;
+    }
+    let cap8 = TERM_CAP.powf(0.125);
+    let mut best: Wide = [f64::INFINITY; WIDTH];
+    let mut best_code: Wide = [0.0; WIDTH];
+    for (k, p) in points.iter().enumerate() {
+        let broadcast = [[p.x; WIDTH], [p.y; WIDTH], [p.z; WIDTH]];
+        let body = transform(&r, &c, &broadcast);
+        let mut here: Wide = [f64::INFINITY; WIDTH];
+        let mut here_code: Wide = [0.0; WIDTH];
+        for (j, (slot, lanes)) in batch.slots.iter().enumerate() {
+            let local = match slot.placement {
+                Placement::Origin => body,
+                Placement::Translated => {
+                    let t = &lanes.translation;
+                    std::array::from_fn(|a| std::array::from_fn(|l| body[a][l] - t[a][l]))
+                }
+                Placement::Posed => transform(&lanes.rotation, &lanes.translation, &body),
+            };
+            let mut s: Wide = [-1.0; WIDTH];
+            match slot.kind {
+                Kind::Superquadric(e) => {
+                    add_term(&mut s, &local[0], &lanes.params[0], e[0]);
+                    add_term(&mut s, &local[1], &lanes.params[1], e[1]);
+                    add_term(&mut s, &local[2], &lanes.params[2], e[2]);
+                }
+                Kind::Cone => {
+                    let [r_mid, slope, radial_scale, inv_c] = &lanes.params;
+                    for l in 0..WIDTH {
+                        let (r, value) = cone_value(
+                            local[0][l],
+                            local[1][l],
+                            local[2][l],
+                            r_mid[l],
+                            slope[l],
+                            radial_scale[l],
+                            inv_c[l],
+                            cap8,
+                        );
+                        s[l] = if r > 0.0 { value } else { CONE_APEX_SENTINEL };
+                    }
+                }
+            }
+            let code = encode(k, j);
+            for l in 0..WIDTH {
+                let better = s[l] < here[l];
+                here[l] = if better { s[l] } else { here[l] };
+                here_code[l] = if better { code } else { here_code[l] };
+            }
+        }
+        for l in 0..WIDTH {
+            let better = here[l] < best[l];
+            best[l] = if better { here[l] } else { best[l] };
+            best_code[l] = if better { here_code[l] } else { best_code[l] };
+        }
+    }
+    (best, best_code)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Envelope, Primitive};
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    fn shapes() -> Vec<ObstacleShape> {
+        let stack = |r: f64, tilt: f64| {
+            ObstacleShape::new(
+                &[
+                    (
+                        Primitive::Cylinder {
+                            radius: r,
+                            half_height: 0.4,
+                        },
+                        Isometry3::identity(),
+                    ),
+                    (
+                        Primitive::TruncatedCone {
+                            r_mid: 0.2,
+                            slope: -0.2,
+                            half_height: 0.3,
+                        },
+                        Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(tilt, 0.0, 0.0)),
+                    ),
+                ],
+                0.1,
+                1.0,
+                Envelope::Enclosing,
+            )
+            .unwrap()
+        };
+        let single = |p: Primitive| ObstacleShape::single(p, 0.1, 1.0, Envelope::Paper).unwrap();
+        (0..29)
+            .map(|i| match i % 5 {
+                0 => single(Primitive::Sphere {
+                    radius: 0.2 + 0.01 * i as f64,
+                }),
+                1 => stack(0.2 + 0.005 * i as f64, 0.1),
+                4 => stack(0.2 + 0.005 * i as f64, 0.0),
+                2 => single(Primitive::Cuboid {
+                    half_extents: [0.3, 0.2, 0.1 + 0.01 * i as f64],
+                }),
+                // Non-integer exponents: always the point-major kernel.
+                _ => single(Primitive::Superquadric {
+                    semi_axes: [0.2, 0.3, 0.4],
+                    half_exponents: [1.5, 1.0, 2.0],
+                }),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn batches_agree_with_the_point_major_kernel_to_the_bit() {
+        let shapes = shapes();
+        let poses: Vec<Isometry3<f64>> = (0..shapes.len())
+            .map(|i| {
+                let f = i as f64;
+                Isometry3::from_parts(
+                    Translation3::new((f * 0.37).sin(), (f * 0.91).cos(), 0.05 * f),
+                    UnitQuaternion::from_euler_angles(0.3 * f, -0.2 * f, 0.7 * f),
+                )
+            })
+            .collect();
+        let mut batches = Batches::default();
+        for n in [0usize, 1, 4, 10, 16] {
+            let points: Vec<Vector3<f64>> = (0..n)
+                .map(|k| {
+                    let k = k as f64;
+                    Vector3::new((k * 0.7).sin(), (k * 1.3).cos(), 0.1 * k)
+                })
+                .collect();
+            let mut soa = PointsSoa::default();
+            soa.fill(&points);
+            for count in [shapes.len(), 2, 12] {
+                let got = batches
+                    .min_values(&shapes[..count], &poses[..count], &points, &soa)
+                    .to_vec();
+                assert_eq!(got.len(), count);
+                for (i, m) in got.iter().enumerate() {
+                    let rotation = poses[i].rotation.to_rotation_matrix();
+                    let want = min_value_at_points(
+                        &shapes[i],
+                        rotation.matrix(),
+                        &poses[i].translation.vector,
+                        &soa,
+                    );
+                    assert_eq!(*m, want, "obstacle {i} of {count}, {n} points");
+                }
+                // The portable kernel too (the dispatch above takes AVX-512 where it can).
+                for batch in &batches.batches {
+                    let portable = batch_min_kernel(batch, &poses[..count], &points);
+                    let dispatched = batch_min(batch, &poses[..count], &points);
+                    assert_eq!(portable, dispatched);
+                }
+            }
+        }
+        // Every batched structure was used: spheres, stacks with a rotated and with a translated
+        // cone, cuboids (6, 6, 5, 6); the 6 non-integer superquadrics went one by one.
+        batches.min_values(&shapes, &poses, &[], &PointsSoa::default());
+        let placements: Vec<Vec<Placement>> = batches
+            .batches
+            .iter()
+            .map(|b| b.slots.iter().map(|(s, _)| s.placement).collect())
+            .collect();
+        use Placement::*;
+        assert_eq!(
+            placements,
+            [
+                vec![Origin],
+                vec![Origin, Posed],
+                vec![Origin],
+                vec![Origin, Translated]
+            ]
+        );
+        assert_eq!(batches.single.len(), 6);
+    }
+
+    #[test]
+    fn the_caps_are_the_exponents_caps() {
+        for (e, cap) in [2.0, 4.0, 6.0, 8.0].into_iter().zip(CAPS) {
+            assert_eq!(cap, super::super::ImplicitExponent::new(e).cap, "e = {e}");
+        }
+    }
+
+    #[test]
+    fn a_new_shape_in_the_same_place_rebuilds_the_packing() {
+        let mut shapes = shapes();
+        let poses = vec![Isometry3::translation(0.0, 0.0, 2.0); shapes.len()];
+        let points = [Vector3::zeros()];
+        let mut soa = PointsSoa::default();
+        soa.fill(&points);
+        let mut batches = Batches::default();
+        let before = batches.min_values(&shapes, &poses, &points, &soa)[0];
+        shapes[0] =
+            ObstacleShape::single(Primitive::Sphere { radius: 1.5 }, 0.1, 1.0, Envelope::Paper)
+                .unwrap();
+        let after = batches.min_values(&shapes, &poses, &points, &soa)[0];
+        assert!(after.value < before.value);
+        // (0, 0, 2) from the centre, radius 1.5: S = (2/1.5)² − 1.
+        assert!((after.value - (4.0 / 2.25 - 1.0)).abs() < 1e-15);
+    }
+}
