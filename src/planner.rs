@@ -15,8 +15,11 @@
 //! μ = 0 (the exact Moore–Penrose inverse) while the smallest singular value σ_min of J is at least
 //! `sigma_threshold`; below it, damped least squares with μ² = (1 − (σ_min/ε)²)·μ_max², which is
 //! continuous at σ_min = ε. σ_min is the square root of 1/λ_max((JJᵀ)⁻¹), found by power
-//! iteration warm-started from the previous step (Rayleigh quotient converged to 1e-13 relative). Joint-rate limits scale Θ̇ uniformly, so its direction
-//! (and with it the ratio of primary to secondary task) is kept.
+//! iteration warm-started from the previous step (Rayleigh quotient converged to 1e-13 relative)
+//! — only when it matters: σ_min ≥ 1/√tr((JJᵀ)⁻¹) settles "no damping" for almost every
+//! configuration without it, and [`Planner::sigma_min`] computes it on demand for reports.
+//! Joint-rate limits scale Θ̇ uniformly, so its direction (and with it the ratio of primary to
+//! secondary task) is kept.
 //!
 //! A moving base (free-floating robot, [`Planner::step_moving_base`]): the tool Jacobian J is
 //! supplied (J_g in the arm's base axes, paper 3), and every point Jacobian used for ∇H gains the
@@ -196,8 +199,6 @@ pub struct StepReport<const N: usize> {
     pub task_scale: f64,
     /// The adaptive gain k.
     pub k: f64,
-    /// σ_min of J.
-    pub sigma_min: f64,
     /// μ used in J⁺ (0 = exact pseudo-inverse).
     pub damping: f64,
     /// Θ̇ before rate limiting, rad/s.
@@ -228,7 +229,6 @@ impl<const N: usize> Default for StepReport<N> {
             null_drive: SVector::zeros(),
             task_scale: 1.0,
             k: 0.0,
-            sigma_min: 0.0,
             damping: 0.0,
             qdot_unlimited: SVector::zeros(),
             rate_scale: 1.0,
@@ -328,35 +328,80 @@ fn objective_gradient_moving<const N: usize>(
     with_base_motion(grad, key_point, &grad_base, Some(m))
 }
 
-/// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ with the (σ_min, μ) it was built with.
+/// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ with the μ it was built with.
 struct PseudoInverse<'a, const N: usize> {
     jacobian: &'a Jacobian<N>,
     /// JJᵀ + μ²I.
     normal: spd::M6,
-    inverse: spd::M6,
-    sigma_min: f64,
+    /// L⁻¹ of its Cholesky factor.
+    factor: spd::M6,
     damping: f64,
 }
 
 impl<const N: usize> PseudoInverse<'_, N> {
     /// J⁺·y = Jᵀ(JJᵀ + μ²I)⁻¹·y, with one step of iterative refinement on the 6×6 solve (it
-    /// brings the explicit inverse back to the accuracy of triangular solves near singularities).
+    /// brings the explicit factor back to the accuracy of substitutions near singularities).
     fn apply(&self, y: &Vector6<f64>) -> SVector<f64, N> {
         let y = [y[0], y[1], y[2], y[3], y[4], y[5]];
-        let mut w = spd::mul(&self.inverse, &y);
+        let mut w = spd::solve(&self.factor, &y);
         let aw = spd::mul(&self.normal, &w);
         let residual: [f64; 6] = std::array::from_fn(|i| y[i] - aw[i]);
-        let correction = spd::mul(&self.inverse, &residual);
+        let correction = spd::solve(&self.factor, &residual);
         w.iter_mut().zip(correction).for_each(|(wi, ci)| *wi += ci);
         self.jacobian.tr_mul(&Vector6::from(w))
     }
 }
 
-/// Builds J⁺ per [`Singularity`]; `warm` is the eigenvector guess for σ_min (updated).
+/// σ_min of J, found only when asked: 1/√λ_max((JJᵀ)⁻¹), by power iteration warm-started from
+/// the previous eigenvector (a control loop needs 2–3 iterations).
+#[derive(Debug, Clone)]
+struct SigmaMin {
+    /// L⁻¹ of JJᵀ = L·Lᵀ for the last J, `None` when JJᵀ is singular to rounding (σ_min = 0).
+    factor: Option<spd::M6>,
+    /// σ_min of the last J once computed.
+    value: Option<f64>,
+    /// Eigenvector of (JJᵀ)⁻¹ of the last computation.
+    vector: [f64; 6],
+}
+
+impl Default for SigmaMin {
+    fn default() -> Self {
+        Self {
+            factor: None,
+            value: None,
+            vector: SIGMA_START,
+        }
+    }
+}
+
+impl SigmaMin {
+    fn get(&mut self) -> f64 {
+        if let Some(v) = self.value {
+            return v;
+        }
+        let v = match &self.factor {
+            Some(factor) => {
+                let inverse = spd::inverse_from_factor(factor);
+                (1.0 / spd::largest_eigenvalue(&inverse, &mut self.vector))
+                    .max(0.0)
+                    .sqrt()
+            }
+            None => 0.0,
+        };
+        self.value = Some(v);
+        v
+    }
+}
+
+/// Builds J⁺ per [`Singularity`], leaving in `sigma` what σ_min needs.
+///
+/// σ_min is needed only to choose the damping, and rarely even then: λ_max((JJᵀ)⁻¹) ≤
+/// tr((JJᵀ)⁻¹) gives σ_min ≥ 1/√tr((JJᵀ)⁻¹), so whenever that bound clears ε the exact
+/// pseudo-inverse is chosen without it (as it always is with ε = 0).
 fn pseudo_inverse<'a, const N: usize>(
     jacobian: &'a Jacobian<N>,
     singularity: &Singularity,
-    warm: &mut [f64; 6],
+    sigma: &mut SigmaMin,
 ) -> PseudoInverse<'a, N> {
     let jjt: SMatrix<f64, 6, 6> = jacobian * jacobian.transpose();
     let damped = |mu2: f64| -> spd::M6 {
@@ -367,36 +412,34 @@ fn pseudo_inverse<'a, const N: usize>(
     let identity: spd::M6 =
         std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
     let normal = damped(0.0);
-    match spd::inverse(&normal) {
-        Some(inverse) => {
-            let sigma_min = (1.0 / spd::largest_eigenvalue(&inverse, warm))
-                .max(0.0)
-                .sqrt();
-            if sigma_min >= singularity.sigma_threshold {
+    sigma.value = None;
+    sigma.factor = spd::inverse_factor(&normal);
+    match sigma.factor {
+        Some(factor) => {
+            let epsilon = singularity.sigma_threshold;
+            let clear = epsilon <= 0.0 || spd::trace_of_inverse(&factor) * epsilon * epsilon <= 1.0;
+            if clear || sigma.get() >= epsilon {
                 return PseudoInverse {
                     jacobian,
                     normal,
-                    inverse,
-                    sigma_min,
+                    factor,
                     damping: 0.0,
                 };
             }
-            let ratio = sigma_min / singularity.sigma_threshold;
+            let ratio = sigma.get() / epsilon;
             let mu = singularity.max_damping * (1.0 - ratio * ratio).max(0.0).sqrt();
             let normal_damped = damped(mu * mu);
-            match spd::inverse(&normal_damped) {
-                Some(inverse) => PseudoInverse {
+            match spd::inverse_factor(&normal_damped) {
+                Some(factor) => PseudoInverse {
                     jacobian,
                     normal: normal_damped,
-                    inverse,
-                    sigma_min,
+                    factor,
                     damping: mu,
                 },
                 None => PseudoInverse {
                     jacobian,
                     normal,
-                    inverse,
-                    sigma_min,
+                    factor,
                     damping: 0.0,
                 },
             }
@@ -405,12 +448,11 @@ fn pseudo_inverse<'a, const N: usize>(
             // JJᵀ is singular to rounding: σ_min = 0, full damping (at least a tiny one).
             let mu = singularity.max_damping.max(1e-9);
             let normal = damped(mu * mu);
-            let inverse = spd::inverse(&normal).unwrap_or(identity);
+            let factor = spd::inverse_factor(&normal).unwrap_or(identity);
             PseudoInverse {
                 jacobian,
                 normal,
-                inverse,
-                sigma_min: 0.0,
+                factor,
                 damping: mu,
             }
         }
@@ -454,8 +496,7 @@ fn with_base_motion<const N: usize>(
 #[derive(Debug, Clone)]
 pub struct Planner<const N: usize> {
     report: StepReport<N>,
-    /// Eigenvector of (JJᵀ)⁻¹ for σ_min at the last step (warm start of the next).
-    sigma_vector: [f64; 6],
+    sigma: SigmaMin,
     points: PointsSoa,
     batches: Batches,
 }
@@ -464,7 +505,7 @@ impl<const N: usize> Default for Planner<N> {
     fn default() -> Self {
         Self {
             report: StepReport::default(),
-            sigma_vector: SIGMA_START,
+            sigma: SigmaMin::default(),
             points: PointsSoa::default(),
             batches: Batches::default(),
         }
@@ -480,6 +521,12 @@ impl<const N: usize> Planner<N> {
     /// The report of the last step.
     pub fn report(&self) -> &StepReport<N> {
         &self.report
+    }
+
+    /// σ_min of the last step's J (0 if JJᵀ was singular to rounding; 0 before any step).
+    /// Computed on the first call after a step, unless the step needed it to choose the damping.
+    pub fn sigma_min(&mut self) -> f64 {
+        self.sigma.get()
     }
 
     /// One step [34]: joint rates that realise `xdot_e` ([v; ω] of the tool, base frame) while the
@@ -620,12 +667,7 @@ impl<const N: usize> Planner<N> {
             report.k = 0.0;
         }
 
-        let pinv = pseudo_inverse(
-            &report.jacobian,
-            &settings.singularity,
-            &mut self.sigma_vector,
-        );
-        report.sigma_min = pinv.sigma_min;
+        let pinv = pseudo_inverse(&report.jacobian, &settings.singularity, &mut self.sigma);
         report.damping = pinv.damping;
         report.task_scale = alpha;
         let drive = report.null_drive;
@@ -823,7 +865,7 @@ pub fn null_space_projection<const N: usize>(
     jacobian: &Jacobian<N>,
     v: &SVector<f64, N>,
 ) -> SVector<f64, N> {
-    let pinv = pseudo_inverse(jacobian, &Singularity::EXACT, &mut SIGMA_START.clone());
+    let pinv = pseudo_inverse(jacobian, &Singularity::EXACT, &mut SigmaMin::default());
     v - pinv.apply(&(jacobian * v))
 }
 
@@ -833,8 +875,10 @@ pub fn pseudo_inverse_apply<const N: usize>(
     y: &Vector6<f64>,
     singularity: &Singularity,
 ) -> (SVector<f64, N>, f64, f64) {
-    let pinv = pseudo_inverse(jacobian, singularity, &mut SIGMA_START.clone());
-    (pinv.apply(y), pinv.sigma_min, pinv.damping)
+    let mut sigma = SigmaMin::default();
+    let pinv = pseudo_inverse(jacobian, singularity, &mut sigma);
+    let (qdot, damping) = (pinv.apply(y), pinv.damping);
+    (qdot, sigma.get(), damping)
 }
 
 #[cfg(test)]

@@ -254,9 +254,9 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
     }
 
     let mut planner = Planner::<7>::new();
-    let report = planner
-        .step(&arm, &q, &shapes, &poses, &xdot, &settings)
-        .clone();
+    planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
+    let sigma_min = planner.sigma_min();
+    let report = planner.report().clone();
     let frames_ = &report.frames;
 
     // Per obstacle × key point S (min over primitives) and its argmin, as the vectors lay them out.
@@ -298,7 +298,7 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
         "key_points": report.key_points.iter().map(vec3).collect::<Vec<_>>(),
         "key_point_jacobians": kp_jac,
         "J": mat_rows(&report.jacobian),
-        "sigma_min": report.sigma_min,
+        "sigma_min": sigma_min,
         "damping": report.damping,
         "predicted_poses": predicted,
         "S": s_table,

@@ -88,6 +88,11 @@ pub struct Batches {
     batches: Vec<Batch>,
     /// Obstacles evaluated one at a time by the point-major kernel.
     single: Vec<usize>,
+    /// Of those, the ones with a batch structure, each packed alone (every lane the same
+    /// obstacle) for the AVX-512 point-major kernel.
+    single_packed: Vec<Batch>,
+    /// The points, [`WIDTH`] per chunk, lane-wise (the last chunk padded with its last point).
+    chunks: Vec<[Wide; 3]>,
     minima: Vec<MinValue>,
 }
 
@@ -110,7 +115,38 @@ impl Batches {
         };
         // Every entry is written below (each obstacle is in `single` or in a batch).
         self.minima.resize(shapes.len(), far);
+        let mut packed = self.single_packed.iter().peekable();
+        #[cfg(target_arch = "x86_64")]
+        let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx512 = false;
+        if avx512 && !self.single_packed.is_empty() {
+            self.chunks.clear();
+            if let Some(last) = points.last() {
+                for group in points.chunks(WIDTH) {
+                    let at = |l: usize| group.get(l).unwrap_or(last);
+                    self.chunks.push([
+                        std::array::from_fn(|l| at(l).x),
+                        std::array::from_fn(|l| at(l).y),
+                        std::array::from_fn(|l| at(l).z),
+                    ]);
+                }
+            }
+        }
         for &i in &self.single {
+            let batch = packed.next_if(|b| b.obstacles[0] == i);
+            #[cfg(target_arch = "x86_64")]
+            if let Some(batch) = batch
+                && avx512
+                && !points.is_empty()
+            {
+                // SAFETY: the processor has AVX-512F (checked above).
+                let (value, code) =
+                    unsafe { point_major_avx512(batch, poses_base_body, &self.chunks) };
+                self.minima[i] = decode(value, code);
+                continue;
+            }
+            let _ = batch;
             let pose = &poses_base_body[i];
             let rotation = pose.rotation.to_rotation_matrix();
             self.minima[i] =
@@ -143,6 +179,7 @@ impl Batches {
             .extend(shapes.iter().map(ObstacleShape::geometry_id));
         self.batches.clear();
         self.single.clear();
+        self.single_packed.clear();
         let mut groups: Vec<(Vec<Slot>, Vec<usize>)> = Vec::new();
         for (i, shape) in shapes.iter().enumerate() {
             let Some(structure) = structure(shape) else {
@@ -161,6 +198,12 @@ impl Batches {
                 } else {
                     self.batches.push(pack(shapes, &structure, chunk));
                 }
+            }
+        }
+        self.single.sort_unstable();
+        for &i in &self.single {
+            if let Some(structure) = structure(&shapes[i]) {
+                self.single_packed.push(pack(shapes, &structure, &[i]));
             }
         }
     }
@@ -429,7 +472,42 @@ mod avx512 {
         (best, code)
     }
 
-    /// (min S, code) for any batch.
+    /// min over the batch's primitives of S at `body` (body frame, lane-wise), with the code of
+    /// the winner; `point_code` is encode(point, 0) per lane.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn slots_min(batch: &Batch, body: &[__m512d; 3], point_code: __m512d) -> (__m512d, __m512d) {
+        let mut here = _mm512_set1_pd(f64::INFINITY);
+        let mut here_code = _mm512_setzero_pd();
+        for (slot_index, (slot, lanes)) in batch.slots.iter().enumerate() {
+            let local = match slot.placement {
+                Placement::Origin => *body,
+                Placement::Translated => {
+                    let t = lanes.translation.each_ref().map(|w| load(w));
+                    [0, 1, 2].map(|a| _mm512_sub_pd(body[a], t[a]))
+                }
+                Placement::Posed => {
+                    let rotation = lanes.rotation.each_ref().map(|w| load(w));
+                    let translation = lanes.translation.each_ref().map(|w| load(w));
+                    transform(&rotation, &translation, body)
+                }
+            };
+            let params = lanes.params.each_ref().map(|w| load(w));
+            let s = match slot.kind {
+                Kind::Superquadric(e) => {
+                    superquadric(&local, &[params[0], params[1], params[2]], e)
+                }
+                Kind::Cone => cone(&local, &params),
+            };
+            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s, here);
+            here = _mm512_mask_blend_pd(better, here, s);
+            let code = _mm512_add_pd(point_code, _mm512_set1_pd(slot_index as f64));
+            here_code = _mm512_mask_blend_pd(better, here_code, code);
+        }
+        (here, here_code)
+    }
+
+    /// (min S, code) for any batch, one obstacle per lane.
     #[target_feature(enable = "avx512f")]
     #[inline]
     pub(super) fn general(
@@ -438,7 +516,6 @@ mod avx512 {
         c: &[__m512d; 3],
         points: &[Vector3<f64>],
     ) -> (__m512d, __m512d) {
-        let lt = |a, b| _mm512_cmp_pd_mask::<_CMP_LT_OQ>(a, b);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for (index, p) in points.iter().enumerate() {
@@ -448,38 +525,49 @@ mod avx512 {
                 _mm512_set1_pd(p.z),
             ];
             let body = transform(r, c, &x);
-            let mut here = _mm512_set1_pd(f64::INFINITY);
-            let mut here_code = _mm512_setzero_pd();
-            for (slot_index, (slot, lanes)) in batch.slots.iter().enumerate() {
-                let local = match slot.placement {
-                    Placement::Origin => body,
-                    Placement::Translated => {
-                        let t = lanes.translation.each_ref().map(|w| load(w));
-                        [0, 1, 2].map(|a| _mm512_sub_pd(body[a], t[a]))
-                    }
-                    Placement::Posed => {
-                        let rotation = lanes.rotation.each_ref().map(|w| load(w));
-                        let translation = lanes.translation.each_ref().map(|w| load(w));
-                        transform(&rotation, &translation, &body)
-                    }
-                };
-                let params = lanes.params.each_ref().map(|w| load(w));
-                let s = match slot.kind {
-                    Kind::Superquadric(e) => {
-                        superquadric(&local, &[params[0], params[1], params[2]], e)
-                    }
-                    Kind::Cone => cone(&local, &params),
-                };
-                let better = lt(s, here);
-                here = _mm512_mask_blend_pd(better, here, s);
-                let code = _mm512_set1_pd(encode(index, slot_index));
-                here_code = _mm512_mask_blend_pd(better, here_code, code);
-            }
-            let better = lt(here, best);
+            let (here, here_code) = slots_min(batch, &body, _mm512_set1_pd(encode(index, 0)));
+            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, best);
             best = _mm512_mask_blend_pd(better, best, here);
             best_code = _mm512_mask_blend_pd(better, best_code, here_code);
         }
         (best, best_code)
+    }
+
+    /// (min S, code) of one obstacle (every lane of `batch` holds it), eight points per lane
+    /// group: `chunks` are the points, lane-wise, the last one padded by repeating its last point.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn point_major(
+        batch: &Batch,
+        r: &[__m512d; 9],
+        c: &[__m512d; 3],
+        chunks: &[[Wide; 3]],
+    ) -> (f64, f64) {
+        let lane_points = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
+        let mut best = _mm512_set1_pd(f64::INFINITY);
+        let mut best_code = _mm512_setzero_pd();
+        for (index, chunk) in chunks.iter().enumerate() {
+            let x = chunk.each_ref().map(|w| load(w));
+            let body = transform(r, c, &x);
+            let first = _mm512_set1_pd((index * WIDTH) as f64);
+            let point_code = _mm512_mul_pd(
+                _mm512_add_pd(first, lane_points),
+                _mm512_set1_pd(super::PRIMITIVE_CODES),
+            );
+            let (here, here_code) = slots_min(batch, &body, point_code);
+            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, best);
+            best = _mm512_mask_blend_pd(better, best, here);
+            best_code = _mm512_mask_blend_pd(better, best_code, here_code);
+        }
+        // Across lanes: the least value, ties to the least code (first point, then primitive).
+        let (value, code) = (store(best), store(best_code));
+        let mut out = (value[0], code[0]);
+        for l in 1..WIDTH {
+            if value[l] < out.0 || (value[l] == out.0 && code[l] < out.1) {
+                out = (value[l], code[l]);
+            }
+        }
+        out
     }
 }
 
@@ -503,6 +591,21 @@ fn decode(value: f64, code: f64) -> MinValue {
         point: (code >> 20) as usize,
         primitive: (code & 0xf_ffff) as usize,
     }
+}
+
+/// [`avx512::point_major`] with the pose of the batch's obstacle.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn point_major_avx512(
+    batch: &Batch,
+    poses: &[Isometry3<f64>],
+    chunks: &[[Wide; 3]],
+) -> (f64, f64) {
+    use avx512::*;
+    let (q, c) = gather_poses(batch, poses);
+    let r = rotation(&q.each_ref().map(|w| load(w)));
+    let c = c.each_ref().map(|w| load(w));
+    point_major(batch, &r, &c, chunks)
 }
 
 /// The batch's quaternions (i, j, k, w) and translations, lane-wise.

@@ -1,12 +1,14 @@
 //! The 6×6 symmetric positive-definite algebra of the step: A = JJᵀ (+ μ²I).
 //!
 //! ```text
-//! A = L·Lᵀ (Cholesky),   A⁻¹ = L⁻ᵀ·L⁻¹,   J⁺·y = Jᵀ·(A⁻¹·y)
+//! A = L·Lᵀ (Cholesky),   A⁻¹ = L⁻ᵀ·L⁻¹,   J⁺·y = Jᵀ·(L⁻ᵀ·(L⁻¹·y)),   tr(A⁻¹) = ‖L⁻¹‖²_F
 //! λ_min(A) = 1 / λ_max(A⁻¹)   by power iteration on A⁻² with the Rayleigh quotient
 //! ```
 //!
-//! The explicit inverse turns every later use into a matrix–vector product (no sequential
-//! triangular solves), and power iteration on it costs one such product per iteration. The
+//! The explicit factor L⁻¹ turns every solve into two triangular matrix–vector products (no
+//! sequential substitutions) and gives tr(A⁻¹) for the σ_min bound of the step; the full A⁻¹ is
+//! formed only when σ_min itself is wanted, and power iteration on it costs one product per
+//! iteration. The
 //! iteration starts from the previous call's eigenvector (a control loop moves little between
 //! ticks, so 2–3 iterations suffice there) and stops when the Rayleigh quotient changes by less
 //! than 1e-13 relative (or after 250 iterations of A⁻², when the two smallest eigenvalues nearly coincide
@@ -17,8 +19,9 @@
 
 pub(super) type M6 = [[f64; 6]; 6];
 
-/// A⁻¹ through the Cholesky factor, or `None` when A is not positive definite to rounding.
-pub(super) fn inverse(a: &M6) -> Option<M6> {
+/// L⁻¹ of the Cholesky factor A = L·Lᵀ (lower triangular), or `None` when A is not positive
+/// definite to rounding.
+pub(super) fn inverse_factor(a: &M6) -> Option<M6> {
     let mut l = [[0.0; 6]; 6];
     let mut inv_diag = [0.0; 6];
     for j in 0..6 {
@@ -52,7 +55,44 @@ pub(super) fn inverse(a: &M6) -> Option<M6> {
             li[i][c] = s * inv_diag[i];
         }
     }
-    // A⁻¹ = L⁻ᵀ·L⁻¹ (symmetric).
+    Some(li)
+}
+
+/// A⁻¹·y = L⁻ᵀ·(L⁻¹·y) from `li` = L⁻¹.
+#[inline]
+pub(super) fn solve(li: &M6, y: &[f64; 6]) -> [f64; 6] {
+    let mut u = [0.0; 6];
+    for i in 0..6 {
+        let mut s = 0.0;
+        for k in 0..=i {
+            s += li[i][k] * y[k];
+        }
+        u[i] = s;
+    }
+    let mut x = [0.0; 6];
+    for i in 0..6 {
+        let mut s = 0.0;
+        for k in i..6 {
+            s += li[k][i] * u[k];
+        }
+        x[i] = s;
+    }
+    x
+}
+
+/// tr(A⁻¹) = ‖L⁻¹‖²_F from `li` = L⁻¹.
+pub(super) fn trace_of_inverse(li: &M6) -> f64 {
+    let mut t = 0.0;
+    for i in 0..6 {
+        for k in 0..=i {
+            t += li[i][k] * li[i][k];
+        }
+    }
+    t
+}
+
+/// A⁻¹ = L⁻ᵀ·L⁻¹ (symmetric) from `li` = L⁻¹.
+pub(super) fn inverse_from_factor(li: &M6) -> M6 {
     let mut b = [[0.0; 6]; 6];
     for i in 0..6 {
         for j in 0..=i {
@@ -64,7 +104,13 @@ pub(super) fn inverse(a: &M6) -> Option<M6> {
             b[j][i] = s;
         }
     }
-    Some(b)
+    b
+}
+
+/// A⁻¹ through the Cholesky factor, or `None` when A is not positive definite to rounding.
+#[cfg(test)]
+pub(super) fn inverse(a: &M6) -> Option<M6> {
+    inverse_factor(a).map(|li| inverse_from_factor(&li))
 }
 
 /// B·x.

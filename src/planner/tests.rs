@@ -106,8 +106,9 @@ proptest! {
         let (shapes, poses) = scene();
         let mut planner = Planner::new();
         let settings = PlannerSettings { avoidance: false, ..PlannerSettings::default() };
-        let r = planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
-        prop_assume!(r.sigma_min > settings.singularity.sigma_threshold);
+        planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
+        prop_assume!(planner.sigma_min() > settings.singularity.sigma_threshold);
+        let r = planner.report();
         prop_assert_eq!(r.k, 0.0);
         prop_assert!((r.jacobian * r.qdot - xdot).norm() < 1e-10);
     }
@@ -122,8 +123,9 @@ proptest! {
         poses[1] = Isometry3::from_parts(Translation3::from(elbow + Vector3::new(0.0, 0.0, 0.9)), UnitQuaternion::identity());
         let mut planner = Planner::new();
         let settings = PlannerSettings::default();
-        let r = planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
-        prop_assume!(r.sigma_min > settings.singularity.sigma_threshold);
+        planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
+        prop_assume!(planner.sigma_min() > settings.singularity.sigma_threshold);
+        let r = planner.report();
         prop_assert!(r.k > 0.0);
         prop_assert!((r.jacobian * r.qdot - xdot).norm() < 1e-10);
     }
@@ -247,7 +249,7 @@ fn near_a_singularity_damping_engages_and_rates_stay_finite() {
     let xdot = Vector6::new(0.05, 0.05, 0.0, 0.0, 0.0, 0.1);
     // Shoulder and wrist aligned (q2 = q6 = 0) with the elbow straight: a singular stretch.
     for q in [[0.0; 7], [0.0, 1e-7, 0.0, 0.0, 0.0, 1e-7, 0.0]] {
-        let r = planner.step(
+        planner.step(
             &arm,
             &SVector::from(q),
             &[],
@@ -255,7 +257,8 @@ fn near_a_singularity_damping_engages_and_rates_stay_finite() {
             &xdot,
             &PlannerSettings::default(),
         );
-        assert!(r.sigma_min < 0.02);
+        assert!(planner.sigma_min() < 0.02);
+        let r = planner.report();
         assert!(r.damping > 0.0);
         assert!(r.qdot.iter().all(|v| v.is_finite()));
         assert!(

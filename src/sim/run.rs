@@ -616,7 +616,7 @@ impl Simulation {
         let assessment = self.supervisor.assess(&self.threats, &self.safety, dt);
 
         // 4. Plan, with the task scaled by the supervisor; then bound the accelerations.
-        let report = self.planner.step_moving_base(
+        self.planner.step_moving_base(
             &self.arm,
             &self.q,
             &self.shapes,
@@ -626,6 +626,8 @@ impl Simulation {
             assessment.task_scale,
             floating.as_ref().map(|f| &f.2),
         );
+        let sigma_min = self.planner.sigma_min();
+        let report = self.planner.report();
         let mut qdot = safety::limit_acceleration(
             &report.qdot,
             &self.qdot_prev,
@@ -643,7 +645,7 @@ impl Simulation {
         f.q = self.q.into();
         f.qdot = qdot.into();
         f.k = if report.k.is_finite() { report.k } else { 0.0 };
-        f.sigma_min = finite_or(report.sigma_min, 0.0);
+        f.sigma_min = finite_or(sigma_min, 0.0);
         f.damping = finite_or(report.damping, 0.0);
         f.rate_scale = finite_or(report.rate_scale, 1.0);
         f.d_min = report.d_hat_min.map(|d| finite_or(d, f64::MAX));
