@@ -107,12 +107,6 @@ pub(super) fn inverse_from_factor(li: &M6) -> M6 {
     b
 }
 
-/// A⁻¹ through the Cholesky factor, or `None` when A is not positive definite to rounding.
-#[cfg(test)]
-pub(super) fn inverse(a: &M6) -> Option<M6> {
-    inverse_factor(a).map(|li| inverse_from_factor(&li))
-}
-
 /// B·x.
 #[inline(always)]
 pub(super) fn mul(b: &M6, x: &[f64; 6]) -> [f64; 6] {
