@@ -378,8 +378,16 @@ impl<const N: usize> Arm<N> {
 
     /// Forward kinematics of every frame.
     pub fn frames(&self, q: &SVector<f64, N>) -> Frames<N> {
-        let mut rotations = [Matrix3::identity(); N];
-        let mut origins = [Vector3::zeros(); N];
+        let mut frames = Frames {
+            rotations: [Matrix3::identity(); N],
+            origins: [Vector3::zeros(); N],
+        };
+        self.frames_into(q, &mut frames);
+        frames
+    }
+
+    /// [`Arm::frames`] written into `out` (no copy of the result in a hot loop).
+    pub fn frames_into(&self, q: &SVector<f64, N>, out: &mut Frames<N>) {
         let mut r = Matrix3::identity();
         let mut o = Vector3::zeros();
         for i in 0..N {
@@ -391,23 +399,27 @@ impl<const N: usize> Arm<N> {
             let a_pos = Vector3::new(row.a * ct, row.a * st, row.d);
             o += r * a_pos;
             r *= a_rot;
-            rotations[i] = r;
-            origins[i] = o;
+            out.rotations[i] = r;
+            out.origins[i] = o;
         }
-        Frames { rotations, origins }
     }
 
     /// The 6×n tool Jacobian [v; ω] in the base frame.
     pub fn jacobian(&self, frames: &Frames<N>) -> Jacobian<N> {
-        let tip = frames.tool_position();
         let mut j = Jacobian::<N>::zeros();
+        self.jacobian_into(frames, &mut j);
+        j
+    }
+
+    /// [`Arm::jacobian`] written into `out`.
+    pub fn jacobian_into(&self, frames: &Frames<N>, out: &mut Jacobian<N>) {
+        let tip = frames.tool_position();
         for c in 0..N {
             let z = frames.z(c);
             let lin = z.cross(&(tip - frames.origin(c)));
-            j.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
-            j.fixed_view_mut::<3, 1>(3, c).copy_from(&z);
+            out.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
+            out.fixed_view_mut::<3, 1>(3, c).copy_from(&z);
         }
-        j
     }
 
     /// Position of anchor `i` in the base frame.

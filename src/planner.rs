@@ -328,134 +328,118 @@ fn objective_gradient_moving<const N: usize>(
     with_base_motion(grad, key_point, &grad_base, Some(m))
 }
 
-/// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ with the μ it was built with.
-struct PseudoInverse<'a, const N: usize> {
-    jacobian: &'a Jacobian<N>,
-    /// JJᵀ + μ²I.
-    normal: spd::M6,
-    /// L⁻¹ of its Cholesky factor.
-    factor: spd::M6,
-    damping: f64,
-}
-
-impl<const N: usize> PseudoInverse<'_, N> {
-    /// J⁺·y = Jᵀ(JJᵀ + μ²I)⁻¹·y, with one step of iterative refinement on the 6×6 solve (it
-    /// brings the explicit factor back to the accuracy of substitutions near singularities).
-    fn apply(&self, y: &Vector6<f64>) -> SVector<f64, N> {
-        let y = [y[0], y[1], y[2], y[3], y[4], y[5]];
-        let mut w = spd::solve(&self.factor, &y);
-        let aw = spd::mul(&self.normal, &w);
-        let residual: [f64; 6] = std::array::from_fn(|i| y[i] - aw[i]);
-        let correction = spd::solve(&self.factor, &residual);
-        w.iter_mut().zip(correction).for_each(|(wi, ci)| *wi += ci);
-        self.jacobian.tr_mul(&Vector6::from(w))
-    }
-}
-
-/// σ_min of J, found only when asked: 1/√λ_max((JJᵀ)⁻¹), by power iteration warm-started from
-/// the previous eigenvector (a control loop needs 2–3 iterations).
+/// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹, rebuilt in place every step ([`Solver::build`]), with σ_min of J on
+/// demand: 1/√λ_max((JJᵀ)⁻¹), by power iteration warm-started from the previous eigenvector (a
+/// control loop needs 2–3 iterations).
 #[derive(Debug, Clone)]
-struct SigmaMin {
-    /// L⁻¹ of JJᵀ = L·Lᵀ for the last J, `None` when JJᵀ is singular to rounding (σ_min = 0).
-    factor: Option<spd::M6>,
+struct Solver {
+    /// JJᵀ.
+    normal: spd::M6,
+    /// L⁻¹ of JJᵀ = L·Lᵀ; meaningless when `singular`.
+    factor: spd::M6,
+    /// JJᵀ is not positive definite to rounding (σ_min = 0).
+    singular: bool,
+    /// JJᵀ + μ²I and its L⁻¹, used when `damping` > 0.
+    damped_normal: spd::M6,
+    damped_factor: spd::M6,
+    /// μ used in J⁺ (0 = the exact pseudo-inverse).
+    damping: f64,
     /// σ_min of the last J once computed.
-    value: Option<f64>,
-    /// Eigenvector of (JJᵀ)⁻¹ of the last computation.
+    sigma: Option<f64>,
+    /// Eigenvector of (JJᵀ)⁻¹ of the last σ_min computation.
     vector: [f64; 6],
 }
 
-impl Default for SigmaMin {
+impl Default for Solver {
     fn default() -> Self {
         Self {
-            factor: None,
-            value: None,
+            normal: [[0.0; 6]; 6],
+            factor: [[0.0; 6]; 6],
+            singular: true,
+            damped_normal: [[0.0; 6]; 6],
+            damped_factor: [[0.0; 6]; 6],
+            damping: 0.0,
+            sigma: None,
             vector: SIGMA_START,
         }
     }
 }
 
-impl SigmaMin {
-    fn get(&mut self) -> f64 {
-        if let Some(v) = self.value {
+impl Solver {
+    /// Builds J⁺ of `jacobian` per [`Singularity`].
+    ///
+    /// σ_min is needed only to choose the damping, and rarely even then: λ_max((JJᵀ)⁻¹) ≤
+    /// tr((JJᵀ)⁻¹) gives σ_min ≥ 1/√tr((JJᵀ)⁻¹), so whenever that bound clears ε the exact
+    /// pseudo-inverse is chosen without it (as it always is with ε = 0).
+    fn build<const N: usize>(&mut self, jacobian: &Jacobian<N>, singularity: &Singularity) {
+        let jjt: SMatrix<f64, 6, 6> = jacobian * jacobian.transpose();
+        for i in 0..6 {
+            for j in 0..6 {
+                self.normal[i][j] = jjt[(i, j)];
+            }
+        }
+        self.sigma = None;
+        self.damping = 0.0;
+        self.singular = !spd::inverse_factor(&self.normal, &mut self.factor);
+        let epsilon = singularity.sigma_threshold;
+        let mu = if self.singular {
+            // σ_min = 0: full damping (at least a tiny one).
+            singularity.max_damping.max(1e-9)
+        } else {
+            let clear =
+                epsilon <= 0.0 || spd::trace_of_inverse(&self.factor) * epsilon * epsilon <= 1.0;
+            if clear || self.sigma_min() >= epsilon {
+                return;
+            }
+            let ratio = self.sigma_min() / epsilon;
+            singularity.max_damping * (1.0 - ratio * ratio).max(0.0).sqrt()
+        };
+        self.damped_normal = self.normal;
+        for i in 0..6 {
+            self.damped_normal[i][i] += mu * mu;
+        }
+        if spd::inverse_factor(&self.damped_normal, &mut self.damped_factor) {
+            self.damping = mu;
+        } else if self.singular {
+            // Not even the damped matrix factors (non-finite J): J⁺ = Jᵀ.
+            self.damped_factor =
+                std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+            self.damping = mu;
+        }
+    }
+
+    /// J⁺·y = Jᵀ(JJᵀ + μ²I)⁻¹·y, with one step of iterative refinement on the 6×6 solve (it
+    /// brings the explicit factor back to the accuracy of substitutions near singularities).
+    fn apply<const N: usize>(&self, jacobian: &Jacobian<N>, y: &Vector6<f64>) -> SVector<f64, N> {
+        let (normal, factor) = if self.damping > 0.0 {
+            (&self.damped_normal, &self.damped_factor)
+        } else {
+            (&self.normal, &self.factor)
+        };
+        let y = [y[0], y[1], y[2], y[3], y[4], y[5]];
+        let mut w = spd::solve(factor, &y);
+        let aw = spd::mul(normal, &w);
+        let residual: [f64; 6] = std::array::from_fn(|i| y[i] - aw[i]);
+        let correction = spd::solve(factor, &residual);
+        w.iter_mut().zip(correction).for_each(|(wi, ci)| *wi += ci);
+        jacobian.tr_mul(&Vector6::from(w))
+    }
+
+    /// σ_min of the J of the last [`Solver::build`].
+    fn sigma_min(&mut self) -> f64 {
+        if let Some(v) = self.sigma {
             return v;
         }
-        let v = match &self.factor {
-            Some(factor) => {
-                let inverse = spd::inverse_from_factor(factor);
-                (1.0 / spd::largest_eigenvalue(&inverse, &mut self.vector))
-                    .max(0.0)
-                    .sqrt()
-            }
-            None => 0.0,
+        let v = if self.singular {
+            0.0
+        } else {
+            let inverse = spd::inverse_from_factor(&self.factor);
+            (1.0 / spd::largest_eigenvalue(&inverse, &mut self.vector))
+                .max(0.0)
+                .sqrt()
         };
-        self.value = Some(v);
+        self.sigma = Some(v);
         v
-    }
-}
-
-/// Builds J⁺ per [`Singularity`], leaving in `sigma` what σ_min needs.
-///
-/// σ_min is needed only to choose the damping, and rarely even then: λ_max((JJᵀ)⁻¹) ≤
-/// tr((JJᵀ)⁻¹) gives σ_min ≥ 1/√tr((JJᵀ)⁻¹), so whenever that bound clears ε the exact
-/// pseudo-inverse is chosen without it (as it always is with ε = 0).
-fn pseudo_inverse<'a, const N: usize>(
-    jacobian: &'a Jacobian<N>,
-    singularity: &Singularity,
-    sigma: &mut SigmaMin,
-) -> PseudoInverse<'a, N> {
-    let jjt: SMatrix<f64, 6, 6> = jacobian * jacobian.transpose();
-    let damped = |mu2: f64| -> spd::M6 {
-        std::array::from_fn(|i| {
-            std::array::from_fn(|j| jjt[(i, j)] + if i == j { mu2 } else { 0.0 })
-        })
-    };
-    let identity: spd::M6 =
-        std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
-    let normal = damped(0.0);
-    sigma.value = None;
-    sigma.factor = spd::inverse_factor(&normal);
-    match sigma.factor {
-        Some(factor) => {
-            let epsilon = singularity.sigma_threshold;
-            let clear = epsilon <= 0.0 || spd::trace_of_inverse(&factor) * epsilon * epsilon <= 1.0;
-            if clear || sigma.get() >= epsilon {
-                return PseudoInverse {
-                    jacobian,
-                    normal,
-                    factor,
-                    damping: 0.0,
-                };
-            }
-            let ratio = sigma.get() / epsilon;
-            let mu = singularity.max_damping * (1.0 - ratio * ratio).max(0.0).sqrt();
-            let normal_damped = damped(mu * mu);
-            match spd::inverse_factor(&normal_damped) {
-                Some(factor) => PseudoInverse {
-                    jacobian,
-                    normal: normal_damped,
-                    factor,
-                    damping: mu,
-                },
-                None => PseudoInverse {
-                    jacobian,
-                    normal,
-                    factor,
-                    damping: 0.0,
-                },
-            }
-        }
-        None => {
-            // JJᵀ is singular to rounding: σ_min = 0, full damping (at least a tiny one).
-            let mu = singularity.max_damping.max(1e-9);
-            let normal = damped(mu * mu);
-            let factor = spd::inverse_factor(&normal).unwrap_or(identity);
-            PseudoInverse {
-                jacobian,
-                normal,
-                factor,
-                damping: mu,
-            }
-        }
     }
 }
 
@@ -496,7 +480,7 @@ fn with_base_motion<const N: usize>(
 #[derive(Debug, Clone)]
 pub struct Planner<const N: usize> {
     report: StepReport<N>,
-    sigma: SigmaMin,
+    solver: Solver,
     points: PointsSoa,
     batches: Batches,
 }
@@ -505,7 +489,7 @@ impl<const N: usize> Default for Planner<N> {
     fn default() -> Self {
         Self {
             report: StepReport::default(),
-            sigma: SigmaMin::default(),
+            solver: Solver::default(),
             points: PointsSoa::default(),
             batches: Batches::default(),
         }
@@ -526,7 +510,7 @@ impl<const N: usize> Planner<N> {
     /// σ_min of the last step's J (0 if JJᵀ was singular to rounding; 0 before any step).
     /// Computed on the first call after a step, unless the step needed it to choose the damping.
     pub fn sigma_min(&mut self) -> f64 {
-        self.sigma.get()
+        self.solver.sigma_min()
     }
 
     /// One step [34]: joint rates that realise `xdot_e` ([v; ω] of the tool, base frame) while the
@@ -597,11 +581,11 @@ impl<const N: usize> Planner<N> {
             0.0
         };
         let report = &mut self.report;
-        report.frames = arm.frames(q);
-        report.jacobian = match moving {
-            Some(m) => m.jacobian,
-            None => arm.jacobian(&report.frames),
-        };
+        arm.frames_into(q, &mut report.frames);
+        match moving {
+            Some(m) => report.jacobian = m.jacobian,
+            None => arm.jacobian_into(&report.frames, &mut report.jacobian),
+        }
         arm.key_point_positions(&report.frames, &mut report.key_points);
         self.points.fill(&report.key_points);
         pseudo_distances(
@@ -667,14 +651,18 @@ impl<const N: usize> Planner<N> {
             report.k = 0.0;
         }
 
-        let pinv = pseudo_inverse(&report.jacobian, &settings.singularity, &mut self.sigma);
-        report.damping = pinv.damping;
+        let solver = &mut self.solver;
+        solver.build(&report.jacobian, &settings.singularity);
+        report.damping = solver.damping;
         report.task_scale = alpha;
         let drive = report.null_drive;
         let qdot = if drive.iter().all(|x| *x == 0.0) {
-            pinv.apply(&(xdot_e * alpha))
+            solver.apply(&report.jacobian, &(xdot_e * alpha))
         } else {
-            pinv.apply(&((xdot_e - report.jacobian * drive) * alpha)) + drive
+            solver.apply(
+                &report.jacobian,
+                &((xdot_e - report.jacobian * drive) * alpha),
+            ) + drive
         };
         report.qdot_unlimited = qdot;
         report.rate_scale = rate_scale(&qdot, settings.joint_rate_limits.as_ref());
@@ -865,8 +853,9 @@ pub fn null_space_projection<const N: usize>(
     jacobian: &Jacobian<N>,
     v: &SVector<f64, N>,
 ) -> SVector<f64, N> {
-    let pinv = pseudo_inverse(jacobian, &Singularity::EXACT, &mut SigmaMin::default());
-    v - pinv.apply(&(jacobian * v))
+    let mut solver = Solver::default();
+    solver.build(jacobian, &Singularity::EXACT);
+    v - solver.apply(jacobian, &(jacobian * v))
 }
 
 /// J⁺·y with the settings' singularity handling, and the (σ_min, μ) used.
@@ -875,10 +864,10 @@ pub fn pseudo_inverse_apply<const N: usize>(
     y: &Vector6<f64>,
     singularity: &Singularity,
 ) -> (SVector<f64, N>, f64, f64) {
-    let mut sigma = SigmaMin::default();
-    let pinv = pseudo_inverse(jacobian, singularity, &mut sigma);
-    let (qdot, damping) = (pinv.apply(y), pinv.damping);
-    (qdot, sigma.get(), damping)
+    let mut solver = Solver::default();
+    solver.build(jacobian, singularity);
+    let (qdot, damping) = (solver.apply(jacobian, y), solver.damping);
+    (qdot, solver.sigma_min(), damping)
 }
 
 #[cfg(test)]

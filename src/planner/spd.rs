@@ -19,9 +19,10 @@
 
 pub(super) type M6 = [[f64; 6]; 6];
 
-/// L⁻¹ of the Cholesky factor A = L·Lᵀ (lower triangular), or `None` when A is not positive
-/// definite to rounding.
-pub(super) fn inverse_factor(a: &M6) -> Option<M6> {
+/// L⁻¹ of the Cholesky factor A = L·Lᵀ into the lower triangle of `li` (the upper one is left
+/// as it was: nothing here reads it); false (and `li` unusable) when A is not positive definite
+/// to rounding.
+pub(super) fn inverse_factor(a: &M6, li: &mut M6) -> bool {
     let mut l = [[0.0; 6]; 6];
     let mut inv_diag = [0.0; 6];
     for j in 0..6 {
@@ -30,7 +31,7 @@ pub(super) fn inverse_factor(a: &M6) -> Option<M6> {
             d -= l[j][k] * l[j][k];
         }
         if !(d > 0.0 && d.is_finite()) {
-            return None;
+            return false;
         }
         let d = d.sqrt();
         l[j][j] = d;
@@ -43,8 +44,7 @@ pub(super) fn inverse_factor(a: &M6) -> Option<M6> {
             l[i][j] = s * inv_diag[j];
         }
     }
-    // L⁻¹ (lower triangular), column by column.
-    let mut li = [[0.0; 6]; 6];
+    // L⁻¹ (lower triangular), column by column; the strict upper triangle is never read.
     for c in 0..6 {
         li[c][c] = inv_diag[c];
         for i in c + 1..6 {
@@ -55,7 +55,7 @@ pub(super) fn inverse_factor(a: &M6) -> Option<M6> {
             li[i][c] = s * inv_diag[i];
         }
     }
-    Some(li)
+    true
 }
 
 /// A⁻¹·y = L⁻ᵀ·(L⁻¹·y) from `li` = L⁻¹.
