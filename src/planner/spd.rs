@@ -22,37 +22,48 @@ pub(super) type M6 = [[f64; 6]; 6];
 /// L⁻¹ of the Cholesky factor A = L·Lᵀ into the lower triangle of `li` (the upper one is left
 /// as it was: nothing here reads it); false (and `li` unusable) when A is not positive definite
 /// to rounding.
+///
+/// Computed as A = U·D·Uᵀ (U unit lower triangular), so that only one division per column lies
+/// on the sequential path; L⁻¹ = D^(−1/2)·U⁻¹ then takes the six square roots at once.
 pub(super) fn inverse_factor(a: &M6, li: &mut M6) -> bool {
-    let mut l = [[0.0; 6]; 6];
-    let mut inv_diag = [0.0; 6];
+    // u[i][j] (i > j) of U, and ud[i][j] = u[i][j]·d[j].
+    let mut u = [[0.0; 6]; 6];
+    let mut ud = [[0.0; 6]; 6];
+    let mut d = [0.0; 6];
     for j in 0..6 {
-        let mut d = a[j][j];
+        let mut dj = a[j][j];
         for k in 0..j {
-            d -= l[j][k] * l[j][k];
+            dj -= u[j][k] * ud[j][k];
         }
-        if !(d > 0.0 && d.is_finite()) {
+        if !(dj > 0.0 && dj.is_finite()) {
             return false;
         }
-        let d = d.sqrt();
-        l[j][j] = d;
-        inv_diag[j] = 1.0 / d;
+        d[j] = dj;
+        let inv = 1.0 / dj;
         for i in j + 1..6 {
             let mut s = a[i][j];
             for k in 0..j {
-                s -= l[i][k] * l[j][k];
+                s -= u[i][k] * ud[j][k];
             }
-            l[i][j] = s * inv_diag[j];
+            ud[i][j] = s;
+            u[i][j] = s * inv;
         }
     }
-    // L⁻¹ (lower triangular), column by column; the strict upper triangle is never read.
+    // U⁻¹ (unit lower triangular), column by column, then row i scaled by 1/√dᵢ.
     for c in 0..6 {
-        li[c][c] = inv_diag[c];
+        li[c][c] = 1.0;
         for i in c + 1..6 {
             let mut s = 0.0;
             for k in c..i {
-                s -= l[i][k] * li[k][c];
+                s -= u[i][k] * li[k][c];
             }
-            li[i][c] = s * inv_diag[i];
+            li[i][c] = s;
+        }
+    }
+    for i in 0..6 {
+        let scale = 1.0 / d[i].sqrt();
+        for c in 0..=i {
+            li[i][c] *= scale;
         }
     }
     true
