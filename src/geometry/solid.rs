@@ -476,6 +476,39 @@ pub fn clearance_lower_bound(
     solid: &Solid,
     pose_world_solid: &Isometry3<f64>,
 ) -> f64 {
+    clearance_lower_bound_within(
+        a,
+        b,
+        radius,
+        solid,
+        solid.bounding_radius(),
+        pose_world_solid,
+    )
+}
+
+/// [`clearance_lower_bound`] with the solid's [`Solid::bounding_radius`] given (a broad phase
+/// that runs every tick keeps it beside the solid).
+pub fn clearance_lower_bound_within(
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    radius: f64,
+    solid: &Solid,
+    bounding_radius: f64,
+    pose_world_solid: &Isometry3<f64>,
+) -> f64 {
+    let ball = ball_lower_bound(a, b, radius, bounding_radius, pose_world_solid);
+    tighten_lower_bound(a, b, radius, solid, pose_world_solid, ball)
+}
+
+/// The bounding-ball part of [`clearance_lower_bound`]: |c − p| − radius − `bounding_radius`
+/// (the cheap first test of a broad phase).
+pub fn ball_lower_bound(
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    radius: f64,
+    bounding_radius: f64,
+    pose_world_solid: &Isometry3<f64>,
+) -> f64 {
     let radius = if radius > 0.0 { radius } else { 0.0 };
     let p_world_centre = Point3::from(pose_world_solid.translation.vector);
     let centre_distance = |scale: f64| -> f64 {
@@ -506,9 +539,21 @@ pub fn clearance_lower_bound(
             distance = centre_distance(2f64.powi(-exponent));
         }
     }
-    let sphere_bound = distance - radius - solid.bounding_radius();
-    // Cylinders and frusta sit inside the capsule around their axis with their largest radius: the
-    // segment–segment distance to that axis gives a much tighter bound beside them.
+    distance - radius - bounding_radius
+}
+
+/// `bound` ([`ball_lower_bound`]) tightened where the solid has an axis: cylinders and frusta
+/// sit inside the capsule around their axis with their largest radius, and the segment–segment
+/// distance to that axis is a much tighter bound beside them.
+pub fn tighten_lower_bound(
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    radius: f64,
+    solid: &Solid,
+    pose_world_solid: &Isometry3<f64>,
+    bound: f64,
+) -> f64 {
+    let radius = if radius > 0.0 { radius } else { 0.0 };
     let axis = match solid {
         Solid::Cylinder {
             radius: r,
@@ -522,15 +567,13 @@ pub fn clearance_lower_bound(
         _ => None,
     };
     match axis {
-        Some((axis_radius, half_height))
-            if sphere_bound.is_finite() && sphere_bound.abs() < 1e100 =>
-        {
+        Some((axis_radius, half_height)) if bound.is_finite() && bound.abs() < 1e100 => {
             let z = pose_world_solid.rotation * Vector3::z() * half_height.max(0.0);
-            let centre = p_world_centre.coords;
+            let centre = pose_world_solid.translation.vector;
             let d = distance_segment_segment(&a.coords, &b.coords, &(centre - z), &(centre + z));
-            sphere_bound.max(d - radius - axis_radius.max(0.0))
+            bound.max(d - radius - axis_radius.max(0.0))
         }
-        _ => sphere_bound,
+        _ => bound,
     }
 }
 

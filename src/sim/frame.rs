@@ -22,6 +22,15 @@ macro_rules! shared_name {
             pub fn as_str(&self) -> &str {
                 &self.0
             }
+
+            /// Makes this the same shared name as `other`, without touching the reference
+            /// counts when it already is (the per-tick case).
+            #[inline]
+            pub fn assign(&mut self, other: &Self) {
+                if !Arc::ptr_eq(&self.0, &other.0) {
+                    self.0 = Arc::clone(&other.0);
+                }
+            }
         }
 
         impl From<&str> for $name {
@@ -101,6 +110,29 @@ impl<T> IdMap<T> {
     /// Whether it has no entries.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
+    }
+
+    /// Refills the map in place from `(id, value)` entries: ids are shared names, so an
+    /// unchanged id costs nothing (clearing and pushing would clone and drop every one of them
+    /// on every tick). `assign` writes a value into an existing slot.
+    pub fn refill<'a, V>(
+        &mut self,
+        entries: impl IntoIterator<Item = (&'a ObstacleId, V)>,
+        mut assign: impl FnMut(&mut T, V),
+        new: impl Fn(V) -> T,
+    ) {
+        let mut n = 0;
+        for (id, value) in entries {
+            match self.0.get_mut(n) {
+                Some((k, v)) => {
+                    k.assign(id);
+                    assign(v, value);
+                }
+                None => self.0.push((id.clone(), new(value))),
+            }
+            n += 1;
+        }
+        self.0.truncate(n);
     }
 }
 

@@ -92,7 +92,18 @@ struct ObstacleState {
     spec: ObstacleSpec,
     motion: Motion,
     /// True solids with their pose in the body frame.
-    solids: Vec<(Solid, Pose)>,
+    solids: Vec<PlacedSolid>,
+}
+
+/// A true solid placed in its obstacle's body frame, with its bounding radius (broad phase).
+#[derive(Debug, Clone)]
+pub struct PlacedSolid {
+    /// The solid.
+    pub solid: Solid,
+    /// Its pose in the body frame.
+    pub pose_body_solid: Pose,
+    /// [`Solid::bounding_radius`].
+    pub bounding_radius: f64,
 }
 
 /// The state of a free-floating base.
@@ -371,14 +382,15 @@ impl Simulation {
             .iter()
             .map(|(prim, offset)| {
                 let (solid, z) = prim.true_solid();
-                (
+                PlacedSolid {
+                    bounding_radius: solid.bounding_radius(),
                     solid,
-                    offset
+                    pose_body_solid: offset
                         * Isometry3::from_parts(
                             Translation3::new(0.0, 0.0, z),
                             UnitQuaternion::identity(),
                         ),
-                )
+                }
             })
             .collect();
         let motion = Motion::from_spec(&spec.motion);
@@ -584,10 +596,22 @@ impl Simulation {
                 .push(Point3::from(self.arm.anchor_position(&fk, a)));
         }
         let range = self.planner_spec.clearance_range;
-        self.clearances.clear();
         self.threats.clear();
-        for (o, pose) in self.obstacles.iter().zip(&self.poses_arm) {
-            let c = clearance_obstacle(&self.anchors, &self.link_radii, &o.solids, pose, range);
+        self.clearances.truncate(self.obstacles.len());
+        for (i, (o, pose)) in self.obstacles.iter().zip(&self.poses_arm).enumerate() {
+            // Last tick's winner first (the clearances are overwritten in place).
+            let hint = self
+                .clearances
+                .get(i)
+                .map_or((0, 0), |c| (c.solid, c.segment));
+            let c = clearance_obstacle(
+                &self.anchors,
+                &self.link_radii,
+                &o.solids,
+                pose,
+                range,
+                hint,
+            );
             let twist = o.motion.twist_at(t);
             let twist = if fixed {
                 twist
@@ -611,7 +635,10 @@ impl Simulation {
                 distance: c.distance,
                 closing_speed,
             });
-            self.clearances.push(c);
+            match self.clearances.get_mut(i) {
+                Some(slot) => *slot = c,
+                None => self.clearances.push(c),
+            }
         }
         let assessment = self.supervisor.assess(&self.threats, &self.safety, dt);
 
@@ -649,25 +676,28 @@ impl Simulation {
         f.damping = finite_or(report.damping, 0.0);
         f.rate_scale = finite_or(report.rate_scale, 1.0);
         f.d_min = report.d_hat_min.map(|d| finite_or(d, f64::MAX));
-        f.active = report.active.map(|a| ActivePoint {
-            obstacle: self.obstacles[a.obstacle].id.clone(),
-            key_point: self.key_point_labels[a.point].clone(),
-        });
-        f.d_hat.0.clear();
-        f.d_hat_point.0.clear();
-        f.obstacles.0.clear();
-        for (i, o) in self.obstacles.iter().enumerate() {
-            f.d_hat
-                .0
-                .push((o.id.clone(), finite_or(report.d_hat[i], f64::MAX)));
-            f.d_hat_point.0.push((
-                o.id.clone(),
-                self.key_point_labels[report.closest[i].0].clone(),
-            ));
-            f.obstacles
-                .0
-                .push((o.id.clone(), PoseSpec::from_pose(&self.poses[i])));
+        match (&mut f.active, report.active) {
+            (Some(active), Some(a)) => {
+                active.obstacle.assign(&self.obstacles[a.obstacle].id);
+                active.key_point.assign(&self.key_point_labels[a.point]);
+            }
+            (slot, a) => {
+                *slot = a.map(|a| ActivePoint {
+                    obstacle: self.obstacles[a.obstacle].id.clone(),
+                    key_point: self.key_point_labels[a.point].clone(),
+                })
+            }
         }
+        let ids = || self.obstacles.iter().map(|o| &o.id);
+        let set = |slot: &mut f64, v: f64| *slot = v;
+        let d_hat = report.d_hat.iter().map(|d| finite_or(*d, f64::MAX));
+        f.d_hat.refill(ids().zip(d_hat), set, |v| v);
+        let labels = report.closest.iter().map(|c| &self.key_point_labels[c.0]);
+        f.d_hat_point
+            .refill(ids().zip(labels), Label::assign, Label::clone);
+        let poses = self.poses.iter().map(PoseSpec::from_pose);
+        f.obstacles
+            .refill(ids().zip(poses), |slot, v| *slot = v, |v| v);
         f.ee = PoseSpec::from_pose(&(pose_world_arm * pose_base_ee));
         f.target = PoseSpec::from_pose(&self.target_pose);
         f.ee_error = EeError {
@@ -687,16 +717,12 @@ impl Simulation {
             let w = to_world(*p);
             [w.x, w.y, w.z]
         }));
-        f.clearance.0.clear();
-        f.clearance_link.0.clear();
-        let mut min_clearance: Option<f64> = None;
-        for (o, c) in self.obstacles.iter().zip(&self.clearances) {
-            min_clearance = Some(min_clearance.map_or(c.distance, |m| m.min(c.distance)));
-            f.clearance.0.push((o.id.clone(), c.distance));
-            f.clearance_link
-                .0
-                .push((o.id.clone(), self.link_labels[c.segment].clone()));
-        }
+        let min_clearance = self.clearances.iter().map(|c| c.distance).reduce(f64::min);
+        let distances = self.clearances.iter().map(|c| c.distance);
+        f.clearance.refill(ids().zip(distances), set, |v| v);
+        let links = self.clearances.iter().map(|c| &self.link_labels[c.segment]);
+        f.clearance_link
+            .refill(ids().zip(links), Label::assign, Label::clone);
         let state = safety::classify(assessment.task_scale, report.k, min_clearance);
         let limiting = assessment
             .limiting
@@ -800,6 +826,8 @@ fn finite_or(x: f64, fallback: f64) -> f64 {
 pub struct ObstacleClearance {
     /// Clearance, m (≤ 0 is contact; at or above the range, a broad-phase lower bound).
     pub distance: f64,
+    /// The solid (index in the obstacle's) where it is reached.
+    pub solid: usize,
     /// The link segment where it is reached.
     pub segment: usize,
     /// Closest points (link, solid) in the base frame, when measured exactly.
@@ -808,55 +836,55 @@ pub struct ObstacleClearance {
 
 /// The least clearance between the link capsules (anchors[s]–anchors[s+1], radius radii[s]) and
 /// the solids of one obstacle at `pose_base_body`, and the link segment where it is reached.
-/// Pairs whose lower bound is already above the best found are skipped; pairs whose lower bound
-/// exceeds `range` report that bound instead of an exact distance.
+///
+/// Pairs are tried from `hint` (last tick's winning (solid, segment): motion is continuous, so it
+/// usually wins again and sets a tight best at once), then in order; a pair is measured only if
+/// its bounding-ball bound, and then its axis bound, are below the best found. Pairs whose bound
+/// exceeds `range` report that bound instead of an exact distance. The result is the minimum over
+/// all pairs whatever the order (every skipped pair's distance is at least its bound); on exact
+/// ties the earlier pair tried keeps it.
 pub fn clearance_obstacle(
     anchors: &[Point3<f64>],
     radii: &[f64; 5],
-    solids: &[(Solid, Pose)],
+    solids: &[PlacedSolid],
     pose_base_body: &Pose,
     range: f64,
+    hint: (usize, usize),
 ) -> ObstacleClearance {
-    // Broad phase: every (solid, segment) pair's lower bound, then exact distances in increasing
-    // order of the bound, stopping as soon as the next bound cannot beat the best found.
-    const MAX_PAIRS: usize = 64 * 5;
-    let mut pairs = [(0.0f64, 0u16, 0u8); MAX_PAIRS];
-    let mut count = 0;
-    let segments = anchors.len().saturating_sub(1).min(radii.len());
-    for (j, (solid, pose_body_solid)) in solids.iter().enumerate() {
-        let pose_world_solid = pose_base_body * pose_body_solid;
-        for s in 0..segments {
-            let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
-            let lb = geometry::solid::clearance_lower_bound(a, b, r, solid, &pose_world_solid);
-            if count < MAX_PAIRS && !lb.is_nan() {
-                pairs[count] = (lb, j as u16, s as u8);
-                count += 1;
-            }
-        }
-    }
-    let pairs = &mut pairs[..count];
-    pairs.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
     let mut best = ObstacleClearance {
         distance: f64::INFINITY,
+        solid: 0,
         segment: 0,
         points: None,
     };
-    for &(lb, j, s) in pairs.iter() {
-        if lb >= best.distance {
-            break;
+    let segments = anchors.len().saturating_sub(1).min(radii.len());
+    let hinted = (hint.0 < solids.len() && hint.1 < segments).then_some(hint);
+    let all = (0..solids.len()).flat_map(|j| (0..segments).map(move |s| (j, s)));
+    for (j, s) in hinted.into_iter().chain(all.filter(|p| Some(*p) != hinted)) {
+        let placed = &solids[j];
+        let pose_world_solid = pose_base_body * placed.pose_body_solid;
+        let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
+        let ball =
+            geometry::solid::ball_lower_bound(a, b, r, placed.bounding_radius, &pose_world_solid);
+        if ball.is_nan() || ball >= best.distance {
+            continue;
         }
-        let (s, (solid, pose_body_solid)) = (usize::from(s), &solids[usize::from(j)]);
+        let lb =
+            geometry::solid::tighten_lower_bound(a, b, r, &placed.solid, &pose_world_solid, ball);
+        if lb.is_nan() || lb >= best.distance {
+            continue;
+        }
         let (d, points) = if lb > range {
             (lb, None)
         } else {
-            let pose_world_solid = pose_base_body * pose_body_solid;
-            let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
-            let c = geometry::solid::clearance_capsule_solid(a, b, r, solid, &pose_world_solid);
+            let c =
+                geometry::solid::clearance_capsule_solid(a, b, r, &placed.solid, &pose_world_solid);
             (c.distance, Some((c.point_on_link, c.point_on_solid)))
         };
         if d < best.distance {
             best = ObstacleClearance {
                 distance: d,
+                solid: j,
                 segment: s,
                 points,
             };
