@@ -433,8 +433,7 @@ impl Solver {
         let v = if self.singular {
             0.0
         } else {
-            let inverse = spd::inverse_from_factor(&self.factor);
-            (1.0 / spd::largest_eigenvalue(&inverse, &mut self.vector))
+            (1.0 / spd::largest_eigenvalue_of_inverse(&self.factor, &mut self.vector))
                 .max(0.0)
                 .sqrt()
         };

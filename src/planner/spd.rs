@@ -2,17 +2,16 @@
 //!
 //! ```text
 //! A = L·Lᵀ (Cholesky),   A⁻¹ = L⁻ᵀ·L⁻¹,   J⁺·y = Jᵀ·(L⁻ᵀ·(L⁻¹·y)),   tr(A⁻¹) = ‖L⁻¹‖²_F
-//! λ_min(A) = 1 / λ_max(A⁻¹)   by power iteration on A⁻² with the Rayleigh quotient
+//! λ_min(A) = 1 / λ_max(A⁻¹)   by power iteration on A⁻¹ with the Rayleigh quotient
 //! ```
 //!
 //! The explicit factor L⁻¹ turns every solve into two triangular matrix–vector products (no
-//! sequential substitutions) and gives tr(A⁻¹) for the σ_min bound of the step; the full A⁻¹ is
-//! formed only when σ_min itself is wanted, and power iteration on it costs one product per
-//! iteration. The
-//! iteration starts from the previous call's eigenvector (a control loop moves little between
-//! ticks, so 2–3 iterations suffice there) and stops when the Rayleigh quotient changes by less
-//! than 1e-13 relative (or after 250 iterations of A⁻², when the two smallest eigenvalues nearly coincide
-//! and any vector of their plane is as good).
+//! sequential substitutions) and gives tr(A⁻¹) for the σ_min bound of the step; power iteration
+//! costs one such solve per iteration. The iteration starts from the previous call's eigenvector
+//! (a control loop moves little between ticks: about 8 solves per tick on the paper's 5.2 run) and
+//! stops when the Rayleigh quotient changes by less than 2e-13 relative (or after 500 solves,
+//! when the two smallest eigenvalues of A nearly coincide and any vector of their plane is as
+//! good).
 
 // Index loops mirror the textbook formulas (L[i][k]·L[j][k]); iterators would hide the triangle.
 #![allow(clippy::needless_range_loop)]
@@ -102,22 +101,6 @@ pub(super) fn trace_of_inverse(li: &M6) -> f64 {
     t
 }
 
-/// A⁻¹ = L⁻ᵀ·L⁻¹ (symmetric) from `li` = L⁻¹.
-pub(super) fn inverse_from_factor(li: &M6) -> M6 {
-    let mut b = [[0.0; 6]; 6];
-    for i in 0..6 {
-        for j in 0..=i {
-            let mut s = 0.0;
-            for k in i..6 {
-                s += li[k][i] * li[k][j];
-            }
-            b[i][j] = s;
-            b[j][i] = s;
-        }
-    }
-    b
-}
-
 /// B·x.
 #[inline(always)]
 pub(super) fn mul(b: &M6, x: &[f64; 6]) -> [f64; 6] {
@@ -137,24 +120,12 @@ fn dot(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
 
-/// B·B for a symmetric B (the result is symmetric; 21 entries computed).
-fn square(b: &M6) -> M6 {
-    let mut c = [[0.0; 6]; 6];
-    for i in 0..6 {
-        for j in 0..=i {
-            let v = dot(&b[i], &b[j]);
-            c[i][j] = v;
-            c[j][i] = v;
-        }
-    }
-    c
-}
-
-/// The largest eigenvalue of the SPD matrix `b`, by power iteration from the unit vector `warm`,
-/// which is left holding the eigenvector. The iteration runs on B² (so each product gains the
-/// square of the eigenvalue ratio) and the value is B's Rayleigh quotient at the final vector.
-pub(super) fn largest_eigenvalue(b: &M6, warm: &mut [f64; 6]) -> f64 {
-    let c = square(b);
+/// The largest eigenvalue of A⁻¹ from `li` = L⁻¹ (A = L·Lᵀ), by power iteration from the unit
+/// vector `warm`, which is left holding the eigenvector. Each product is a solve (two triangular
+/// products: no explicit A⁻¹ to form), and the value is the Rayleigh quotient, stopped when it
+/// changes by less than 2e-13 relative (or after 500 products, when the two largest eigenvalues
+/// nearly coincide and any vector of their plane is as good).
+pub(super) fn largest_eigenvalue_of_inverse(li: &M6, warm: &mut [f64; 6]) -> f64 {
     let mut x = *warm;
     let norm = dot(&x, &x).sqrt();
     if !(norm > 0.0 && norm.is_finite()) {
@@ -163,20 +134,21 @@ pub(super) fn largest_eigenvalue(b: &M6, warm: &mut [f64; 6]) -> f64 {
         x.iter_mut().for_each(|v| *v /= norm);
     }
     let mut previous = f64::INFINITY;
-    for _ in 0..250 {
-        let y = mul(&c, &x);
-        // Rayleigh quotient of B² at the unit vector x.
-        let rayleigh = dot(&x, &y);
+    let mut rayleigh = 0.0;
+    for _ in 0..500 {
+        let y = solve(li, &x);
+        rayleigh = dot(&x, &y);
         let norm = dot(&y, &y).sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
             break;
         }
-        x = y.map(|v| v / norm);
+        let inv = 1.0 / norm;
+        x = y.map(|v| v * inv);
         if (rayleigh - previous).abs() <= 2e-13 * rayleigh.abs() {
             break;
         }
         previous = rayleigh;
     }
     *warm = x;
-    dot(&x, &mul(b, &x))
+    rayleigh
 }
