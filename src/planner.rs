@@ -480,6 +480,8 @@ fn with_base_motion<const N: usize>(
 pub struct Planner<const N: usize> {
     report: StepReport<N>,
     solver: Solver,
+    /// (arm address, q) of frames computed by [`Planner::frames_at`] for the next step.
+    prepared: Option<(usize, SVector<f64, N>)>,
     points: PointsSoa,
     batches: Batches,
 }
@@ -489,6 +491,7 @@ impl<const N: usize> Default for Planner<N> {
         Self {
             report: StepReport::default(),
             solver: Solver::default(),
+            prepared: None,
             points: PointsSoa::default(),
             batches: Batches::default(),
         }
@@ -504,6 +507,14 @@ impl<const N: usize> Planner<N> {
     /// The report of the last step.
     pub fn report(&self) -> &StepReport<N> {
         &self.report
+    }
+
+    /// The frames of `arm` at `q`, computed into the report: the next step with the same arm and
+    /// q uses them instead of computing them again (for a caller that needs them before planning).
+    pub fn frames_at(&mut self, arm: &Arm<N>, q: &SVector<f64, N>) -> &Frames<N> {
+        arm.frames_into(q, &mut self.report.frames);
+        self.prepared = Some((std::ptr::from_ref(arm) as usize, *q));
+        &self.report.frames
     }
 
     /// σ_min of the last step's J (0 if JJᵀ was singular to rounding; 0 before any step).
@@ -580,7 +591,10 @@ impl<const N: usize> Planner<N> {
             0.0
         };
         let report = &mut self.report;
-        arm.frames_into(q, &mut report.frames);
+        let arm_address = std::ptr::from_ref(arm) as usize;
+        if self.prepared.take() != Some((arm_address, *q)) {
+            arm.frames_into(q, &mut report.frames);
+        }
         match moving {
             Some(m) => report.jacobian = m.jacobian,
             None => arm.jacobian_into(&report.frames, &mut report.jacobian),

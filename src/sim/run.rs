@@ -548,7 +548,8 @@ impl Simulation {
         }
 
         // 2. Primary task from the current end-effector pose (in A; the target twist rotated into A).
-        let fk = self.arm.frames(&self.q);
+        // FK once: the planner's step below reuses these frames.
+        let fk = self.planner.frames_at(&self.arm, &self.q);
         let pose_base_ee = frames::pose_from_parts(&fk.tool_position(), &fk.tool_rotation());
         let twist_world_target = self.target_motion.twist_at(t);
         let twist_target = if fixed {
@@ -593,7 +594,7 @@ impl Simulation {
         self.anchors.clear();
         for a in 0..self.arm.anchors().len() {
             self.anchors
-                .push(Point3::from(self.arm.anchor_position(&fk, a)));
+                .push(Point3::from(self.arm.anchor_position(fk, a)));
         }
         let range = self.planner_spec.clearance_range;
         self.threats.clear();
@@ -623,7 +624,7 @@ impl Simulation {
             };
             let closing_speed = closing_speed(
                 &self.arm,
-                &fk,
+                fk,
                 &self.anchors,
                 &c,
                 pose,
