@@ -41,7 +41,6 @@ use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
 use crate::frames::Pose;
 use crate::geometry::ObstacleShape;
-use crate::geometry::batch::PointsSoa;
 use crate::geometry::wide::Batches;
 use crate::kinematics::{Arm, Frames, Jacobian};
 
@@ -250,11 +249,9 @@ pub fn adaptive_gain(d_hat_min: f64, k_max: f64, lambda: f64) -> f64 {
     }
 }
 
-/// Pseudo-distances of every obstacle at the key points `report.key_points` (base frame, packed
-/// in `soa` too): fills `report.d_tilde`, `d_hat`, `closest`, `d_hat_min` and `active`.
+/// Pseudo-distances of every obstacle at the key points `report.key_points` (base frame): fills `report.d_tilde`, `d_hat`, `closest`, `d_hat_min` and `active`.
 pub fn pseudo_distances<const N: usize>(
     batches: &mut Batches,
-    soa: &PointsSoa,
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],
     report: &mut StepReport<N>,
@@ -263,7 +260,7 @@ pub fn pseudo_distances<const N: usize>(
     report.d_tilde.resize(n, 0.0);
     report.d_hat.resize(n, 0.0);
     report.closest.resize(n, (0, 0));
-    let minima = batches.min_values(shapes, poses_base_body, &report.key_points, soa);
+    let minima = batches.min_values(shapes, poses_base_body, &report.key_points);
     let mut best = (f64::INFINITY, 0);
     let rows = report
         .d_tilde
@@ -348,6 +345,8 @@ struct Solver {
     sigma: Option<f64>,
     /// Eigenvector of (JJᵀ)⁻¹ of the last σ_min computation.
     vector: [f64; 6],
+    /// σ_min² of the last computation (0: none yet).
+    last_lambda: f64,
 }
 
 impl Default for Solver {
@@ -361,6 +360,7 @@ impl Default for Solver {
             damping: 0.0,
             sigma: None,
             vector: SIGMA_START,
+            last_lambda: 0.0,
         }
     }
 }
@@ -433,12 +433,34 @@ impl Solver {
         let v = if self.singular {
             0.0
         } else {
-            (1.0 / spd::largest_eigenvalue_of_inverse(&self.factor, &mut self.vector))
-                .max(0.0)
-                .sqrt()
+            let lambda = self.shifted_lambda_min().unwrap_or_else(|| {
+                1.0 / spd::largest_eigenvalue_of_inverse(&self.factor, &mut self.vector)
+            });
+            self.last_lambda = lambda;
+            lambda.max(0.0).sqrt()
         };
         self.sigma = Some(v);
         v
+    }
+
+    /// λ_min(JJᵀ) by power iteration on (JJᵀ − s·I)⁻¹ with s just below the last λ_min (same
+    /// eigenvectors, ratio (λ_min − s)/(λ₂ − s) instead of λ_min/λ₂: two or three solves when J
+    /// moved little); `None` when there is no last value or JJᵀ − s·I is not positive definite
+    /// (λ_min fell below s).
+    fn shifted_lambda_min(&mut self) -> Option<f64> {
+        let shift = 0.99 * self.last_lambda;
+        if !(shift > 0.0 && shift.is_finite()) {
+            return None;
+        }
+        let mut shifted = self.normal;
+        for (i, row) in shifted.iter_mut().enumerate() {
+            row[i] -= shift;
+        }
+        let mut factor = [[0.0; 6]; 6];
+        if !spd::inverse_factor(&shifted, &mut factor) {
+            return None;
+        }
+        Some(shift + 1.0 / spd::largest_eigenvalue_of_inverse(&factor, &mut self.vector))
     }
 }
 
@@ -482,7 +504,6 @@ pub struct Planner<const N: usize> {
     solver: Solver,
     /// (arm address, q) of frames computed by [`Planner::frames_at`] for the next step.
     prepared: Option<(usize, SVector<f64, N>)>,
-    points: PointsSoa,
     batches: Batches,
 }
 
@@ -492,7 +513,6 @@ impl<const N: usize> Default for Planner<N> {
             report: StepReport::default(),
             solver: Solver::default(),
             prepared: None,
-            points: PointsSoa::default(),
             batches: Batches::default(),
         }
     }
@@ -600,14 +620,7 @@ impl<const N: usize> Planner<N> {
             None => arm.jacobian_into(&report.frames, &mut report.jacobian),
         }
         arm.key_point_positions(&report.frames, &mut report.key_points);
-        self.points.fill(&report.key_points);
-        pseudo_distances(
-            &mut self.batches,
-            &self.points,
-            shapes,
-            poses_base_body,
-            report,
-        );
+        pseudo_distances(&mut self.batches, shapes, poses_base_body, report);
 
         report.grad_h = SVector::zeros();
         report.null_drive = SVector::zeros();

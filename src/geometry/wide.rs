@@ -93,19 +93,19 @@ pub struct Batches {
     single_packed: Vec<Batch>,
     /// The points, [`WIDTH`] per chunk, lane-wise (the last chunk padded with its last point).
     chunks: Vec<[Wide; 3]>,
+    /// The points packed for the point-major kernel of [`super::batch`] (filled when used).
+    soa: PointsSoa,
     minima: Vec<MinValue>,
 }
 
 impl Batches {
     /// min over points and primitives of S for every obstacle at its pose (base frame), in the
     /// obstacles' order — the same values as [`min_value_at_points`] obstacle by obstacle.
-    /// `points` and `soa` hold the same points.
     pub fn min_values(
         &mut self,
         shapes: &[ObstacleShape],
         poses_base_body: &[Isometry3<f64>],
         points: &[Vector3<f64>],
-        soa: &PointsSoa,
     ) -> &[MinValue] {
         self.sync(shapes);
         let far = MinValue {
@@ -133,6 +133,7 @@ impl Batches {
                 }
             }
         }
+        let mut soa_filled = false;
         for &i in &self.single {
             let batch = packed.next_if(|b| b.obstacles[0] == i);
             #[cfg(target_arch = "x86_64")]
@@ -147,10 +148,18 @@ impl Batches {
                 continue;
             }
             let _ = batch;
+            if !soa_filled {
+                self.soa.fill(points);
+                soa_filled = true;
+            }
             let pose = &poses_base_body[i];
             let rotation = pose.rotation.to_rotation_matrix();
-            self.minima[i] =
-                min_value_at_points(&shapes[i], rotation.matrix(), &pose.translation.vector, soa);
+            self.minima[i] = min_value_at_points(
+                &shapes[i],
+                rotation.matrix(),
+                &pose.translation.vector,
+                &self.soa,
+            );
         }
         if !points.is_empty() {
             for batch in &self.batches {
@@ -825,7 +834,7 @@ mod tests {
             soa.fill(&points);
             for count in [shapes.len(), 2, 12] {
                 let got = batches
-                    .min_values(&shapes[..count], &poses[..count], &points, &soa)
+                    .min_values(&shapes[..count], &poses[..count], &points)
                     .to_vec();
                 assert_eq!(got.len(), count);
                 for (i, m) in got.iter().enumerate() {
@@ -848,7 +857,7 @@ mod tests {
         }
         // Every batched structure was used: spheres, stacks with a rotated and with a translated
         // cone, cuboids (6, 6, 5, 6); the 6 non-integer superquadrics went one by one.
-        batches.min_values(&shapes, &poses, &[], &PointsSoa::default());
+        batches.min_values(&shapes, &poses, &[]);
         let placements: Vec<Vec<Placement>> = batches
             .batches
             .iter()
@@ -882,11 +891,11 @@ mod tests {
         let mut soa = PointsSoa::default();
         soa.fill(&points);
         let mut batches = Batches::default();
-        let before = batches.min_values(&shapes, &poses, &points, &soa)[0];
+        let before = batches.min_values(&shapes, &poses, &points)[0];
         shapes[0] =
             ObstacleShape::single(Primitive::Sphere { radius: 1.5 }, 0.1, 1.0, Envelope::Paper)
                 .unwrap();
-        let after = batches.min_values(&shapes, &poses, &points, &soa)[0];
+        let after = batches.min_values(&shapes, &poses, &points)[0];
         assert!(after.value < before.value);
         // (0, 0, 2) from the centre, radius 1.5: S = (2/1.5)² − 1.
         assert!((after.value - (4.0 / 2.25 - 1.0)).abs() < 1e-15);

@@ -228,6 +228,33 @@ fn joint_rate_limits_scale_uniformly() {
 }
 
 #[test]
+fn sigma_min_along_a_trajectory_matches_the_svd() {
+    // The planner's σ_min is warm (shifted by the last value): it must stay exact as J moves,
+    // slowly and in jumps, including toward and away from the singular stretch q = 0.
+    let arm = Arm::paper();
+    let mut planner = Planner::new();
+    let settings = PlannerSettings::<7>::paper();
+    for tick in 0..400 {
+        let t = f64::from(tick);
+        let scale = if tick % 50 == 49 { 3.0 } else { 1.0 } * (1.0 - t / 400.0);
+        let q = SVector::<f64, 7>::from_fn(|i, _| scale * (0.8 + 0.01 * t + i as f64).sin());
+        planner.step(&arm, &q, &[], &[], &Vector6::zeros(), &settings);
+        let svd_min = planner
+            .report()
+            .jacobian
+            .svd(false, false)
+            .singular_values
+            .min();
+        assert_relative_eq!(
+            planner.sigma_min(),
+            svd_min,
+            max_relative = 1e-9,
+            epsilon = 1e-12
+        );
+    }
+}
+
+#[test]
 fn sigma_min_matches_the_svd() {
     let arm = Arm::paper();
     for q in [

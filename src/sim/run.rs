@@ -860,26 +860,24 @@ pub fn clearance_obstacle(
     };
     let segments = anchors.len().saturating_sub(1).min(radii.len());
     let hinted = (hint.0 < solids.len() && hint.1 < segments).then_some(hint);
-    let all = (0..solids.len()).flat_map(|j| (0..segments).map(move |s| (j, s)));
-    for (j, s) in hinted.into_iter().chain(all.filter(|p| Some(*p) != hinted)) {
+    let mut try_pair = |j: usize, s: usize, pose_world_solid: &Pose| {
         let placed = &solids[j];
-        let pose_world_solid = pose_base_body * placed.pose_body_solid;
         let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
         let ball =
-            geometry::solid::ball_lower_bound(a, b, r, placed.bounding_radius, &pose_world_solid);
+            geometry::solid::ball_lower_bound(a, b, r, placed.bounding_radius, pose_world_solid);
         if ball.is_nan() || ball >= best.distance {
-            continue;
+            return;
         }
         let lb =
-            geometry::solid::tighten_lower_bound(a, b, r, &placed.solid, &pose_world_solid, ball);
+            geometry::solid::tighten_lower_bound(a, b, r, &placed.solid, pose_world_solid, ball);
         if lb.is_nan() || lb >= best.distance {
-            continue;
+            return;
         }
         let (d, points) = if lb > range {
             (lb, None)
         } else {
             let c =
-                geometry::solid::clearance_capsule_solid(a, b, r, &placed.solid, &pose_world_solid);
+                geometry::solid::clearance_capsule_solid(a, b, r, &placed.solid, pose_world_solid);
             (c.distance, Some((c.point_on_link, c.point_on_solid)))
         };
         if d < best.distance {
@@ -889,6 +887,15 @@ pub fn clearance_obstacle(
                 segment: s,
                 points,
             };
+        }
+    };
+    if let Some((j, s)) = hinted {
+        try_pair(j, s, &(pose_base_body * solids[j].pose_body_solid));
+    }
+    for (j, placed) in solids.iter().enumerate() {
+        let pose_world_solid = pose_base_body * placed.pose_body_solid;
+        for s in (0..segments).filter(|&s| Some((j, s)) != hinted) {
+            try_pair(j, s, &pose_world_solid);
         }
     }
     best.distance = finite_or(best.distance, f64::MAX);
