@@ -317,6 +317,21 @@ fn simulate_writes_traces_summary_and_figures() {
     assert!(csv.lines().skip(1).all(|l| l.split(',').count() == 24));
     let jsonl = std::fs::read_to_string(dir.join("trace.jsonl")).unwrap();
     assert_eq!(jsonl.lines().count(), 20);
+    // Both traces carry the numbers exactly (shortest round-trip forms): CSV cell = JSON value.
+    for (row, line) in csv.lines().skip(1).zip(jsonl.lines()) {
+        let cells: Vec<f64> = row.split(',').map(|c| c.parse().unwrap()).collect();
+        let frame: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert_eq!(cells[0], frame["t"].as_f64().unwrap());
+        for i in 0..7 {
+            assert_eq!(cells[1 + i], frame["q"][i].as_f64().unwrap(), "{row}");
+            assert_eq!(cells[8 + i], frame["qdot"][i].as_f64().unwrap(), "{row}");
+        }
+        assert_eq!(cells[19], frame["clearance"]["sphere"].as_f64().unwrap());
+        assert_eq!(
+            cells[23],
+            f64::from(u8::from(frame["alarm"].as_bool().unwrap()))
+        );
+    }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert!(summary["obstacles"]["sphere"]["min_clearance"].is_number());

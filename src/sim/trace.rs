@@ -5,23 +5,61 @@
 //! alarm` — the obstacle columns are those of the first Frame, in scenario order (an obstacle
 //! absent from a later Frame leaves its cells empty). An empty cell also stands for a null d_min.
 
+use std::fmt;
 use std::io::{self, Write};
 
 use serde::Serialize;
 
 use super::frame::{EeError, Frame, IdMap, Label, ObstacleId};
 
-/// Writes Frames as CSV rows.
-#[derive(Debug)]
+/// Writes Frames as CSV rows: numbers in their shortest round-trip form (`zmij`, the formatter
+/// serde_json uses: about 4× faster than `Display`), each row assembled in a reused buffer and
+/// written at once.
 pub struct CsvTrace<W: Write> {
     out: W,
     columns: Option<Vec<ObstacleId>>,
+    row: Row,
+}
+
+impl<W: Write + fmt::Debug> fmt::Debug for CsvTrace<W> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("CsvTrace")
+            .field("out", &self.out)
+            .field("columns", &self.columns)
+            .finish_non_exhaustive()
+    }
+}
+
+/// One CSV row being assembled.
+#[derive(Default)]
+struct Row {
+    bytes: Vec<u8>,
+    digits: zmij::Buffer,
+}
+
+impl Row {
+    /// `,x` (`,` alone for `None`: an empty cell).
+    fn cell(&mut self, x: Option<f64>) {
+        self.bytes.push(b',');
+        if let Some(x) = x {
+            self.number(x);
+        }
+    }
+
+    fn number(&mut self, x: f64) {
+        self.bytes
+            .extend_from_slice(self.digits.format(x).as_bytes());
+    }
 }
 
 impl<W: Write> CsvTrace<W> {
     /// A CSV trace into `out` (wrap files in a `BufWriter`).
     pub fn new(out: W) -> Self {
-        Self { out, columns: None }
+        Self {
+            out,
+            columns: None,
+            row: Row::default(),
+        }
     }
 
     /// Writes one Frame (and the header before the first).
@@ -47,24 +85,21 @@ impl<W: Write> CsvTrace<W> {
             self.columns = Some(ids);
         }
         let ids = self.columns.as_deref().unwrap_or_default();
-        write!(out, "{}", f.t)?;
+        let row = &mut self.row;
+        row.bytes.clear();
+        row.number(f.t);
         for x in f.q.iter().chain(&f.qdot) {
-            write!(out, ",{x}")?;
+            row.cell(Some(*x));
         }
-        write_cells(out, ids, &f.d_hat)?;
-        match f.d_min {
-            Some(d) => write!(out, ",{d}")?,
-            None => write!(out, ",")?,
-        }
-        write!(out, ",{}", f.k)?;
-        write_cells(out, ids, &f.clearance)?;
-        writeln!(
-            out,
-            ",{},{},{}",
-            f.ee_error.position,
-            f.ee_error.rotation,
-            u8::from(f.alarm)
-        )
+        write_cells(row, ids, &f.d_hat);
+        row.cell(f.d_min);
+        row.cell(Some(f.k));
+        write_cells(row, ids, &f.clearance);
+        row.cell(Some(f.ee_error.position));
+        row.cell(Some(f.ee_error.rotation));
+        row.bytes
+            .extend_from_slice(if f.alarm { b",1\n" } else { b",0\n" });
+        out.write_all(&row.bytes)
     }
 
     /// Flushes and returns the writer.
@@ -74,37 +109,39 @@ impl<W: Write> CsvTrace<W> {
     }
 }
 
-fn write_cells<W: Write>(out: &mut W, ids: &[ObstacleId], map: &IdMap<f64>) -> io::Result<()> {
+fn write_cells(row: &mut Row, ids: &[ObstacleId], map: &IdMap<f64>) {
     for (i, id) in ids.iter().enumerate() {
         // Fast path: the same order as the header.
         let v = match map.0.get(i) {
             Some((k, v)) if k == id => Some(*v),
             _ => map.get(id.as_str()).copied(),
         };
-        match v {
-            Some(v) => write!(out, ",{v}")?,
-            None => write!(out, ",")?,
-        }
+        row.cell(v);
     }
-    Ok(())
 }
 
-/// Writes Frames as JSON Lines.
+/// Writes Frames as JSON Lines, each line serialised into a reused buffer and written at once.
 #[derive(Debug)]
 pub struct JsonlTrace<W: Write> {
     out: W,
+    line: Vec<u8>,
 }
 
 impl<W: Write> JsonlTrace<W> {
     /// A JSON Lines trace into `out` (wrap files in a `BufWriter`).
     pub fn new(out: W) -> Self {
-        Self { out }
+        Self {
+            out,
+            line: Vec::new(),
+        }
     }
 
     /// Writes one Frame as one line.
     pub fn write(&mut self, f: &Frame) -> io::Result<()> {
-        serde_json::to_writer(&mut self.out, f)?;
-        self.out.write_all(b"\n")
+        self.line.clear();
+        serde_json::to_writer(&mut self.line, f)?;
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
     }
 
     /// Flushes and returns the writer.
