@@ -179,5 +179,96 @@ fn bench_objective(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_fk, bench_step, bench_objective);
+/// Exact clearance of the five link capsules (radius 0.1 m) to the paper's two obstacles (the ball
+/// and the cylinder + truncated cone stack, at their 5.2 starting poses), over random configurations:
+/// every (segment, solid) pair measured, and the loop's broad phase (bounds first, last winner first).
+fn bench_clearance(c: &mut Criterion) {
+    use nalgebra::Point3;
+    use nullspace::geometry::solid::clearance_capsule_solid;
+    use nullspace::sim::run::{PlacedSolid, clearance_obstacle};
+    let arm = Arm::paper();
+    let qs = configurations(&mut Lcg(5), 256);
+    let stack = [
+        (
+            Primitive::Cylinder {
+                radius: 0.3,
+                half_height: 0.4,
+            },
+            Isometry3::identity(),
+        ),
+        (
+            Primitive::TruncatedCone {
+                r_mid: 0.225,
+                slope: -0.1875,
+                half_height: 0.2,
+            },
+            Isometry3::translation(0.0, 0.0, 0.6),
+        ),
+    ];
+    let obstacles: Vec<(Vec<PlacedSolid>, Isometry3<f64>)> = [
+        (
+            vec![(Primitive::Sphere { radius: 0.5 }, Isometry3::identity())],
+            Isometry3::translation(0.0, 4.1, 2.6),
+        ),
+        (stack.to_vec(), Isometry3::translation(0.5, 1.3, 2.4)),
+    ]
+    .into_iter()
+    .map(|(prims, pose)| {
+        let solids = prims
+            .iter()
+            .map(|(p, offset)| {
+                let (solid, z) = p.true_solid();
+                PlacedSolid {
+                    bounding_radius: solid.bounding_radius(),
+                    solid,
+                    pose_body_solid: offset * Isometry3::translation(0.0, 0.0, z),
+                }
+            })
+            .collect();
+        (solids, pose)
+    })
+    .collect();
+    let radii = [0.1; 5];
+    let anchors = |q: &SVector<f64, 7>| -> Vec<Point3<f64>> {
+        let f = arm.frames(q);
+        (0..arm.anchors().len())
+            .map(|a| Point3::from(arm.anchor_position(&f, a)))
+            .collect()
+    };
+    let per_config: Vec<Vec<Point3<f64>>> = qs.iter().map(anchors).collect();
+    let mut group = c.benchmark_group("clearance");
+    let mut i = 0;
+    group.bench_function("exact_all_pairs/2", |b| {
+        b.iter(|| {
+            i = (i + 1) & 255;
+            let a = &per_config[i];
+            let mut least = [f64::INFINITY; 2];
+            for (o, (solids, pose)) in obstacles.iter().enumerate() {
+                for placed in solids {
+                    let pose_solid = pose * placed.pose_body_solid;
+                    for s in 0..5 {
+                        let d = clearance_capsule_solid(&a[s], &a[s + 1], radii[s], &placed.solid, &pose_solid);
+                        least[o] = least[o].min(d.distance);
+                    }
+                }
+            }
+            black_box(least);
+        })
+    });
+    let mut hints = [(0, 0); 2];
+    group.bench_function("broad_phase/2", |b| {
+        b.iter(|| {
+            i = (i + 1) & 255;
+            let a = &per_config[i];
+            for (o, (solids, pose)) in obstacles.iter().enumerate() {
+                let c = clearance_obstacle(a, &radii, solids, pose, 2.0, hints[o]);
+                hints[o] = (c.solid, c.segment);
+                black_box(c.distance);
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_fk, bench_step, bench_objective, bench_clearance);
 criterion_main!(benches);
