@@ -247,7 +247,13 @@ fn bench_clearance(c: &mut Criterion) {
                 for placed in solids {
                     let pose_solid = pose * placed.pose_body_solid;
                     for s in 0..5 {
-                        let d = clearance_capsule_solid(&a[s], &a[s + 1], radii[s], &placed.solid, &pose_solid);
+                        let d = clearance_capsule_solid(
+                            &a[s],
+                            &a[s + 1],
+                            radii[s],
+                            &placed.solid,
+                            &pose_solid,
+                        );
                         least[o] = least[o].min(d.distance);
                     }
                 }
@@ -270,5 +276,11 @@ fn bench_clearance(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_fk, bench_step, bench_objective, bench_clearance);
+criterion_group!(
+    benches,
+    bench_fk,
+    bench_step,
+    bench_objective,
+    bench_clearance
+);
 criterion_main!(benches);

@@ -256,7 +256,9 @@ pub fn pseudo_distances<const N: usize>(
     poses_base_body: &[Pose],
     report: &mut StepReport<N>,
 ) {
-    let n = shapes.len();
+    // Shapes and poses pair up; extra entries of either are ignored (as every zip here does).
+    let n = shapes.len().min(poses_base_body.len());
+    let (shapes, poses_base_body) = (&shapes[..n], &poses_base_body[..n]);
     report.d_tilde.resize(n, 0.0);
     report.d_hat.resize(n, 0.0);
     report.closest.resize(n, (0, 0));

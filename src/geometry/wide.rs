@@ -100,13 +100,16 @@ pub struct Batches {
 
 impl Batches {
     /// min over points and primitives of S for every obstacle at its pose (base frame), in the
-    /// obstacles' order — the same values as [`min_value_at_points`] obstacle by obstacle.
+    /// obstacles' order — the same values as [`min_value_at_points`] obstacle by obstacle. Shapes
+    /// and poses pair up; extra entries of either are ignored.
     pub fn min_values(
         &mut self,
         shapes: &[ObstacleShape],
         poses_base_body: &[Isometry3<f64>],
         points: &[Vector3<f64>],
     ) -> &[MinValue] {
+        let n = shapes.len().min(poses_base_body.len());
+        let (shapes, poses_base_body) = (&shapes[..n], &poses_base_body[..n]);
         self.sync(shapes);
         let far = MinValue {
             value: f64::INFINITY,
@@ -874,6 +877,17 @@ mod tests {
             ]
         );
         assert_eq!(batches.single.len(), 6);
+    }
+
+    #[test]
+    fn shapes_and_poses_pair_up_whatever_their_lengths() {
+        let shapes = shapes();
+        let poses = vec![Isometry3::translation(0.0, 0.0, 2.0); 11];
+        let points = [Vector3::zeros(), Vector3::x()];
+        let mut batches = Batches::default();
+        assert_eq!(batches.min_values(&shapes, &poses, &points).len(), 11);
+        assert_eq!(batches.min_values(&shapes[..4], &poses, &points).len(), 4);
+        assert!(batches.min_values(&[], &poses, &points).is_empty());
     }
 
     #[test]
