@@ -388,18 +388,20 @@ impl<const N: usize> Arm<N> {
 
     /// [`Arm::frames`] written into `out` (no copy of the result in a hot loop).
     pub fn frames_into(&self, q: &SVector<f64, N>, out: &mut Frames<N>) {
-        let mut r = Matrix3::identity();
+        // R·ⁱ⁻¹Aᵢ by columns, using the structure of Rz(θ)·Rx(α) (c₀ c₁ c₂ the columns of R):
+        // u = cθ·c₀ + sθ·c₁, v = cθ·c₁ − sθ·c₀; new columns (u, cα·v + sα·c₂, cα·c₂ − sα·v);
+        // o += R·(a·cθ, a·sθ, d) = a·u + d·c₂.
+        let (mut c0, mut c1, mut c2) = (Vector3::x(), Vector3::y(), Vector3::z());
         let mut o = Vector3::zeros();
         for i in 0..N {
             let row = &self.dh[i];
             let (st, ct) = (q[i] + row.offset).sin_cos();
             let (ca, sa) = self.cos_sin_alpha[i];
-            // ⁱ⁻¹Aᵢ rotation columns and translation.
-            let a_rot = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
-            let a_pos = Vector3::new(row.a * ct, row.a * st, row.d);
-            o += r * a_pos;
-            r *= a_rot;
-            out.rotations[i] = r;
+            let u = c0 * ct + c1 * st;
+            let v = c1 * ct - c0 * st;
+            o += u * row.a + c2 * row.d;
+            (c0, c1, c2) = (u, v * ca + c2 * sa, c2 * ca - v * sa);
+            out.rotations[i] = Matrix3::from_columns(&[c0, c1, c2]);
             out.origins[i] = o;
         }
     }

@@ -614,9 +614,12 @@ unsafe fn point_major_avx512(
     chunks: &[[Wide; 3]],
 ) -> (f64, f64) {
     use avx512::*;
-    let (q, c) = gather_poses(batch, poses);
-    let r = rotation(&q.each_ref().map(|w| load(w)));
-    let c = c.each_ref().map(|w| load(w));
+    use std::arch::x86_64::_mm512_set1_pd;
+    // One obstacle: its pose broadcast (no gather).
+    let pose = &poses[batch.obstacles[0]];
+    let q = pose.rotation.coords;
+    let r = rotation(&[0, 1, 2, 3].map(|a| _mm512_set1_pd(q[a])));
+    let c = [0, 1, 2].map(|a| _mm512_set1_pd(pose.translation.vector[a]));
     point_major(batch, &r, &c, chunks)
 }
 
