@@ -335,6 +335,15 @@ unsafe fn batch_min_avx512(
             Kind::Superquadric([8, 8, 8]) => single::<8, 8, 8>(&r, &c, lanes, points),
             _ => general(batch, &r, &c, points),
         },
+        // The paper's hybrid: a cylinder with a cone stacked on its axis.
+        [(base, base_lanes), (top, top_lanes)]
+            if base.kind == Kind::Superquadric([2, 2, 8])
+                && base.placement == Placement::Origin
+                && top.kind == Kind::Cone
+                && top.placement == Placement::Translated =>
+        {
+            cylinder_cone(&r, &c, base_lanes, top_lanes, points)
+        }
         _ => general(batch, &r, &c, points),
     };
     (store(best), store(code))
@@ -517,6 +526,41 @@ mod avx512 {
             here_code = _mm512_mask_blend_pd(better, here_code, code);
         }
         (here, here_code)
+    }
+
+    /// (min S, code) for a cylinder (exponents 2, 2, 8) at the body origin with a cone offset
+    /// along it (translated, unrotated): [`general`] with the structure fixed, every constant in a
+    /// register.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn cylinder_cone(
+        r: &[__m512d; 9],
+        c: &[__m512d; 3],
+        base: &SlotLanes,
+        top: &SlotLanes,
+        points: &[Vector3<f64>],
+    ) -> (__m512d, __m512d) {
+        let inv_h = [0, 1, 2].map(|a| load(&base.params[a]));
+        let cone_params = top.params.each_ref().map(|w| load(w));
+        let offset = top.translation.each_ref().map(|w| load(w));
+        let mut best = _mm512_set1_pd(f64::INFINITY);
+        let mut code = _mm512_setzero_pd();
+        for (index, p) in points.iter().enumerate() {
+            let x = [_mm512_set1_pd(p.x), _mm512_set1_pd(p.y), _mm512_set1_pd(p.z)];
+            let body = transform(r, c, &x);
+            let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
+            let local = [0, 1, 2].map(|a| _mm512_sub_pd(body[a], offset[a]));
+            let s1 = cone(&local, &cone_params);
+            // Primitive 1 only where strictly better (ties to the first).
+            let second = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s1, s0);
+            let here = _mm512_mask_blend_pd(second, s0, s1);
+            let point_code = _mm512_set1_pd(encode(index, 0));
+            let here_code = _mm512_mask_blend_pd(second, point_code, _mm512_set1_pd(encode(index, 1)));
+            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, best);
+            best = _mm512_mask_blend_pd(better, best, here);
+            code = _mm512_mask_blend_pd(better, code, here_code);
+        }
+        (best, code)
     }
 
     /// (min S, code) for any batch, one obstacle per lane.
