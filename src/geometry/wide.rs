@@ -546,7 +546,11 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
         for (index, p) in points.iter().enumerate() {
-            let x = [_mm512_set1_pd(p.x), _mm512_set1_pd(p.y), _mm512_set1_pd(p.z)];
+            let x = [
+                _mm512_set1_pd(p.x),
+                _mm512_set1_pd(p.y),
+                _mm512_set1_pd(p.z),
+            ];
             let body = transform(r, c, &x);
             let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
             let local = [0, 1, 2].map(|a| _mm512_sub_pd(body[a], offset[a]));
@@ -555,7 +559,8 @@ mod avx512 {
             let second = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s1, s0);
             let here = _mm512_mask_blend_pd(second, s0, s1);
             let point_code = _mm512_set1_pd(encode(index, 0));
-            let here_code = _mm512_mask_blend_pd(second, point_code, _mm512_set1_pd(encode(index, 1)));
+            let here_code =
+                _mm512_mask_blend_pd(second, point_code, _mm512_set1_pd(encode(index, 1)));
             let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, best);
             best = _mm512_mask_blend_pd(better, best, here);
             code = _mm512_mask_blend_pd(better, code, here_code);
