@@ -14,10 +14,12 @@
 //! J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ through a Cholesky factorisation of the 6×6 JJᵀ + μ²I (module `spd`).
 //! μ = 0 (the exact Moore–Penrose inverse) while the smallest singular value σ_min of J is at least
 //! `sigma_threshold`; below it, damped least squares with μ² = (1 − (σ_min/ε)²)·μ_max², which is
-//! continuous at σ_min = ε. σ_min is the square root of 1/λ_max((JJᵀ)⁻¹), found by power
-//! iteration warm-started from the previous step (Rayleigh quotient converged to 1e-13 relative)
-//! — only when it matters: σ_min ≥ 1/√tr((JJᵀ)⁻¹) settles "no damping" for almost every
-//! configuration without it, and [`Planner::sigma_min`] computes it on demand for reports.
+//! continuous at σ_min = ε. σ_min² is λ_min(JJᵀ) = s + 1/λ_max((JJᵀ − sI)⁻¹), found by power
+//! iteration with s just below the previous step's value and the previous eigenvector as the
+//! start (Rayleigh quotient converged to 2e-13 relative; s = 0 when there is no previous value or
+//! λ_min fell below it) — and only when it matters: σ_min ≥ 1/√tr((JJᵀ)⁻¹) settles "no damping"
+//! for almost every configuration without it, and [`Planner::sigma_min`] computes it on demand
+//! for reports.
 //! Joint-rate limits scale Θ̇ uniformly, so its direction (and with it the ratio of primary to
 //! secondary task) is kept.
 //!
