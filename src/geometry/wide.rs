@@ -421,6 +421,26 @@ mod avx512 {
         _mm512_min_pd(_mm512_mul_pd(x, x), _mm512_set1_pd(cap * cap))
     }
 
+    /// The point in every lane.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn broadcast(p: &Vector3<f64>) -> [__m512d; 3] {
+        [
+            _mm512_set1_pd(p.x),
+            _mm512_set1_pd(p.y),
+            _mm512_set1_pd(p.z),
+        ]
+    }
+
+    /// (best, code) ← (here, here_code) in the lanes where here < best (ties keep the earlier).
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn keep_least(best: &mut __m512d, code: &mut __m512d, here: __m512d, here_code: __m512d) {
+        let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, *best);
+        *best = _mm512_mask_blend_pd(better, *best, here);
+        *code = _mm512_mask_blend_pd(better, *code, here_code);
+    }
+
     /// s + |u·inv_h|^e, |u·inv_h| clamped to the exponent's cap; e ∈ {2, 4, 6, 8}.
     #[target_feature(enable = "avx512f")]
     #[inline]
@@ -480,15 +500,8 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
         for (index, p) in points.iter().enumerate() {
-            let x = [
-                _mm512_set1_pd(p.x),
-                _mm512_set1_pd(p.y),
-                _mm512_set1_pd(p.z),
-            ];
-            let s = superquadric(&transform(r, c, &x), &inv_h, [E0, E1, E2]);
-            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s, best);
-            best = _mm512_mask_blend_pd(better, best, s);
-            code = _mm512_mask_blend_pd(better, code, _mm512_set1_pd(encode(index, 0)));
+            let s = superquadric(&transform(r, c, &broadcast(p)), &inv_h, [E0, E1, E2]);
+            keep_least(&mut best, &mut code, s, _mm512_set1_pd(encode(index, 0)));
         }
         (best, code)
     }
@@ -520,10 +533,8 @@ mod avx512 {
                 }
                 Kind::Cone => cone(&local, &params),
             };
-            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s, here);
-            here = _mm512_mask_blend_pd(better, here, s);
             let code = _mm512_add_pd(point_code, _mm512_set1_pd(slot_index as f64));
-            here_code = _mm512_mask_blend_pd(better, here_code, code);
+            keep_least(&mut here, &mut here_code, s, code);
         }
         (here, here_code)
     }
@@ -546,12 +557,7 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
         for (index, p) in points.iter().enumerate() {
-            let x = [
-                _mm512_set1_pd(p.x),
-                _mm512_set1_pd(p.y),
-                _mm512_set1_pd(p.z),
-            ];
-            let body = transform(r, c, &x);
+            let body = transform(r, c, &broadcast(p));
             let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
             let local = [0, 1, 2].map(|a| _mm512_sub_pd(body[a], offset[a]));
             let s1 = cone(&local, &cone_params);
@@ -561,9 +567,7 @@ mod avx512 {
             let point_code = _mm512_set1_pd(encode(index, 0));
             let here_code =
                 _mm512_mask_blend_pd(second, point_code, _mm512_set1_pd(encode(index, 1)));
-            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, best);
-            best = _mm512_mask_blend_pd(better, best, here);
-            code = _mm512_mask_blend_pd(better, code, here_code);
+            keep_least(&mut best, &mut code, here, here_code);
         }
         (best, code)
     }
@@ -580,16 +584,9 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for (index, p) in points.iter().enumerate() {
-            let x = [
-                _mm512_set1_pd(p.x),
-                _mm512_set1_pd(p.y),
-                _mm512_set1_pd(p.z),
-            ];
-            let body = transform(r, c, &x);
+            let body = transform(r, c, &broadcast(p));
             let (here, here_code) = slots_min(batch, &body, _mm512_set1_pd(encode(index, 0)));
-            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, best);
-            best = _mm512_mask_blend_pd(better, best, here);
-            best_code = _mm512_mask_blend_pd(better, best_code, here_code);
+            keep_least(&mut best, &mut best_code, here, here_code);
         }
         (best, best_code)
     }
@@ -616,9 +613,7 @@ mod avx512 {
                 _mm512_set1_pd(super::PRIMITIVE_CODES),
             );
             let (here, here_code) = slots_min(batch, &body, point_code);
-            let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, best);
-            best = _mm512_mask_blend_pd(better, best, here);
-            best_code = _mm512_mask_blend_pd(better, best_code, here_code);
+            keep_least(&mut best, &mut best_code, here, here_code);
         }
         // Across lanes: the least value, ties to the least code (first point, then primitive).
         let (value, code) = (store(best), store(best_code));
