@@ -1,94 +1,15 @@
 //! The planning step on the paper's arm: FK + key points + Jacobian, and the full step for
 //! N = 1 … 1000 obstacles of the paper's integer-exponent shapes, over random configurations.
 
+mod fixtures;
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector6};
-use nullspace::geometry::{Envelope, ObstacleShape, Primitive};
+use fixtures::{Lcg, configurations, obstacles, paper_stack};
+use nalgebra::{Isometry3, SVector, Vector6};
+use nullspace::geometry::Primitive;
 use nullspace::kinematics::Arm;
 use nullspace::planner::{Planner, PlannerSettings};
 use std::hint::black_box;
-
-/// A small deterministic generator (no dependency, same numbers on every run).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
-fn configurations(rng: &mut Lcg, n: usize) -> Vec<SVector<f64, 7>> {
-    (0..n)
-        .map(|_| SVector::from_fn(|_, _| rng.range(-3.0, 3.0)))
-        .collect()
-}
-
-/// The paper's shapes: a sphere, a cylinder + truncated cone stack, a cuboid; cycled.
-fn obstacles(rng: &mut Lcg, n: usize) -> (Vec<ObstacleShape>, Vec<Isometry3<f64>>) {
-    let shapes = (0..n)
-        .map(|i| match i % 3 {
-            0 => ObstacleShape::single(
-                Primitive::Sphere { radius: 0.5 },
-                0.1,
-                1.0,
-                Envelope::Enclosing,
-            ),
-            1 => ObstacleShape::new(
-                &[
-                    (
-                        Primitive::Cylinder {
-                            radius: 0.3,
-                            half_height: 0.4,
-                        },
-                        Isometry3::identity(),
-                    ),
-                    (
-                        Primitive::TruncatedCone {
-                            r_mid: 0.225,
-                            slope: -0.1875,
-                            half_height: 0.2,
-                        },
-                        Isometry3::translation(0.0, 0.0, 0.6),
-                    ),
-                ],
-                0.1,
-                1.0,
-                Envelope::Enclosing,
-            ),
-            _ => ObstacleShape::single(
-                Primitive::Cuboid {
-                    half_extents: [0.3, 0.2, 0.4],
-                },
-                0.1,
-                1.0,
-                Envelope::Enclosing,
-            ),
-        })
-        .collect::<Result<Vec<_>, _>>()
-        .expect("valid shapes");
-    let poses = (0..n)
-        .map(|_| {
-            let t = Translation3::new(
-                rng.range(-6.0, 6.0),
-                rng.range(-6.0, 6.0),
-                rng.range(-2.0, 8.0),
-            );
-            let r = UnitQuaternion::from_euler_angles(
-                rng.range(-3.0, 3.0),
-                rng.range(-1.5, 1.5),
-                rng.range(-3.0, 3.0),
-            );
-            Isometry3::from_parts(t, r)
-        })
-        .collect();
-    (shapes, poses)
-}
 
 fn bench_fk(c: &mut Criterion) {
     let arm = Arm::paper();
@@ -188,23 +109,7 @@ fn bench_clearance(c: &mut Criterion) {
     use nullspace::sim::run::{PlacedSolid, clearance_obstacle};
     let arm = Arm::paper();
     let qs = configurations(&mut Lcg(5), 256);
-    let stack = [
-        (
-            Primitive::Cylinder {
-                radius: 0.3,
-                half_height: 0.4,
-            },
-            Isometry3::identity(),
-        ),
-        (
-            Primitive::TruncatedCone {
-                r_mid: 0.225,
-                slope: -0.1875,
-                half_height: 0.2,
-            },
-            Isometry3::translation(0.0, 0.0, 0.6),
-        ),
-    ];
+    let stack = paper_stack();
     let obstacles: Vec<(Vec<PlacedSolid>, Isometry3<f64>)> = [
         (
             vec![(Primitive::Sphere { radius: 0.5 }, Isometry3::identity())],
