@@ -1,11 +1,11 @@
 //! The simulation loop on `api/examples/paper-5-2.json` at Δt = 10 ms (32,000 ticks): planning
 //! alone, and planning while writing the CSV and JSON Lines traces (to memory, so the disk is not
-//! what is measured).
+//! what is measured) — on the writer thread of `nullspace simulate`, and on the loop's own thread.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use nullspace::sim::trace::{CsvTrace, JsonlTrace};
+use nullspace::sim::trace::{CsvTrace, JsonlTrace, TraceWriter};
 use nullspace::sim::{Scenario, Simulation, parse_scenario};
 
 fn scenario() -> Scenario {
@@ -29,9 +29,28 @@ fn loop_bench(c: &mut Criterion) {
             }
         })
     });
+    let mut csv_buf = Some(Vec::with_capacity(16 << 20));
+    let mut jsonl_buf = Some(Vec::with_capacity(64 << 20));
+    group.bench_function("loop_with_csv_and_jsonl", |b| {
+        b.iter(|| {
+            let mut csv = csv_buf.take().expect("returned by the last iteration");
+            let mut jsonl = jsonl_buf.take().expect("returned by the last iteration");
+            csv.clear();
+            jsonl.clear();
+            let mut traces = TraceWriter::spawn(csv, jsonl).expect("a thread");
+            let mut sim = Simulation::new(&s).expect("valid");
+            while !sim.done() {
+                traces.push(sim.step()).expect("memory");
+            }
+            let (csv, jsonl) = traces.finish().expect("memory");
+            csv_buf = Some(csv);
+            jsonl_buf = Some(jsonl);
+        })
+    });
+    // The same writing on the loop's own thread: what the formatting costs.
     let mut csv_buf = Vec::with_capacity(16 << 20);
     let mut jsonl_buf = Vec::with_capacity(64 << 20);
-    group.bench_function("loop_with_csv_and_jsonl", |b| {
+    group.bench_function("loop_with_csv_and_jsonl_one_thread", |b| {
         b.iter(|| {
             csv_buf.clear();
             jsonl_buf.clear();
@@ -40,8 +59,8 @@ fn loop_bench(c: &mut Criterion) {
             let mut sim = Simulation::new(&s).expect("valid");
             while !sim.done() {
                 let f = sim.step();
-                csv.write(f).expect("memory");
                 jsonl.write(f).expect("memory");
+                csv.write(f).expect("memory");
             }
         })
     });

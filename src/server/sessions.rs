@@ -836,15 +836,10 @@ impl SessionTask {
             return;
         }
         let f = self.core.sim.frame();
-        match serde_json::to_string(f) {
-            Ok(json) => {
-                self.frames.send_replace(Some(Published {
-                    step: f.step,
-                    json: json.into(),
-                }));
-            }
-            Err(e) => tracing::error!(session = %self.id, error = %e, "frame serialisation"),
-        }
+        self.frames.send_replace(Some(Published {
+            step: f.step,
+            json: f.to_json().into(),
+        }));
     }
 
     fn event(&self, kind: &str, detail: serde_json::Value) {

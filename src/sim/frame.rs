@@ -9,7 +9,8 @@ use std::sync::Arc;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::scenario::{PoseSpec, TwistSpec};
+use super::scenario::{Orientation, PoseSpec, QuaternionSpec, TwistSpec};
+use super::text::{Digits, Text, push_json_str};
 
 macro_rules! shared_name {
     ($(#[$m:meta])* $name:ident) => {
@@ -379,6 +380,348 @@ impl Default for Frame {
             link_points: Vec::new(),
             safety: SafetyFrame::default(),
             base: None,
+        }
+    }
+}
+
+impl Frame {
+    /// Appends the Frame as one line of JSON (no newline): the same bytes as
+    /// `serde_json::to_writer(out, self)`, written directly — a Frame carries ~150 numbers and
+    /// this is the trace's and the WebSocket's hot path. `digits` remembers the numbers of the
+    /// tick, so a CSV row written after it with the same [`Digits`] copies its cells.
+    ///
+    /// Every struct is destructured in full: a field added to a Frame does not compile until it
+    /// is written here (and a test compares the bytes with serde_json's).
+    pub fn write_json(&self, out: &mut Text, digits: &mut Digits) {
+        let Frame {
+            t,
+            step,
+            q,
+            qdot,
+            d_hat,
+            d_min,
+            active,
+            k,
+            clearance,
+            d_hat_point,
+            clearance_link,
+            ee,
+            target,
+            ee_error,
+            obstacles,
+            alarm,
+            sigma_min,
+            damping,
+            rate_scale,
+            key_points,
+            link_points,
+            safety,
+            base,
+        } = self;
+        let mut j = Json { out, digits };
+        j.raw(b"{\"t\":");
+        j.num(*t);
+        j.raw(b",\"step\":");
+        j.raw(itoa::Buffer::new().format(*step).as_bytes());
+        j.raw(b",\"q\":");
+        j.nums(q);
+        j.raw(b",\"qdot\":");
+        j.nums(qdot);
+        j.raw(b",\"d_hat\":");
+        j.map(d_hat, |j, v| j.num(*v));
+        j.raw(b",\"d_min\":");
+        j.opt_num(*d_min);
+        j.raw(b",\"active\":");
+        match active {
+            Some(ActivePoint {
+                obstacle,
+                key_point,
+            }) => {
+                j.raw(b"{\"obstacle\":");
+                j.str(obstacle.as_str());
+                j.raw(b",\"key_point\":");
+                j.str(key_point.as_str());
+                j.raw(b"}");
+            }
+            None => j.raw(b"null"),
+        }
+        j.raw(b",\"k\":");
+        j.num(*k);
+        j.raw(b",\"clearance\":");
+        j.map(clearance, |j, v| j.num(*v));
+        j.raw(b",\"d_hat_point\":");
+        j.map(d_hat_point, |j, v| j.str(v.as_str()));
+        j.raw(b",\"clearance_link\":");
+        j.map(clearance_link, |j, v| j.str(v.as_str()));
+        j.raw(b",\"ee\":");
+        j.pose(ee);
+        j.raw(b",\"target\":");
+        j.pose(target);
+        let EeError { position, rotation } = ee_error;
+        j.raw(b",\"ee_error\":{\"position\":");
+        j.num(*position);
+        j.raw(b",\"rotation\":");
+        j.num(*rotation);
+        j.raw(b"},\"obstacles\":");
+        j.map(obstacles, |j, p| j.pose(p));
+        j.raw(if *alarm {
+            b",\"alarm\":true,\"sigma_min\":"
+        } else {
+            b",\"alarm\":false,\"sigma_min\":"
+        });
+        j.num(*sigma_min);
+        j.raw(b",\"damping\":");
+        j.num(*damping);
+        j.raw(b",\"rate_scale\":");
+        j.num(*rate_scale);
+        j.raw(b",\"key_points\":");
+        j.points(key_points);
+        j.raw(b",\"link_points\":");
+        j.points(link_points);
+        let SafetyFrame {
+            state,
+            task_scale,
+            obstacle,
+            link,
+            clearance,
+            closing_speed,
+            reason,
+        } = safety;
+        j.raw(b",\"safety\":{\"state\":");
+        j.raw(match state {
+            SafetyStateName::Ok => b"\"ok\"",
+            SafetyStateName::Avoiding => b"\"avoiding\"",
+            SafetyStateName::Decelerating => b"\"decelerating\"",
+            SafetyStateName::Halted => b"\"halted\"",
+            SafetyStateName::Collision => b"\"collision\"",
+        });
+        j.raw(b",\"task_scale\":");
+        j.num(*task_scale);
+        j.raw(b",\"obstacle\":");
+        j.opt_str(obstacle.as_ref().map(ObstacleId::as_str));
+        j.raw(b",\"link\":");
+        j.opt_str(link.as_ref().map(Label::as_str));
+        j.raw(b",\"clearance\":");
+        j.opt_num(*clearance);
+        j.raw(b",\"closing_speed\":");
+        j.opt_num(*closing_speed);
+        j.raw(b",\"reason\":");
+        j.opt_str(reason.as_deref());
+        j.raw(b"},\"base\":");
+        match base {
+            Some(BaseFrame {
+                pose,
+                twist: TwistSpec { linear, angular },
+            }) => {
+                j.raw(b"{\"pose\":");
+                j.pose(pose);
+                j.raw(b",\"twist\":{\"linear\":");
+                j.nums(linear);
+                j.raw(b",\"angular\":");
+                j.nums(angular);
+                j.raw(b"}}");
+            }
+            None => j.raw(b"null"),
+        }
+        j.raw(b"}");
+    }
+
+    /// Makes this a copy of `src`, keeping its allocations and shared names (what `clone_from`
+    /// would do if derived field by field): a warmed-up copy allocates nothing and touches no
+    /// reference count, so Frames can be handed to another thread cheaply.
+    pub fn copy_from(&mut self, src: &Frame) {
+        let Frame {
+            t,
+            step,
+            q,
+            qdot,
+            d_hat,
+            d_min,
+            active,
+            k,
+            clearance,
+            d_hat_point,
+            clearance_link,
+            ee,
+            target,
+            ee_error,
+            obstacles,
+            alarm,
+            sigma_min,
+            damping,
+            rate_scale,
+            key_points,
+            link_points,
+            safety,
+            base,
+        } = self;
+        fn copy_values<T: Copy>(to: &mut IdMap<T>, from: &IdMap<T>) {
+            to.refill(from.iter().map(|(id, v)| (id, *v)), |t, v| *t = v, |v| v);
+        }
+        fn copy_labels(to: &mut IdMap<Label>, from: &IdMap<Label>) {
+            to.refill(from.iter(), |t, v| t.assign(v), Clone::clone);
+        }
+        fn copy_name<N: Clone>(to: &mut Option<N>, from: &Option<N>, assign: fn(&mut N, &N)) {
+            match (to.as_mut(), from) {
+                (Some(t), Some(f)) => assign(t, f),
+                _ => to.clone_from(from),
+            }
+        }
+        *t = src.t;
+        *step = src.step;
+        *q = src.q;
+        *qdot = src.qdot;
+        copy_values(d_hat, &src.d_hat);
+        *d_min = src.d_min;
+        match (active.as_mut(), &src.active) {
+            (Some(a), Some(b)) => {
+                a.obstacle.assign(&b.obstacle);
+                a.key_point.assign(&b.key_point);
+            }
+            _ => active.clone_from(&src.active),
+        }
+        *k = src.k;
+        copy_values(clearance, &src.clearance);
+        copy_labels(d_hat_point, &src.d_hat_point);
+        copy_labels(clearance_link, &src.clearance_link);
+        *ee = src.ee;
+        *target = src.target;
+        *ee_error = src.ee_error;
+        copy_values(obstacles, &src.obstacles);
+        *alarm = src.alarm;
+        *sigma_min = src.sigma_min;
+        *damping = src.damping;
+        *rate_scale = src.rate_scale;
+        key_points.clone_from(&src.key_points);
+        link_points.clone_from(&src.link_points);
+        let SafetyFrame {
+            state,
+            task_scale,
+            obstacle,
+            link,
+            clearance,
+            closing_speed,
+            reason,
+        } = safety;
+        let from = &src.safety;
+        *state = from.state;
+        *task_scale = from.task_scale;
+        copy_name(obstacle, &from.obstacle, ObstacleId::assign);
+        copy_name(link, &from.link, Label::assign);
+        *clearance = from.clearance;
+        *closing_speed = from.closing_speed;
+        reason.clone_from(&from.reason);
+        *base = src.base;
+    }
+
+    /// The Frame as JSON text (see [`Frame::write_json`]).
+    pub fn to_json(&self) -> String {
+        let mut out = Text::default();
+        self.write_json(&mut out, &mut Digits::default());
+        // The writer emits only ASCII punctuation, number text and whole `&str`s.
+        String::from_utf8_lossy(out.as_bytes()).into_owned()
+    }
+}
+
+/// The JSON emitter of [`Frame::write_json`].
+struct Json<'a> {
+    out: &'a mut Text,
+    digits: &'a mut Digits,
+}
+
+impl Json<'_> {
+    #[inline(always)]
+    fn raw(&mut self, bytes: &[u8]) {
+        self.out.raw(bytes);
+    }
+
+    #[inline]
+    fn num(&mut self, x: f64) {
+        self.digits.push(self.out, x);
+    }
+
+    fn opt_num(&mut self, x: Option<f64>) {
+        match x {
+            Some(x) => self.num(x),
+            None => self.raw(b"null"),
+        }
+    }
+
+    fn str(&mut self, s: &str) {
+        push_json_str(self.out, s);
+    }
+
+    fn opt_str(&mut self, s: Option<&str>) {
+        match s {
+            Some(s) => self.str(s),
+            None => self.raw(b"null"),
+        }
+    }
+
+    fn nums(&mut self, xs: &[f64]) {
+        self.out.byte(b'[');
+        for (i, x) in xs.iter().enumerate() {
+            if i > 0 {
+                self.out.byte(b',');
+            }
+            self.num(*x);
+        }
+        self.out.byte(b']');
+    }
+
+    fn points(&mut self, ps: &[[f64; 3]]) {
+        self.out.byte(b'[');
+        for (i, p) in ps.iter().enumerate() {
+            if i > 0 {
+                self.out.byte(b',');
+            }
+            self.nums(p);
+        }
+        self.out.byte(b']');
+    }
+
+    fn map<T>(&mut self, m: &IdMap<T>, mut value: impl FnMut(&mut Self, &T)) {
+        self.out.byte(b'{');
+        for (i, (id, v)) in m.0.iter().enumerate() {
+            if i > 0 {
+                self.out.byte(b',');
+            }
+            self.str(id.as_str());
+            self.out.byte(b':');
+            value(self, v);
+        }
+        self.out.byte(b'}');
+    }
+
+    fn pose(&mut self, p: &PoseSpec) {
+        let PoseSpec {
+            position,
+            orientation,
+        } = p;
+        self.raw(b"{\"position\":");
+        self.nums(position);
+        match orientation {
+            Orientation::Quaternion(QuaternionSpec { w, x, y, z }) => {
+                self.raw(b",\"orientation\":{\"quaternion\":{\"w\":");
+                self.num(*w);
+                self.raw(b",\"x\":");
+                self.num(*x);
+                self.raw(b",\"y\":");
+                self.num(*y);
+                self.raw(b",\"z\":");
+                self.num(*z);
+                self.raw(b"}}}");
+            }
+            Orientation::EulerXyz(a) => {
+                self.raw(b",\"orientation\":{\"euler_xyz\":");
+                self.nums(a);
+                self.raw(b"}}");
+            }
+            Orientation::EulerZyx(a) => {
+                self.raw(b",\"orientation\":{\"euler_zyx\":");
+                self.nums(a);
+                self.raw(b"}}");
+            }
         }
     }
 }

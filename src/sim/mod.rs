@@ -8,6 +8,7 @@
 //!   Θ with explicit Euler.
 //! - [`frame`]: the Frame of DESIGN §3.
 //! - [`trace`]: CSV and JSON Lines traces, the run summary.
+//! - [`text`]: numbers and names as trace text (shortest round-trip digits, JSON strings).
 //! - [`figures`]: SVG line charts (joint rates, d̂ per obstacle with λ, clearance).
 //! - [`output`]: `nullspace simulate` — a run written to a directory.
 
@@ -16,6 +17,7 @@ pub mod motion;
 pub mod run;
 pub mod scenario;
 pub mod task;
+pub mod text;
 
 pub use frame::{ActivePoint, EeError, Frame, IdMap, Label, ObstacleId};
 pub use run::{PlannerPatch, SimError, Simulation};

@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::figures::{Recorder, run_figures};
 use super::run::Simulation;
 use super::scenario::{Scenario, ValidationError};
-use super::trace::{CsvTrace, JsonlTrace, Summary, SummaryBuilder};
+use super::trace::{Summary, SummaryBuilder, TraceWriter};
 
 /// Errors of [`simulate_to_dir`].
 #[derive(Debug, thiserror::Error)]
@@ -121,12 +121,9 @@ pub fn simulate_to_dir(
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let csv_path = dir.join("trace.csv");
     let jsonl_path = dir.join("trace.jsonl");
-    let mut csv = CsvTrace::new(BufWriter::new(
-        File::create(&csv_path).map_err(io_err(&csv_path))?,
-    ));
-    let mut jsonl = JsonlTrace::new(BufWriter::new(
-        File::create(&jsonl_path).map_err(io_err(&jsonl_path))?,
-    ));
+    let csv = BufWriter::new(File::create(&csv_path).map_err(io_err(&csv_path))?);
+    let jsonl = BufWriter::new(File::create(&jsonl_path).map_err(io_err(&jsonl_path))?);
+    let mut traces = TraceWriter::spawn(csv, jsonl).map_err(io_err(dir))?;
     let mut bar = Progress {
         enabled: options.progress,
         last: u64::MAX,
@@ -134,15 +131,11 @@ pub fn simulate_to_dir(
     let (run, recorder) = run_to_end(
         &mut sim,
         scenario.planner.avoidance,
-        |f| {
-            csv.write(f)?;
-            jsonl.write(f)
-        },
+        |f| traces.push(f),
         |done, total| bar.update("simulate", done, total),
     )
     .map_err(io_err(dir))?;
-    csv.finish().map_err(io_err(&csv_path))?;
-    jsonl.finish().map_err(io_err(&jsonl_path))?;
+    traces.finish().map_err(io_err(dir))?;
 
     let mut baseline = None;
     if options.compare {

@@ -1,0 +1,222 @@
+//! The trace writers through their public interface: the Frame's JSON is serde_json's to the
+//! byte, the worker threads write exactly what a single thread writes, and I/O errors come back
+//! naming the trace instead of hanging or vanishing.
+
+use std::io::{self, Write};
+use std::sync::Arc;
+
+use nullspace::sim::frame::{ActivePoint, BaseFrame, IdMap, SafetyFrame, SafetyStateName};
+use nullspace::sim::scenario::{Orientation, PoseSpec, QuaternionSpec, TwistSpec};
+use nullspace::sim::text::{Digits, Text};
+use nullspace::sim::trace::{CsvTrace, JsonlTrace, TraceWriter};
+use nullspace::sim::{Frame, Label, ObstacleId, Scenario, Simulation, parse_scenario};
+
+fn example(name: &str, duration: f64) -> Scenario {
+    let path = format!("{}/api/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let mut s = parse_scenario(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    s.duration = duration;
+    s
+}
+
+fn frames(s: &Scenario) -> Vec<Frame> {
+    let mut sim = Simulation::new(s).unwrap();
+    let mut out = Vec::new();
+    while !sim.done() {
+        out.push(sim.step().clone());
+    }
+    out
+}
+
+/// Frames of every kind the loop makes: two obstacles, a free-floating base, none at all, and
+/// the supervisor busy (the stress run near its crossing, with reasons and limiting threats).
+fn assorted_frames() -> Vec<Frame> {
+    let mut all = frames(&example("paper-5-2", 0.5));
+    all.extend(frames(&example("free-floating-5-2", 0.5)));
+    let mut empty = example("paper-5-2", 0.2);
+    empty.obstacles.clear();
+    all.extend(frames(&empty));
+    let mut stress = example("stress-crossing", 120.0);
+    stress.planner.dt = 0.1;
+    all.extend(frames(&stress));
+    all
+}
+
+/// A Frame built by hand to reach what the loop does not write: names that need escaping,
+/// Euler orientations, numbers that are not finite (serde_json writes them as null).
+fn odd_frame() -> Frame {
+    let id = |s: &str| ObstacleId(Arc::from(s));
+    let pose = |orientation| PoseSpec {
+        position: [1.5, -0.0, 1e-300],
+        orientation,
+    };
+    Frame {
+        t: 1e21,
+        step: u64::MAX,
+        q: [0.1, -2.5e-7, f64::NAN, 3.0, f64::INFINITY, -1.0, 0.0],
+        d_hat: IdMap(vec![
+            (id("a\"b"), 1.0),
+            (id("tab\there"), f64::NEG_INFINITY),
+        ]),
+        d_min: Some(-0.25),
+        active: Some(ActivePoint {
+            obstacle: id("a\"b"),
+            key_point: Label::from("S-E1@0.250"),
+        }),
+        clearance: IdMap(vec![(id("é✓\\"), 5e-324)]),
+        d_hat_point: IdMap(vec![(id("x"), Label::from("\u{1}"))]),
+        ee: pose(Orientation::EulerXyz([0.1, 0.2, 0.3])),
+        target: pose(Orientation::EulerZyx([f64::MAX, f64::MIN_POSITIVE, -0.5])),
+        obstacles: IdMap(vec![(
+            id("q"),
+            pose(Orientation::Quaternion(QuaternionSpec {
+                w: 1.0,
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+            })),
+        )]),
+        alarm: true,
+        key_points: vec![[0.0, 1.0, 2.0]],
+        safety: SafetyFrame {
+            state: SafetyStateName::Decelerating,
+            task_scale: 0.5,
+            obstacle: Some(id("a\"b")),
+            link: Some(Label::from("W-T")),
+            clearance: Some(0.01),
+            closing_speed: None,
+            reason: Some("a \"quoted\"\nreason".into()),
+        },
+        base: Some(BaseFrame {
+            pose: pose(Orientation::default()),
+            twist: TwistSpec {
+                linear: [1.0, 2.0, 3.0],
+                angular: [-1.0, -2.0, -3.0],
+            },
+        }),
+        ..Frame::default()
+    }
+}
+
+#[test]
+fn frame_json_is_serde_jsons_to_the_byte() {
+    let mut all = assorted_frames();
+    all.push(odd_frame());
+    all.push(Frame::default());
+    assert!(all.iter().any(|f| f.base.is_some()));
+    assert!(all.iter().any(|f| f.d_min.is_none()));
+    assert!(all.iter().any(|f| f.safety.reason.is_some()));
+    // One Digits across all Frames, as a trace uses it: remembered numbers read the same.
+    let mut digits = Digits::default();
+    let mut line = Text::default();
+    for f in &all {
+        let serde = serde_json::to_string(f).unwrap();
+        line.clear();
+        f.write_json(&mut line, &mut digits);
+        assert_eq!(
+            std::str::from_utf8(line.as_bytes()).unwrap(),
+            serde,
+            "t = {}",
+            f.t
+        );
+        assert_eq!(f.to_json(), serde);
+    }
+}
+
+#[test]
+fn copy_from_makes_an_equal_frame_whatever_it_held() {
+    let mut all = assorted_frames();
+    all.push(odd_frame());
+    // Forwards and backwards: maps grow and shrink, optional parts appear and vanish.
+    let mut copy = Frame::default();
+    for f in all.iter().chain(all.iter().rev()) {
+        copy.copy_from(f);
+        assert_eq!(copy.to_json(), f.to_json());
+        assert!(copy == *f || f.q.iter().any(|x| x.is_nan()));
+    }
+}
+
+/// The traces of `frames` written on the caller's thread.
+fn one_thread(frames: &[Frame]) -> (Vec<u8>, Vec<u8>) {
+    let mut csv = CsvTrace::new(Vec::new());
+    let mut jsonl = JsonlTrace::new(Vec::new());
+    for f in frames {
+        csv.write(f).unwrap();
+        jsonl.write(f).unwrap();
+    }
+    (csv.finish().unwrap(), jsonl.finish().unwrap())
+}
+
+#[test]
+fn the_worker_threads_write_what_one_thread_writes() {
+    // Several batches and a partial last one.
+    let mut s = example("stress-crossing", 12.34);
+    s.planner.dt = 0.01;
+    let all = frames(&s);
+    assert!(all.len() > 1000);
+    let (csv, jsonl) = one_thread(&all);
+    let mut traces = TraceWriter::spawn(Vec::new(), Vec::new()).unwrap();
+    for f in &all {
+        traces.push(f).unwrap();
+    }
+    let (csv_threads, jsonl_threads) = traces.finish().unwrap();
+    assert_eq!(
+        String::from_utf8(csv_threads).unwrap(),
+        String::from_utf8(csv).unwrap()
+    );
+    assert!(jsonl_threads == jsonl, "the JSON Lines differ");
+    // No Frames at all: empty traces, no header (as the single-threaded writers).
+    let (csv, jsonl) = TraceWriter::spawn(Vec::new(), Vec::new())
+        .unwrap()
+        .finish()
+        .unwrap();
+    assert!(csv.is_empty() && jsonl.is_empty());
+}
+
+/// A writer that accepts `left` bytes, then fails.
+struct Full {
+    left: usize,
+}
+
+impl Write for Full {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if self.left == 0 {
+            return Err(io::Error::new(io::ErrorKind::StorageFull, "disk full"));
+        }
+        let n = buf.len().min(self.left);
+        self.left -= n;
+        Ok(n)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn an_io_error_stops_the_run_and_names_the_trace() {
+    let mut s = example("paper-5-2", 30.0);
+    s.planner.dt = 0.01;
+    let all = frames(&s);
+    for (csv_left, jsonl_left, trace) in [
+        (usize::MAX, 100_000, "JSON Lines trace"),
+        (50_000, usize::MAX, "CSV trace"),
+        (10, usize::MAX, "CSV trace"),
+    ] {
+        let mut traces =
+            TraceWriter::spawn(Full { left: csv_left }, Full { left: jsonl_left }).unwrap();
+        let pushed = all.iter().try_for_each(|f| traces.push(f));
+        let e = match pushed {
+            Err(e) => e,
+            Ok(()) => traces.finish().err().expect("the writer is full"),
+        };
+        assert_eq!(e.kind(), io::ErrorKind::StorageFull);
+        assert!(e.to_string().starts_with(trace), "{e}");
+    }
+    // Dropped without finishing (an early return elsewhere): the workers stop, nothing hangs.
+    let mut traces = TraceWriter::spawn(Vec::new(), Full { left: 0 }).unwrap();
+    for f in &all[..600] {
+        if traces.push(f).is_err() {
+            break;
+        }
+    }
+    drop(traces);
+}
