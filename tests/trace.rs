@@ -1,5 +1,5 @@
 //! The trace writers through their public interface: the Frame's JSON is serde_json's to the
-//! byte, the worker threads write exactly what a single thread writes, and I/O errors come back
+//! byte, the JSON Lines worker writes exactly what a single thread writes, and I/O errors come back
 //! naming the trace instead of hanging or vanishing.
 
 use std::io::{self, Write};
@@ -147,7 +147,7 @@ fn one_thread(frames: &[Frame]) -> (Vec<u8>, Vec<u8>) {
 }
 
 #[test]
-fn the_worker_threads_write_what_one_thread_writes() {
+fn the_worker_thread_writes_what_one_thread_writes() {
     // Several batches and a partial last one.
     let mut s = example("stress-crossing", 12.34);
     s.planner.dt = 0.01;
@@ -159,17 +159,44 @@ fn the_worker_threads_write_what_one_thread_writes() {
         traces.push(f).unwrap();
     }
     let (csv_threads, jsonl_threads) = traces.finish().unwrap();
-    assert_eq!(
-        String::from_utf8(csv_threads).unwrap(),
-        String::from_utf8(csv).unwrap()
-    );
+    assert!(csv_threads == csv, "the CSV traces differ");
     assert!(jsonl_threads == jsonl, "the JSON Lines differ");
+    // A worker that falls behind (a slow disk): the loop takes over lines, in order.
+    let mut traces = TraceWriter::spawn(Vec::new(), Slow(Vec::new())).unwrap();
+    let mut most = 0;
+    for f in &all {
+        traces.push(f).unwrap();
+        most = most.max(traces.loop_share());
+    }
+    assert!(most > 0, "the loop never took a share");
+    let (csv_threads, Slow(jsonl_threads)) = traces.finish().unwrap();
+    assert!(
+        csv_threads == csv,
+        "the CSV traces differ when the loop shares"
+    );
+    assert!(
+        jsonl_threads == jsonl,
+        "the JSON Lines differ when the loop shares them"
+    );
     // No Frames at all: empty traces, no header (as the single-threaded writers).
     let (csv, jsonl) = TraceWriter::spawn(Vec::new(), Vec::new())
         .unwrap()
         .finish()
         .unwrap();
     assert!(csv.is_empty() && jsonl.is_empty());
+}
+
+/// A sink that takes its time (50 µs a write).
+struct Slow(Vec<u8>);
+
+impl Write for Slow {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        std::thread::sleep(std::time::Duration::from_micros(50));
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
 }
 
 /// A writer that accepts `left` bytes, then fails.

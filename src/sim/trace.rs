@@ -7,7 +7,7 @@
 
 use std::fmt;
 use std::io::{self, Write};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard, mpsc};
+use std::sync::mpsc;
 use std::thread::JoinHandle;
 
 use serde::Serialize;
@@ -16,7 +16,7 @@ use super::frame::{EeError, Frame, IdMap, Label, ObstacleId};
 use super::text::{Digits, Text};
 
 /// The CSV header line for these obstacle columns.
-pub fn csv_header(ids: &[ObstacleId]) -> String {
+fn csv_header(ids: &[ObstacleId]) -> String {
     let mut h = String::from("t");
     for i in 1..=7 {
         h += &format!(",q{i}");
@@ -35,9 +35,8 @@ pub fn csv_header(ids: &[ObstacleId]) -> String {
     h
 }
 
-/// Appends the CSV row of a Frame (numbers by `digits`: after the Frame's JSON line they are
-/// copied, not formatted again).
-pub fn push_csv_row(row: &mut Text, f: &Frame, ids: &[ObstacleId], digits: &mut Digits) {
+/// Appends the CSV row of a Frame.
+fn push_csv_row(row: &mut Text, f: &Frame, ids: &[ObstacleId], digits: &mut Digits) {
     let mut row = Row { text: row, digits };
     row.digits.push(row.text, f.t);
     for x in f.q.iter().chain(&f.qdot) {
@@ -170,268 +169,184 @@ impl<W: Write> JsonlTrace<W> {
     }
 }
 
-/// Frames per hand-over to a trace worker. Waking a thread costs tens of microseconds in a VM,
-/// so a batch carries ~0.5 ms of planning; its ~800 kB stay in L2. Measured on the 32,000-tick
-/// bench: 32 Frames 162 ms, 256 129 ms, 2048 122 ms (and 4× the memory).
+/// Frames per hand-over to the JSON Lines worker. Waking a thread costs tens of microseconds in
+/// a VM, so a batch carries ~0.5 ms of planning; its ~800 kB stay in L2.
 const BATCH: usize = 256;
 
-/// Trace workers: formatting a Frame costs more than planning it (~150 shortest round-trip
-/// numbers), so two threads format alternate batches while the loop plans.
-const WORKERS: usize = 2;
+/// Batches in circulation: one filling, one being written, one queued.
+const BATCHES: usize = 3;
 
-/// Batches in circulation: one filling, one per worker, one queued.
-const BATCHES: usize = WORKERS + 2;
+/// How far the loop's share of the JSON lines moves per batch (Frames of [`BATCH`]).
+const SHARE_STEP: usize = 8;
 
-/// A batch of Frames on its way to a worker: its place in the trace, the Frames (the first
-/// `len` are filled) and the CSV columns.
-struct Batch {
-    index: u64,
+/// A batch on its way to the worker: the JSON lines of its first `head_len` Frames, formatted
+/// by the loop's thread, then the Frames `head_len..len` for the worker to format.
+struct Work {
+    head: Text,
+    head_len: usize,
     frames: Vec<Frame>,
     len: usize,
-    columns: Arc<[ObstacleId]>,
 }
 
-/// The two trace files, written batch after batch in order.
-struct Sinks<C, J> {
-    csv: C,
-    jsonl: J,
-    /// The batch whose turn it is.
-    next: u64,
-    /// The first error; every worker stops on it.
-    failed: Option<io::Error>,
-}
-
-/// The sinks (taken out by `finish`) and the turn the workers wait on.
-type Shared<C, J> = (Mutex<Option<Sinks<C, J>>>, Condvar);
-
-/// Both traces written by worker threads. The loop hands over copies of its Frames
-/// ([`Frame::copy_from`]: no allocation once warmed up) in batches; a worker formats a
-/// batch's JSON lines and CSV rows into its own buffers (the rows copy the numbers of the
-/// lines, [`Digits`]), sends the Frames back for reuse, waits for the batch's turn and writes
-/// both buffers. On two cores the loop goes on planning while earlier ticks are formatted. The
-/// first I/O error is returned by the next [`push`](Self::push) or by [`finish`](Self::finish).
-pub struct TraceWriter<C: Write + Send + 'static, J: Write + Send + 'static> {
-    frames: Vec<Frame>,
-    filled: usize,
-    index: u64,
+/// Both traces, the JSON Lines one mostly on a thread of its own. Formatting a Frame's ~150
+/// numbers costs more than planning it, so the work is shared by two cores: the loop's thread
+/// writes the CSV row (24 numbers) and the JSON lines of the first Frames of each batch, and
+/// hands copies of the others ([`Frame::copy_from`]: no allocation once warmed up) to the
+/// worker, which formats them, writes the batch and sends it back for reuse. The loop's share
+/// adapts: it grows while the loop finds no batch given back (it would wait for the worker)
+/// and shrinks while it does, so neither core idles whatever the machine. The worker's first
+/// I/O error is returned by the next [`push`](Self::push) or by [`finish`](Self::finish).
+/// Dropped without `finish` (an early return), the worker writes what it was given and stops.
+pub struct TraceWriter<C: Write, J: Write + Send + 'static> {
+    csv: CsvTrace<C>,
+    /// The batch being filled.
+    work: Work,
+    /// Frames whose lines the loop formats itself, per batch.
+    share: usize,
+    digits: Digits,
     unborn: usize,
-    columns: Option<Arc<[ObstacleId]>>,
-    to_workers: Option<mpsc::SyncSender<Batch>>,
-    recycled: mpsc::Receiver<Vec<Frame>>,
-    sinks: Arc<Shared<C, J>>,
-    workers: Vec<JoinHandle<()>>,
+    to_worker: Option<mpsc::SyncSender<Work>>,
+    recycled: mpsc::Receiver<Work>,
+    worker: Option<JoinHandle<io::Result<J>>>,
 }
 
-impl<C: Write + Send + 'static, J: Write + Send + 'static> fmt::Debug for TraceWriter<C, J> {
+impl<C: Write, J: Write + Send + 'static> fmt::Debug for TraceWriter<C, J> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("TraceWriter")
-            .field("filled", &self.filled)
-            .field("index", &self.index)
+            .field("filled", &self.work.len)
+            .field("share", &self.share)
             .finish_non_exhaustive()
     }
 }
 
-impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
-    /// Starts the workers for a CSV trace into `csv` and a JSON Lines trace into `jsonl` (wrap
-    /// files in `BufWriter`s).
-    pub fn spawn(csv: C, jsonl: J) -> io::Result<Self> {
-        let (to_workers, batches) = mpsc::sync_channel::<Batch>(1);
-        let batches = Arc::new(Mutex::new(batches));
-        let (give_back, recycled) = mpsc::channel();
-        let sinks = Arc::new((
-            Mutex::new(Some(Sinks {
-                csv,
-                jsonl,
-                next: 0,
-                failed: None,
-            })),
-            Condvar::new(),
-        ));
-        let mut workers = Vec::with_capacity(WORKERS);
-        for i in 0..WORKERS {
-            let (batches, give_back, sinks) = (batches.clone(), give_back.clone(), sinks.clone());
-            workers.push(
-                std::thread::Builder::new()
-                    .name(format!("trace writer {i}"))
-                    .spawn(move || work(&batches, &give_back, &sinks))?,
-            );
-        }
-        Ok(Self {
+impl Work {
+    fn empty() -> Self {
+        Self {
+            head: Text::default(),
+            head_len: 0,
             frames: Vec::with_capacity(BATCH),
-            filled: 0,
-            index: 0,
+            len: 0,
+        }
+    }
+}
+
+impl<C: Write, J: Write + Send + 'static> TraceWriter<C, J> {
+    /// A CSV trace into `csv` and a JSON Lines trace into `jsonl`, whose worker starts now
+    /// (wrap files in `BufWriter`s).
+    pub fn spawn(csv: C, jsonl: J) -> io::Result<Self> {
+        let (to_worker, batches) = mpsc::sync_channel::<Work>(BATCHES - 2);
+        let (give_back, recycled) = mpsc::channel();
+        let worker = std::thread::Builder::new()
+            .name("trace.jsonl".into())
+            .spawn(move || {
+                let mut jsonl = JsonlTrace::new(jsonl);
+                for work in batches {
+                    jsonl
+                        .out
+                        .write_all(work.head.as_bytes())
+                        .and_then(|()| {
+                            let tail = &work.frames[work.head_len..work.len];
+                            tail.iter().try_for_each(|f| jsonl.write(f))
+                        })
+                        .map_err(|e| which("JSON Lines", e))?;
+                    // The loop may have stopped waiting for batches: nothing to do then.
+                    let _ = give_back.send(work);
+                }
+                jsonl.finish().map_err(|e| which("JSON Lines", e))
+            })?;
+        Ok(Self {
+            csv: CsvTrace::new(csv),
+            work: Work::empty(),
+            share: 0,
+            digits: Digits::default(),
             unborn: BATCHES - 1,
-            columns: None,
-            to_workers: Some(to_workers),
+            to_worker: Some(to_worker),
             recycled,
-            sinks,
-            workers,
+            worker: Some(worker),
         })
     }
 
-    /// Queues one Frame.
+    /// Writes one Frame's CSV row and queues it for the JSON Lines trace.
     pub fn push(&mut self, f: &Frame) -> io::Result<()> {
-        if self.columns.is_none() {
-            let ids = columns(f);
-            let header = match self.lock().as_mut() {
-                Some(s) => s.csv.write_all(csv_header(&ids).as_bytes()),
-                None => Err(io::Error::other("the trace writer has stopped")),
-            };
-            header.map_err(|e| which("CSV", e))?;
-            self.columns = Some(ids.into());
+        self.csv.write(f).map_err(|e| which("CSV", e))?;
+        let w = &mut self.work;
+        if w.len < self.share {
+            // The loop's share: the line now (its slot in `frames` stays unused).
+            f.write_json(&mut w.head, &mut self.digits);
+            w.head.byte(b'\n');
+            w.head_len += 1;
+        } else {
+            match w.frames.get_mut(w.len) {
+                Some(slot) => slot.copy_from(f),
+                None => {
+                    // Slots below `head_len` are placeholders until a later batch fills them.
+                    while w.frames.len() < w.len {
+                        w.frames.push(Frame::default());
+                    }
+                    w.frames.push(f.clone());
+                }
+            }
         }
-        match self.frames.get_mut(self.filled) {
-            Some(slot) => slot.copy_from(f),
-            None => self.frames.push(f.clone()),
-        }
-        self.filled += 1;
-        if self.filled == BATCH {
+        w.len += 1;
+        if w.len == BATCH {
             self.hand_over()?;
         }
         Ok(())
     }
 
-    /// Writes what is queued, stops the workers and returns the flushed writers.
+    /// Frames per batch whose JSON lines the loop's thread formats itself, as adapted so far.
+    pub fn loop_share(&self) -> usize {
+        self.share
+    }
+
+    /// Writes what is queued, stops the worker and returns the flushed writers.
     pub fn finish(mut self) -> io::Result<(C, J)> {
-        if self.filled > 0 {
+        if self.work.len > 0 {
             self.hand_over()?;
         }
-        self.stop();
-        let sinks = std::mem::replace(
-            &mut self.sinks,
-            Arc::new((Mutex::new(None), Condvar::new())),
-        );
-        let sinks = match Arc::try_unwrap(sinks) {
-            Ok((lock, _)) => lock.into_inner().unwrap_or_else(|p| p.into_inner()),
-            Err(_) => return Err(io::Error::other("a trace worker is still running")),
-        };
-        let Some(mut sinks) = sinks else {
-            return Err(io::Error::other("the trace writer has already stopped"));
-        };
-        if let Some(e) = sinks.failed.take() {
-            return Err(e);
-        }
-        sinks.csv.flush().map_err(|e| which("CSV", e))?;
-        sinks.jsonl.flush().map_err(|e| which("JSON Lines", e))?;
-        Ok((sinks.csv, sinks.jsonl))
+        let jsonl = self.join()?;
+        Ok((self.csv.finish().map_err(|e| which("CSV", e))?, jsonl))
     }
 
-    /// Sends the filled batch to the workers and takes an empty one (waiting for a worker to
-    /// give one back when all are in use).
+    /// Hands the filled batch to the worker and takes an empty one, adapting the loop's share:
+    /// a batch already given back means the worker keeps up; none means the loop would wait.
     fn hand_over(&mut self) -> io::Result<()> {
         let next = match self.recycled.try_recv() {
-            Ok(frames) => frames,
+            Ok(w) => {
+                self.share = self.share.saturating_sub(SHARE_STEP);
+                w
+            }
             Err(_) if self.unborn > 0 => {
                 self.unborn -= 1;
-                Vec::with_capacity(BATCH)
+                Work::empty()
             }
-            Err(_) => match self.recycled.recv() {
-                Ok(frames) => frames,
-                Err(_) => return Err(self.failure()),
-            },
+            Err(_) => {
+                self.share = (self.share + SHARE_STEP).min(BATCH);
+                match self.recycled.recv() {
+                    Ok(w) => w,
+                    Err(_) => return self.join().map(drop),
+                }
+            }
         };
-        let batch = Batch {
-            index: self.index,
-            frames: std::mem::replace(&mut self.frames, next),
-            len: std::mem::take(&mut self.filled),
-            columns: self.columns.clone().unwrap_or_else(|| Arc::from([])),
-        };
-        self.index += 1;
+        let full = std::mem::replace(&mut self.work, next);
+        self.work.head.clear();
+        self.work.head_len = 0;
+        self.work.len = 0;
         let sent = self
-            .to_workers
+            .to_worker
             .as_ref()
-            .is_some_and(|tx| tx.send(batch).is_ok());
-        if sent { Ok(()) } else { Err(self.failure()) }
+            .is_some_and(|tx| tx.send(full).is_ok());
+        if sent { Ok(()) } else { self.join().map(drop) }
     }
 
-    /// The workers stopped early: stop them all and return the error that stopped them.
-    fn failure(&mut self) -> io::Error {
-        self.stop();
-        self.lock()
-            .as_mut()
-            .and_then(|s| s.failed.take())
-            .unwrap_or_else(|| io::Error::other("the trace writer has stopped"))
-    }
-
-    /// Closes the queue and waits for the workers.
-    fn stop(&mut self) {
-        self.to_workers = None;
-        for w in self.workers.drain(..) {
-            // A worker that panicked has marked the sinks failed (see `Abort`).
-            let _ = w.join();
+    /// Closes the queue and returns the worker's result (its error when it stopped early).
+    fn join(&mut self) -> io::Result<J> {
+        self.to_worker = None;
+        match self.worker.take().map(JoinHandle::join) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err(io::Error::other("the JSON Lines trace worker panicked")),
+            None => Err(io::Error::other("the JSON Lines trace worker has stopped")),
         }
-    }
-
-    fn lock(&self) -> MutexGuard<'_, Option<Sinks<C, J>>> {
-        self.sinks.0.lock().unwrap_or_else(|p| p.into_inner())
-    }
-}
-
-impl<C: Write + Send + 'static, J: Write + Send + 'static> Drop for TraceWriter<C, J> {
-    /// Dropped without [`finish`](TraceWriter::finish) (an early return): the workers write
-    /// what they hold and stop.
-    fn drop(&mut self) {
-        self.stop();
-    }
-}
-
-/// Marks the sinks failed when a worker unwinds, so that no other worker waits for its turn.
-struct Abort<'a, C, J>(&'a Shared<C, J>);
-
-impl<C, J> Drop for Abort<'_, C, J> {
-    fn drop(&mut self) {
-        if std::thread::panicking() {
-            let (lock, turn) = self.0;
-            if let Some(s) = lock.lock().unwrap_or_else(|p| p.into_inner()).as_mut() {
-                s.failed = Some(io::Error::other("a trace worker panicked"));
-            }
-            turn.notify_all();
-        }
-    }
-}
-
-/// A worker: takes batches, formats them, writes them in their turn.
-fn work<C: Write, J: Write>(
-    batches: &Mutex<mpsc::Receiver<Batch>>,
-    give_back: &mpsc::Sender<Vec<Frame>>,
-    sinks: &Shared<C, J>,
-) {
-    let (lock, turn) = sinks;
-    let _abort = Abort(sinks);
-    let mut digits = Digits::default();
-    let (mut csv, mut jsonl) = (Text::default(), Text::default());
-    loop {
-        let next = batches.lock().map(|rx| rx.recv());
-        let Ok(Ok(batch)) = next else { return };
-        csv.clear();
-        jsonl.clear();
-        for f in &batch.frames[..batch.len] {
-            f.write_json(&mut jsonl, &mut digits);
-            jsonl.byte(b'\n');
-            push_csv_row(&mut csv, f, &batch.columns, &mut digits);
-        }
-        // The loop may have stopped waiting for Frames: nothing to do then.
-        let _ = give_back.send(batch.frames);
-        let mut guard = lock.lock().unwrap_or_else(|p| p.into_inner());
-        loop {
-            match guard.as_mut() {
-                Some(s) if s.failed.is_some() => return,
-                Some(s) if s.next == batch.index => break,
-                Some(_) => guard = turn.wait(guard).unwrap_or_else(|p| p.into_inner()),
-                None => return,
-            }
-        }
-        let Some(s) = guard.as_mut() else { return };
-        let written = s
-            .jsonl
-            .write_all(jsonl.as_bytes())
-            .map_err(|e| which("JSON Lines", e))
-            .and_then(|()| s.csv.write_all(csv.as_bytes()).map_err(|e| which("CSV", e)));
-        match written {
-            Ok(()) => s.next += 1,
-            Err(e) => s.failed = Some(e),
-        }
-        turn.notify_all();
     }
 }
 
