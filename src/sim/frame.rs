@@ -387,8 +387,8 @@ impl Default for Frame {
 impl Frame {
     /// Appends the Frame as one line of JSON (no newline): the same bytes as
     /// `serde_json::to_writer(out, self)`, written directly — a Frame carries ~150 numbers and
-    /// this is the trace's and the WebSocket's hot path. `digits` remembers the numbers of the
-    /// tick, so a CSV row written after it with the same [`Digits`] copies its cells.
+    /// this is the trace's and the WebSocket's hot path. `digits` remembers the numbers written
+    /// (keep one per trace: numbers repeated within and across ticks are then copied).
     ///
     /// Every struct is destructured in full: a field added to a Frame does not compile until it
     /// is written here (and a test compares the bytes with serde_json's).

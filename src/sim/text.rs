@@ -4,7 +4,7 @@
 //! Numbers are written in their shortest round-trip form by `zmij`, the formatter serde_json
 //! uses, so every byte equals what `serde_json` would write; non-finite numbers read `null` as
 //! there. A row repeats many of its numbers (the link points are key points, the end-effector
-//! position is the last anchor, the CSV cells are JSON values of the same tick), so [`Digits`]
+//! position is the last anchor, constant key points recur every tick), so [`Digits`]
 //! remembers the text of the numbers it wrote last and copies it when one comes again: a lookup
 //! costs a few nanoseconds, a formatting about fifteen.
 
