@@ -65,6 +65,35 @@ fn simulate_writes_its_outputs_and_reports_an_invalid_file_by_path() {
     let _ = std::fs::remove_file(&file);
 }
 
+/// A full disk under the JSON Lines trace (a link to /dev/full): exit 1, and the message names
+/// the directory and the trace; the run does not hang on its writer thread.
+#[cfg(target_os = "linux")]
+#[test]
+fn simulate_reports_a_full_disk_under_a_trace() {
+    let out = temp("full");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    std::os::unix::fs::symlink("/dev/full", out.join("trace.jsonl")).unwrap();
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/api/examples/paper-5-2.json");
+    let o = bin()
+        .args([
+            "simulate",
+            example,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains(out.to_str().unwrap()) && stderr.contains("JSON Lines trace: "),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 #[test]
 fn schema_prints_the_committed_schema() {
     let o = bin().arg("schema").output().unwrap();
