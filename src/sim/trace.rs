@@ -7,7 +7,7 @@
 
 use std::fmt;
 use std::io::{self, Write};
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 use std::thread::JoinHandle;
 
 use serde::Serialize;
@@ -179,38 +179,77 @@ const BATCHES: usize = 3;
 /// How far the loop's share of the JSON lines moves per batch (Frames of [`BATCH`]).
 const SHARE_STEP: usize = 8;
 
-/// A batch on its way to the worker: the JSON lines of its first `head_len` Frames, formatted
-/// by the loop's thread, then the Frames `head_len..len` for the worker to format.
+/// A batch on its way to the worker: the JSON lines and CSV rows of its first `head_len` Frames,
+/// written by the loop's thread, then the Frames `head_len..len` for the worker to write.
 struct Work {
-    head: Text,
+    head_jsonl: Text,
+    head_csv: Text,
     head_len: usize,
     frames: Vec<Frame>,
     len: usize,
 }
 
-/// Both traces, the JSON Lines one mostly on a thread of its own. Formatting a Frame's ~150
-/// numbers costs more than planning it, so the work is shared by two cores: the loop's thread
-/// writes the CSV row (24 numbers) and the JSON lines of the first Frames of each batch, and
-/// hands copies of the others ([`Frame::copy_from`]: no allocation once warmed up) to the
-/// worker, which formats them, writes the batch and sends it back for reuse. The loop's share
-/// adapts: it grows while the loop finds no batch given back (it would wait for the worker)
-/// and shrinks while it does, so neither core idles whatever the machine. The worker's first
-/// I/O error is returned by the next [`push`](Self::push) or by [`finish`](Self::finish).
-/// Dropped without `finish` (an early return), the worker writes what it was given and stops.
-pub struct TraceWriter<C: Write, J: Write + Send + 'static> {
-    csv: CsvTrace<C>,
+impl Work {
+    fn empty() -> Self {
+        Self {
+            head_jsonl: Text::default(),
+            head_csv: Text::default(),
+            head_len: 0,
+            frames: Vec::with_capacity(BATCH),
+            len: 0,
+        }
+    }
+}
+
+/// One thread's writing: a Frame's JSON line, then its CSV row with the same [`Digits`] (the
+/// row's numbers are the line's, so they are copied, not formatted again).
+struct Formatter {
+    digits: Digits,
+    columns: Arc<[ObstacleId]>,
+}
+
+impl Formatter {
+    fn write(&mut self, f: &Frame, jsonl: &mut Text, csv: &mut Text) {
+        f.write_json(jsonl, &mut self.digits);
+        jsonl.byte(b'\n');
+        push_csv_row(csv, f, &self.columns, &mut self.digits);
+    }
+}
+
+/// Both traces, written by a worker thread and — for a share of each batch — by the loop's
+/// thread. Formatting a Frame's ~150 numbers costs more than planning it, so two cores share the
+/// work: the loop writes the JSON lines and CSV rows of the first Frames of each batch of
+/// [`BATCH`] and hands copies of the others ([`Frame::copy_from`]: no allocation once warmed
+/// up) to the worker, which writes theirs, then the batch to the files, and sends it back for
+/// reuse. The loop's share adapts: it grows while the loop finds no batch given back (it would
+/// wait for the worker) and shrinks while it does, so neither core idles whatever the machine.
+/// The first I/O error is returned by the next [`push`](Self::push) or by
+/// [`finish`](Self::finish). Dropped without `finish` (an early return), the worker writes what
+/// it was given and stops.
+pub struct TraceWriter<C: Write + Send + 'static, J: Write + Send + 'static> {
     /// The batch being filled.
     work: Work,
-    /// Frames whose lines the loop formats itself, per batch.
+    /// Frames whose lines the loop writes itself, per batch.
     share: usize,
-    digits: Digits,
+    /// The loop's formatter, made at the first Frame (the CSV columns are its obstacles).
+    formatter: Option<Formatter>,
+    /// Until the first Frame: the sinks, and the worker's end of the queues.
+    pending: Option<Pending<C, J>>,
     unborn: usize,
     to_worker: Option<mpsc::SyncSender<Work>>,
     recycled: mpsc::Receiver<Work>,
-    worker: Option<JoinHandle<io::Result<J>>>,
+    worker: Option<JoinHandle<io::Result<(C, J)>>>,
 }
 
-impl<C: Write, J: Write + Send + 'static> fmt::Debug for TraceWriter<C, J> {
+/// What the worker starts with, kept until the first Frame tells the CSV columns.
+struct Pending<C, J> {
+    csv: C,
+    jsonl: J,
+    batches: mpsc::Receiver<Work>,
+    give_back: mpsc::Sender<Work>,
+}
+
+impl<C: Write + Send + 'static, J: Write + Send + 'static> fmt::Debug for TraceWriter<C, J> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("TraceWriter")
             .field("filled", &self.work.len)
@@ -219,64 +258,96 @@ impl<C: Write, J: Write + Send + 'static> fmt::Debug for TraceWriter<C, J> {
     }
 }
 
-impl Work {
-    fn empty() -> Self {
-        Self {
-            head: Text::default(),
-            head_len: 0,
-            frames: Vec::with_capacity(BATCH),
-            len: 0,
-        }
-    }
-}
-
-impl<C: Write, J: Write + Send + 'static> TraceWriter<C, J> {
-    /// A CSV trace into `csv` and a JSON Lines trace into `jsonl`, whose worker starts now
-    /// (wrap files in `BufWriter`s).
+impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
+    /// A CSV trace into `csv` and a JSON Lines trace into `jsonl` (wrap files in `BufWriter`s);
+    /// the worker starts with the first Frame.
     pub fn spawn(csv: C, jsonl: J) -> io::Result<Self> {
         let (to_worker, batches) = mpsc::sync_channel::<Work>(BATCHES - 2);
         let (give_back, recycled) = mpsc::channel();
-        let worker = std::thread::Builder::new()
-            .name("trace.jsonl".into())
-            .spawn(move || {
-                let mut jsonl = JsonlTrace::new(jsonl);
-                for work in batches {
-                    jsonl
-                        .out
-                        .write_all(work.head.as_bytes())
-                        .and_then(|()| {
-                            let tail = &work.frames[work.head_len..work.len];
-                            tail.iter().try_for_each(|f| jsonl.write(f))
-                        })
-                        .map_err(|e| which("JSON Lines", e))?;
-                    // The loop may have stopped waiting for batches: nothing to do then.
-                    let _ = give_back.send(work);
-                }
-                jsonl.finish().map_err(|e| which("JSON Lines", e))
-            })?;
         Ok(Self {
-            csv: CsvTrace::new(csv),
             work: Work::empty(),
             share: 0,
-            digits: Digits::default(),
+            formatter: None,
+            pending: Some(Pending {
+                csv,
+                jsonl,
+                batches,
+                give_back,
+            }),
             unborn: BATCHES - 1,
             to_worker: Some(to_worker),
             recycled,
-            worker: Some(worker),
+            worker: None,
         })
     }
 
-    /// Writes one Frame's CSV row and queues it for the JSON Lines trace.
+    /// Starts the worker for these CSV columns; the header goes first.
+    fn start(&mut self, columns: Arc<[ObstacleId]>) -> io::Result<()> {
+        let Some(Pending {
+            mut csv,
+            mut jsonl,
+            batches,
+            give_back,
+        }) = self.pending.take()
+        else {
+            return Ok(());
+        };
+        self.work.head_csv.raw(csv_header(&columns).as_bytes());
+        let mut formatter = Formatter {
+            digits: Digits::default(),
+            columns: columns.clone(),
+        };
+        self.formatter = Some(Formatter {
+            digits: Digits::default(),
+            columns,
+        });
+        let worker = std::thread::Builder::new()
+            .name("trace writer".into())
+            .spawn(move || {
+                let (mut lines, mut rows) = (Text::default(), Text::default());
+                for work in batches {
+                    lines.clear();
+                    rows.clear();
+                    for f in &work.frames[work.head_len..work.len] {
+                        formatter.write(f, &mut lines, &mut rows);
+                    }
+                    let jsonl_written = jsonl
+                        .write_all(work.head_jsonl.as_bytes())
+                        .and_then(|()| jsonl.write_all(lines.as_bytes()));
+                    jsonl_written.map_err(|e| which("JSON Lines", e))?;
+                    let csv_written = csv
+                        .write_all(work.head_csv.as_bytes())
+                        .and_then(|()| csv.write_all(rows.as_bytes()));
+                    csv_written.map_err(|e| which("CSV", e))?;
+                    // The loop may have stopped waiting for batches: nothing to do then.
+                    let _ = give_back.send(work);
+                }
+                csv.flush().map_err(|e| which("CSV", e))?;
+                jsonl.flush().map_err(|e| which("JSON Lines", e))?;
+                Ok((csv, jsonl))
+            })?;
+        self.worker = Some(worker);
+        Ok(())
+    }
+
+    /// Frames per batch whose lines the loop's thread writes itself, as adapted so far.
+    pub fn loop_share(&self) -> usize {
+        self.share
+    }
+
+    /// Queues one Frame.
     pub fn push(&mut self, f: &Frame) -> io::Result<()> {
-        self.csv.write(f).map_err(|e| which("CSV", e))?;
+        if self.pending.is_some() {
+            self.start(columns(f).into())?;
+        }
         let w = &mut self.work;
-        if w.len < self.share {
-            // The loop's share: the line now (its slot in `frames` stays unused).
-            f.write_json(&mut w.head, &mut self.digits);
-            w.head.byte(b'\n');
-            w.head_len += 1;
-        } else {
-            match w.frames.get_mut(w.len) {
+        match self.formatter.as_mut() {
+            Some(formatter) if w.len < self.share => {
+                // The loop's share: written now (its slot in `frames` stays unused).
+                formatter.write(f, &mut w.head_jsonl, &mut w.head_csv);
+                w.head_len += 1;
+            }
+            _ => match w.frames.get_mut(w.len) {
                 Some(slot) => slot.copy_from(f),
                 None => {
                     // Slots below `head_len` are placeholders until a later batch fills them.
@@ -285,7 +356,7 @@ impl<C: Write, J: Write + Send + 'static> TraceWriter<C, J> {
                     }
                     w.frames.push(f.clone());
                 }
-            }
+            },
         }
         w.len += 1;
         if w.len == BATCH {
@@ -294,18 +365,18 @@ impl<C: Write, J: Write + Send + 'static> TraceWriter<C, J> {
         Ok(())
     }
 
-    /// Frames per batch whose JSON lines the loop's thread formats itself, as adapted so far.
-    pub fn loop_share(&self) -> usize {
-        self.share
-    }
-
     /// Writes what is queued, stops the worker and returns the flushed writers.
     pub fn finish(mut self) -> io::Result<(C, J)> {
+        if let Some(mut p) = self.pending.take() {
+            // No Frame at all: empty traces, no header.
+            p.csv.flush().map_err(|e| which("CSV", e))?;
+            p.jsonl.flush().map_err(|e| which("JSON Lines", e))?;
+            return Ok((p.csv, p.jsonl));
+        }
         if self.work.len > 0 {
             self.hand_over()?;
         }
-        let jsonl = self.join()?;
-        Ok((self.csv.finish().map_err(|e| which("CSV", e))?, jsonl))
+        self.join()
     }
 
     /// Hands the filled batch to the worker and takes an empty one, adapting the loop's share:
@@ -329,7 +400,8 @@ impl<C: Write, J: Write + Send + 'static> TraceWriter<C, J> {
             }
         };
         let full = std::mem::replace(&mut self.work, next);
-        self.work.head.clear();
+        self.work.head_jsonl.clear();
+        self.work.head_csv.clear();
         self.work.head_len = 0;
         self.work.len = 0;
         let sent = self
@@ -340,12 +412,12 @@ impl<C: Write, J: Write + Send + 'static> TraceWriter<C, J> {
     }
 
     /// Closes the queue and returns the worker's result (its error when it stopped early).
-    fn join(&mut self) -> io::Result<J> {
+    fn join(&mut self) -> io::Result<(C, J)> {
         self.to_worker = None;
         match self.worker.take().map(JoinHandle::join) {
             Some(Ok(result)) => result,
-            Some(Err(_)) => Err(io::Error::other("the JSON Lines trace worker panicked")),
-            None => Err(io::Error::other("the JSON Lines trace worker has stopped")),
+            Some(Err(_)) => Err(io::Error::other("the trace writer thread panicked")),
+            None => Err(io::Error::other("the trace writer has stopped")),
         }
     }
 }
