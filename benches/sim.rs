@@ -37,7 +37,7 @@ fn loop_bench(c: &mut Criterion) {
             let mut jsonl = jsonl_buf.take().expect("returned by the last iteration");
             csv.clear();
             jsonl.clear();
-            let mut traces = TraceWriter::spawn(csv, jsonl).expect("a thread");
+            let mut traces = TraceWriter::new(csv, jsonl);
             let mut sim = Simulation::new(&s).expect("valid");
             while !sim.done() {
                 traces.push(sim.step()).expect("memory");

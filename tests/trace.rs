@@ -154,7 +154,7 @@ fn the_worker_thread_writes_what_one_thread_writes() {
     let all = frames(&s);
     assert!(all.len() > 1000);
     let (csv, jsonl) = one_thread(&all);
-    let mut traces = TraceWriter::spawn(Vec::new(), Vec::new()).unwrap();
+    let mut traces = TraceWriter::new(Vec::new(), Vec::new());
     for f in &all {
         traces.push(f).unwrap();
     }
@@ -162,7 +162,7 @@ fn the_worker_thread_writes_what_one_thread_writes() {
     assert!(csv_threads == csv, "the CSV traces differ");
     assert!(jsonl_threads == jsonl, "the JSON Lines differ");
     // A worker that falls behind (a slow disk): the loop takes over lines, in order.
-    let mut traces = TraceWriter::spawn(Vec::new(), Slow(Vec::new())).unwrap();
+    let mut traces = TraceWriter::new(Vec::new(), Slow(Vec::new()));
     let mut most = 0;
     for f in &all {
         traces.push(f).unwrap();
@@ -179,10 +179,7 @@ fn the_worker_thread_writes_what_one_thread_writes() {
         "the JSON Lines differ when the loop shares them"
     );
     // No Frames at all: empty traces, no header (as the single-threaded writers).
-    let (csv, jsonl) = TraceWriter::spawn(Vec::new(), Vec::new())
-        .unwrap()
-        .finish()
-        .unwrap();
+    let (csv, jsonl) = TraceWriter::new(Vec::new(), Vec::new()).finish().unwrap();
     assert!(csv.is_empty() && jsonl.is_empty());
 }
 
@@ -228,8 +225,7 @@ fn an_io_error_stops_the_run_and_names_the_trace() {
         (50_000, usize::MAX, "CSV trace"),
         (10, usize::MAX, "CSV trace"),
     ] {
-        let mut traces =
-            TraceWriter::spawn(Full { left: csv_left }, Full { left: jsonl_left }).unwrap();
+        let mut traces = TraceWriter::new(Full { left: csv_left }, Full { left: jsonl_left });
         let pushed = all.iter().try_for_each(|f| traces.push(f));
         let e = match pushed {
             Err(e) => e,
@@ -239,7 +235,7 @@ fn an_io_error_stops_the_run_and_names_the_trace() {
         assert!(e.to_string().starts_with(trace), "{e}");
     }
     // Dropped without finishing (an early return elsewhere): the workers stop, nothing hangs.
-    let mut traces = TraceWriter::spawn(Vec::new(), Full { left: 0 }).unwrap();
+    let mut traces = TraceWriter::new(Vec::new(), Full { left: 0 });
     for f in &all[..600] {
         if traces.push(f).is_err() {
             break;

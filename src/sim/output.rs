@@ -123,7 +123,7 @@ pub fn simulate_to_dir(
     let jsonl_path = dir.join("trace.jsonl");
     let csv = BufWriter::new(File::create(&csv_path).map_err(io_err(&csv_path))?);
     let jsonl = BufWriter::new(File::create(&jsonl_path).map_err(io_err(&jsonl_path))?);
-    let mut traces = TraceWriter::spawn(csv, jsonl).map_err(io_err(dir))?;
+    let mut traces = TraceWriter::new(csv, jsonl);
     let mut bar = Progress {
         enabled: options.progress,
         last: u64::MAX,

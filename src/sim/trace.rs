@@ -261,10 +261,10 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> fmt::Debug for TraceW
 impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
     /// A CSV trace into `csv` and a JSON Lines trace into `jsonl` (wrap files in `BufWriter`s);
     /// the worker starts with the first Frame.
-    pub fn spawn(csv: C, jsonl: J) -> io::Result<Self> {
+    pub fn new(csv: C, jsonl: J) -> Self {
         let (to_worker, batches) = mpsc::sync_channel::<Work>(BATCHES - 2);
         let (give_back, recycled) = mpsc::channel();
-        Ok(Self {
+        Self {
             work: Work::empty(),
             share: 0,
             formatter: None,
@@ -278,7 +278,7 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
             to_worker: Some(to_worker),
             recycled,
             worker: None,
-        })
+        }
     }
 
     /// Starts the worker for these CSV columns; the header goes first.
