@@ -51,18 +51,6 @@ impl Text {
         &self.bytes[..self.len]
     }
 
-    /// Bytes written so far.
-    #[inline]
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// Nothing written since the last clear.
-    #[inline]
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
     #[inline]
     fn room(&mut self, n: usize) {
         if self.len + n > self.bytes.len() {
