@@ -259,37 +259,25 @@ pub fn pseudo_distances<const N: usize>(
     report: &mut StepReport<N>,
 ) {
     // Shapes and poses pair up; extra entries of either are ignored (as every zip here does).
-    let n = shapes.len().min(poses_base_body.len());
-    let (shapes, poses_base_body) = (&shapes[..n], &poses_base_body[..n]);
-    report.d_tilde.resize(n, 0.0);
-    report.d_hat.resize(n, 0.0);
-    report.closest.resize(n, (0, 0));
-    let minima = batches.min_values(shapes, poses_base_body, &report.key_points);
-    let mut best = (f64::INFINITY, 0);
-    let rows = report
-        .d_tilde
-        .iter_mut()
-        .zip(&mut report.d_hat)
-        .zip(&mut report.closest);
-    let inputs = shapes.iter().zip(minima);
-    for (i, (((d_tilde, d_hat), closest), (shape, m))) in rows.zip(inputs).enumerate() {
-        *d_tilde = m.value - shape.margin;
-        *d_hat = *d_tilde / shape.weight;
-        *closest = (m.point, m.primitive);
-        if *d_hat < best.0 {
-            best = (*d_hat, i);
+    let best = batches.pseudo_distances(
+        shapes,
+        poses_base_body,
+        &report.key_points,
+        &mut report.d_tilde,
+        &mut report.d_hat,
+        &mut report.closest,
+    );
+    (report.d_hat_min, report.active) = match best {
+        Some(i) => {
+            let (point, primitive) = report.closest[i];
+            let active = Active {
+                obstacle: i,
+                point,
+                primitive,
+            };
+            (Some(report.d_hat[i]), Some(active))
         }
-    }
-    (report.d_hat_min, report.active) = if best.0 == f64::INFINITY {
-        (None, None) // no obstacles (or no points)
-    } else {
-        let (point, primitive) = report.closest[best.1];
-        let active = Active {
-            obstacle: best.1,
-            point,
-            primitive,
-        };
-        (Some(best.0), Some(active))
+        None => (None, None), // no obstacles (or no points)
     };
 }
 
@@ -305,7 +293,7 @@ pub fn objective_gradient<const N: usize>(
     let rotation = pose_base_body.rotation.to_rotation_matrix();
     let r = rotation.matrix();
     let p_body = r.tr_mul(&(key_point - pose_base_body.translation.vector));
-    let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight;
+    let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight();
     let jp = arm.key_point_jacobian(frames, active.point);
     jp.tr_mul(&grad_base)
 }
@@ -325,7 +313,7 @@ fn objective_gradient_moving<const N: usize>(
     let rotation = pose_base_body.rotation.to_rotation_matrix();
     let r = rotation.matrix();
     let p_body = r.tr_mul(&(key_point - pose_base_body.translation.vector));
-    let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight;
+    let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight();
     with_base_motion(grad, key_point, &grad_base, Some(m))
 }
 
@@ -724,7 +712,7 @@ fn refine_along_segments<const N: usize>(
         let rotation = pose.rotation.to_rotation_matrix();
         let c = pose.translation.vector;
         // S below this puts the pair inside the band d̂ < λ.
-        let band = lambda * shape.weight + shape.margin;
+        let band = lambda * shape.weight() + shape.margin();
         let radii = coverage::band_radii(shape, band);
         for seg in 0..segments.min(count - 1) {
             let Some(m) = coverage::segment_min(
@@ -738,7 +726,7 @@ fn refine_along_segments<const N: usize>(
             ) else {
                 continue;
             };
-            let d_hat = (m.value - shape.margin) / shape.weight;
+            let (d_tilde, d_hat) = shape.pseudo_distance(m.value);
             report.pairs.push(Pair {
                 obstacle: i,
                 segment: seg,
@@ -748,7 +736,7 @@ fn refine_along_segments<const N: usize>(
             });
             if d_hat < report.d_hat[i] {
                 report.d_hat[i] = d_hat;
-                report.d_tilde[i] = m.value - shape.margin;
+                report.d_tilde[i] = d_tilde;
                 report.closest[i] = (nearest_key_point(arm, seg, m.s), m.primitive);
             }
             if d_hat < best {
@@ -805,7 +793,8 @@ fn pair_gradient<const N: usize>(
     let p_body = rotation
         .matrix()
         .tr_mul(&(p - pose_base_body.translation.vector));
-    let grad_base = rotation.matrix() * shape.gradient_body(pair.primitive, &p_body) / shape.weight;
+    let grad_base =
+        rotation.matrix() * shape.gradient_body(pair.primitive, &p_body) / shape.weight();
     let grad = arm
         .segment_point_jacobian(frames, pair.segment, pair.s)
         .tr_mul(&grad_base);

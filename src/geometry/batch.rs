@@ -93,16 +93,23 @@ pub fn min_value_at_points(
 ) -> MinValue {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2 (checked just above).
+        if has_avx2() {
+            // SAFETY: the processor has AVX2 and FMA (checked just above).
             return unsafe { min_value_avx2(shape, rotation, position, points) };
         }
     }
     min_value_kernel(shape, rotation, position, points)
 }
 
+/// Whether the AVX2 builds of the kernels can run (AVX2 with FMA).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[inline]
+pub(super) fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn min_value_avx2(
     shape: &ObstacleShape,
     rotation: &Matrix3<f64>,
@@ -112,15 +119,18 @@ unsafe fn min_value_avx2(
     min_value_kernel(shape, rotation, position, points)
 }
 
-/// Rᵀ(p − c) for every lane.
+/// Rᵀ(p − c) for every lane: [`inverse_transform`] lane-wise.
 #[inline(always)]
 fn transform(r: &Matrix3<f64>, c: &Vector3<f64>, p: &Chunk) -> Chunk {
     let mut out = Chunk::default();
+    let column = |a: usize, dx: f64, dy: f64, dz: f64| {
+        r[(2, a)].mul_add(dz, r[(1, a)].mul_add(dy, r[(0, a)] * dx))
+    };
     for k in 0..LANES {
         let (dx, dy, dz) = (p.x[k] - c.x, p.y[k] - c.y, p.z[k] - c.z);
-        out.x[k] = r[(0, 0)] * dx + r[(1, 0)] * dy + r[(2, 0)] * dz;
-        out.y[k] = r[(0, 1)] * dx + r[(1, 1)] * dy + r[(2, 1)] * dz;
-        out.z[k] = r[(0, 2)] * dx + r[(1, 2)] * dy + r[(2, 2)] * dz;
+        out.x[k] = column(0, dx, dy, dz);
+        out.y[k] = column(1, dx, dy, dz);
+        out.z[k] = column(2, dx, dy, dz);
     }
     out
 }
@@ -167,14 +177,17 @@ fn min_value_kernel(
         let mut best: Lanes = [f64::INFINITY; LANES];
         let mut best_prim: Lanes = [0.0; LANES];
         for (j, placed) in shape.primitives().iter().enumerate() {
+            let offset = &placed.pose_body_primitive.translation.vector;
             let local = if placed.identity {
                 body
+            } else if placed.unrotated {
+                Chunk {
+                    x: std::array::from_fn(|k| body.x[k] - offset.x),
+                    y: std::array::from_fn(|k| body.y[k] - offset.y),
+                    z: std::array::from_fn(|k| body.z[k] - offset.z),
+                }
             } else {
-                transform(
-                    &placed.rotation_body_primitive,
-                    &placed.pose_body_primitive.translation.vector,
-                    &body,
-                )
+                transform(&placed.rotation_body_primitive, offset, &body)
             };
             let mut s: Lanes = [-1.0; LANES];
             match placed.implicit {
@@ -301,7 +314,8 @@ mod tests {
                 primitive: 0,
             };
             for (k, p) in pts.iter().enumerate() {
-                let (s, j) = shape.value(&rotation.tr_mul(&(p - position)));
+                let (s, j) =
+                    shape.value(&crate::geometry::inverse_transform(&rotation, &position, p));
                 if s < want.value {
                     want = MinValue {
                         value: s,

@@ -625,6 +625,33 @@ pub fn pseudo_distance_point_superquadric(
     implicit.value(p_primitive_point)
 }
 
+/// (S − d_s, (S − d_s) / w), skipping the division when w = 1 (x / 1 = x exactly): the one
+/// definition of d̃ and d̂ [31, 32], for every kernel.
+#[inline(always)]
+pub(crate) fn pseudo_distance(s: f64, margin: f64, weight: f64) -> (f64, f64) {
+    let d_tilde = s - margin;
+    (
+        d_tilde,
+        if weight == 1.0 {
+            d_tilde
+        } else {
+            d_tilde / weight
+        },
+    )
+}
+
+/// Rᵀ(p − c): the point `p` in the frame at (R, c). Every kernel evaluates it in this order, with
+/// fused multiply-adds (exactly rounded, so the same bits with or without FMA hardware):
+///
+/// ```text
+/// d = p − c,   xₐ = fma(R₂ₐ, d_z, fma(R₁ₐ, d_y, R₀ₐ·d_x))
+/// ```
+#[inline(always)]
+pub fn inverse_transform(r: &Matrix3<f64>, c: &Vector3<f64>, p: &Vector3<f64>) -> Vector3<f64> {
+    let d = p - c;
+    Vector3::from_fn(|a, _| r[(2, a)].mul_add(d.z, r[(1, a)].mul_add(d.y, r[(0, a)] * d.x)))
+}
+
 /// A primitive placed in an obstacle's body frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlacedPrimitive {
@@ -637,6 +664,8 @@ pub struct PlacedPrimitive {
     rotation_body_primitive: Matrix3<f64>,
     /// Whether `pose_body_primitive` is the identity (skip the transform).
     identity: bool,
+    /// Whether its rotation is the identity (the transform is x − p_off).
+    unrotated: bool,
 }
 
 impl PlacedPrimitive {
@@ -645,15 +674,24 @@ impl PlacedPrimitive {
         &self.implicit
     }
 
-    /// The point `p_body` (body frame) in this primitive's frame.
+    /// The point `p_body` (body frame) in this primitive's frame, as every kernel computes it:
+    /// unchanged at the body origin, x − p_off when only offset (equal to [`inverse_transform`]
+    /// with R_off = I up to the sign of zeros, which S never sees), [`inverse_transform`] otherwise.
     #[inline(always)]
     pub fn to_primitive(&self, p_body: &Vector3<f64>) -> Vector3<f64> {
+        let offset = &self.pose_body_primitive.translation.vector;
         if self.identity {
             *p_body
+        } else if self.unrotated {
+            p_body - offset
         } else {
-            self.rotation_body_primitive
-                .tr_mul(&(p_body - self.pose_body_primitive.translation.vector))
+            inverse_transform(&self.rotation_body_primitive, offset, p_body)
         }
+    }
+
+    /// Whether the primitive is offset in its body without a rotation.
+    pub fn is_unrotated(&self) -> bool {
+        self.unrotated
     }
 
     /// Rotation of the primitive frame in the body frame.
@@ -665,17 +703,15 @@ impl PlacedPrimitive {
 /// An obstacle's shape: a rigid body of one or more primitives [11], with its security margin and
 /// normalising weight [31, 32]. Its pose lives elsewhere (it changes every tick).
 ///
-/// The primitives are fixed once built; a process-unique `geometry_id` names them, so that caches
-/// of their packed form ([`wide::Batches`]) see a change without comparing every number. Clones
-/// share the id; equality compares the contents, not the id.
+/// The primitives, margin and weight are fixed once built; a process-unique `geometry_id` names
+/// them, so that caches of their packed form ([`wide::Batches`]) see a change without comparing
+/// every number. Clones share the id; equality compares the contents, not the id.
 #[derive(Debug, Clone)]
 pub struct ObstacleShape {
     primitives: Vec<PlacedPrimitive>,
     geometry_id: u64,
-    /// Security margin d_s subtracted from S [31] (dimensionless, like S).
-    pub margin: f64,
-    /// Normalising weight w > 0: d̂ = d̃ / w [32].
-    pub weight: f64,
+    margin: f64,
+    weight: f64,
     /// The envelope the primitives were built with.
     pub envelope: Envelope,
     bounding_radius: f64,
@@ -737,13 +773,15 @@ impl ObstacleShape {
                 });
             }
             let identity = *pose == Isometry3::identity();
+            let rotation_body_primitive = pose.rotation.to_rotation_matrix().into_inner();
             bounding_radius = bounding_radius.max(t.norm() + shape.bounding_radius(envelope));
             placed.push(PlacedPrimitive {
                 shape: *shape,
                 pose_body_primitive: *pose,
                 implicit: shape.implicit(envelope),
-                rotation_body_primitive: pose.rotation.to_rotation_matrix().into_inner(),
+                rotation_body_primitive,
                 identity,
+                unrotated: rotation_body_primitive == Matrix3::identity(),
             });
         }
         Ok(Self {
@@ -789,6 +827,23 @@ impl ObstacleShape {
     /// Names the primitives: equal ids mean equal primitives (see the type's doc).
     pub fn geometry_id(&self) -> u64 {
         self.geometry_id
+    }
+
+    /// Security margin d_s subtracted from S [31] (dimensionless, like S).
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// Normalising weight w > 0: d̂ = d̃ / w [32].
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+
+    /// (d̃, d̂) for a value S of this obstacle's [`ObstacleShape::value`]: d̃ = S − d_s [31],
+    /// d̂ = d̃ / w [32] (d̃ itself when w = 1, which is exact).
+    #[inline]
+    pub fn pseudo_distance(&self, s: f64) -> (f64, f64) {
+        pseudo_distance(s, self.margin, self.weight)
     }
 
     /// The primitives.

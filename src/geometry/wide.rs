@@ -24,7 +24,10 @@
 use nalgebra::{Isometry3, Vector3};
 
 use super::batch::{MinValue, PointsSoa, min_value_at_points};
-use super::{CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, cone_value, power};
+use super::{
+    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, cone_value, power,
+    pseudo_distance,
+};
 
 /// Obstacles per batch (eight f64 fill one AVX-512 register).
 pub const WIDTH: usize = 8;
@@ -79,6 +82,9 @@ struct Batch {
     /// Obstacle index per lane; lanes past `count` repeat the last one (their results are dropped).
     obstacles: [usize; WIDTH],
     count: usize,
+    /// Per lane: the obstacle's margin and weight.
+    margin: Wide,
+    weight: Wide,
 }
 
 /// The obstacles packed for the wide kernel, and the per-obstacle minima of the last call.
@@ -95,45 +101,79 @@ pub struct Batches {
     chunks: Vec<[Wide; 3]>,
     /// The points packed for the point-major kernel of [`super::batch`] (filled when used).
     soa: PointsSoa,
-    minima: Vec<MinValue>,
+}
+
+/// The output rows of [`Batches::pseudo_distances`] and the least d̂ so far.
+struct Rows<'a> {
+    d_tilde: &'a mut [f64],
+    d_hat: &'a mut [f64],
+    closest: &'a mut [(usize, usize)],
+    /// (d̂, obstacle): the least, ties to the lower index (batches visit obstacles out of order).
+    best: (f64, usize),
+}
+
+impl Rows<'_> {
+    #[inline(always)]
+    fn set(&mut self, i: usize, (d_tilde, d_hat): (f64, f64), m: MinValue) {
+        self.d_tilde[i] = d_tilde;
+        self.d_hat[i] = d_hat;
+        self.closest[i] = (m.point, m.primitive);
+        if d_hat < self.best.0 || (d_hat == self.best.0 && i < self.best.1) {
+            self.best = (d_hat, i);
+        }
+    }
 }
 
 impl Batches {
-    /// min over points and primitives of S for every obstacle at its pose (base frame), in the
-    /// obstacles' order — the same values as [`min_value_at_points`] obstacle by obstacle. Shapes
-    /// and poses pair up; extra entries of either are ignored.
-    pub fn min_values(
+    /// The pseudo-distance of every obstacle at its pose (base frame) from the points [29–31], in
+    /// the obstacles' order: d̃ᵢ and d̂ᵢ ([`ObstacleShape::pseudo_distance`] of min S over points
+    /// and primitives — the same values as [`min_value_at_points`] obstacle by obstacle) and the
+    /// (point, primitive) reaching it. Returns the obstacle of the least d̂ (ties to the first),
+    /// `None` when there is none below +∞ (no obstacles or no points). Shapes and poses pair up;
+    /// extra entries of either are ignored.
+    pub fn pseudo_distances(
         &mut self,
         shapes: &[ObstacleShape],
         poses_base_body: &[Isometry3<f64>],
         points: &[Vector3<f64>],
-    ) -> &[MinValue] {
+        d_tilde: &mut Vec<f64>,
+        d_hat: &mut Vec<f64>,
+        closest: &mut Vec<(usize, usize)>,
+    ) -> Option<usize> {
         let n = shapes.len().min(poses_base_body.len());
         let (shapes, poses_base_body) = (&shapes[..n], &poses_base_body[..n]);
         self.sync(shapes);
-        let far = MinValue {
-            value: f64::INFINITY,
-            point: 0,
-            primitive: 0,
-        };
         // Every entry is written below (each obstacle is in `single` or in a batch).
-        self.minima.resize(shapes.len(), far);
+        d_tilde.resize(n, f64::INFINITY);
+        d_hat.resize(n, f64::INFINITY);
+        closest.resize(n, (0, 0));
+        let mut rows = Rows {
+            d_tilde,
+            d_hat,
+            closest,
+            best: (f64::INFINITY, usize::MAX),
+        };
+        if points.is_empty() {
+            rows.d_tilde.fill(f64::INFINITY);
+            rows.d_hat.fill(f64::INFINITY);
+            rows.closest.fill((0, 0));
+            return None;
+        }
         let mut packed = self.single_packed.iter().peekable();
         #[cfg(target_arch = "x86_64")]
-        let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+        let avx512 = has_avx512();
         #[cfg(not(target_arch = "x86_64"))]
         let avx512 = false;
         if avx512 && !self.single_packed.is_empty() {
             self.chunks.clear();
-            if let Some(last) = points.last() {
-                for group in points.chunks(WIDTH) {
-                    let at = |l: usize| group.get(l).unwrap_or(last);
-                    self.chunks.push([
-                        std::array::from_fn(|l| at(l).x),
-                        std::array::from_fn(|l| at(l).y),
-                        std::array::from_fn(|l| at(l).z),
-                    ]);
-                }
+            let last = points[points.len() - 1];
+            for group in points.chunks(WIDTH) {
+                let at = |l: usize| group.get(l).unwrap_or(&last);
+                self.chunks.push([
+                    std::array::from_fn(|l| at(l).x),
+                    std::array::from_fn(|l| at(l).y),
+                    std::array::from_fn(|l| at(l).z),
+                ]);
             }
         }
         let mut soa_filled = false;
@@ -142,12 +182,12 @@ impl Batches {
             #[cfg(target_arch = "x86_64")]
             if let Some(batch) = batch
                 && avx512
-                && !points.is_empty()
             {
-                // SAFETY: the processor has AVX-512F (checked above).
+                // SAFETY: the processor has AVX-512F and FMA (checked above).
                 let (value, code) =
                     unsafe { point_major_avx512(batch, poses_base_body, &self.chunks) };
-                self.minima[i] = decode(value, code);
+                let m = decode(value, code);
+                rows.set(i, shapes[i].pseudo_distance(m.value), m);
                 continue;
             }
             let _ = batch;
@@ -157,22 +197,28 @@ impl Batches {
             }
             let pose = &poses_base_body[i];
             let rotation = pose.rotation.to_rotation_matrix();
-            self.minima[i] = min_value_at_points(
+            let m = min_value_at_points(
                 &shapes[i],
                 rotation.matrix(),
                 &pose.translation.vector,
                 &self.soa,
             );
+            rows.set(i, shapes[i].pseudo_distance(m.value), m);
         }
-        if !points.is_empty() {
-            for batch in &self.batches {
-                let (value, code) = batch_min(batch, poses_base_body, points);
-                for lane in 0..batch.count {
-                    self.minima[batch.obstacles[lane]] = decode(value[lane], code[lane]);
-                }
+        for batch in &self.batches {
+            let (value, code) = batch_min(batch, poses_base_body, points);
+            for lane in 0..batch.count {
+                let (margin, weight) = (batch.margin[lane], batch.weight[lane]);
+                let m = decode(value[lane], code[lane]);
+                rows.set(
+                    batch.obstacles[lane],
+                    pseudo_distance(m.value, margin, weight),
+                    m,
+                );
             }
         }
-        &self.minima
+        let (least, obstacle) = rows.best;
+        (least < f64::INFINITY).then_some(obstacle)
     }
 
     /// Rebuilds the packing when the obstacles' geometry changed.
@@ -246,7 +292,7 @@ fn structure(shape: &ObstacleShape) -> Option<Vec<Slot>> {
             };
             let placement = if p.identity {
                 Placement::Origin
-            } else if p.rotation_body_primitive == nalgebra::Matrix3::identity() {
+            } else if p.is_unrotated() {
                 Placement::Translated
             } else {
                 Placement::Posed
@@ -296,29 +342,38 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
         slots,
         obstacles,
         count: members.len(),
+        margin: obstacles.map(|i| shapes[i].margin()),
+        weight: obstacles.map(|i| shapes[i].weight()),
     }
 }
 
 fn batch_min(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -> (Wide, Wide) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if has_avx512() {
             // SAFETY: the processor has AVX-512F (checked just above).
             return unsafe { batch_min_avx512(batch, poses, points) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2 (checked just above).
+        if super::batch::has_avx2() {
+            // SAFETY: the processor has AVX2 and FMA (checked just above).
             return unsafe { batch_min_avx2(batch, poses, points) };
         }
     }
     batch_min_kernel(batch, poses, points)
 }
 
+/// Whether the AVX-512 kernels can run (AVX-512F with FMA).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn has_avx512() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma")
+}
+
 /// The kernel in AVX-512 intrinsics: the same operations as [`batch_min_kernel`] in the same
 /// order (LLVM turns the lane loops' selects into mask shuffles, so it is written out here), with
 /// the single-primitive sphere, cylinder and cuboid batches compiled for their exponents.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 unsafe fn batch_min_avx512(
     batch: &Batch,
     poses: &[Isometry3<f64>],
@@ -326,8 +381,8 @@ unsafe fn batch_min_avx512(
 ) -> (Wide, Wide) {
     use avx512::*;
     let (q, c) = gather_poses(batch, poses);
-    let r = rotation(&q.each_ref().map(|w| load(w)));
-    let c = c.each_ref().map(|w| load(w));
+    let r = rotation(&loads(&q));
+    let c = loads(&c);
     let (best, code) = match batch.slots.as_slice() {
         [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
             Kind::Superquadric([2, 2, 2]) => single::<2, 2, 2>(&r, &c, lanes, points),
@@ -357,14 +412,37 @@ mod avx512 {
     };
     use std::arch::x86_64::*;
 
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn load(w: &Wide) -> __m512d {
         // SAFETY: `w` holds WIDTH = 8 f64.
         unsafe { _mm512_loadu_pd(w.as_ptr()) }
     }
 
-    #[target_feature(enable = "avx512f")]
+    /// `load` of every lane array (written as a loop: through `map`'s closure the loads were
+    /// left as calls).
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    pub(super) fn loads<const K: usize>(w: &[Wide; K]) -> [__m512d; K] {
+        let mut out = [_mm512_setzero_pd(); K];
+        for k in 0..K {
+            out[k] = load(&w[k]);
+        }
+        out
+    }
+
+    /// a − b per coordinate.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn sub3(a: &[__m512d; 3], b: &[__m512d; 3]) -> [__m512d; 3] {
+        [
+            _mm512_sub_pd(a[0], b[0]),
+            _mm512_sub_pd(a[1], b[1]),
+            _mm512_sub_pd(a[2], b[2]),
+        ]
+    }
+
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn store(v: __m512d) -> Wide {
         let mut out: Wide = [0.0; WIDTH];
@@ -374,7 +452,7 @@ mod avx512 {
     }
 
     /// nalgebra's `UnitQuaternion::to_rotation_matrix`, lane-wise; entry (i, j) at 3i + j.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn rotation(q: &[__m512d; 4]) -> [__m512d; 9] {
         let [i, j, k, w] = *q;
@@ -404,27 +482,31 @@ mod avx512 {
         ]
     }
 
-    /// Rᵀ(x − t), R's entry (i, j) at 3i + j.
-    #[target_feature(enable = "avx512f")]
+    /// Rᵀ(x − t), R's entry (i, j) at 3i + j: [`super::super::inverse_transform`] lane-wise.
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn transform(r: &[__m512d; 9], t: &[__m512d; 3], x: &[__m512d; 3]) -> [__m512d; 3] {
-        let (mul, add, sub) = (_mm512_mul_pd, _mm512_add_pd, _mm512_sub_pd);
-        let (dx, dy, dz) = (sub(x[0], t[0]), sub(x[1], t[1]), sub(x[2], t[2]));
-        [0, 1, 2].map(|a| add(add(mul(r[a], dx), mul(r[3 + a], dy)), mul(r[6 + a], dz)))
+        let [dx, dy, dz] = sub3(x, t);
+        // Written out: through a closure the intrinsics were left as calls.
+        [
+            _mm512_fmadd_pd(r[6], dz, _mm512_fmadd_pd(r[3], dy, _mm512_mul_pd(r[0], dx))),
+            _mm512_fmadd_pd(r[7], dz, _mm512_fmadd_pd(r[4], dy, _mm512_mul_pd(r[1], dx))),
+            _mm512_fmadd_pd(r[8], dz, _mm512_fmadd_pd(r[5], dy, _mm512_mul_pd(r[2], dx))),
+        ]
     }
 
     /// min(|x|, cap)² as min(x², cap²): the same bits (squaring is monotonic in |x| and exact
     /// at the sign), one operation fewer.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn clamped_square(x: __m512d, cap: f64) -> __m512d {
         _mm512_min_pd(_mm512_mul_pd(x, x), _mm512_set1_pd(cap * cap))
     }
 
     /// The point in every lane.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
-    fn broadcast(p: &Vector3<f64>) -> [__m512d; 3] {
+    pub(super) fn broadcast(p: &Vector3<f64>) -> [__m512d; 3] {
         [
             _mm512_set1_pd(p.x),
             _mm512_set1_pd(p.y),
@@ -433,7 +515,7 @@ mod avx512 {
     }
 
     /// (best, code) ← (here, here_code) in the lanes where here < best (ties keep the earlier).
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn keep_least(best: &mut __m512d, code: &mut __m512d, here: __m512d, here_code: __m512d) {
         let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(here, *best);
@@ -442,7 +524,7 @@ mod avx512 {
     }
 
     /// s + |u·inv_h|^e, |u·inv_h| clamped to the exponent's cap; e ∈ {2, 4, 6, 8}.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn add_term(s: __m512d, u: __m512d, inv_h: __m512d, e: u8) -> __m512d {
         let mul = _mm512_mul_pd;
@@ -459,7 +541,7 @@ mod avx512 {
         _mm512_add_pd(s, power)
     }
 
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn superquadric(local: &[__m512d; 3], inv_h: &[__m512d; 3], e: [u8; 3]) -> __m512d {
         let s = _mm512_set1_pd(-1.0);
@@ -469,7 +551,7 @@ mod avx512 {
     }
 
     /// The cone form, with the sentinel where r(z) ≤ 0.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn cone(local: &[__m512d; 3], params: &[__m512d; 4]) -> __m512d {
         let (mul, add, sub) = (_mm512_mul_pd, _mm512_add_pd, _mm512_sub_pd);
@@ -488,7 +570,7 @@ mod avx512 {
     }
 
     /// (min S, code of its point and primitive) for one superquadric at the body origin.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn single<const E0: u8, const E1: u8, const E2: u8>(
         r: &[__m512d; 9],
@@ -496,7 +578,11 @@ mod avx512 {
         lanes: &SlotLanes,
         points: &[Vector3<f64>],
     ) -> (__m512d, __m512d) {
-        let inv_h = [0, 1, 2].map(|a| load(&lanes.params[a]));
+        let inv_h = [
+            load(&lanes.params[0]),
+            load(&lanes.params[1]),
+            load(&lanes.params[2]),
+        ];
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
         for (index, p) in points.iter().enumerate() {
@@ -508,7 +594,7 @@ mod avx512 {
 
     /// min over the batch's primitives of S at `body` (body frame, lane-wise), with the code of
     /// the winner; `point_code` is encode(point, 0) per lane.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn slots_min(batch: &Batch, body: &[__m512d; 3], point_code: __m512d) -> (__m512d, __m512d) {
         let mut here = _mm512_set1_pd(f64::INFINITY);
@@ -516,17 +602,14 @@ mod avx512 {
         for (slot_index, (slot, lanes)) in batch.slots.iter().enumerate() {
             let local = match slot.placement {
                 Placement::Origin => *body,
-                Placement::Translated => {
-                    let t = lanes.translation.each_ref().map(|w| load(w));
-                    [0, 1, 2].map(|a| _mm512_sub_pd(body[a], t[a]))
-                }
+                Placement::Translated => sub3(body, &loads(&lanes.translation)),
                 Placement::Posed => {
-                    let rotation = lanes.rotation.each_ref().map(|w| load(w));
-                    let translation = lanes.translation.each_ref().map(|w| load(w));
+                    let rotation = loads(&lanes.rotation);
+                    let translation = loads(&lanes.translation);
                     transform(&rotation, &translation, body)
                 }
             };
-            let params = lanes.params.each_ref().map(|w| load(w));
+            let params = loads(&lanes.params);
             let s = match slot.kind {
                 Kind::Superquadric(e) => {
                     superquadric(&local, &[params[0], params[1], params[2]], e)
@@ -542,7 +625,7 @@ mod avx512 {
     /// (min S, code) for a cylinder (exponents 2, 2, 8) at the body origin with a cone offset
     /// along it (translated, unrotated): [`general`] with the structure fixed, every constant in a
     /// register.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn cylinder_cone(
         r: &[__m512d; 9],
@@ -551,15 +634,19 @@ mod avx512 {
         top: &SlotLanes,
         points: &[Vector3<f64>],
     ) -> (__m512d, __m512d) {
-        let inv_h = [0, 1, 2].map(|a| load(&base.params[a]));
-        let cone_params = top.params.each_ref().map(|w| load(w));
-        let offset = top.translation.each_ref().map(|w| load(w));
+        let inv_h = [
+            load(&base.params[0]),
+            load(&base.params[1]),
+            load(&base.params[2]),
+        ];
+        let cone_params = loads(&top.params);
+        let offset = loads(&top.translation);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
         for (index, p) in points.iter().enumerate() {
             let body = transform(r, c, &broadcast(p));
             let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
-            let local = [0, 1, 2].map(|a| _mm512_sub_pd(body[a], offset[a]));
+            let local = sub3(&body, &offset);
             let s1 = cone(&local, &cone_params);
             // Primitive 1 only where strictly better (ties to the first).
             let second = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s1, s0);
@@ -573,7 +660,7 @@ mod avx512 {
     }
 
     /// (min S, code) for any batch, one obstacle per lane.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn general(
         batch: &Batch,
@@ -593,7 +680,7 @@ mod avx512 {
 
     /// (min S, code) of one obstacle (every lane of `batch` holds it), eight points per lane
     /// group: `chunks` are the points, lane-wise, the last one padded by repeating its last point.
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn point_major(
         batch: &Batch,
@@ -605,7 +692,7 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for (index, chunk) in chunks.iter().enumerate() {
-            let x = chunk.each_ref().map(|w| load(w));
+            let x = loads(chunk);
             let body = transform(r, c, &x);
             let first = _mm512_set1_pd((index * WIDTH) as f64);
             let point_code = _mm512_mul_pd(
@@ -651,7 +738,7 @@ fn decode(value: f64, code: f64) -> MinValue {
 
 /// [`avx512::point_major`] with the pose of the batch's obstacle.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 unsafe fn point_major_avx512(
     batch: &Batch,
     poses: &[Isometry3<f64>],
@@ -662,8 +749,13 @@ unsafe fn point_major_avx512(
     // One obstacle: its pose broadcast (no gather).
     let pose = &poses[batch.obstacles[0]];
     let q = pose.rotation.coords;
-    let r = rotation(&[0, 1, 2, 3].map(|a| _mm512_set1_pd(q[a])));
-    let c = [0, 1, 2].map(|a| _mm512_set1_pd(pose.translation.vector[a]));
+    let r = rotation(&[
+        _mm512_set1_pd(q[0]),
+        _mm512_set1_pd(q[1]),
+        _mm512_set1_pd(q[2]),
+        _mm512_set1_pd(q[3]),
+    ]);
+    let c = broadcast(&pose.translation.vector);
     point_major(batch, &r, &c, chunks)
 }
 
@@ -685,7 +777,7 @@ fn gather_poses(batch: &Batch, poses: &[Isometry3<f64>]) -> ([Wide; 4], [Wide; 3
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn batch_min_avx2(
     batch: &Batch,
     poses: &[Isometry3<f64>],
@@ -701,9 +793,9 @@ fn transform(r: &[Wide; 9], t: &[Wide; 3], x: &[Wide; 3]) -> [Wide; 3] {
     let mut out = [[0.0; WIDTH]; 3];
     for l in 0..WIDTH {
         let (dx, dy, dz) = (x[0][l] - t[0][l], x[1][l] - t[1][l], x[2][l] - t[2][l]);
-        out[0][l] = r[0][l] * dx + r[3][l] * dy + r[6][l] * dz;
-        out[1][l] = r[1][l] * dx + r[4][l] * dy + r[7][l] * dz;
-        out[2][l] = r[2][l] * dx + r[5][l] * dy + r[8][l] * dz;
+        for a in 0..3 {
+            out[a][l] = r[6 + a][l].mul_add(dz, r[3 + a][l].mul_add(dy, r[a][l] * dx));
+        }
     }
     out
 }
@@ -814,6 +906,35 @@ mod tests {
     use crate::geometry::{Envelope, Primitive};
     use nalgebra::{Translation3, UnitQuaternion};
 
+    /// What [`Batches::pseudo_distances`] gives.
+    #[derive(Debug, Default, PartialEq)]
+    struct Output {
+        d_tilde: Vec<f64>,
+        d_hat: Vec<f64>,
+        closest: Vec<(usize, usize)>,
+        best: Option<usize>,
+    }
+
+    impl Output {
+        fn of(
+            batches: &mut Batches,
+            shapes: &[ObstacleShape],
+            poses: &[Isometry3<f64>],
+            points: &[Vector3<f64>],
+        ) -> Output {
+            let mut rows = Output::default();
+            rows.best = batches.pseudo_distances(
+                shapes,
+                poses,
+                points,
+                &mut rows.d_tilde,
+                &mut rows.d_hat,
+                &mut rows.closest,
+            );
+            rows
+        }
+    }
+
     fn shapes() -> Vec<ObstacleShape> {
         let stack = |r: f64, tilt: f64| {
             ObstacleShape::new(
@@ -840,7 +961,13 @@ mod tests {
             )
             .unwrap()
         };
-        let single = |p: Primitive| ObstacleShape::single(p, 0.1, 1.0, Envelope::Paper).unwrap();
+        // Weights of 1 (d̂ = d̃) and not (the division) in the same batches.
+        let mut count = 0;
+        let mut single = |p: Primitive| {
+            count += 1;
+            let weight = if count % 3 == 0 { 1.7 } else { 1.0 };
+            ObstacleShape::single(p, 0.1, weight, Envelope::Paper).unwrap()
+        };
         (0..29)
             .map(|i| match i % 5 {
                 0 => single(Primitive::Sphere {
@@ -883,20 +1010,34 @@ mod tests {
             let mut soa = PointsSoa::default();
             soa.fill(&points);
             for count in [shapes.len(), 2, 12] {
-                let got = batches
-                    .min_values(&shapes[..count], &poses[..count], &points)
-                    .to_vec();
-                assert_eq!(got.len(), count);
-                for (i, m) in got.iter().enumerate() {
+                let got = Output::of(&mut batches, &shapes[..count], &poses[..count], &points);
+                let mut want = Output::default();
+                for (i, shape) in shapes[..count].iter().enumerate() {
                     let rotation = poses[i].rotation.to_rotation_matrix();
-                    let want = min_value_at_points(
-                        &shapes[i],
+                    let m = min_value_at_points(
+                        shape,
                         rotation.matrix(),
                         &poses[i].translation.vector,
                         &soa,
                     );
-                    assert_eq!(*m, want, "obstacle {i} of {count}, {n} points");
+                    let (d_tilde, d_hat) = shape.pseudo_distance(m.value);
+                    want.d_tilde.push(d_tilde);
+                    want.d_hat.push(d_hat);
+                    want.closest.push((m.point, m.primitive));
                 }
+                // The least d̂, the first of equals (obstacles 0 and 5 are the same sphere at
+                // different poses, never tied; the order is checked by `ties_go_to_the_first`).
+                want.best = want
+                    .d_hat
+                    .iter()
+                    .enumerate()
+                    .fold(None, |best: Option<(usize, f64)>, (i, &d)| match best {
+                        Some((_, b)) if d >= b => best,
+                        _ if d < f64::INFINITY => Some((i, d)),
+                        _ => best,
+                    })
+                    .map(|(i, _)| i);
+                assert_eq!(got, want, "{count} obstacles, {n} points");
                 // The portable kernel too (the dispatch above takes AVX-512 where it can).
                 for batch in &batches.batches {
                     let portable = batch_min_kernel(batch, &poses[..count], &points);
@@ -907,7 +1048,7 @@ mod tests {
         }
         // Every batched structure was used: spheres, stacks with a rotated and with a translated
         // cone, cuboids (6, 6, 5, 6); the 6 non-integer superquadrics went one by one.
-        batches.min_values(&shapes, &poses, &[]);
+        Output::of(&mut batches, &shapes, &poses, &[]);
         let placements: Vec<Vec<Placement>> = batches
             .batches
             .iter()
@@ -932,9 +1073,49 @@ mod tests {
         let poses = vec![Isometry3::translation(0.0, 0.0, 2.0); 11];
         let points = [Vector3::zeros(), Vector3::x()];
         let mut batches = Batches::default();
-        assert_eq!(batches.min_values(&shapes, &poses, &points).len(), 11);
-        assert_eq!(batches.min_values(&shapes[..4], &poses, &points).len(), 4);
-        assert!(batches.min_values(&[], &poses, &points).is_empty());
+        let rows = Output::of(&mut batches, &shapes, &poses, &points);
+        assert_eq!(
+            (rows.d_tilde.len(), rows.d_hat.len(), rows.closest.len()),
+            (11, 11, 11)
+        );
+        assert_eq!(
+            Output::of(&mut batches, &shapes[..4], &poses, &points)
+                .d_hat
+                .len(),
+            4
+        );
+        let none = Output::of(&mut batches, &[], &poses, &points);
+        assert!(none.d_hat.is_empty() && none.best.is_none());
+        // No points: every obstacle infinitely far, none the least.
+        let far = Output::of(&mut batches, &shapes, &poses, &[]);
+        assert!(far.d_hat.iter().all(|d| *d == f64::INFINITY) && far.best.is_none());
+    }
+
+    #[test]
+    fn ties_go_to_the_first_obstacle() {
+        // Ten equal spheres at one pose, batched: every d̂ equal, the least is obstacle 0.
+        let sphere =
+            ObstacleShape::single(Primitive::Sphere { radius: 0.3 }, 0.1, 1.0, Envelope::Paper)
+                .unwrap();
+        let mut shapes = vec![sphere.clone(); 10];
+        let poses = vec![Isometry3::translation(1.0, 0.0, 0.0); 10];
+        let points = [Vector3::zeros(), Vector3::z()];
+        let mut batches = Batches::default();
+        assert_eq!(
+            Output::of(&mut batches, &shapes, &poses, &points).best,
+            Some(0)
+        );
+        // A different obstacle first (alone: the point-major path), equal to the rest.
+        shapes[0] = ObstacleShape::single(
+            Primitive::Sphere { radius: 0.3 },
+            0.1,
+            1.0,
+            Envelope::Enclosing,
+        )
+        .unwrap();
+        let rows = Output::of(&mut batches, &shapes, &poses, &points);
+        assert!(rows.d_hat.iter().all(|d| *d == rows.d_hat[1]));
+        assert_eq!(rows.best, Some(0));
     }
 
     #[test]
@@ -952,13 +1133,13 @@ mod tests {
         let mut soa = PointsSoa::default();
         soa.fill(&points);
         let mut batches = Batches::default();
-        let before = batches.min_values(&shapes, &poses, &points)[0];
+        let before = Output::of(&mut batches, &shapes, &poses, &points).d_tilde[0];
         shapes[0] =
             ObstacleShape::single(Primitive::Sphere { radius: 1.5 }, 0.1, 1.0, Envelope::Paper)
                 .unwrap();
-        let after = batches.min_values(&shapes, &poses, &points)[0];
-        assert!(after.value < before.value);
-        // (0, 0, 2) from the centre, radius 1.5: S = (2/1.5)² − 1.
-        assert!((after.value - (4.0 / 2.25 - 1.0)).abs() < 1e-15);
+        let after = Output::of(&mut batches, &shapes, &poses, &points).d_tilde[0];
+        assert!(after < before);
+        // (0, 0, 2) from the centre, radius 1.5: S = (2/1.5)² − 1, less the margin.
+        assert!((after - (4.0 / 2.25 - 1.0 - 0.1)).abs() < 1e-15);
     }
 }
