@@ -23,7 +23,10 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{CONE_APEX_SENTINEL, Implicit, ObstacleShape, TERM_CAP, cone_value, power};
+use super::{
+    CONE_APEX_SENTINEL, Implicit, ObstacleShape, TERM_CAP, ball_value, cone_value, power,
+    squared_distance,
+};
 
 /// Points per chunk (four f64 fill one AVX2 register).
 pub const LANES: usize = 4;
@@ -171,6 +174,23 @@ fn min_value_kernel(
         point: 0,
         primitive: 0,
     };
+    if let Some(inv_r) = shape.ball() {
+        // The least squared distance to the centre, then its S.
+        for (chunk_index, chunk) in points.chunks.iter().enumerate() {
+            for k in 0..LANES {
+                let p = Vector3::new(chunk.x[k], chunk.y[k], chunk.z[k]);
+                let q = squared_distance(&p, position);
+                if q < out.value {
+                    out.value = q;
+                    out.point = chunk_index * LANES + k;
+                }
+            }
+        }
+        if !points.is_empty() {
+            out.value = ball_value(out.value, inv_r);
+        }
+        return out;
+    }
     let cap8 = TERM_CAP.powf(0.125);
     for (chunk_index, chunk) in points.chunks.iter().enumerate() {
         let body = transform(rotation, position, chunk);

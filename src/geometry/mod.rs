@@ -640,6 +640,22 @@ pub(crate) fn pseudo_distance(s: f64, margin: f64, weight: f64) -> (f64, f64) {
     )
 }
 
+/// A ball's S from the squared distance q = |p − c|² of a point to its centre (q computed as
+/// fma(d_z, d_z, fma(d_y, d_y, d_x·d_x))): min(q/R², [`TERM_CAP`]) − 1. The same as
+/// [`ObstacleShape::value`] to rounding (which evaluates the rotated point term by term); the
+/// minimum over points is reached where q is least, so the kernels compare q and convert once.
+#[inline(always)]
+pub(crate) fn ball_value(q: f64, inv_r: f64) -> f64 {
+    (q * (inv_r * inv_r)).min(TERM_CAP) - 1.0
+}
+
+/// |p − c|² as [`ball_value`] takes it.
+#[inline(always)]
+pub(crate) fn squared_distance(p: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
+    let d = p - c;
+    d.z.mul_add(d.z, d.y.mul_add(d.y, d.x * d.x))
+}
+
 /// Rᵀ(p − c): the point `p` in the frame at (R, c). Every kernel evaluates it in this order, with
 /// fused multiply-adds (exactly rounded, so the same bits with or without FMA hardware):
 ///
@@ -827,6 +843,27 @@ impl ObstacleShape {
     /// Names the primitives: equal ids mean equal primitives (see the type's doc).
     pub fn geometry_id(&self) -> u64 {
         self.geometry_id
+    }
+
+    /// 1/R when the obstacle is one sphere at its body origin (S of exponent 2 with equal axes):
+    /// the kernels then evaluate [`ball_value`] of the squared distance to the centre, skipping
+    /// the rotation, which cannot change it.
+    pub fn ball(&self) -> Option<f64> {
+        match self.primitives.as_slice() {
+            [
+                PlacedPrimitive {
+                    implicit: Implicit::Superquadric { inv_h, exponents },
+                    identity: true,
+                    ..
+                },
+            ] if exponents.iter().all(|e| e.e == Exponent::Two)
+                && inv_h[1] == inv_h[0]
+                && inv_h[2] == inv_h[0] =>
+            {
+                Some(inv_h[0])
+            }
+            _ => None,
+        }
     }
 
     /// Security margin d_s subtracted from S [31] (dimensionless, like S).

@@ -25,8 +25,8 @@ use nalgebra::{Isometry3, Vector3};
 
 use super::batch::{MinValue, PointsSoa, min_value_at_points};
 use super::{
-    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, cone_value, power,
-    pseudo_distance,
+    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, cone_value, power,
+    pseudo_distance, squared_distance,
 };
 
 /// Obstacles per batch (eight f64 fill one AVX-512 register).
@@ -85,6 +85,9 @@ struct Batch {
     /// Per lane: the obstacle's margin and weight.
     margin: Wide,
     weight: Wide,
+    /// Every obstacle is one sphere at its body origin ([`ObstacleShape::ball`]): S from the
+    /// squared distance to the centre, 1/R in the slot's first parameter.
+    ball: bool,
 }
 
 /// The obstacles packed for the wide kernel, and the per-obstacle minima of the last call.
@@ -238,18 +241,21 @@ impl Batches {
         self.batches.clear();
         self.single.clear();
         self.single_packed.clear();
-        let mut groups: Vec<(Vec<Slot>, Vec<usize>)> = Vec::new();
+        // (structure, balls?) and the members.
+        type Group = ((Vec<Slot>, bool), Vec<usize>);
+        let mut groups: Vec<Group> = Vec::new();
         for (i, shape) in shapes.iter().enumerate() {
             let Some(structure) = structure(shape) else {
                 self.single.push(i);
                 continue;
             };
+            let structure = (structure, shape.ball().is_some());
             match groups.iter_mut().find(|(s, _)| *s == structure) {
                 Some((_, members)) => members.push(i),
                 None => groups.push((structure, vec![i])),
             }
         }
-        for (structure, members) in groups {
+        for ((structure, _), members) in groups {
             for chunk in members.chunks(WIDTH) {
                 if chunk.len() < MIN_BATCH {
                     self.single.extend_from_slice(chunk);
@@ -344,6 +350,7 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
         count: members.len(),
         margin: obstacles.map(|i| shapes[i].margin()),
         weight: obstacles.map(|i| shapes[i].weight()),
+        ball: shapes[last].ball().is_some(),
     }
 }
 
@@ -381,8 +388,12 @@ unsafe fn batch_min_avx512(
 ) -> (Wide, Wide) {
     use avx512::*;
     let (q, c) = gather_poses(batch, poses);
-    let r = rotation(&loads(&q));
     let c = loads(&c);
+    if batch.ball {
+        let (best, code) = ball(&c, &batch.slots[0].1, points);
+        return (store(best), store(code));
+    }
+    let r = rotation(&loads(&q));
     let (best, code) = match batch.slots.as_slice() {
         [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
             Kind::Superquadric([2, 2, 2]) => single::<2, 2, 2>(&r, &c, lanes, points),
@@ -569,6 +580,80 @@ mod avx512 {
         _mm512_mask_blend_pd(positive, _mm512_set1_pd(CONE_APEX_SENTINEL), value)
     }
 
+    /// [`super::super::ball_value`] lane-wise.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn ball_value(q: __m512d, inv_r: __m512d) -> __m512d {
+        let scaled = _mm512_mul_pd(q, _mm512_mul_pd(inv_r, inv_r));
+        _mm512_sub_pd(
+            _mm512_min_pd(scaled, _mm512_set1_pd(TERM_CAP)),
+            _mm512_set1_pd(1.0),
+        )
+    }
+
+    /// [`super::super::squared_distance`] lane-wise.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn squared_distance(p: &[__m512d; 3], c: &[__m512d; 3]) -> __m512d {
+        let [dx, dy, dz] = sub3(p, c);
+        _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)))
+    }
+
+    /// (min S, code) for balls ([`Batch::ball`]): the least squared distance, then its S.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    pub(super) fn ball(
+        c: &[__m512d; 3],
+        lanes: &SlotLanes,
+        points: &[Vector3<f64>],
+    ) -> (__m512d, __m512d) {
+        let mut best = _mm512_set1_pd(f64::INFINITY);
+        let mut code = _mm512_setzero_pd();
+        for (index, p) in points.iter().enumerate() {
+            let q = squared_distance(&broadcast(p), c);
+            keep_least(&mut best, &mut code, q, _mm512_set1_pd(encode(index, 0)));
+        }
+        (ball_value(best, load(&lanes.params[0])), code)
+    }
+
+    /// [`ball`] of one ball, its points in the lanes (as [`point_major`]).
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    pub(super) fn ball_point_major(
+        c: &[__m512d; 3],
+        inv_r: f64,
+        chunks: &[[Wide; 3]],
+    ) -> (f64, f64) {
+        let lane_points = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
+        let mut best = _mm512_set1_pd(f64::INFINITY);
+        let mut best_code = _mm512_setzero_pd();
+        for (index, chunk) in chunks.iter().enumerate() {
+            let q = squared_distance(&loads(chunk), c);
+            let first = _mm512_set1_pd((index * WIDTH) as f64);
+            let point_code = _mm512_mul_pd(
+                _mm512_add_pd(first, lane_points),
+                _mm512_set1_pd(super::PRIMITIVE_CODES),
+            );
+            keep_least(&mut best, &mut best_code, q, point_code);
+        }
+        let (q, code) = least_across_lanes(best, best_code);
+        (super::super::ball_value(q, inv_r), code)
+    }
+
+    /// Across lanes: the least value, ties to the least code (first point, then primitive).
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn least_across_lanes(best: __m512d, best_code: __m512d) -> (f64, f64) {
+        let (value, code) = (store(best), store(best_code));
+        let mut out = (value[0], code[0]);
+        for l in 1..WIDTH {
+            if value[l] < out.0 || (value[l] == out.0 && code[l] < out.1) {
+                out = (value[l], code[l]);
+            }
+        }
+        out
+    }
+
     /// (min S, code of its point and primitive) for one superquadric at the body origin.
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
@@ -702,15 +787,7 @@ mod avx512 {
             let (here, here_code) = slots_min(batch, &body, point_code);
             keep_least(&mut best, &mut best_code, here, here_code);
         }
-        // Across lanes: the least value, ties to the least code (first point, then primitive).
-        let (value, code) = (store(best), store(best_code));
-        let mut out = (value[0], code[0]);
-        for l in 1..WIDTH {
-            if value[l] < out.0 || (value[l] == out.0 && code[l] < out.1) {
-                out = (value[l], code[l]);
-            }
-        }
-        out
+        least_across_lanes(best, best_code)
     }
 }
 
@@ -748,6 +825,10 @@ unsafe fn point_major_avx512(
     use std::arch::x86_64::_mm512_set1_pd;
     // One obstacle: its pose broadcast (no gather).
     let pose = &poses[batch.obstacles[0]];
+    let c = broadcast(&pose.translation.vector);
+    if batch.ball {
+        return ball_point_major(&c, batch.slots[0].1.params[0][0], chunks);
+    }
     let q = pose.rotation.coords;
     let r = rotation(&[
         _mm512_set1_pd(q[0]),
@@ -755,7 +836,6 @@ unsafe fn point_major_avx512(
         _mm512_set1_pd(q[2]),
         _mm512_set1_pd(q[3]),
     ]);
-    let c = broadcast(&pose.translation.vector);
     point_major(batch, &r, &c, chunks)
 }
 
@@ -827,6 +907,25 @@ fn batch_min_kernel(
 ) -> (Wide, Wide) {
     // The poses, lane-wise: translation and nalgebra's quaternion-to-matrix formula.
     let (q, c) = gather_poses(batch, poses);
+    if batch.ball {
+        let mut best: Wide = [f64::INFINITY; WIDTH];
+        let mut best_code: Wide = [0.0; WIDTH];
+        for (k, p) in points.iter().enumerate() {
+            for l in 0..WIDTH {
+                let centre = Vector3::new(c[0][l], c[1][l], c[2][l]);
+                let q = squared_distance(p, &centre);
+                if q < best[l] {
+                    best[l] = q;
+                    best_code[l] = encode(k, 0);
+                }
+            }
+        }
+        let inv_r = &batch.slots[0].1.params[0];
+        return (
+            std::array::from_fn(|l| ball_value(best[l], inv_r[l])),
+            best_code,
+        );
+    }
     let mut r = [[0.0; WIDTH]; 9];
     for l in 0..WIDTH {
         let (i, j, k, w) = (q[0][l], q[1][l], q[2][l], q[3][l]);
@@ -903,7 +1002,7 @@ fn batch_min_kernel(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Envelope, Primitive};
+    use crate::geometry::{Envelope, Primitive, inverse_transform};
     use nalgebra::{Translation3, UnitQuaternion};
 
     /// What [`Batches::pseudo_distances`] gives.
@@ -1089,6 +1188,73 @@ mod tests {
         // No points: every obstacle infinitely far, none the least.
         let far = Output::of(&mut batches, &shapes, &poses, &[]);
         assert!(far.d_hat.iter().all(|d| *d == f64::INFINITY) && far.best.is_none());
+    }
+
+    #[test]
+    fn balls_skip_the_rotation_and_agree_with_the_scalar_value() {
+        let sphere = |radius: f64, envelope| {
+            ObstacleShape::single(Primitive::Sphere { radius }, 0.1, 1.0, envelope).unwrap()
+        };
+        assert!(sphere(0.4, Envelope::Paper).ball().is_some());
+        assert!(sphere(0.4, Envelope::Enclosing).ball().is_some());
+        let ellipsoid = Primitive::Ellipsoid {
+            semi_axes: [0.4, 0.4, 0.5],
+        };
+        let offset_sphere = (
+            Primitive::Sphere { radius: 0.4 },
+            Isometry3::translation(0.1, 0.0, 0.0),
+        );
+        let not_balls = [
+            ObstacleShape::single(ellipsoid, 0.1, 1.0, Envelope::Paper).unwrap(),
+            ObstacleShape::new(&[offset_sphere], 0.1, 1.0, Envelope::Paper).unwrap(),
+            ObstacleShape::new(
+                &[
+                    (Primitive::Sphere { radius: 0.4 }, Isometry3::identity()),
+                    offset_sphere,
+                ],
+                0.1,
+                1.0,
+                Envelope::Paper,
+            )
+            .unwrap(),
+        ];
+        assert!(not_balls.iter().all(|s| s.ball().is_none()));
+        // Ten balls (batched) and one alone, against S of the rotated point term by term.
+        let shapes: Vec<ObstacleShape> = (0..11)
+            .map(|i| sphere(0.2 + 0.05 * i as f64, Envelope::Paper))
+            .collect();
+        let poses: Vec<Isometry3<f64>> = (0..11)
+            .map(|i| {
+                let f = i as f64;
+                Isometry3::from_parts(
+                    Translation3::new(f.sin(), 0.3 * f, f.cos()),
+                    UnitQuaternion::from_euler_angles(0.4 * f, 0.1, -0.3 * f),
+                )
+            })
+            .collect();
+        let points: Vec<Vector3<f64>> = (0..10)
+            .map(|k| Vector3::new(0.3 * k as f64, (k as f64).cos(), 1.0))
+            .collect();
+        let mut batches = Batches::default();
+        for count in [11, 1] {
+            let got = Output::of(&mut batches, &shapes[..count], &poses[..count], &points);
+            for (i, shape) in shapes[..count].iter().enumerate() {
+                let r = poses[i].rotation.to_rotation_matrix().into_inner();
+                let c = poses[i].translation.vector;
+                let (want, point) = points
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| (shape.value(&inverse_transform(&r, &c, p)).0, k))
+                    .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+                let d_tilde = want - shape.margin();
+                assert!(
+                    (got.d_tilde[i] - d_tilde).abs() <= 1e-14 * d_tilde.abs().max(1.0),
+                    "ball {i} of {count}: {} vs {d_tilde}",
+                    got.d_tilde[i]
+                );
+                assert_eq!(got.closest[i], (point, 0), "ball {i} of {count}");
+            }
+        }
     }
 
     #[test]
