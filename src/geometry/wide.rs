@@ -106,13 +106,11 @@ pub struct Batches {
     soa: PointsSoa,
 }
 
-/// The output rows of [`Batches::pseudo_distances`] and the least d̂ so far.
+/// The output rows of [`Batches::pseudo_distances`].
 struct Rows<'a> {
     d_tilde: &'a mut [f64],
     d_hat: &'a mut [f64],
     closest: &'a mut [(usize, usize)],
-    /// (d̂, obstacle): the least, ties to the lower index (batches visit obstacles out of order).
-    best: (f64, usize),
 }
 
 impl Rows<'_> {
@@ -121,9 +119,34 @@ impl Rows<'_> {
         self.d_tilde[i] = d_tilde;
         self.d_hat[i] = d_hat;
         self.closest[i] = (m.point, m.primitive);
-        if d_hat < self.best.0 || (d_hat == self.best.0 && i < self.best.1) {
-            self.best = (d_hat, i);
+    }
+}
+
+/// The index of the least value, the first of equals; `None` if none is below +∞ (NaN never is).
+/// Eight running minima (one SIMD register), then the first index holding the least.
+fn least(values: &[f64]) -> Option<usize> {
+    let mut lanes = [f64::INFINITY; WIDTH];
+    let chunks = values.chunks_exact(WIDTH);
+    let mut least = f64::INFINITY;
+    for &v in chunks.remainder() {
+        least = if v < least { v } else { least };
+    }
+    for chunk in chunks {
+        for l in 0..WIDTH {
+            lanes[l] = if chunk[l] < lanes[l] {
+                chunk[l]
+            } else {
+                lanes[l]
+            };
         }
+    }
+    for v in lanes {
+        least = if v < least { v } else { least };
+    }
+    if least < f64::INFINITY {
+        values.iter().position(|&v| v == least)
+    } else {
+        None
     }
 }
 
@@ -154,7 +177,6 @@ impl Batches {
             d_tilde,
             d_hat,
             closest,
-            best: (f64::INFINITY, usize::MAX),
         };
         if points.is_empty() {
             rows.d_tilde.fill(f64::INFINITY);
@@ -220,8 +242,7 @@ impl Batches {
                 );
             }
         }
-        let (least, obstacle) = rows.best;
-        (least < f64::INFINITY).then_some(obstacle)
+        least(rows.d_hat)
     }
 
     /// Rebuilds the packing when the obstacles' geometry changed.
@@ -418,8 +439,7 @@ unsafe fn batch_min_avx512(
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{
-        Batch, CAPS, CONE_APEX_SENTINEL, Kind, Placement, SlotLanes, TERM_CAP, Vector3, WIDTH,
-        Wide, encode,
+        Batch, CAPS, CONE_APEX_SENTINEL, Kind, Placement, SlotLanes, TERM_CAP, Vector3, WIDTH, Wide,
     };
     use std::arch::x86_64::*;
 
@@ -525,6 +545,25 @@ mod avx512 {
         ]
     }
 
+    /// encode(k, 0) in every lane for the points k = 0, 1, … in turn (one addition each, exact:
+    /// integers below 2⁵³).
+    pub(super) struct PointCodes(__m512d);
+
+    impl PointCodes {
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        pub(super) fn new() -> Self {
+            Self(_mm512_set1_pd(-super::PRIMITIVE_CODES))
+        }
+
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        pub(super) fn next(&mut self) -> __m512d {
+            self.0 = _mm512_add_pd(self.0, _mm512_set1_pd(super::PRIMITIVE_CODES));
+            self.0
+        }
+    }
+
     /// (best, code) ← (here, here_code) in the lanes where here < best (ties keep the earlier).
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
@@ -609,9 +648,10 @@ mod avx512 {
     ) -> (__m512d, __m512d) {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
-        for (index, p) in points.iter().enumerate() {
+        let mut point_code = PointCodes::new();
+        for p in points {
             let q = squared_distance(&broadcast(p), c);
-            keep_least(&mut best, &mut code, q, _mm512_set1_pd(encode(index, 0)));
+            keep_least(&mut best, &mut code, q, point_code.next());
         }
         (ball_value(best, load(&lanes.params[0])), code)
     }
@@ -670,9 +710,10 @@ mod avx512 {
         ];
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
-        for (index, p) in points.iter().enumerate() {
+        let mut point_code = PointCodes::new();
+        for p in points {
             let s = superquadric(&transform(r, c, &broadcast(p)), &inv_h, [E0, E1, E2]);
-            keep_least(&mut best, &mut code, s, _mm512_set1_pd(encode(index, 0)));
+            keep_least(&mut best, &mut code, s, point_code.next());
         }
         (best, code)
     }
@@ -728,18 +769,17 @@ mod avx512 {
         let offset = loads(&top.translation);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
-        for (index, p) in points.iter().enumerate() {
+        let mut point_code = PointCodes::new();
+        let one = _mm512_set1_pd(1.0);
+        for p in points {
             let body = transform(r, c, &broadcast(p));
             let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
-            let local = sub3(&body, &offset);
-            let s1 = cone(&local, &cone_params);
-            // Primitive 1 only where strictly better (ties to the first).
-            let second = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(s1, s0);
-            let here = _mm512_mask_blend_pd(second, s0, s1);
-            let point_code = _mm512_set1_pd(encode(index, 0));
-            let here_code =
-                _mm512_mask_blend_pd(second, point_code, _mm512_set1_pd(encode(index, 1)));
-            keep_least(&mut best, &mut code, here, here_code);
+            let s1 = cone(&sub3(&body, &offset), &cone_params);
+            // Primitive 0, then 1 where strictly better: the same winner as the least over the
+            // primitives first (ties to the first primitive, then to the first point).
+            let code0 = point_code.next();
+            keep_least(&mut best, &mut code, s0, code0);
+            keep_least(&mut best, &mut code, s1, _mm512_add_pd(code0, one));
         }
         (best, code)
     }
@@ -755,9 +795,10 @@ mod avx512 {
     ) -> (__m512d, __m512d) {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
-        for (index, p) in points.iter().enumerate() {
+        let mut point_code = PointCodes::new();
+        for p in points {
             let body = transform(r, c, &broadcast(p));
-            let (here, here_code) = slots_min(batch, &body, _mm512_set1_pd(encode(index, 0)));
+            let (here, here_code) = slots_min(batch, &body, point_code.next());
             keep_least(&mut best, &mut best_code, here, here_code);
         }
         (best, best_code)
@@ -804,8 +845,10 @@ const PRIMITIVE_CODES: f64 = 1048576.0;
 
 #[inline(always)]
 fn decode(value: f64, code: f64) -> MinValue {
-    // Non-negative and exact in both types: the signed conversion is one instruction.
-    let code = code as i64;
+    // SAFETY: every code is `encode` of a point and a primitive index (or 0): a non-negative
+    // integer below 2⁶³ (fewer than 2⁴³ points fit in memory) — the bare conversion instruction,
+    // without `as`'s saturation checks.
+    let code: i64 = unsafe { code.to_int_unchecked() };
     MinValue {
         value,
         point: (code >> 20) as usize,
