@@ -14,9 +14,14 @@
 //! Exponents 2, 4, 6 and 8 (every shape of the paper) are unrolled products; other integers use
 //! `powi`, non-integers `powf` — a slower path that the integer shapes never pay for. On x86-64 the
 //! kernel is compiled twice, for AVX2 and for the baseline (SSE2), and the AVX2 build is chosen at
-//! run time when the processor has it. Rust never contracts a·b + c into an FMA on its own and both
-//! builds evaluate the same expressions in the same order, so they give the same bits — the same as
-//! the scalar [`ObstacleShape::value`].
+//! run time when the processor has it (with FMA). Rust never contracts a·b + c into an FMA on its
+//! own; the transform Rᵀ(p − c) is written with fused multiply-adds ([`super::inverse_transform`],
+//! exactly rounded with or without FMA hardware) and both builds evaluate the same expressions in
+//! the same order, so they give the same bits — the same as the scalar [`ObstacleShape::value`] at
+//! [`super::inverse_transform`] of the point, and as every kernel of [`super::wide`]. One
+//! exception to the scalar: a lone sphere at its body origin ([`ObstacleShape::ball`]) is evaluated
+//! from the squared distance to its centre in every kernel (no rotation), equal to the scalar value
+//! to rounding.
 
 // Lane loops index several arrays in step; iterators would obscure that they are one SIMD op.
 #![allow(clippy::needless_range_loop)]

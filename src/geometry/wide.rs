@@ -11,9 +11,10 @@
 //!
 //! Only exponents 2, 4, 6 and 8 (every shape of the paper) are batched; other exponents, and
 //! groups too small to fill a batch, go through the point-major kernel. Both evaluate the same
-//! expressions in the same order as the scalar [`ObstacleShape::value`], and the matrix is
-//! nalgebra's `UnitQuaternion::to_rotation_matrix` formula term for term, so every path gives the
-//! same bits (Rust never contracts a·b + c into an FMA on its own).
+//! expressions in the same order as the point-major kernels of [`super::batch`] (the transform
+//! with fused multiply-adds, balls from the squared distance), and the matrix is nalgebra's
+//! `UnitQuaternion::to_rotation_matrix` formula term for term, so every kernel gives the same bits
+//! (tests compare them): an obstacle's d̂ does not depend on which others share its batch.
 //!
 //! [`Batches`] caches the packing between steps and rebuilds it when the obstacles'
 //! [`ObstacleShape::geometry_id`]s change; in steady state a step allocates nothing.
