@@ -497,6 +497,7 @@ pub struct Planner<const N: usize> {
     /// (arm address, q) of frames computed by [`Planner::frames_at`] for the next step.
     prepared: Option<(usize, SVector<f64, N>)>,
     batches: Batches,
+    band_radii: coverage::BandRadii,
 }
 
 impl<const N: usize> Default for Planner<N> {
@@ -506,6 +507,7 @@ impl<const N: usize> Default for Planner<N> {
             solver: Solver::default(),
             prepared: None,
             batches: Batches::default(),
+            band_radii: coverage::BandRadii::default(),
         }
     }
 }
@@ -620,7 +622,14 @@ impl<const N: usize> Planner<N> {
         report.pairs.clear();
         report.k = 0.0;
         if settings.coverage == Coverage::Continuous && !shapes.is_empty() {
-            refine_along_segments(arm, shapes, poses_base_body, settings.lambda, report);
+            refine_along_segments(
+                arm,
+                shapes,
+                poses_base_body,
+                settings.lambda,
+                &mut self.band_radii,
+                report,
+            );
         }
         if let (Some(d_min), Some(active)) = (report.d_hat_min, report.active) {
             report.grad_h = match report.active_on_segment {
@@ -697,6 +706,7 @@ fn refine_along_segments<const N: usize>(
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],
     lambda: f64,
+    band_radii: &mut coverage::BandRadii,
     report: &mut StepReport<N>,
 ) {
     let segments = arm.segment_count();
@@ -713,7 +723,7 @@ fn refine_along_segments<const N: usize>(
         let c = pose.translation.vector;
         // S below this puts the pair inside the band d̂ < λ.
         let band = lambda * shape.weight() + shape.margin();
-        let radii = coverage::band_radii(shape, band);
+        let radii = band_radii.get(i, shape, band);
         for seg in 0..segments.min(count - 1) {
             let Some(m) = coverage::segment_min(
                 shape,
@@ -722,7 +732,7 @@ fn refine_along_segments<const N: usize>(
                 &anchors[seg],
                 &anchors[seg + 1],
                 band,
-                &radii,
+                radii,
             ) else {
                 continue;
             };

@@ -62,6 +62,31 @@ pub fn band_radii(shape: &ObstacleShape, band: f64) -> [f64; 64] {
     out
 }
 
+/// [`band_radii`] of every obstacle, kept between ticks: recomputed for an obstacle only when its
+/// geometry or its band changed (a tick's level radii cost about as much as the rest of its
+/// coverage bounds). Grows with the obstacle count, never shrinks: no allocation in steady state.
+#[derive(Debug, Clone, Default)]
+pub struct BandRadii {
+    /// Per obstacle: (geometry id, band, radii).
+    entries: Vec<(u64, f64, [f64; 64])>,
+}
+
+impl BandRadii {
+    /// [`band_radii`]`(shape, band)` for obstacle `i`.
+    pub fn get(&mut self, i: usize, shape: &ObstacleShape, band: f64) -> &[f64; 64] {
+        if self.entries.len() <= i {
+            // NaN bands never compare equal: the new entries are computed below.
+            self.entries
+                .resize(i + 1, (0, f64::NAN, [f64::INFINITY; 64]));
+        }
+        let entry = &mut self.entries[i];
+        if entry.0 != shape.geometry_id() || entry.1 != band {
+            *entry = (shape.geometry_id(), band, band_radii(shape, band));
+        }
+        &entry.2
+    }
+}
+
 /// For all-quadratic superquadrics (spheres, ellipsoids) S(x(s)) = |u(s)|² − 1 with u = x/h, a
 /// quadratic in s: its minimiser is the closest point of the scaled segment to the origin.
 fn quadratic_min(implicit: &Implicit, a: &Vector3<f64>, b: &Vector3<f64>) -> Option<f64> {
