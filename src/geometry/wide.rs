@@ -91,7 +91,7 @@ struct Batch {
     ball: bool,
 }
 
-/// The obstacles packed for the wide kernel, and the per-obstacle minima of the last call.
+/// The obstacles packed for the wide kernel, with the buffers its calls reuse.
 #[derive(Debug, Clone, Default)]
 pub struct Batches {
     ids: Vec<u64>,
@@ -124,7 +124,7 @@ impl Rows<'_> {
 }
 
 /// The index of the least value, the first of equals; `None` if none is below +∞ (NaN never is).
-/// Eight running minima (one SIMD register), then the first index holding the least.
+/// Eight running minima (lane-wise, so that they vectorise), then the first index holding the least.
 fn least(values: &[f64]) -> Option<usize> {
     let mut lanes = [f64::INFINITY; WIDTH];
     let chunks = values.chunks_exact(WIDTH);
