@@ -565,6 +565,30 @@ mod avx512 {
         }
     }
 
+    /// encode(point, 0) for the eight points of chunk `index` of the point-major kernels, lane by
+    /// lane.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn chunk_codes(index: usize) -> __m512d {
+        let lane_points = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
+        let first = _mm512_set1_pd((index * WIDTH) as f64);
+        _mm512_mul_pd(
+            _mm512_add_pd(first, lane_points),
+            _mm512_set1_pd(super::PRIMITIVE_CODES),
+        )
+    }
+
+    /// A superquadric slot's 1/h per axis.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn inv_h(lanes: &SlotLanes) -> [__m512d; 3] {
+        [
+            load(&lanes.params[0]),
+            load(&lanes.params[1]),
+            load(&lanes.params[2]),
+        ]
+    }
+
     /// (best, code) ← (here, here_code) in the lanes where here < best (ties keep the earlier).
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
@@ -665,17 +689,11 @@ mod avx512 {
         inv_r: f64,
         chunks: &[[Wide; 3]],
     ) -> (f64, f64) {
-        let lane_points = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for (index, chunk) in chunks.iter().enumerate() {
             let q = squared_distance(&loads(chunk), c);
-            let first = _mm512_set1_pd((index * WIDTH) as f64);
-            let point_code = _mm512_mul_pd(
-                _mm512_add_pd(first, lane_points),
-                _mm512_set1_pd(super::PRIMITIVE_CODES),
-            );
-            keep_least(&mut best, &mut best_code, q, point_code);
+            keep_least(&mut best, &mut best_code, q, chunk_codes(index));
         }
         let (q, code) = least_across_lanes(best, best_code);
         (super::super::ball_value(q, inv_r), code)
@@ -704,11 +722,7 @@ mod avx512 {
         lanes: &SlotLanes,
         points: &[Vector3<f64>],
     ) -> (__m512d, __m512d) {
-        let inv_h = [
-            load(&lanes.params[0]),
-            load(&lanes.params[1]),
-            load(&lanes.params[2]),
-        ];
+        let inv_h = inv_h(lanes);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
         let mut point_code = PointCodes::new();
@@ -761,11 +775,7 @@ mod avx512 {
         top: &SlotLanes,
         points: &[Vector3<f64>],
     ) -> (__m512d, __m512d) {
-        let inv_h = [
-            load(&base.params[0]),
-            load(&base.params[1]),
-            load(&base.params[2]),
-        ];
+        let inv_h = inv_h(base);
         let cone_params = loads(&top.params);
         let offset = loads(&top.translation);
         let mut best = _mm512_set1_pd(f64::INFINITY);
@@ -815,18 +825,11 @@ mod avx512 {
         c: &[__m512d; 3],
         chunks: &[[Wide; 3]],
     ) -> (f64, f64) {
-        let lane_points = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for (index, chunk) in chunks.iter().enumerate() {
-            let x = loads(chunk);
-            let body = transform(r, c, &x);
-            let first = _mm512_set1_pd((index * WIDTH) as f64);
-            let point_code = _mm512_mul_pd(
-                _mm512_add_pd(first, lane_points),
-                _mm512_set1_pd(super::PRIMITIVE_CODES),
-            );
-            let (here, here_code) = slots_min(batch, &body, point_code);
+            let body = transform(r, c, &loads(chunk));
+            let (here, here_code) = slots_min(batch, &body, chunk_codes(index));
             keep_least(&mut best, &mut best_code, here, here_code);
         }
         least_across_lanes(best, best_code)
