@@ -19,6 +19,7 @@
 //! - [`probe_free_floating`]: the same for free-floating files (mass properties in; H_b, H_bm, J_g… out).
 #![warn(missing_docs)]
 
+mod cpu;
 pub mod frames;
 pub mod geometry;
 pub mod kinematics;

@@ -101,19 +101,12 @@ pub fn min_value_at_points(
 ) -> MinValue {
     #[cfg(target_arch = "x86_64")]
     {
-        if has_avx2() {
+        if crate::cpu::has_avx2() {
             // SAFETY: the processor has AVX2 and FMA (checked just above).
             return unsafe { min_value_avx2(shape, rotation, position, points) };
         }
     }
     min_value_kernel(shape, rotation, position, points)
-}
-
-/// Whether the AVX2 builds of the kernels can run (AVX2 with FMA).
-#[cfg(target_arch = "x86_64")]
-#[inline]
-pub(super) fn has_avx2() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -187,7 +187,7 @@ impl Batches {
         }
         let mut packed = self.single_packed.iter().peekable();
         #[cfg(target_arch = "x86_64")]
-        let avx512 = has_avx512();
+        let avx512 = crate::cpu::has_avx512();
         #[cfg(not(target_arch = "x86_64"))]
         let avx512 = false;
         if avx512 && !self.single_packed.is_empty() {
@@ -379,23 +379,16 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
 fn batch_min(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -> (Wide, Wide) {
     #[cfg(target_arch = "x86_64")]
     {
-        if has_avx512() {
+        if crate::cpu::has_avx512() {
             // SAFETY: the processor has AVX-512F (checked just above).
             return unsafe { batch_min_avx512(batch, poses, points) };
         }
-        if super::batch::has_avx2() {
+        if crate::cpu::has_avx2() {
             // SAFETY: the processor has AVX2 and FMA (checked just above).
             return unsafe { batch_min_avx2(batch, poses, points) };
         }
     }
     batch_min_kernel(batch, poses, points)
-}
-
-/// Whether the AVX-512 kernels can run (AVX-512F with FMA).
-#[cfg(target_arch = "x86_64")]
-#[inline]
-fn has_avx512() -> bool {
-    std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// The kernel in AVX-512 intrinsics: the same operations as [`batch_min_kernel`] in the same
