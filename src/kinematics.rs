@@ -29,7 +29,6 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 pub mod free_floating;
-mod trig;
 
 /// One revolute joint's standard DH row. Lengths in metres, angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -394,11 +393,9 @@ impl<const N: usize> Arm<N> {
         // o += R·(a·cθ, a·sθ, d) = a·u + d·c₂.
         let (mut c0, mut c1, mut c2) = (Vector3::x(), Vector3::y(), Vector3::z());
         let mut o = Vector3::zeros();
-        let angles: [f64; N] = std::array::from_fn(|i| q[i] + self.dh[i].offset);
-        let (sin, cos) = trig::sin_cos(&angles);
         for i in 0..N {
             let row = &self.dh[i];
-            let (st, ct) = (sin[i], cos[i]);
+            let (st, ct) = (q[i] + row.offset).sin_cos();
             let (ca, sa) = self.cos_sin_alpha[i];
             let u = c0 * ct + c1 * st;
             let v = c1 * ct - c0 * st;
