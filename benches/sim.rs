@@ -1,12 +1,13 @@
 //! The simulation loop on `api/examples/paper-5-2.json` at Δt = 10 ms (32,000 ticks): planning
 //! alone, and planning while writing the CSV and JSON Lines traces (to memory, so the disk is not
-//! what is measured) — on the writer thread of `nullspace simulate`, and on the loop's own thread.
+//! what is measured) — on the writer thread of `nullspace simulate` (with and without the arm
+//! points in the JSON lines), and on the loop's own thread.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nullspace::sim::trace::{CsvTrace, JsonlTrace, TraceWriter};
-use nullspace::sim::{Scenario, Simulation, parse_scenario};
+use nullspace::sim::{JsonFields, Scenario, Simulation, parse_scenario};
 
 fn scenario() -> Scenario {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/api/examples/paper-5-2.json");
@@ -31,22 +32,29 @@ fn loop_bench(c: &mut Criterion) {
     });
     let mut csv_buf = Some(Vec::with_capacity(16 << 20));
     let mut jsonl_buf = Some(Vec::with_capacity(64 << 20));
-    group.bench_function("loop_with_csv_and_jsonl", |b| {
-        b.iter(|| {
-            let mut csv = csv_buf.take().expect("returned by the last iteration");
-            let mut jsonl = jsonl_buf.take().expect("returned by the last iteration");
-            csv.clear();
-            jsonl.clear();
-            let mut traces = TraceWriter::new(csv, jsonl);
-            let mut sim = Simulation::new(&s).expect("valid");
-            while !sim.done() {
-                traces.push(sim.step()).expect("memory");
-            }
-            let (csv, jsonl) = traces.finish().expect("memory");
-            csv_buf = Some(csv);
-            jsonl_buf = Some(jsonl);
-        })
-    });
+    // What `nullspace simulate` writes (the JSON lines without the arm points), then with them
+    // (`--arm-points`).
+    for (name, fields) in [
+        ("loop_with_csv_and_jsonl", JsonFields::WithoutArmPoints),
+        ("loop_with_csv_and_jsonl_arm_points", JsonFields::All),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut csv = csv_buf.take().expect("returned by the last iteration");
+                let mut jsonl = jsonl_buf.take().expect("returned by the last iteration");
+                csv.clear();
+                jsonl.clear();
+                let mut traces = TraceWriter::new(csv, jsonl, fields);
+                let mut sim = Simulation::new(&s).expect("valid");
+                while !sim.done() {
+                    traces.push(sim.step()).expect("memory");
+                }
+                let (csv, jsonl) = traces.finish().expect("memory");
+                csv_buf = Some(csv);
+                jsonl_buf = Some(jsonl);
+            })
+        });
+    }
     // The same writing on the loop's own thread: what the formatting costs.
     let mut csv_buf = Vec::with_capacity(16 << 20);
     let mut jsonl_buf = Vec::with_capacity(64 << 20);
@@ -55,7 +63,7 @@ fn loop_bench(c: &mut Criterion) {
             csv_buf.clear();
             jsonl_buf.clear();
             let mut csv = CsvTrace::new(&mut csv_buf);
-            let mut jsonl = JsonlTrace::new(&mut jsonl_buf);
+            let mut jsonl = JsonlTrace::new(&mut jsonl_buf, JsonFields::WithoutArmPoints);
             let mut sim = Simulation::new(&s).expect("valid");
             while !sim.done() {
                 let f = sim.step();

@@ -36,6 +36,10 @@ enum Command {
         /// No progress bar, no summary on stdout.
         #[arg(long)]
         quiet: bool,
+        /// Also write each Frame's key_points and link_points (the arm's FK at q, more than half
+        /// of a Frame's numbers) into trace.jsonl.
+        #[arg(long)]
+        arm_points: bool,
     },
     /// Print the JSON Schema of scenarios (what api/scenario.schema.json holds).
     Schema,
@@ -145,7 +149,13 @@ fn serve(args: ServeArgs) -> ExitCode {
     })
 }
 
-fn simulate(file: &std::path::Path, out: &std::path::Path, compare: bool, quiet: bool) -> ExitCode {
+fn simulate(
+    file: &std::path::Path,
+    out: &std::path::Path,
+    compare: bool,
+    quiet: bool,
+    arm_points: bool,
+) -> ExitCode {
     use std::io::IsTerminal;
     let text = match std::fs::read_to_string(file) {
         Ok(t) => t,
@@ -164,6 +174,7 @@ fn simulate(file: &std::path::Path, out: &std::path::Path, compare: bool, quiet:
     let options = nullspace::sim::output::RunOptions {
         compare,
         progress: !quiet && std::io::stderr().is_terminal(),
+        arm_points,
     };
     match nullspace::sim::output::simulate_to_dir(&scenario, out, options) {
         Ok(summary) => {
@@ -222,7 +233,8 @@ fn main() -> ExitCode {
             out,
             compare,
             quiet,
-        } => simulate(&file, &out, compare, quiet),
+            arm_points,
+        } => simulate(&file, &out, compare, quiet, arm_points),
         Command::Openapi => {
             print!("{}", nullspace::server::openapi::spec_json());
             ExitCode::SUCCESS

@@ -105,3 +105,45 @@ fn schema_prints_the_committed_schema() {
     .unwrap();
     assert_eq!(String::from_utf8_lossy(&o.stdout), committed);
 }
+
+#[test]
+fn arm_points_in_the_json_lines_only_when_asked() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/api/examples/paper-5-2.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(example).unwrap()).unwrap();
+    v["duration"] = 0.5.into();
+    let file = temp("points.json");
+    std::fs::write(&file, v.to_string()).unwrap();
+    let lines = |extra: &[&str]| -> Vec<serde_json::Value> {
+        let out = temp(&format!("points-out{}", extra.len()));
+        let mut args = vec![
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        assert!(bin().args(&args).status().unwrap().success());
+        let text = std::fs::read_to_string(out.join("trace.jsonl")).unwrap();
+        let _ = std::fs::remove_dir_all(&out);
+        text.lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    let lean = lines(&[]);
+    let full = lines(&["--arm-points"]);
+    assert_eq!((lean.len(), full.len()), (50, 50));
+    for (l, f) in lean.iter().zip(&full) {
+        assert!(l.get("key_points").is_none() && l.get("link_points").is_none());
+        // The default sampling: the six anchors and three points inside each of the five segments.
+        assert_eq!(f["key_points"].as_array().unwrap().len(), 21);
+        assert_eq!(f["link_points"].as_array().unwrap().len(), 6);
+        let mut f = f.clone();
+        let members = f.as_object_mut().unwrap();
+        members.remove("key_points");
+        members.remove("link_points");
+        assert_eq!(*l, f);
+    }
+    let _ = std::fs::remove_file(&file);
+}

@@ -301,6 +301,7 @@ fn simulate_writes_traces_summary_and_figures() {
         RunOptions {
             compare: true,
             progress: false,
+            arm_points: false,
         },
     )
     .unwrap();
@@ -321,6 +322,7 @@ fn simulate_writes_traces_summary_and_figures() {
     for (row, line) in csv.lines().skip(1).zip(jsonl.lines()) {
         let cells: Vec<f64> = row.split(',').map(|c| c.parse().unwrap()).collect();
         let frame: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert!(frame.get("key_points").is_none() && frame.get("link_points").is_none());
         assert_eq!(cells[0], frame["t"].as_f64().unwrap());
         for i in 0..7 {
             assert_eq!(cells[1 + i], frame["q"][i].as_f64().unwrap(), "{row}");

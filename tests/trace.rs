@@ -9,7 +9,7 @@ use nullspace::sim::frame::{ActivePoint, BaseFrame, IdMap, SafetyFrame, SafetySt
 use nullspace::sim::scenario::{Orientation, PoseSpec, QuaternionSpec, TwistSpec};
 use nullspace::sim::text::{Digits, Text};
 use nullspace::sim::trace::{CsvTrace, JsonlTrace, TraceWriter};
-use nullspace::sim::{Frame, Label, ObstacleId, Scenario, Simulation, parse_scenario};
+use nullspace::sim::{Frame, JsonFields, Label, ObstacleId, Scenario, Simulation, parse_scenario};
 
 fn example(name: &str, duration: f64) -> Scenario {
     let path = format!("{}/api/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -111,7 +111,7 @@ fn frame_json_is_serde_jsons_to_the_byte() {
     for f in &all {
         let serde = serde_json::to_string(f).unwrap();
         line.clear();
-        f.write_json(&mut line, &mut digits);
+        f.write_json(&mut line, &mut digits, JsonFields::All);
         assert_eq!(
             std::str::from_utf8(line.as_bytes()).unwrap(),
             serde,
@@ -135,10 +135,37 @@ fn copy_from_makes_an_equal_frame_whatever_it_held() {
     }
 }
 
+#[test]
+fn a_line_without_arm_points_is_the_full_line_less_those_members_and_reads_back() {
+    let mut all = assorted_frames();
+    all.push(odd_frame());
+    let mut digits = Digits::default();
+    let mut line = Text::default();
+    assert!(all.iter().all(|f| !f.key_points.is_empty()));
+    assert!(all.iter().any(|f| !f.link_points.is_empty()));
+    for f in &all {
+        let mut lean = f.clone();
+        lean.key_points.clear();
+        lean.link_points.clear();
+        let expected = serde_json::to_string(&lean)
+            .unwrap()
+            .replace(",\"key_points\":[],\"link_points\":[]", "");
+        line.clear();
+        f.write_json(&mut line, &mut digits, JsonFields::WithoutArmPoints);
+        let text = std::str::from_utf8(line.as_bytes()).unwrap();
+        assert_eq!(text, expected, "t = {}", f.t);
+        assert!(!text.contains("key_points") && !text.contains("link_points"));
+        if f.q.iter().all(|x| x.is_finite()) {
+            let back: Frame = serde_json::from_str(text).unwrap();
+            assert_eq!(back, lean);
+        }
+    }
+}
+
 /// The traces of `frames` written on the caller's thread.
 fn one_thread(frames: &[Frame]) -> (Vec<u8>, Vec<u8>) {
     let mut csv = CsvTrace::new(Vec::new());
-    let mut jsonl = JsonlTrace::new(Vec::new());
+    let mut jsonl = JsonlTrace::new(Vec::new(), JsonFields::WithoutArmPoints);
     for f in frames {
         csv.write(f).unwrap();
         jsonl.write(f).unwrap();
@@ -154,7 +181,7 @@ fn the_worker_thread_writes_what_one_thread_writes() {
     let all = frames(&s);
     assert!(all.len() > 1000);
     let (csv, jsonl) = one_thread(&all);
-    let mut traces = TraceWriter::new(Vec::new(), Vec::new());
+    let mut traces = TraceWriter::new(Vec::new(), Vec::new(), JsonFields::WithoutArmPoints);
     for f in &all {
         traces.push(f).unwrap();
     }
@@ -162,7 +189,7 @@ fn the_worker_thread_writes_what_one_thread_writes() {
     assert!(csv_threads == csv, "the CSV traces differ");
     assert!(jsonl_threads == jsonl, "the JSON Lines differ");
     // A worker that falls behind (a slow disk): the loop takes over lines, in order.
-    let mut traces = TraceWriter::new(Vec::new(), Slow(Vec::new()));
+    let mut traces = TraceWriter::new(Vec::new(), Slow(Vec::new()), JsonFields::WithoutArmPoints);
     let mut most = 0;
     for f in &all {
         traces.push(f).unwrap();
@@ -179,7 +206,9 @@ fn the_worker_thread_writes_what_one_thread_writes() {
         "the JSON Lines differ when the loop shares them"
     );
     // No Frames at all: empty traces, no header (as the single-threaded writers).
-    let (csv, jsonl) = TraceWriter::new(Vec::new(), Vec::new()).finish().unwrap();
+    let (csv, jsonl) = TraceWriter::new(Vec::new(), Vec::new(), JsonFields::WithoutArmPoints)
+        .finish()
+        .unwrap();
     assert!(csv.is_empty() && jsonl.is_empty());
 }
 
@@ -225,7 +254,11 @@ fn an_io_error_stops_the_run_and_names_the_trace() {
         (50_000, usize::MAX, "CSV trace"),
         (10, usize::MAX, "CSV trace"),
     ] {
-        let mut traces = TraceWriter::new(Full { left: csv_left }, Full { left: jsonl_left });
+        let mut traces = TraceWriter::new(
+            Full { left: csv_left },
+            Full { left: jsonl_left },
+            JsonFields::All,
+        );
         let pushed = all.iter().try_for_each(|f| traces.push(f));
         let e = match pushed {
             Err(e) => e,
@@ -235,7 +268,7 @@ fn an_io_error_stops_the_run_and_names_the_trace() {
         assert!(e.to_string().starts_with(trace), "{e}");
     }
     // Dropped without finishing (an early return elsewhere): the workers stop, nothing hangs.
-    let mut traces = TraceWriter::new(Vec::new(), Full { left: 0 });
+    let mut traces = TraceWriter::new(Vec::new(), Full { left: 0 }, JsonFields::All);
     for f in &all[..600] {
         if traces.push(f).is_err() {
             break;

@@ -384,15 +384,28 @@ impl Default for Frame {
     }
 }
 
+/// Which fields a Frame's JSON carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JsonFields {
+    /// Every field: WebSocket messages, `POST /simulate`, `simulate --arm-points`.
+    #[default]
+    All,
+    /// Without `key_points` and `link_points`, which are the arm's FK at `q` (the viewer draws
+    /// them; a trace can recompute them) and more than half of a Frame's numbers: `trace.jsonl`.
+    /// Such a line reads back as a Frame with both lists empty.
+    WithoutArmPoints,
+}
+
 impl Frame {
-    /// Appends the Frame as one line of JSON (no newline): the same bytes as
-    /// `serde_json::to_writer(out, self)`, written directly — a Frame carries ~150 numbers and
-    /// this is the trace's and the WebSocket's hot path. `digits` remembers the numbers written
-    /// (keep one per trace: numbers repeated within and across ticks are then copied).
+    /// Appends the Frame as one line of JSON (no newline): with [`JsonFields::All`] the same
+    /// bytes as `serde_json::to_writer(out, self)`, written directly — a Frame carries ~140
+    /// numbers and this is the trace's and the WebSocket's hot path; without the arm points the
+    /// same bytes less those two members. `digits` remembers the numbers written (keep one per
+    /// trace: numbers repeated within and across ticks are then copied).
     ///
     /// Every struct is destructured in full: a field added to a Frame does not compile until it
     /// is written here (and a test compares the bytes with serde_json's).
-    pub fn write_json(&self, out: &mut Text, digits: &mut Digits) {
+    pub fn write_json(&self, out: &mut Text, digits: &mut Digits, fields: JsonFields) {
         let Frame {
             t,
             step,
@@ -474,10 +487,12 @@ impl Frame {
         j.num(*damping);
         j.raw(b",\"rate_scale\":");
         j.num(*rate_scale);
-        j.raw(b",\"key_points\":");
-        j.points(key_points);
-        j.raw(b",\"link_points\":");
-        j.points(link_points);
+        if fields == JsonFields::All {
+            j.raw(b",\"key_points\":");
+            j.points(key_points);
+            j.raw(b",\"link_points\":");
+            j.points(link_points);
+        }
         let SafetyFrame {
             state,
             task_scale,
@@ -617,7 +632,7 @@ impl Frame {
     /// The Frame as JSON text (see [`Frame::write_json`]).
     pub fn to_json(&self) -> String {
         let mut out = Text::default();
-        self.write_json(&mut out, &mut Digits::default());
+        self.write_json(&mut out, &mut Digits::default(), JsonFields::All);
         // The writer emits only ASCII punctuation, number text and whole `&str`s.
         String::from_utf8_lossy(out.as_bytes()).into_owned()
     }

@@ -19,7 +19,7 @@ pub mod scenario;
 pub mod task;
 pub mod text;
 
-pub use frame::{ActivePoint, EeError, Frame, IdMap, Label, ObstacleId};
+pub use frame::{ActivePoint, EeError, Frame, IdMap, JsonFields, Label, ObstacleId};
 pub use run::{PlannerPatch, SimError, Simulation};
 pub use scenario::{Scenario, ValidationError, parse_scenario, scenario_schema_json};
 pub mod figures;

@@ -11,6 +11,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::figures::{Recorder, run_figures};
+use super::frame::JsonFields;
 use super::run::Simulation;
 use super::scenario::{Scenario, ValidationError};
 use super::trace::{Summary, SummaryBuilder, TraceWriter};
@@ -38,6 +39,9 @@ pub struct RunOptions {
     pub compare: bool,
     /// Draw a progress bar on stderr.
     pub progress: bool,
+    /// Also write each Frame's `key_points` and `link_points` (the arm's FK at `q`) into
+    /// `trace.jsonl` ([`JsonFields::All`]): twice the numbers to format.
+    pub arm_points: bool,
 }
 
 /// `summary.json`: the run's summary, and the run without avoidance when compared.
@@ -123,7 +127,12 @@ pub fn simulate_to_dir(
     let jsonl_path = dir.join("trace.jsonl");
     let csv = BufWriter::new(File::create(&csv_path).map_err(io_err(&csv_path))?);
     let jsonl = BufWriter::new(File::create(&jsonl_path).map_err(io_err(&jsonl_path))?);
-    let mut traces = TraceWriter::new(csv, jsonl);
+    let fields = if options.arm_points {
+        JsonFields::All
+    } else {
+        JsonFields::WithoutArmPoints
+    };
+    let mut traces = TraceWriter::new(csv, jsonl, fields);
     let mut bar = Progress {
         enabled: options.progress,
         last: u64::MAX,

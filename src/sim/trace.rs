@@ -12,7 +12,7 @@ use std::thread::JoinHandle;
 
 use serde::Serialize;
 
-use super::frame::{EeError, Frame, IdMap, Label, ObstacleId};
+use super::frame::{EeError, Frame, IdMap, JsonFields, Label, ObstacleId};
 use super::text::{Digits, Text};
 
 /// The CSV header line for these obstacle columns.
@@ -140,15 +140,17 @@ impl Row<'_> {
 #[derive(Debug)]
 pub struct JsonlTrace<W: Write> {
     out: W,
+    fields: JsonFields,
     line: Text,
     digits: Digits,
 }
 
 impl<W: Write> JsonlTrace<W> {
-    /// A JSON Lines trace into `out` (wrap files in a `BufWriter`).
-    pub fn new(out: W) -> Self {
+    /// A JSON Lines trace of these fields into `out` (wrap files in a `BufWriter`).
+    pub fn new(out: W, fields: JsonFields) -> Self {
         Self {
             out,
+            fields,
             line: Text::default(),
             digits: Digits::default(),
         }
@@ -157,7 +159,7 @@ impl<W: Write> JsonlTrace<W> {
     /// Writes one Frame as one line.
     pub fn write(&mut self, f: &Frame) -> io::Result<()> {
         self.line.clear();
-        f.write_json(&mut self.line, &mut self.digits);
+        f.write_json(&mut self.line, &mut self.digits, self.fields);
         self.line.byte(b'\n');
         self.out.write_all(self.line.as_bytes())
     }
@@ -206,11 +208,12 @@ impl Work {
 struct Formatter {
     digits: Digits,
     columns: Arc<[ObstacleId]>,
+    fields: JsonFields,
 }
 
 impl Formatter {
     fn write(&mut self, f: &Frame, jsonl: &mut Text, csv: &mut Text) {
-        f.write_json(jsonl, &mut self.digits);
+        f.write_json(jsonl, &mut self.digits, self.fields);
         jsonl.byte(b'\n');
         push_csv_row(csv, f, &self.columns, &mut self.digits);
     }
@@ -229,6 +232,8 @@ impl Formatter {
 pub struct TraceWriter<C: Write + Send + 'static, J: Write + Send + 'static> {
     /// The batch being filled.
     work: Work,
+    /// What the JSON lines carry.
+    fields: JsonFields,
     /// Frames whose lines the loop writes itself, per batch.
     share: usize,
     /// The loop's formatter, made at the first Frame (the CSV columns are its obstacles).
@@ -259,13 +264,14 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> fmt::Debug for TraceW
 }
 
 impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
-    /// A CSV trace into `csv` and a JSON Lines trace into `jsonl` (wrap files in `BufWriter`s);
-    /// the worker starts with the first Frame.
-    pub fn new(csv: C, jsonl: J) -> Self {
+    /// A CSV trace into `csv` and a JSON Lines trace of these fields into `jsonl` (wrap files
+    /// in `BufWriter`s); the worker starts with the first Frame.
+    pub fn new(csv: C, jsonl: J, fields: JsonFields) -> Self {
         let (to_worker, batches) = mpsc::sync_channel::<Work>(BATCHES - 2);
         let (give_back, recycled) = mpsc::channel();
         Self {
             work: Work::empty(),
+            fields,
             share: 0,
             formatter: None,
             pending: Some(Pending {
@@ -296,10 +302,12 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
         let mut formatter = Formatter {
             digits: Digits::default(),
             columns: columns.clone(),
+            fields: self.fields,
         };
         self.formatter = Some(Formatter {
             digits: Digits::default(),
             columns,
+            fields: self.fields,
         });
         let worker = std::thread::Builder::new()
             .name("trace writer".into())
