@@ -23,49 +23,78 @@ pub(super) type M6 = [[f64; 6]; 6];
 /// to rounding.
 ///
 /// Computed as A = U·D·Uᵀ (U unit lower triangular), so that only one division per column lies
-/// on the sequential path; L⁻¹ = D^(−1/2)·U⁻¹ then takes the six square roots at once.
+/// on the sequential path; L⁻¹ = D^(−1/2)·U⁻¹ then takes the six square roots at once. Each
+/// column is its own instance of a const-generic function, so that every loop has constant
+/// bounds and unrolls into straight-line code (as runtime loops the triangles cost ~900
+/// instructions; unrolled, a third of that).
 pub(super) fn inverse_factor(a: &M6, li: &mut M6) -> bool {
-    // u[i][j] (i > j) of U, and ud[i][j] = u[i][j]·d[j].
+    // u[i][j] (i > j) of U, and ud[i][j] = u[i][j]·d[j]; 1/dⱼ.
     let mut u = [[0.0; 6]; 6];
     let mut ud = [[0.0; 6]; 6];
-    let mut d = [0.0; 6];
-    for j in 0..6 {
-        let mut dj = a[j][j];
-        for k in 0..j {
-            dj -= u[j][k] * ud[j][k];
-        }
-        if !(dj > 0.0 && dj.is_finite()) {
-            return false;
-        }
-        d[j] = dj;
-        let inv = 1.0 / dj;
-        for i in j + 1..6 {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= u[i][k] * ud[j][k];
-            }
-            ud[i][j] = s;
-            u[i][j] = s * inv;
-        }
+    let mut inv_d = [0.0; 6];
+    let factored = factor_column::<0>(a, &mut u, &mut ud, &mut inv_d)
+        && factor_column::<1>(a, &mut u, &mut ud, &mut inv_d)
+        && factor_column::<2>(a, &mut u, &mut ud, &mut inv_d)
+        && factor_column::<3>(a, &mut u, &mut ud, &mut inv_d)
+        && factor_column::<4>(a, &mut u, &mut ud, &mut inv_d)
+        && factor_column::<5>(a, &mut u, &mut ud, &mut inv_d);
+    if !factored {
+        return false;
     }
-    // U⁻¹ (unit lower triangular), column by column, then row i scaled by 1/√dᵢ.
-    for c in 0..6 {
-        li[c][c] = 1.0;
-        for i in c + 1..6 {
-            let mut s = 0.0;
-            for k in c..i {
-                s -= u[i][k] * li[k][c];
-            }
-            li[i][c] = s;
-        }
-    }
+    // U⁻¹ (unit lower triangular), column by column, then row i scaled by 1/√dᵢ — computed as
+    // √(1/dᵢ): six square roots side by side, no second division (as accurate: the root halves
+    // the reciprocal's relative error).
+    inverse_column::<0>(&u, li);
+    inverse_column::<1>(&u, li);
+    inverse_column::<2>(&u, li);
+    inverse_column::<3>(&u, li);
+    inverse_column::<4>(&u, li);
+    inverse_column::<5>(&u, li);
+    let scales = inv_d.map(f64::sqrt);
     for i in 0..6 {
-        let scale = 1.0 / d[i].sqrt();
-        for c in 0..=i {
-            li[i][c] *= scale;
+        for c in 0..6 {
+            if c <= i {
+                li[i][c] *= scales[i];
+            }
         }
     }
     true
+}
+
+/// Column J of U·D·Uᵀ: dⱼ (false unless > 0 and finite), then uᵢⱼ and uᵢⱼ·dⱼ below it.
+#[inline(always)]
+fn factor_column<const J: usize>(a: &M6, u: &mut M6, ud: &mut M6, inv_d: &mut [f64; 6]) -> bool {
+    let mut dj = a[J][J];
+    for k in 0..J {
+        dj -= u[J][k] * ud[J][k];
+    }
+    if !(dj > 0.0 && dj.is_finite()) {
+        return false;
+    }
+    let inv = 1.0 / dj;
+    inv_d[J] = inv;
+    for i in J + 1..6 {
+        let mut s = a[i][J];
+        for k in 0..J {
+            s -= u[i][k] * ud[J][k];
+        }
+        ud[i][J] = s;
+        u[i][J] = s * inv;
+    }
+    true
+}
+
+/// Column C of U⁻¹ (unit lower triangular) into `li`.
+#[inline(always)]
+fn inverse_column<const C: usize>(u: &M6, li: &mut M6) {
+    li[C][C] = 1.0;
+    for i in C + 1..6 {
+        let mut s = 0.0;
+        for k in C..i {
+            s -= u[i][k] * li[k][C];
+        }
+        li[i][C] = s;
+    }
 }
 
 /// A⁻¹·y = L⁻ᵀ·(L⁻¹·y) from `li` = L⁻¹.
