@@ -324,13 +324,15 @@ fn objective_gradient_moving<const N: usize>(
 struct Solver {
     /// JJᵀ.
     normal: spd::M6,
-    /// L⁻¹ of JJᵀ = L·Lᵀ; meaningless when `singular`.
+    /// JJᵀ = U·D·Uᵀ; meaningless when `singular`.
+    ldl: spd::Ldl,
+    /// L⁻¹ of JJᵀ = L·Lᵀ (for tr((JJᵀ)⁻¹) and σ_min); meaningless when `singular`.
     factor: spd::M6,
     /// JJᵀ is not positive definite to rounding (σ_min = 0).
     singular: bool,
-    /// JJᵀ + μ²I and its L⁻¹, used when `damping` > 0.
+    /// JJᵀ + μ²I and its factor, used when `damping` > 0.
     damped_normal: spd::M6,
-    damped_factor: spd::M6,
+    damped_ldl: spd::Ldl,
     /// μ used in J⁺ (0 = the exact pseudo-inverse).
     damping: f64,
     /// σ_min of the last J once computed.
@@ -345,10 +347,11 @@ impl Default for Solver {
     fn default() -> Self {
         Self {
             normal: [[0.0; 6]; 6],
+            ldl: spd::Ldl::IDENTITY,
             factor: [[0.0; 6]; 6],
             singular: true,
             damped_normal: [[0.0; 6]; 6],
-            damped_factor: [[0.0; 6]; 6],
+            damped_ldl: spd::Ldl::IDENTITY,
             damping: 0.0,
             sigma: None,
             vector: SIGMA_START,
@@ -372,7 +375,10 @@ impl Solver {
         }
         self.sigma = None;
         self.damping = 0.0;
-        self.singular = !spd::inverse_factor(&self.normal, &mut self.factor);
+        self.singular = !self.ldl.factor(&self.normal);
+        if !self.singular {
+            self.ldl.inverse_factor(&mut self.factor);
+        }
         let epsilon = singularity.sigma_threshold;
         let mu = if self.singular {
             // σ_min = 0: full damping (at least a tiny one).
@@ -390,30 +396,24 @@ impl Solver {
         for i in 0..6 {
             self.damped_normal[i][i] += mu * mu;
         }
-        if spd::inverse_factor(&self.damped_normal, &mut self.damped_factor) {
+        if self.damped_ldl.factor(&self.damped_normal) {
             self.damping = mu;
         } else if self.singular {
             // Not even the damped matrix factors (non-finite J): J⁺ = Jᵀ.
-            self.damped_factor =
-                std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+            self.damped_ldl = spd::Ldl::IDENTITY;
             self.damping = mu;
         }
     }
 
-    /// J⁺·y = Jᵀ(JJᵀ + μ²I)⁻¹·y, with one step of iterative refinement on the 6×6 solve (it
-    /// brings the explicit factor back to the accuracy of substitutions near singularities).
+    /// J⁺·y = Jᵀ(JJᵀ + μ²I)⁻¹·y, the 6×6 solve by substitutions (backward stable: see
+    /// [`spd`]).
     fn apply<const N: usize>(&self, jacobian: &Jacobian<N>, y: &Vector6<f64>) -> SVector<f64, N> {
-        let (normal, factor) = if self.damping > 0.0 {
-            (&self.damped_normal, &self.damped_factor)
+        let ldl = if self.damping > 0.0 {
+            &self.damped_ldl
         } else {
-            (&self.normal, &self.factor)
+            &self.ldl
         };
-        let y = [y[0], y[1], y[2], y[3], y[4], y[5]];
-        let mut w = spd::solve(factor, &y);
-        let aw = spd::mul(normal, &w);
-        let residual: [f64; 6] = std::array::from_fn(|i| y[i] - aw[i]);
-        let correction = spd::solve(factor, &residual);
-        w.iter_mut().zip(correction).for_each(|(wi, ci)| *wi += ci);
+        let w = ldl.solve(&[y[0], y[1], y[2], y[3], y[4], y[5]]);
         jacobian.tr_mul(&Vector6::from(w))
     }
 
@@ -448,10 +448,12 @@ impl Solver {
         for (i, row) in shifted.iter_mut().enumerate() {
             row[i] -= shift;
         }
-        let mut factor = [[0.0; 6]; 6];
-        if !spd::inverse_factor(&shifted, &mut factor) {
+        let mut ldl = spd::Ldl::IDENTITY;
+        if !ldl.factor(&shifted) {
             return None;
         }
+        let mut factor = [[0.0; 6]; 6];
+        ldl.inverse_factor(&mut factor);
         Some(shift + 1.0 / spd::largest_eigenvalue_of_inverse(&factor, &mut self.vector))
     }
 }
