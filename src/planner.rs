@@ -326,8 +326,12 @@ struct Solver {
     normal: spd::M6,
     /// JJᵀ = U·D·Uᵀ; meaningless when `singular`.
     ldl: spd::Ldl,
-    /// L⁻¹ of JJᵀ = L·Lᵀ (for tr((JJᵀ)⁻¹) and σ_min); meaningless when `singular`.
+    /// L⁻¹ of JJᵀ = L·Lᵀ (for tr((JJᵀ)⁻¹) and σ_min), once `factor_ready`; meaningless when
+    /// `singular`.
     factor: spd::M6,
+    /// `factor` is that of the current `ldl` (it is computed only when asked for: the exact
+    /// pseudo-inverse needs neither the trace nor σ_min).
+    factor_ready: bool,
     /// JJᵀ is not positive definite to rounding (σ_min = 0).
     singular: bool,
     /// JJᵀ + μ²I and its factor, used when `damping` > 0.
@@ -349,6 +353,7 @@ impl Default for Solver {
             normal: [[0.0; 6]; 6],
             ldl: spd::Ldl::IDENTITY,
             factor: [[0.0; 6]; 6],
+            factor_ready: false,
             singular: true,
             damped_normal: [[0.0; 6]; 6],
             damped_ldl: spd::Ldl::IDENTITY,
@@ -376,16 +381,14 @@ impl Solver {
         self.sigma = None;
         self.damping = 0.0;
         self.singular = !self.ldl.factor(&self.normal);
-        if !self.singular {
-            self.ldl.inverse_factor(&mut self.factor);
-        }
+        self.factor_ready = false;
         let epsilon = singularity.sigma_threshold;
         let mu = if self.singular {
             // σ_min = 0: full damping (at least a tiny one).
             singularity.max_damping.max(1e-9)
         } else {
             let clear =
-                epsilon <= 0.0 || spd::trace_of_inverse(&self.factor) * epsilon * epsilon <= 1.0;
+                epsilon <= 0.0 || spd::trace_of_inverse(self.factor()) * epsilon * epsilon <= 1.0;
             if clear || self.sigma_min() >= epsilon {
                 return;
             }
@@ -417,6 +420,15 @@ impl Solver {
         jacobian.tr_mul(&Vector6::from(w))
     }
 
+    /// L⁻¹ of the last [`Solver::build`]'s JJᵀ (not singular), computed at the first call.
+    fn factor(&mut self) -> &spd::M6 {
+        if !self.factor_ready {
+            self.ldl.inverse_factor(&mut self.factor);
+            self.factor_ready = true;
+        }
+        &self.factor
+    }
+
     /// σ_min of the J of the last [`Solver::build`].
     fn sigma_min(&mut self) -> f64 {
         if let Some(v) = self.sigma {
@@ -426,6 +438,7 @@ impl Solver {
             0.0
         } else {
             let lambda = self.shifted_lambda_min().unwrap_or_else(|| {
+                self.factor();
                 1.0 / spd::largest_eigenvalue_of_inverse(&self.factor, &mut self.vector)
             });
             self.last_lambda = lambda;
