@@ -73,6 +73,33 @@ fn loop_bench(c: &mut Criterion) {
         })
     });
     group.finish();
+
+    // The writing alone: 2,000 Frames of the run formatted on one thread (what a tick's lines
+    // cost, without the planning).
+    let mut sim = Simulation::new(&s).expect("valid");
+    let frames: Vec<_> = (0..2000).map(|_| sim.step().clone()).collect();
+    let mut group = c.benchmark_group("trace_writing");
+    group.throughput(Throughput::Elements(frames.len() as u64));
+    for (name, fields) in [
+        ("csv_and_jsonl", JsonFields::WithoutArmPoints),
+        ("csv_and_jsonl_arm_points", JsonFields::All),
+    ] {
+        let mut csv_buf = Vec::with_capacity(4 << 20);
+        let mut jsonl_buf = Vec::with_capacity(16 << 20);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                csv_buf.clear();
+                jsonl_buf.clear();
+                let mut csv = CsvTrace::new(&mut csv_buf);
+                let mut jsonl = JsonlTrace::new(&mut jsonl_buf, fields);
+                for f in &frames {
+                    jsonl.write(f).expect("memory");
+                    csv.write(f).expect("memory");
+                }
+            })
+        });
+    }
+    group.finish();
 }
 
 criterion_group!(benches, loop_bench);

@@ -170,7 +170,12 @@ fn copy_short(dst: &mut [u8; MAX_LEN], src: &[u8]) -> usize {
 pub fn push_json_str(out: &mut Text, s: &str) {
     if s.bytes().all(|b| b >= 0x20 && b != b'"' && b != b'\\') {
         out.byte(b'"');
-        out.raw(s.as_bytes());
+        if s.len() <= MAX_LEN {
+            // Ids and labels are short: copied inline (`raw` of a variable length is a `memcpy`).
+            out.short(s.as_bytes());
+        } else {
+            out.raw(s.as_bytes());
+        }
         out.byte(b'"');
     } else {
         // Rare (ids are `[A-Za-z0-9_.-]`): serde_json's own escaping; writing to a Vec cannot fail.

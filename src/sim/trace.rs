@@ -127,7 +127,8 @@ impl Row<'_> {
         for (i, id) in ids.iter().enumerate() {
             // Fast path: the same order as the header.
             let v = match map.0.get(i) {
-                Some((k, v)) if k == id => Some(*v),
+                // The same shared name (the per-tick case) without comparing the text.
+                Some((k, v)) if Arc::ptr_eq(&k.0, &id.0) || k == id => Some(*v),
                 _ => map.get(id.as_str()).copied(),
             };
             self.cell(v);
