@@ -11,7 +11,8 @@
 //! Θ̇ = J⁺ẋₑ + k(I − J⁺J)∇H = J⁺(ẋₑ − k·J∇H) + k∇H                      [paper 34]
 //! ```
 //!
-//! J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ through a Cholesky factorisation of the 6×6 JJᵀ + μ²I (module `spd`).
+//! J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹ through the Cholesky factorisation of the 6×6 JJᵀ + μ²I in its U·D·Uᵀ form
+//! and substitutions (module `spd`).
 //! μ = 0 (the exact Moore–Penrose inverse) while the smallest singular value σ_min of J is at least
 //! `sigma_threshold`; below it, damped least squares with μ² = (1 − (σ_min/ε)²)·μ_max², which is
 //! continuous at σ_min = ε. σ_min² is λ_min(JJᵀ) = s + 1/λ_max((JJᵀ − sI)⁻¹), found by power
