@@ -19,7 +19,7 @@
 //!
 //! Every function over the triangles is written as const-generic instances per row or column,
 //! so that every loop has constant bounds and unrolls into straight-line code (as runtime loops
-//! the factor alone cost ~900 instructions; unrolled, a third of that).
+//! the factor alone cost ~900 instructions; unrolled, ~420).
 
 // Index loops mirror the textbook formulas (L[i][k]·L[j][k]); iterators would hide the triangle.
 #![allow(clippy::needless_range_loop)]

@@ -221,11 +221,11 @@ impl Formatter {
 }
 
 /// Both traces, written by a worker thread and — for a share of each batch — by the loop's
-/// thread. Formatting a Frame's ~150 numbers costs more than planning it, so two cores share the
-/// work: the loop writes the JSON lines and CSV rows of the first Frames of each batch of
-/// [`BATCH`] and hands copies of the others ([`Frame::copy_from`]: no allocation once warmed
-/// up) to the worker, which writes theirs, then the batch to the files, and sends it back for
-/// reuse. The loop's share adapts: it grows while the loop finds no batch given back (it would
+/// thread. Formatting a Frame's numbers (~60 in the default JSON line, ~140 with the arm
+/// points) costs more than planning it, so two cores share the work: the loop writes the JSON
+/// lines and CSV rows of the first Frames of each batch of [`BATCH`] and hands copies of the
+/// others ([`Frame::copy_from`]: no allocation once warmed up) to the worker, which writes
+/// theirs, then the batch to the files, and sends it back for reuse. The loop's share adapts: it grows while the loop finds no batch given back (it would
 /// wait for the worker) and shrinks while it does, so neither core idles whatever the machine.
 /// The first I/O error is returned by the next [`push`](Self::push) or by
 /// [`finish`](Self::finish). Dropped without `finish` (an early return), the worker writes what
