@@ -225,8 +225,9 @@ impl Formatter {
 /// points) costs more than planning it, so two cores share the work: the loop writes the JSON
 /// lines and CSV rows of the first Frames of each batch of [`BATCH`] and hands copies of the
 /// others ([`Frame::copy_from`]: no allocation once warmed up) to the worker, which writes
-/// theirs, then the batch to the files, and sends it back for reuse. The loop's share adapts: it grows while the loop finds no batch given back (it would
-/// wait for the worker) and shrinks while it does, so neither core idles whatever the machine.
+/// theirs, then the batch to the files, and sends it back for reuse. The loop's share adapts:
+/// it grows while the loop finds no batch given back (it would wait for the worker) and shrinks
+/// while it does, so neither core idles whatever the machine.
 /// The first I/O error is returned by the next [`push`](Self::push) or by
 /// [`finish`](Self::finish). Dropped without `finish` (an early return), the worker writes what
 /// it was given and stops.
