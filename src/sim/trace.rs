@@ -127,8 +127,7 @@ impl Row<'_> {
         for (i, id) in ids.iter().enumerate() {
             // Fast path: the same order as the header.
             let v = match map.0.get(i) {
-                // The same shared name (the per-tick case) without comparing the text.
-                Some((k, v)) if Arc::ptr_eq(&k.0, &id.0) || k == id => Some(*v),
+                Some((k, v)) if k == id => Some(*v),
                 _ => map.get(id.as_str()).copied(),
             };
             self.cell(v);
@@ -234,8 +233,6 @@ impl Formatter {
 pub struct TraceWriter<C: Write + Send + 'static, J: Write + Send + 'static> {
     /// The batch being filled.
     work: Work,
-    /// What the JSON lines carry.
-    fields: JsonFields,
     /// Frames whose lines the loop writes itself, per batch.
     share: usize,
     /// The loop's formatter, made at the first Frame (the CSV columns are its obstacles).
@@ -252,6 +249,8 @@ pub struct TraceWriter<C: Write + Send + 'static, J: Write + Send + 'static> {
 struct Pending<C, J> {
     csv: C,
     jsonl: J,
+    /// What the JSON lines carry.
+    fields: JsonFields,
     batches: mpsc::Receiver<Work>,
     give_back: mpsc::Sender<Work>,
 }
@@ -273,12 +272,12 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
         let (give_back, recycled) = mpsc::channel();
         Self {
             work: Work::empty(),
-            fields,
             share: 0,
             formatter: None,
             pending: Some(Pending {
                 csv,
                 jsonl,
+                fields,
                 batches,
                 give_back,
             }),
@@ -294,6 +293,7 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
         let Some(Pending {
             mut csv,
             mut jsonl,
+            fields,
             batches,
             give_back,
         }) = self.pending.take()
@@ -304,12 +304,12 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
         let mut formatter = Formatter {
             digits: Digits::default(),
             columns: columns.clone(),
-            fields: self.fields,
+            fields,
         };
         self.formatter = Some(Formatter {
             digits: Digits::default(),
             columns,
-            fields: self.fields,
+            fields,
         });
         let worker = std::thread::Builder::new()
             .name("trace writer".into())
