@@ -618,23 +618,74 @@ mod avx512 {
         add_term(s, local[2], inv_h[2], e[2])
     }
 
-    /// The cone form, with the sentinel where r(z) ≤ 0.
-    #[target_feature(enable = "avx512f,fma")]
-    #[inline]
-    fn cone(local: &[__m512d; 3], params: &[__m512d; 4]) -> __m512d {
-        let (mul, add, sub) = (_mm512_mul_pd, _mm512_add_pd, _mm512_sub_pd);
-        let [r_mid, slope, radial_scale, inv_c] = *params;
-        let [x, y, z] = *local;
-        let r = mul(radial_scale, add(r_mid, mul(slope, z)));
-        let radial = _mm512_min_pd(
-            _mm512_div_pd(add(mul(x, x), mul(y, y)), mul(r, r)),
-            _mm512_set1_pd(TERM_CAP),
-        );
-        let a2 = clamped_square(mul(z, inv_c), CAPS[3]);
-        let a4 = mul(a2, a2);
-        let value = sub(add(radial, mul(a4, a4)), _mm512_set1_pd(1.0));
-        let positive = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r, _mm512_setzero_pd());
-        _mm512_mask_blend_pd(positive, _mm512_set1_pd(CONE_APEX_SENTINEL), value)
+    /// The cone form up to its division: S = min(radial / r², cap) + axial − 1 where r(z) > 0,
+    /// the sentinel elsewhere.
+    pub(super) struct ConeTerms {
+        radial: __m512d,
+        r2: __m512d,
+        axial: __m512d,
+        positive: __mmask8,
+    }
+
+    impl ConeTerms {
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        pub(super) fn new(local: &[__m512d; 3], params: &[__m512d; 4]) -> Self {
+            let (mul, add) = (_mm512_mul_pd, _mm512_add_pd);
+            let [r_mid, slope, radial_scale, inv_c] = *params;
+            let [x, y, z] = *local;
+            let r = mul(radial_scale, add(r_mid, mul(slope, z)));
+            let a2 = clamped_square(mul(z, inv_c), CAPS[3]);
+            let a4 = mul(a2, a2);
+            Self {
+                radial: add(mul(x, x), mul(y, y)),
+                r2: mul(r, r),
+                axial: mul(a4, a4),
+                positive: _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r, _mm512_setzero_pd()),
+            }
+        }
+
+        /// S from the radial ratio `ratio` (radial / r² or less).
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        fn value(&self, ratio: __m512d) -> __m512d {
+            let radial = _mm512_min_pd(ratio, _mm512_set1_pd(TERM_CAP));
+            let value = _mm512_sub_pd(_mm512_add_pd(radial, self.axial), _mm512_set1_pd(1.0));
+            _mm512_mask_blend_pd(self.positive, _mm512_set1_pd(CONE_APEX_SENTINEL), value)
+        }
+
+        /// S, as the scalar form computes it.
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        pub(super) fn exact(&self) -> __m512d {
+            self.value(_mm512_div_pd(self.radial, self.r2))
+        }
+
+        /// A lower bound of [`exact`](Self::exact) lane by lane, without the division: the ratio
+        /// from the 14-bit reciprocal, lowered by 2⁻¹² (more than the reciprocal's and the two
+        /// roundings' relative error together), so it is below the exact quotient; the steps
+        /// after it round monotonically, so S from it is below S. −∞ where a term is below
+        /// 1e-250 (subnormal ratios lose the relative bound).
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        pub(super) fn lower_bound(&self) -> __m512d {
+            let tiny = _mm512_set1_pd(1e-250);
+            let normal = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.radial, tiny)
+                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.r2, tiny);
+            let ratio = _mm512_mul_pd(
+                _mm512_mul_pd(self.radial, _mm512_rcp14_pd(self.r2)),
+                _mm512_set1_pd(1.0 - 1.0 / 4096.0),
+            );
+            let ratio = _mm512_mask_blend_pd(normal, _mm512_set1_pd(0.0), ratio);
+            let bound = self.value(ratio);
+            // Where a term is tiny the ratio is unbounded below only through rounding: take
+            // no bound there (the cone is evaluated).
+            _mm512_mask_blend_pd(
+                normal | !self.positive,
+                _mm512_set1_pd(f64::NEG_INFINITY),
+                bound,
+            )
+        }
     }
 
     /// [`super::super::ball_value`] lane-wise.
@@ -727,10 +778,17 @@ mod avx512 {
     }
 
     /// min over the batch's primitives of S at `body` (body frame, lane-wise), with the code of
-    /// the winner; `point_code` is encode(point, 0) per lane.
+    /// the winner; `point_code` is encode(point, 0) per lane. The result is kept where it is
+    /// below `best`, the least so far: a cone whose bound is not below it in any lane is not
+    /// evaluated (it could not be kept).
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
-    fn slots_min(batch: &Batch, body: &[__m512d; 3], point_code: __m512d) -> (__m512d, __m512d) {
+    fn slots_min(
+        batch: &Batch,
+        body: &[__m512d; 3],
+        point_code: __m512d,
+        best: __m512d,
+    ) -> (__m512d, __m512d) {
         let mut here = _mm512_set1_pd(f64::INFINITY);
         let mut here_code = _mm512_setzero_pd();
         for (slot_index, (slot, lanes)) in batch.slots.iter().enumerate() {
@@ -748,7 +806,14 @@ mod avx512 {
                 Kind::Superquadric(e) => {
                     superquadric(&local, &[params[0], params[1], params[2]], e)
                 }
-                Kind::Cone => cone(&local, &params),
+                Kind::Cone => {
+                    let terms = ConeTerms::new(&local, &params);
+                    let least = _mm512_min_pd(here, best);
+                    if _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(terms.lower_bound(), least) == 0 {
+                        continue;
+                    }
+                    terms.exact()
+                }
             };
             let code = _mm512_add_pd(point_code, _mm512_set1_pd(slot_index as f64));
             keep_least(&mut here, &mut here_code, s, code);
@@ -778,11 +843,14 @@ mod avx512 {
         for p in points {
             let body = transform(r, c, &broadcast(p));
             let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
-            let s1 = cone(&sub3(&body, &offset), &cone_params);
             // Primitive 0, then 1 where strictly better: the same winner as the least over the
             // primitives first (ties to the first primitive, then to the first point).
             let code0 = point_code.next();
             keep_least(&mut best, &mut code, s0, code0);
+            // Always divided: skipping the cone where its bound cannot win (as `slots_min` does)
+            // spares ~90 % of the divisions here but mispredicts across eight obstacles, and
+            // measured 1 % slower at N = 1000.
+            let s1 = ConeTerms::new(&sub3(&body, &offset), &cone_params).exact();
             keep_least(&mut best, &mut code, s1, _mm512_add_pd(code0, one));
         }
         (best, code)
@@ -802,7 +870,7 @@ mod avx512 {
         let mut point_code = PointCodes::new();
         for p in points {
             let body = transform(r, c, &broadcast(p));
-            let (here, here_code) = slots_min(batch, &body, point_code.next());
+            let (here, here_code) = slots_min(batch, &body, point_code.next(), best);
             keep_least(&mut best, &mut best_code, here, here_code);
         }
         (best, best_code)
@@ -822,7 +890,7 @@ mod avx512 {
         let mut best_code = _mm512_setzero_pd();
         for (index, chunk) in chunks.iter().enumerate() {
             let body = transform(r, c, &loads(chunk));
-            let (here, here_code) = slots_min(batch, &body, chunk_codes(index));
+            let (here, here_code) = slots_min(batch, &body, chunk_codes(index), best);
             keep_least(&mut best, &mut best_code, here, here_code);
         }
         least_across_lanes(best, best_code)
@@ -1204,6 +1272,158 @@ mod tests {
             ]
         );
         assert_eq!(batches.single.len(), 6);
+    }
+
+    /// The AVX-512 general and point-major kernels skip a cone where its bound shows it cannot
+    /// win: around the cones (on the axis, at the surface, past the apex where r(z) ≤ 0, far
+    /// out), batched and one by one, every result is the portable kernel's and the scalar S's,
+    /// to the bit, and both primitives win somewhere.
+    #[test]
+    fn cones_are_skipped_only_where_they_cannot_win() {
+        let stack = |r: f64, tilt: f64| {
+            ObstacleShape::new(
+                &[
+                    (
+                        Primitive::Cylinder {
+                            radius: r,
+                            half_height: 0.4,
+                        },
+                        Isometry3::identity(),
+                    ),
+                    (
+                        Primitive::TruncatedCone {
+                            r_mid: 0.2,
+                            slope: -0.2,
+                            half_height: 0.3,
+                        },
+                        Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(tilt, 0.0, 0.0)),
+                    ),
+                ],
+                0.1,
+                1.0,
+                Envelope::Enclosing,
+            )
+            .unwrap()
+        };
+        // Eight translated cones (the cylinder + cone kernel), four rotated (the general one);
+        // one obstacle alone goes to the point-major kernel.
+        let shapes: Vec<ObstacleShape> = (0..12)
+            .map(|i| stack(0.25 + 0.01 * i as f64, if i < 8 { 0.0 } else { 0.2 }))
+            .collect();
+        let poses: Vec<Isometry3<f64>> = (0..shapes.len())
+            .map(|i| {
+                let f = i as f64;
+                Isometry3::from_parts(
+                    Translation3::new(0.3 * (f * 0.37).sin(), 0.2 * (f * 0.91).cos(), 0.02 * f),
+                    UnitQuaternion::from_euler_angles(0.05 * f, -0.03 * f, 0.1 * f),
+                )
+            })
+            .collect();
+        // Points about the cone of obstacle 0 (cone frame: apex at z = 1): on the axis, near
+        // the surface, beyond the apex, and far away.
+        let mut points = Vec::new();
+        for k in 0..120 {
+            let f = k as f64;
+            let a = [0.0, 0.05, 0.15, 0.3, 1.5][k % 5];
+            let z = -1.0 + 3.0 * ((f * 0.618).fract());
+            let local = Vector3::new(a * (f * 1.3).cos(), 0.1 + a * (f * 1.3).sin(), 0.7 + z);
+            points.push(poses[0] * nalgebra::Point3::from(local));
+        }
+        let points: Vec<Vector3<f64>> = points.iter().map(|p| p.coords).collect();
+        let mut batches = Batches::default();
+        let mut soa = PointsSoa::default();
+        let mut winners = [0usize; 2];
+        for set in points.chunks(10) {
+            soa.fill(set);
+            for count in [shapes.len(), 1] {
+                let got = Output::of(&mut batches, &shapes[..count], &poses[..count], set);
+                for (i, shape) in shapes[..count].iter().enumerate() {
+                    let rotation = poses[i].rotation.to_rotation_matrix();
+                    let m = min_value_at_points(
+                        shape,
+                        rotation.matrix(),
+                        &poses[i].translation.vector,
+                        &soa,
+                    );
+                    assert_eq!(got.d_tilde[i], shape.pseudo_distance(m.value).0);
+                    assert_eq!(got.closest[i], (m.point, m.primitive));
+                    winners[m.primitive] += 1;
+                }
+                for batch in &batches.batches {
+                    let portable = batch_min_kernel(batch, &poses[..count], set);
+                    assert_eq!(portable, batch_min(batch, &poses[..count], set));
+                }
+            }
+        }
+        assert!(winners[0] > 10 && winners[1] > 10, "{winners:?}");
+    }
+
+    /// The cone's bound without the division is below S in every lane (−∞ allowed where a
+    /// term is tiny) and within 2⁻¹¹ of it where it applies: on the axis, at tiny and huge
+    /// scales, past the apex, with either slope.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_cone_bound_is_below_its_value_and_close_to_it() {
+        if !crate::cpu::has_avx512() {
+            return;
+        }
+        #[target_feature(enable = "avx512f,fma")]
+        fn check() {
+            use super::avx512::{ConeTerms, load, store};
+            let mut state = 0x2545_f491_4f6c_dd1du64;
+            let mut uniform = move || {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (mut bounded, mut unbounded) = (0, 0);
+            for round in 0..20_000 {
+                let scale = [1.0, 1e-3, 1e-130, 1e-200, 1e100, 1e150][round % 6];
+                let mut lanes = [[0.0; WIDTH]; 7];
+                for l in 0..WIDTH {
+                    let axis = l == 0 || uniform() < 0.1;
+                    lanes[0][l] = if axis {
+                        0.0
+                    } else {
+                        scale * (2.0 * uniform() - 1.0)
+                    };
+                    lanes[1][l] = if axis {
+                        0.0
+                    } else {
+                        scale * (2.0 * uniform() - 1.0)
+                    };
+                    lanes[2][l] = 3.0 * (2.0 * uniform() - 1.0);
+                    lanes[3][l] = 0.05 + 0.3 * uniform();
+                    lanes[4][l] = 0.4 * (2.0 * uniform() - 1.0);
+                    lanes[5][l] = 0.8 + 0.4 * uniform();
+                    lanes[6][l] = 1.0 / (0.1 + uniform());
+                }
+                let local = [load(&lanes[0]), load(&lanes[1]), load(&lanes[2])];
+                let params = [
+                    load(&lanes[3]),
+                    load(&lanes[4]),
+                    load(&lanes[5]),
+                    load(&lanes[6]),
+                ];
+                let terms = ConeTerms::new(&local, &params);
+                let (exact, bound) = (store(terms.exact()), store(terms.lower_bound()));
+                for l in 0..WIDTH {
+                    let (s, b) = (exact[l], bound[l]);
+                    assert!(b <= s, "bound {b:e} above S {s:e}, lane {lanes:?} {l}");
+                    if b == f64::NEG_INFINITY {
+                        unbounded += 1;
+                    } else {
+                        assert!(s - b <= (s.abs() + 1.0) / 2048.0, "{b:e} far below {s:e}");
+                        bounded += 1;
+                    }
+                }
+            }
+            // The bound applies to most lanes (not on the axis nor at the two tiny scales).
+            assert!(bounded > unbounded, "{bounded} {unbounded}");
+        }
+        // SAFETY: the processor has AVX-512F and FMA (checked above).
+        unsafe { check() }
     }
 
     #[test]
