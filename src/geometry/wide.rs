@@ -27,7 +27,7 @@ use nalgebra::{Isometry3, Vector3};
 use super::batch::{MinValue, PointsSoa, min_value_at_points};
 use super::{
     CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, cone_value, power,
-    pseudo_distance, squared_distance,
+    squared_distance,
 };
 
 /// Obstacles per batch (eight f64 fill one AVX-512 register).
@@ -82,10 +82,14 @@ struct Batch {
     slots: Vec<(Slot, SlotLanes)>,
     /// Obstacle index per lane; lanes past `count` repeat the last one (their results are dropped).
     obstacles: [usize; WIDTH],
+    /// The obstacles' indices counted in f64s of the poses (for the AVX-512 gather).
+    strided: [i64; WIDTH],
     count: usize,
     /// Per lane: the obstacle's margin and weight.
     margin: Wide,
     weight: Wide,
+    /// Every weight is 1 (d̂ = d̃ without a division).
+    unit_weight: bool,
     /// Every obstacle is one sphere at its body origin ([`ObstacleShape::ball`]): S from the
     /// squared distance to the centre, 1/R in the slot's first parameter.
     ball: bool,
@@ -233,14 +237,17 @@ impl Batches {
         }
         for batch in &self.batches {
             let (value, code) = batch_min(batch, poses_base_body, points);
+            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division only where a weight is
+            // not 1 (x / 1 = x exactly, so the values are the scalar form's).
+            let d_tilde: Wide = std::array::from_fn(|l| value[l] - batch.margin[l]);
+            let d_hat: Wide = if batch.unit_weight {
+                d_tilde
+            } else {
+                std::array::from_fn(|l| d_tilde[l] / batch.weight[l])
+            };
             for lane in 0..batch.count {
-                let (margin, weight) = (batch.margin[lane], batch.weight[lane]);
                 let m = decode(value[lane], code[lane]);
-                rows.set(
-                    batch.obstacles[lane],
-                    pseudo_distance(m.value, margin, weight),
-                    m,
-                );
+                rows.set(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
             }
         }
         least(rows.d_hat)
@@ -366,12 +373,16 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
             (slot, lanes)
         })
         .collect();
+    const { assert!(std::mem::size_of::<Isometry3<f64>>().is_multiple_of(8)) };
+    let pose_len = std::mem::size_of::<Isometry3<f64>>() / 8;
     Batch {
         slots,
+        strided: obstacles.map(|i| (i * pose_len) as i64),
         obstacles,
         count: members.len(),
         margin: obstacles.map(|i| shapes[i].margin()),
         weight: obstacles.map(|i| shapes[i].weight()),
+        unit_weight: obstacles.iter().all(|&i| shapes[i].weight() == 1.0),
         ball: shapes[last].ball().is_some(),
     }
 }
@@ -402,13 +413,12 @@ unsafe fn batch_min_avx512(
     points: &[Vector3<f64>],
 ) -> (Wide, Wide) {
     use avx512::*;
-    let (q, c) = gather_poses(batch, poses);
-    let c = loads(&c);
+    let (q, c) = gather_poses_avx512(batch, poses);
     if batch.ball {
         let (best, code) = ball(&c, &batch.slots[0].1, points);
         return (store(best), store(code));
     }
-    let r = rotation(&loads(&q));
+    let r = rotation(&q);
     let (best, code) = match batch.slots.as_slice() {
         [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
             Kind::Superquadric([2, 2, 2]) => single::<2, 2, 2>(&r, &c, lanes, points),
@@ -945,6 +955,36 @@ unsafe fn point_major_avx512(
         _mm512_set1_pd(q[3]),
     ]);
     point_major(batch, &r, &c, chunks)
+}
+
+/// [`gather_poses`] by the processor's gather, one per component (measured: 1 % faster at
+/// N = 1000 than building the lanes one by one, and 1.5 % faster than a load-and-transpose).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,fma")]
+#[inline]
+fn gather_poses_avx512(
+    batch: &Batch,
+    poses: &[Isometry3<f64>],
+) -> (
+    [std::arch::x86_64::__m512d; 4],
+    [std::arch::x86_64::__m512d; 3],
+) {
+    use std::arch::x86_64::*;
+    // Where the quaternion's and the translation's f64s sit in a pose.
+    let first = &poses[0];
+    let start = first as *const Isometry3<f64> as usize;
+    let q_at = (first.rotation.coords.as_ptr() as usize - start) / 8;
+    let c_at = (first.translation.vector.as_ptr() as usize - start) / 8;
+    let base = poses.as_ptr().cast::<f64>();
+    // SAFETY: eight i64s.
+    let index = unsafe { _mm512_loadu_epi64(batch.strided.as_ptr()) };
+    // SAFETY: every obstacle index is below `poses.len()` (the batch was packed for these
+    // shapes, paired with as many poses), so every address is inside the slice.
+    let at = |k: usize| unsafe { _mm512_i64gather_pd::<8>(index, base.add(k)) };
+    (
+        [at(q_at), at(q_at + 1), at(q_at + 2), at(q_at + 3)],
+        [at(c_at), at(c_at + 1), at(c_at + 2)],
+    )
 }
 
 /// The batch's quaternions (i, j, k, w) and translations, lane-wise.
