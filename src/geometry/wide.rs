@@ -195,15 +195,17 @@ impl Batches {
         #[cfg(not(target_arch = "x86_64"))]
         let avx512 = false;
         if avx512 && !self.single_packed.is_empty() {
-            self.chunks.clear();
+            // Written in place, lane by lane (every entry of every chunk is overwritten).
+            self.chunks
+                .resize(points.len().div_ceil(WIDTH), [[0.0; WIDTH]; 3]);
             let last = points[points.len() - 1];
-            for group in points.chunks(WIDTH) {
-                let at = |l: usize| group.get(l).unwrap_or(&last);
-                self.chunks.push([
-                    std::array::from_fn(|l| at(l).x),
-                    std::array::from_fn(|l| at(l).y),
-                    std::array::from_fn(|l| at(l).z),
-                ]);
+            for (k, chunk) in self.chunks.iter_mut().enumerate() {
+                for l in 0..WIDTH {
+                    let p = points.get(k * WIDTH + l).unwrap_or(&last);
+                    chunk[0][l] = p.x;
+                    chunk[1][l] = p.y;
+                    chunk[2][l] = p.z;
+                }
             }
         }
         let mut soa_filled = false;
@@ -426,13 +428,7 @@ unsafe fn batch_min_avx512(
             Kind::Superquadric([8, 8, 8]) => single::<8, 8, 8>(&r, &c, lanes, points),
             _ => general(batch, &r, &c, points),
         },
-        // The paper's hybrid: a cylinder with a cone stacked on its axis.
-        [(base, base_lanes), (top, top_lanes)]
-            if base.kind == Kind::Superquadric([2, 2, 8])
-                && base.placement == Placement::Origin
-                && top.kind == Kind::Cone
-                && top.placement == Placement::Translated =>
-        {
+        [(base, base_lanes), (top, top_lanes)] if is_cylinder_cone(base, top) => {
             cylinder_cone(&r, &c, base_lanes, top_lanes, points)
         }
         _ => general(batch, &r, &c, points),
@@ -866,6 +862,43 @@ mod avx512 {
         (best, code)
     }
 
+    /// [`point_major`] for the cylinder + cone of [`cylinder_cone`]: every constant in a
+    /// register, the cone skipped where its bound cannot win (as in [`slots_min`]).
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    pub(super) fn cylinder_cone_point_major(
+        r: &[__m512d; 9],
+        c: &[__m512d; 3],
+        base: &SlotLanes,
+        top: &SlotLanes,
+        chunks: &[[Wide; 3]],
+    ) -> (f64, f64) {
+        let inv_h = inv_h(base);
+        let cone_params = loads(&top.params);
+        let offset = loads(&top.translation);
+        let mut best = _mm512_set1_pd(f64::INFINITY);
+        let mut code = _mm512_setzero_pd();
+        let one = _mm512_set1_pd(1.0);
+        for (index, chunk) in chunks.iter().enumerate() {
+            let body = transform(r, c, &loads(chunk));
+            let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
+            // Primitive 0, then 1 where strictly better (the winner of the least over the
+            // primitives first, as in `cylinder_cone`).
+            let code0 = chunk_codes(index);
+            keep_least(&mut best, &mut code, s0, code0);
+            let terms = ConeTerms::new(&sub3(&body, &offset), &cone_params);
+            if _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(terms.lower_bound(), best) != 0 {
+                keep_least(
+                    &mut best,
+                    &mut code,
+                    terms.exact(),
+                    _mm512_add_pd(code0, one),
+                );
+            }
+        }
+        least_across_lanes(best, code)
+    }
+
     /// (min S, code) for any batch, one obstacle per lane.
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
@@ -954,7 +987,21 @@ unsafe fn point_major_avx512(
         _mm512_set1_pd(q[2]),
         _mm512_set1_pd(q[3]),
     ]);
-    point_major(batch, &r, &c, chunks)
+    match batch.slots.as_slice() {
+        [(base, base_lanes), (top, top_lanes)] if is_cylinder_cone(base, top) => {
+            cylinder_cone_point_major(&r, &c, base_lanes, top_lanes, chunks)
+        }
+        _ => point_major(batch, &r, &c, chunks),
+    }
+}
+
+/// The paper's hybrid: a cylinder (exponents 2, 2, 8) at the body origin with a cone offset
+/// along it (translated, unrotated).
+fn is_cylinder_cone(base: &Slot, top: &Slot) -> bool {
+    base.kind == Kind::Superquadric([2, 2, 8])
+        && base.placement == Placement::Origin
+        && top.kind == Kind::Cone
+        && top.placement == Placement::Translated
 }
 
 /// [`gather_poses`] by the processor's gather, one per component (measured: 1 % faster at
