@@ -173,7 +173,14 @@ impl Batches {
     ) -> Option<usize> {
         let n = shapes.len().min(poses_base_body.len());
         let (shapes, poses_base_body) = (&shapes[..n], &poses_base_body[..n]);
-        self.sync(shapes);
+        // The packing is checked as it is used: each obstacle's geometry id where the batch or
+        // the lone obstacle holding it is evaluated, so that the loads overlap with the kernels
+        // (checking them all first was 8 % of the step at N = 1000, one cache line per obstacle).
+        // A changed obstacle rebuilds the packing, and the evaluation runs again.
+        if self.ids.len() != n {
+            self.rebuild(shapes);
+        }
+        let mut stale = false;
         // Every entry is written below (each obstacle is in `single` or in a batch).
         d_tilde.resize(n, f64::INFINITY);
         d_hat.resize(n, f64::INFINITY);
@@ -210,6 +217,7 @@ impl Batches {
         }
         let mut soa_filled = false;
         for &i in &self.single {
+            stale |= shapes[i].geometry_id() != self.ids[i];
             let batch = packed.next_if(|b| b.obstacles[0] == i);
             #[cfg(target_arch = "x86_64")]
             if let Some(batch) = batch
@@ -238,9 +246,12 @@ impl Batches {
             rows.set(i, shapes[i].pseudo_distance(m.value), m);
         }
         for batch in &self.batches {
+            for &i in &batch.obstacles[..batch.count] {
+                stale |= shapes[i].geometry_id() != self.ids[i];
+            }
             let (value, code) = batch_min(batch, poses_base_body, points);
-            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division only where a weight is
-            // not 1 (x / 1 = x exactly, so the values are the scalar form's).
+            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division
+            // only where a weight is not 1 (x / 1 = x exactly, so the values are the scalar form's).
             let d_tilde: Wide = std::array::from_fn(|l| value[l] - batch.margin[l]);
             let d_hat: Wide = if batch.unit_weight {
                 d_tilde
@@ -252,20 +263,16 @@ impl Batches {
                 rows.set(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
             }
         }
+        if stale {
+            // Once: the rebuilt packing holds every obstacle's current id.
+            self.rebuild(shapes);
+            return self.pseudo_distances(shapes, poses_base_body, points, d_tilde, d_hat, closest);
+        }
         least(rows.d_hat)
     }
 
-    /// Rebuilds the packing when the obstacles' geometry changed.
-    fn sync(&mut self, shapes: &[ObstacleShape]) {
-        let same = self.ids.len() == shapes.len()
-            && self
-                .ids
-                .iter()
-                .zip(shapes)
-                .all(|(id, s)| *id == s.geometry_id());
-        if same {
-            return;
-        }
+    /// Packs the obstacles (their geometry changed, or they are new).
+    fn rebuild(&mut self, shapes: &[ObstacleShape]) {
         self.ids.clear();
         self.ids
             .extend(shapes.iter().map(ObstacleShape::geometry_id));
@@ -1636,6 +1643,59 @@ mod tests {
         for (e, cap) in [2.0, 4.0, 6.0, 8.0].into_iter().zip(CAPS) {
             assert_eq!(cap, super::super::ImplicitExponent::new(e).cap, "e = {e}");
         }
+    }
+
+    /// An obstacle changed anywhere — batched, alone, the last, two swapped — is found where it
+    /// is evaluated: the results are those of a fresh packing, to the bit.
+    #[test]
+    fn a_changed_obstacle_anywhere_rebuilds_the_packing() {
+        let original = shapes();
+        let mut shapes = original.clone();
+        let poses: Vec<Isometry3<f64>> = (0..shapes.len())
+            .map(|i| Isometry3::translation(0.1 * i as f64, 0.0, 2.0))
+            .collect();
+        let points = [Vector3::zeros(), Vector3::new(0.5, 0.2, 1.0)];
+        let mut reused = Batches::default();
+        let fresh =
+            |shapes: &[ObstacleShape]| Output::of(&mut Batches::default(), shapes, &poses, &points);
+        assert_eq!(
+            Output::of(&mut reused, &shapes, &poses, &points),
+            fresh(&shapes)
+        );
+        let ball = |r: f64| {
+            ObstacleShape::single(Primitive::Sphere { radius: r }, 0.1, 1.0, Envelope::Paper)
+                .unwrap()
+        };
+        let last = shapes.len() - 1;
+        // A sphere of a batch, a lone superquadric, a stack, the last obstacle, then a swap.
+        for (k, r) in [(5, 0.9), (3, 0.7), (1, 0.6), (last, 1.1)] {
+            shapes[k] = ball(r);
+            let got = Output::of(&mut reused, &shapes, &poses, &points);
+            assert_eq!(got, fresh(&shapes), "obstacle {k} changed");
+        }
+        shapes.swap(2, 3);
+        assert_eq!(
+            Output::of(&mut reused, &shapes, &poses, &points),
+            fresh(&shapes)
+        );
+        // Fewer obstacles, then as many again.
+        let fewer = &shapes[..7];
+        assert_eq!(
+            Output::of(&mut reused, fewer, &poses, &points),
+            fresh(fewer)
+        );
+        assert_eq!(
+            Output::of(&mut reused, &shapes, &poses, &points),
+            fresh(&shapes)
+        );
+        // The paper's two: each obstacle alone, packed for the point-major kernel; the stack
+        // replaced by a wider one, then the two swapped.
+        let mut two = vec![original[0].clone(), original[1].clone()];
+        assert_eq!(Output::of(&mut reused, &two, &poses, &points), fresh(&two));
+        two[1] = original[6].clone();
+        assert_eq!(Output::of(&mut reused, &two, &poses, &points), fresh(&two));
+        two.swap(0, 1);
+        assert_eq!(Output::of(&mut reused, &two, &poses, &points), fresh(&two));
     }
 
     #[test]
