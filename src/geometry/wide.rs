@@ -173,14 +173,7 @@ impl Batches {
     ) -> Option<usize> {
         let n = shapes.len().min(poses_base_body.len());
         let (shapes, poses_base_body) = (&shapes[..n], &poses_base_body[..n]);
-        // The packing is checked as it is used: each obstacle's geometry id where the batch or
-        // the lone obstacle holding it is evaluated, so that the loads overlap with the kernels
-        // (checking them all first was 8 % of the step at N = 1000, one cache line per obstacle).
-        // A changed obstacle rebuilds the packing, and the evaluation runs again.
-        if self.ids.len() != n {
-            self.rebuild(shapes);
-        }
-        let mut stale = false;
+        self.sync(shapes);
         // Every entry is written below (each obstacle is in `single` or in a batch).
         d_tilde.resize(n, f64::INFINITY);
         d_hat.resize(n, f64::INFINITY);
@@ -217,7 +210,6 @@ impl Batches {
         }
         let mut soa_filled = false;
         for &i in &self.single {
-            stale |= shapes[i].geometry_id() != self.ids[i];
             let batch = packed.next_if(|b| b.obstacles[0] == i);
             #[cfg(target_arch = "x86_64")]
             if let Some(batch) = batch
@@ -246,12 +238,9 @@ impl Batches {
             rows.set(i, shapes[i].pseudo_distance(m.value), m);
         }
         for batch in &self.batches {
-            for &i in &batch.obstacles[..batch.count] {
-                stale |= shapes[i].geometry_id() != self.ids[i];
-            }
             let (value, code) = batch_min(batch, poses_base_body, points);
-            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division
-            // only where a weight is not 1 (x / 1 = x exactly, so the values are the scalar form's).
+            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division only where a weight is
+            // not 1 (x / 1 = x exactly, so the values are the scalar form's).
             let d_tilde: Wide = std::array::from_fn(|l| value[l] - batch.margin[l]);
             let d_hat: Wide = if batch.unit_weight {
                 d_tilde
@@ -263,16 +252,20 @@ impl Batches {
                 rows.set(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
             }
         }
-        if stale {
-            // Once: the rebuilt packing holds every obstacle's current id.
-            self.rebuild(shapes);
-            return self.pseudo_distances(shapes, poses_base_body, points, d_tilde, d_hat, closest);
-        }
         least(rows.d_hat)
     }
 
-    /// Packs the obstacles (their geometry changed, or they are new).
-    fn rebuild(&mut self, shapes: &[ObstacleShape]) {
+    /// Rebuilds the packing when the obstacles' geometry changed.
+    fn sync(&mut self, shapes: &[ObstacleShape]) {
+        let same = self.ids.len() == shapes.len()
+            && self
+                .ids
+                .iter()
+                .zip(shapes)
+                .all(|(id, s)| *id == s.geometry_id());
+        if same {
+            return;
+        }
         self.ids.clear();
         self.ids
             .extend(shapes.iter().map(ObstacleShape::geometry_id));
@@ -1645,8 +1638,8 @@ mod tests {
         }
     }
 
-    /// An obstacle changed anywhere — batched, alone, the last, two swapped — is found where it
-    /// is evaluated: the results are those of a fresh packing, to the bit.
+    /// An obstacle changed anywhere — batched, alone, the last, two swapped — rebuilds the
+    /// packing: the results are those of a fresh packing, to the bit.
     #[test]
     fn a_changed_obstacle_anywhere_rebuilds_the_packing() {
         let original = shapes();
