@@ -239,8 +239,8 @@ impl Batches {
         }
         for batch in &self.batches {
             let (value, code) = batch_min(batch, poses_base_body, points);
-            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division only where a weight is
-            // not 1 (x / 1 = x exactly, so the values are the scalar form's).
+            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division
+            // only where a weight is not 1 (x / 1 = x exactly: the scalar form's values).
             let d_tilde: Wide = std::array::from_fn(|l| value[l] - batch.margin[l]);
             let d_hat: Wide = if batch.unit_weight {
                 d_tilde
@@ -668,10 +668,10 @@ mod avx512 {
         }
 
         /// A lower bound of [`exact`](Self::exact) lane by lane, without the division: the ratio
-        /// from the 14-bit reciprocal, lowered by 2⁻¹² (more than the reciprocal's and the two
-        /// roundings' relative error together), so it is below the exact quotient; the steps
-        /// after it round monotonically, so S from it is below S. −∞ where a term is below
-        /// 1e-250 (subnormal ratios lose the relative bound).
+        /// from the 14-bit reciprocal, lowered by 2⁻¹² (more than the reciprocal's error and its
+        /// three roundings together), is below the rounded quotient; the steps after it round
+        /// monotonically, so S from it is below S. Past the apex it is the sentinel itself;
+        /// where a term is below 1e-250 (subnormal products lose the relative bound), −∞.
         #[target_feature(enable = "avx512f,fma")]
         #[inline]
         pub(super) fn lower_bound(&self) -> __m512d {
@@ -682,14 +682,10 @@ mod avx512 {
                 _mm512_mul_pd(self.radial, _mm512_rcp14_pd(self.r2)),
                 _mm512_set1_pd(1.0 - 1.0 / 4096.0),
             );
-            let ratio = _mm512_mask_blend_pd(normal, _mm512_set1_pd(0.0), ratio);
-            let bound = self.value(ratio);
-            // Where a term is tiny the ratio is unbounded below only through rounding: take
-            // no bound there (the cone is evaluated).
             _mm512_mask_blend_pd(
                 normal | !self.positive,
                 _mm512_set1_pd(f64::NEG_INFINITY),
-                bound,
+                self.value(ratio),
             )
         }
     }
