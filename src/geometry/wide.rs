@@ -1225,32 +1225,35 @@ mod tests {
         }
     }
 
+    /// A cylinder with a truncated cone stacked off its axis, the cone tilted by `tilt` about x
+    /// (0: only translated, the cylinder + cone kernel; else the general one).
+    fn stack(r: f64, tilt: f64) -> ObstacleShape {
+        ObstacleShape::new(
+            &[
+                (
+                    Primitive::Cylinder {
+                        radius: r,
+                        half_height: 0.4,
+                    },
+                    Isometry3::identity(),
+                ),
+                (
+                    Primitive::TruncatedCone {
+                        r_mid: 0.2,
+                        slope: -0.2,
+                        half_height: 0.3,
+                    },
+                    Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(tilt, 0.0, 0.0)),
+                ),
+            ],
+            0.1,
+            1.0,
+            Envelope::Enclosing,
+        )
+        .unwrap()
+    }
+
     fn shapes() -> Vec<ObstacleShape> {
-        let stack = |r: f64, tilt: f64| {
-            ObstacleShape::new(
-                &[
-                    (
-                        Primitive::Cylinder {
-                            radius: r,
-                            half_height: 0.4,
-                        },
-                        Isometry3::identity(),
-                    ),
-                    (
-                        Primitive::TruncatedCone {
-                            r_mid: 0.2,
-                            slope: -0.2,
-                            half_height: 0.3,
-                        },
-                        Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(tilt, 0.0, 0.0)),
-                    ),
-                ],
-                0.1,
-                1.0,
-                Envelope::Enclosing,
-            )
-            .unwrap()
-        };
         // Weights of 1 (d̂ = d̃) and not (the division) in the same batches.
         let mut count = 0;
         let mut single = |p: Primitive| {
@@ -1363,31 +1366,6 @@ mod tests {
     /// to the bit, and both primitives win somewhere.
     #[test]
     fn cones_are_skipped_only_where_they_cannot_win() {
-        let stack = |r: f64, tilt: f64| {
-            ObstacleShape::new(
-                &[
-                    (
-                        Primitive::Cylinder {
-                            radius: r,
-                            half_height: 0.4,
-                        },
-                        Isometry3::identity(),
-                    ),
-                    (
-                        Primitive::TruncatedCone {
-                            r_mid: 0.2,
-                            slope: -0.2,
-                            half_height: 0.3,
-                        },
-                        Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(tilt, 0.0, 0.0)),
-                    ),
-                ],
-                0.1,
-                1.0,
-                Envelope::Enclosing,
-            )
-            .unwrap()
-        };
         // Eight translated cones (the cylinder + cone kernel), four rotated (the general one);
         // one obstacle alone goes to the point-major kernel.
         let shapes: Vec<ObstacleShape> = (0..12)
