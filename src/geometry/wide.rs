@@ -27,7 +27,7 @@ use nalgebra::{Isometry3, Vector3};
 use super::batch::{MinValue, PointsSoa, min_value_at_points};
 use super::{
     CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, cone_value, power,
-    squared_distance,
+    pseudo_distance, squared_distance,
 };
 
 /// Obstacles per batch (eight f64 fill one AVX-512 register).
@@ -88,8 +88,6 @@ struct Batch {
     /// Per lane: the obstacle's margin and weight.
     margin: Wide,
     weight: Wide,
-    /// Every weight is 1 (d̂ = d̃ without a division).
-    unit_weight: bool,
     /// Every obstacle is one sphere at its body origin ([`ObstacleShape::ball`]): S from the
     /// squared distance to the centre, 1/R in the slot's first parameter.
     ball: bool,
@@ -239,17 +237,14 @@ impl Batches {
         }
         for batch in &self.batches {
             let (value, code) = batch_min(batch, poses_base_body, points);
-            // [`pseudo_distance`](super::pseudo_distance) lane-wise: one subtraction, a division
-            // only where a weight is not 1 (x / 1 = x exactly: the scalar form's values).
-            let d_tilde: Wide = std::array::from_fn(|l| value[l] - batch.margin[l]);
-            let d_hat: Wide = if batch.unit_weight {
-                d_tilde
-            } else {
-                std::array::from_fn(|l| d_tilde[l] / batch.weight[l])
-            };
             for lane in 0..batch.count {
+                let (margin, weight) = (batch.margin[lane], batch.weight[lane]);
                 let m = decode(value[lane], code[lane]);
-                rows.set(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
+                rows.set(
+                    batch.obstacles[lane],
+                    pseudo_distance(m.value, margin, weight),
+                    m,
+                );
             }
         }
         least(rows.d_hat)
@@ -384,7 +379,6 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
         count: members.len(),
         margin: obstacles.map(|i| shapes[i].margin()),
         weight: obstacles.map(|i| shapes[i].weight()),
-        unit_weight: obstacles.iter().all(|&i| shapes[i].weight() == 1.0),
         ball: shapes[last].ball().is_some(),
     }
 }
@@ -823,9 +817,52 @@ mod avx512 {
         (here, here_code)
     }
 
-    /// (min S, code) for a cylinder (exponents 2, 2, 8) at the body origin with a cone offset
-    /// along it (translated, unrotated): [`general`] with the structure fixed, every constant in a
-    /// register.
+    /// The constants of a cylinder (exponents 2, 2, 8) at the body origin with a cone offset
+    /// along it (translated, unrotated), in registers.
+    struct Stack {
+        inv_h: [__m512d; 3],
+        cone_params: [__m512d; 4],
+        offset: [__m512d; 3],
+    }
+
+    impl Stack {
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        fn load(base: &SlotLanes, top: &SlotLanes) -> Self {
+            Self {
+                inv_h: inv_h(base),
+                cone_params: loads(&top.params),
+                offset: loads(&top.translation),
+            }
+        }
+
+        /// (best, code) ← the stack's S at `body` where less: primitive 0, then 1 where
+        /// strictly better (the same winner as the least over the primitives first: ties to the
+        /// first primitive, then to the first point). With `SKIP_CONE`, the cone only where its
+        /// bound is below the least so far in some lane.
+        #[target_feature(enable = "avx512f,fma")]
+        #[inline]
+        fn keep_least<const SKIP_CONE: bool>(
+            &self,
+            body: &[__m512d; 3],
+            code0: __m512d,
+            best: &mut __m512d,
+            code: &mut __m512d,
+        ) {
+            let s0 = superquadric(body, &self.inv_h, [2, 2, 8]);
+            keep_least(best, code, s0, code0);
+            let terms = ConeTerms::new(&sub3(body, &self.offset), &self.cone_params);
+            if !SKIP_CONE || _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(terms.lower_bound(), *best) != 0 {
+                let code1 = _mm512_add_pd(code0, _mm512_set1_pd(1.0));
+                keep_least(best, code, terms.exact(), code1);
+            }
+        }
+    }
+
+    /// (min S, code) for a batch of cylinder + cone [`Stack`]s: [`general`] with the structure
+    /// fixed, every constant in a register. The cone is always divided here: skipping it where
+    /// its bound cannot win (as the point-major kernels do) spares ~90 % of the divisions but
+    /// mispredicts across eight obstacles, and measured 1 % slower at N = 1000.
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn cylinder_cone(
@@ -835,31 +872,19 @@ mod avx512 {
         top: &SlotLanes,
         points: &[Vector3<f64>],
     ) -> (__m512d, __m512d) {
-        let inv_h = inv_h(base);
-        let cone_params = loads(&top.params);
-        let offset = loads(&top.translation);
+        let stack = Stack::load(base, top);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
         let mut point_code = PointCodes::new();
-        let one = _mm512_set1_pd(1.0);
         for p in points {
             let body = transform(r, c, &broadcast(p));
-            let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
-            // Primitive 0, then 1 where strictly better: the same winner as the least over the
-            // primitives first (ties to the first primitive, then to the first point).
-            let code0 = point_code.next();
-            keep_least(&mut best, &mut code, s0, code0);
-            // Always divided: skipping the cone where its bound cannot win (as `slots_min` does)
-            // spares ~90 % of the divisions here but mispredicts across eight obstacles, and
-            // measured 1 % slower at N = 1000.
-            let s1 = ConeTerms::new(&sub3(&body, &offset), &cone_params).exact();
-            keep_least(&mut best, &mut code, s1, _mm512_add_pd(code0, one));
+            stack.keep_least::<false>(&body, point_code.next(), &mut best, &mut code);
         }
         (best, code)
     }
 
-    /// [`point_major`] for the cylinder + cone of [`cylinder_cone`]: every constant in a
-    /// register, the cone skipped where its bound cannot win (as in [`slots_min`]).
+    /// [`point_major`] for one cylinder + cone [`Stack`], the cone skipped where its bound
+    /// cannot win (as in [`slots_min`]).
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
     pub(super) fn cylinder_cone_point_major(
@@ -869,28 +894,12 @@ mod avx512 {
         top: &SlotLanes,
         chunks: &[[Wide; 3]],
     ) -> (f64, f64) {
-        let inv_h = inv_h(base);
-        let cone_params = loads(&top.params);
-        let offset = loads(&top.translation);
+        let stack = Stack::load(base, top);
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut code = _mm512_setzero_pd();
-        let one = _mm512_set1_pd(1.0);
         for (index, chunk) in chunks.iter().enumerate() {
             let body = transform(r, c, &loads(chunk));
-            let s0 = superquadric(&body, &inv_h, [2, 2, 8]);
-            // Primitive 0, then 1 where strictly better (the winner of the least over the
-            // primitives first, as in `cylinder_cone`).
-            let code0 = chunk_codes(index);
-            keep_least(&mut best, &mut code, s0, code0);
-            let terms = ConeTerms::new(&sub3(&body, &offset), &cone_params);
-            if _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(terms.lower_bound(), best) != 0 {
-                keep_least(
-                    &mut best,
-                    &mut code,
-                    terms.exact(),
-                    _mm512_add_pd(code0, one),
-                );
-            }
+            stack.keep_least::<true>(&body, chunk_codes(index), &mut best, &mut code);
         }
         least_across_lanes(best, code)
     }
