@@ -212,6 +212,14 @@ struct Formatter {
 }
 
 impl Formatter {
+    fn new(columns: Arc<[ObstacleId]>, fields: JsonFields) -> Self {
+        Self {
+            digits: Digits::default(),
+            columns,
+            fields,
+        }
+    }
+
     fn write(&mut self, f: &Frame, jsonl: &mut Text, csv: &mut Text) {
         f.write_json(jsonl, &mut self.digits, self.fields);
         jsonl.byte(b'\n');
@@ -301,16 +309,8 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
             return Ok(());
         };
         self.work.head_csv.raw(csv_header(&columns).as_bytes());
-        let mut formatter = Formatter {
-            digits: Digits::default(),
-            columns: columns.clone(),
-            fields,
-        };
-        self.formatter = Some(Formatter {
-            digits: Digits::default(),
-            columns,
-            fields,
-        });
+        let mut formatter = Formatter::new(columns.clone(), fields);
+        self.formatter = Some(Formatter::new(columns, fields));
         let worker = std::thread::Builder::new()
             .name("trace writer".into())
             .spawn(move || {
