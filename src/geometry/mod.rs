@@ -626,7 +626,8 @@ pub fn pseudo_distance_point_superquadric(
 }
 
 /// (S − d_s, (S − d_s) / w), skipping the division when w = 1 (x / 1 = x exactly): the one
-/// definition of d̃ and d̂ [31, 32], for every kernel.
+/// definition of d̃ and d̂ [31, 32], for every kernel (the AVX-512 batches evaluate it lane-wise,
+/// dividing every lane, which gives the same bits).
 #[inline(always)]
 pub(crate) fn pseudo_distance(s: f64, margin: f64, weight: f64) -> (f64, f64) {
     let d_tilde = s - margin;

@@ -109,11 +109,12 @@ pub struct Batches {
     soa: PointsSoa,
 }
 
-/// The output rows of [`Batches::pseudo_distances`].
+/// The output rows of [`Batches::pseudo_distances`], and the least d̂ written.
 struct Rows<'a> {
     d_tilde: &'a mut [f64],
     d_hat: &'a mut [f64],
     closest: &'a mut [(usize, usize)],
+    least: Least,
 }
 
 impl Rows<'_> {
@@ -122,34 +123,35 @@ impl Rows<'_> {
         self.d_tilde[i] = d_tilde;
         self.d_hat[i] = d_hat;
         self.closest[i] = (m.point, m.primitive);
+        self.least.offer(d_hat, i);
     }
 }
 
-/// The index of the least value, the first of equals; `None` if none is below +∞ (NaN never is).
-/// Eight running minima (lane-wise, so that they vectorise), then the first index holding the least.
-fn least(values: &[f64]) -> Option<usize> {
-    let mut lanes = [f64::INFINITY; WIDTH];
-    let chunks = values.chunks_exact(WIDTH);
-    let mut least = f64::INFINITY;
-    for &v in chunks.remainder() {
-        least = if v < least { v } else { least };
-    }
-    for chunk in chunks {
-        for l in 0..WIDTH {
-            lanes[l] = if chunk[l] < lanes[l] {
-                chunk[l]
-            } else {
-                lanes[l]
-            };
+/// The least d̂ offered so far and its obstacle: ties go to the lesser index, NaN is never kept.
+#[derive(Debug, Clone, Copy)]
+struct Least {
+    value: f64,
+    index: usize,
+}
+
+impl Least {
+    fn new() -> Self {
+        Self {
+            value: f64::INFINITY,
+            index: usize::MAX,
         }
     }
-    for v in lanes {
-        least = if v < least { v } else { least };
+
+    #[inline(always)]
+    fn offer(&mut self, value: f64, index: usize) {
+        if value < self.value || (value == self.value && index < self.index) {
+            *self = Self { value, index };
+        }
     }
-    if least < f64::INFINITY {
-        values.iter().position(|&v| v == least)
-    } else {
-        None
+
+    /// The obstacle of the least d̂, `None` if none was below +∞.
+    fn index(&self) -> Option<usize> {
+        (self.value < f64::INFINITY).then_some(self.index)
     }
 }
 
@@ -180,6 +182,7 @@ impl Batches {
             d_tilde,
             d_hat,
             closest,
+            least: Least::new(),
         };
         if points.is_empty() {
             rows.d_tilde.fill(f64::INFINITY);
@@ -235,19 +238,16 @@ impl Batches {
             );
             rows.set(i, shapes[i].pseudo_distance(m.value), m);
         }
-        for batch in &self.batches {
-            let (value, code) = batch_min(batch, poses_base_body, points);
-            for lane in 0..batch.count {
-                let (margin, weight) = (batch.margin[lane], batch.weight[lane]);
-                let m = decode(value[lane], code[lane]);
-                rows.set(
-                    batch.obstacles[lane],
-                    pseudo_distance(m.value, margin, weight),
-                    m,
-                );
+        #[cfg(target_arch = "x86_64")]
+        if avx512 {
+            if !self.batches.is_empty() {
+                // SAFETY: the processor has AVX-512F, AVX-512DQ and FMA (checked above).
+                unsafe { batches_avx512(&self.batches, poses_base_body, points, &mut rows) };
             }
+            return rows.least.index();
         }
-        least(rows.d_hat)
+        batches_portable(&self.batches, poses_base_body, points, &mut rows);
+        rows.least.index()
     }
 
     /// Rebuilds the packing when the obstacles' geometry changed.
@@ -295,6 +295,27 @@ impl Batches {
             if let Some(structure) = structure(&shapes[i]) {
                 self.single_packed.push(pack(shapes, &structure, &[i]));
             }
+        }
+    }
+}
+
+/// The rows of every batch by [`batch_min`], lane by lane.
+fn batches_portable(
+    batches: &[Batch],
+    poses: &[Isometry3<f64>],
+    points: &[Vector3<f64>],
+    rows: &mut Rows,
+) {
+    for batch in batches {
+        let (value, code) = batch_min(batch, poses, points);
+        for lane in 0..batch.count {
+            let (margin, weight) = (batch.margin[lane], batch.weight[lane]);
+            let m = decode(value[lane], code[lane]);
+            rows.set(
+                batch.obstacles[lane],
+                pseudo_distance(m.value, margin, weight),
+                m,
+            );
         }
     }
 }
@@ -383,13 +404,10 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
     }
 }
 
+/// (min S, code) of a batch on a processor without AVX-512 (which [`batches_avx512`] serves).
 fn batch_min(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -> (Wide, Wide) {
     #[cfg(target_arch = "x86_64")]
     {
-        if crate::cpu::has_avx512() {
-            // SAFETY: the processor has AVX-512F (checked just above).
-            return unsafe { batch_min_avx512(batch, poses, points) };
-        }
         if crate::cpu::has_avx2() {
             // SAFETY: the processor has AVX2 and FMA (checked just above).
             return unsafe { batch_min_avx2(batch, poses, points) };
@@ -398,42 +416,64 @@ fn batch_min(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -
     batch_min_kernel(batch, poses, points)
 }
 
-/// The kernel in AVX-512 intrinsics: the same operations as [`batch_min_kernel`] in the same
-/// order (LLVM turns the lane loops' selects into mask shuffles, so it is written out here), with
-/// the single-primitive sphere, cylinder and cuboid batches compiled for their exponents.
+/// The rows of every batch by [`avx512::batch_min`], with d̃, d̂, the codes' decoding and the
+/// least d̂ lane-wise (the same values as [`Rows::set`] of [`pseudo_distance`] and [`decode`]:
+/// x / 1 = x exactly, so dividing every lane by its weight gives the branch's bits).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-unsafe fn batch_min_avx512(
-    batch: &Batch,
+#[target_feature(enable = "avx512f,avx512dq,fma")]
+unsafe fn batches_avx512(
+    batches: &[Batch],
     poses: &[Isometry3<f64>],
     points: &[Vector3<f64>],
-) -> (Wide, Wide) {
-    use avx512::*;
-    let (q, c) = gather_poses_avx512(batch, poses);
-    if batch.ball {
-        let (best, code) = ball(&c, &batch.slots[0].1, points);
-        return (store(best), store(code));
-    }
-    let r = rotation(&q);
-    let (best, code) = match batch.slots.as_slice() {
-        [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
-            Kind::Superquadric([2, 2, 2]) => single::<2, 2, 2>(&r, &c, lanes, points),
-            Kind::Superquadric([2, 2, 8]) => single::<2, 2, 8>(&r, &c, lanes, points),
-            Kind::Superquadric([8, 8, 8]) => single::<8, 8, 8>(&r, &c, lanes, points),
-            _ => general(batch, &r, &c, points),
-        },
-        [(base, base_lanes), (top, top_lanes)] if is_cylinder_cone(base, top) => {
-            cylinder_cone(&r, &c, base_lanes, top_lanes, points)
+    rows: &mut Rows,
+) {
+    use avx512::{load, store};
+    use std::arch::x86_64::*;
+    let mut least = _mm512_set1_pd(f64::INFINITY);
+    let mut least_index = _mm512_set1_epi64(i64::MAX);
+    for batch in batches {
+        let (value, code) = avx512::batch_min(batch, poses, points);
+        let d_tilde = _mm512_sub_pd(value, load(&batch.margin));
+        let d_hat = _mm512_div_pd(d_tilde, load(&batch.weight));
+        let code = _mm512_cvttpd_epi64(code);
+        let point = _mm512_srli_epi64::<20>(code);
+        let primitive = _mm512_and_si512(code, _mm512_set1_epi64(0xf_ffff));
+        // Ties to the lesser obstacle index (batches are not in index order); lanes past
+        // `count` repeat an obstacle and are left out.
+        // SAFETY: eight usizes, 64-bit on x86-64.
+        let index = unsafe { _mm512_loadu_epi64(batch.obstacles.as_ptr().cast()) };
+        let tied = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(d_hat, least)
+            & _mm512_cmplt_epi64_mask(index, least_index);
+        let better = (_mm512_cmp_pd_mask::<_CMP_LT_OQ>(d_hat, least) | tied)
+            & ((1u16 << batch.count) - 1) as __mmask8;
+        least = _mm512_mask_blend_pd(better, least, d_hat);
+        least_index = _mm512_mask_blend_epi64(better, least_index, index);
+        let (d_tilde, d_hat) = (store(d_tilde), store(d_hat));
+        let (point, primitive) = (avx512::store_i64(point), avx512::store_i64(primitive));
+        for lane in 0..batch.count {
+            let i = batch.obstacles[lane];
+            debug_assert!(i < rows.d_tilde.len() && i < rows.d_hat.len() && i < rows.closest.len());
+            // SAFETY: the batches were packed from the shapes that the rows are sized to (every
+            // obstacle index is below their count).
+            unsafe {
+                *rows.d_tilde.get_unchecked_mut(i) = d_tilde[lane];
+                *rows.d_hat.get_unchecked_mut(i) = d_hat[lane];
+                *rows.closest.get_unchecked_mut(i) =
+                    (point[lane] as usize, primitive[lane] as usize);
+            }
         }
-        _ => general(batch, &r, &c, points),
-    };
-    (store(best), store(code))
+    }
+    let (least, least_index) = (store(least), avx512::store_i64(least_index));
+    for lane in 0..WIDTH {
+        rows.least.offer(least[lane], least_index[lane] as usize);
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{
-        Batch, CAPS, CONE_APEX_SENTINEL, Kind, Placement, SlotLanes, TERM_CAP, Vector3, WIDTH, Wide,
+        Batch, CAPS, CONE_APEX_SENTINEL, Isometry3, Kind, Placement, SlotLanes, TERM_CAP, Vector3,
+        WIDTH, Wide,
     };
     use std::arch::x86_64::*;
 
@@ -474,6 +514,45 @@ mod avx512 {
         // SAFETY: `out` holds WIDTH = 8 f64.
         unsafe { _mm512_storeu_pd(out.as_mut_ptr(), v) };
         out
+    }
+
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    pub(super) fn store_i64(v: __m512i) -> [i64; WIDTH] {
+        let mut out = [0; WIDTH];
+        // SAFETY: `out` holds WIDTH = 8 i64.
+        unsafe { _mm512_storeu_epi64(out.as_mut_ptr(), v) };
+        out
+    }
+
+    /// (min S, code) of a batch: [`super::batch_min_kernel`] in AVX-512 intrinsics, the same
+    /// operations in the same order (LLVM turns the lane loops' selects into mask shuffles, so
+    /// it is written out here), with the single-primitive sphere, cylinder and cuboid batches
+    /// and the cylinder + cone stack compiled for their structure.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    pub(super) fn batch_min(
+        batch: &Batch,
+        poses: &[Isometry3<f64>],
+        points: &[Vector3<f64>],
+    ) -> (__m512d, __m512d) {
+        let (q, c) = super::gather_poses_avx512(batch, poses);
+        if batch.ball {
+            return ball(&c, &batch.slots[0].1, points);
+        }
+        let r = rotation(&q);
+        match batch.slots.as_slice() {
+            [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
+                Kind::Superquadric([2, 2, 2]) => single::<2, 2, 2>(&r, &c, lanes, points),
+                Kind::Superquadric([2, 2, 8]) => single::<2, 2, 8>(&r, &c, lanes, points),
+                Kind::Superquadric([8, 8, 8]) => single::<8, 8, 8>(&r, &c, lanes, points),
+                _ => general(batch, &r, &c, points),
+            },
+            [(base, base_lanes), (top, top_lanes)] if super::is_cylinder_cone(base, top) => {
+                cylinder_cone(&r, &c, base_lanes, top_lanes, points)
+            }
+            _ => general(batch, &r, &c, points),
+        }
     }
 
     /// nalgebra's `UnitQuaternion::to_rotation_matrix`, lane-wise; entry (i, j) at 3i + j.
@@ -1234,6 +1313,34 @@ mod tests {
         }
     }
 
+    /// The portable kernel's (min S, code) of `batch` are the AVX2 and the AVX-512 kernels' (those
+    /// that the processor runs), to the bit.
+    fn assert_kernels_agree(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) {
+        let portable = batch_min_kernel(batch, poses, points);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if crate::cpu::has_avx2() {
+                // SAFETY: the processor has AVX2 and FMA (checked just above).
+                assert_eq!(portable, unsafe { batch_min_avx2(batch, poses, points) });
+            }
+            if crate::cpu::has_avx512() {
+                #[target_feature(enable = "avx512f,fma")]
+                fn wide(
+                    batch: &Batch,
+                    poses: &[Isometry3<f64>],
+                    points: &[Vector3<f64>],
+                ) -> [Wide; 2] {
+                    let (best, code) = avx512::batch_min(batch, poses, points);
+                    [avx512::store(best), avx512::store(code)]
+                }
+                // SAFETY: the processor has AVX-512F and FMA (checked just above).
+                assert_eq!([portable.0, portable.1], unsafe {
+                    wide(batch, poses, points)
+                });
+            }
+        }
+    }
+
     /// A cylinder with a truncated cone stacked off its axis, the cone tilted by `tilt` about x
     /// (0: only translated, the cylinder + cone kernel; else the general one).
     fn stack(r: f64, tilt: f64) -> ObstacleShape {
@@ -1340,12 +1447,38 @@ mod tests {
                     })
                     .map(|(i, _)| i);
                 assert_eq!(got, want, "{count} obstacles, {n} points");
-                // The portable kernel too (the dispatch above takes AVX-512 where it can).
+                // Every kernel this processor runs (the dispatch above takes AVX-512 where it
+                // can), and the portable rows: the batched ones cleared, then written again
+                // (with points: without, every row is +∞ before any kernel runs).
                 for batch in &batches.batches {
-                    let portable = batch_min_kernel(batch, &poses[..count], &points);
-                    let dispatched = batch_min(batch, &poses[..count], &points);
-                    assert_eq!(portable, dispatched);
+                    assert_kernels_agree(batch, &poses[..count], &points);
                 }
+                if points.is_empty() {
+                    continue;
+                }
+                let mut again = Output {
+                    d_tilde: got.d_tilde.clone(),
+                    d_hat: got.d_hat.clone(),
+                    closest: got.closest.clone(),
+                    best: None,
+                };
+                let mut rows = Rows {
+                    d_tilde: &mut again.d_tilde,
+                    d_hat: &mut again.d_hat,
+                    closest: &mut again.closest,
+                    least: Least::new(),
+                };
+                for &i in &batches.single {
+                    rows.least.offer(rows.d_hat[i], i);
+                }
+                for batch in &batches.batches {
+                    for &i in &batch.obstacles {
+                        (rows.d_tilde[i], rows.d_hat[i], rows.closest[i]) = (0.0, 0.0, (9, 9));
+                    }
+                }
+                batches_portable(&batches.batches, &poses[..count], &points, &mut rows);
+                again.best = rows.least.index();
+                assert_eq!(again, got, "portable rows, {count} obstacles, {n} points");
             }
         }
         // Every batched structure was used: spheres, stacks with a rotated and with a translated
@@ -1420,8 +1553,7 @@ mod tests {
                     winners[m.primitive] += 1;
                 }
                 for batch in &batches.batches {
-                    let portable = batch_min_kernel(batch, &poses[..count], set);
-                    assert_eq!(portable, batch_min(batch, &poses[..count], set));
+                    assert_kernels_agree(batch, &poses[..count], set);
                 }
             }
         }
@@ -1612,6 +1744,27 @@ mod tests {
         let rows = Output::of(&mut batches, &shapes, &poses, &points);
         assert!(rows.d_hat.iter().all(|d| *d == rows.d_hat[1]));
         assert_eq!(rows.best, Some(0));
+
+        // Across batches, lanes and structures: a ball of radius 0.5 and an ellipsoid (0.5, 0.5,
+        // 1) both give S = 3 exactly at a point 1 m along x. The ellipsoids' batch (obstacles 0,
+        // 4, 5, 6) is evaluated before the balls' (1, 2, 3): obstacles 4 and 2 share a lane, 5
+        // and 3 another, and all four tie for the least. The least index, 2, wins.
+        let ellipsoid = Primitive::Ellipsoid {
+            semi_axes: [0.5, 0.5, 1.0],
+        };
+        let ellipsoid = ObstacleShape::single(ellipsoid, 0.1, 1.0, Envelope::Paper).unwrap();
+        let ball =
+            ObstacleShape::single(Primitive::Sphere { radius: 0.5 }, 0.1, 1.0, Envelope::Paper)
+                .unwrap();
+        let mut shapes = vec![ellipsoid; 7];
+        shapes[1..4].fill(ball);
+        let poses: Vec<Isometry3<f64>> = (0..7)
+            .map(|i| Isometry3::translation(if (2..6).contains(&i) { 1.0 } else { 50.0 }, 0.0, 0.0))
+            .collect();
+        let rows = Output::of(&mut batches, &shapes, &poses, &[Vector3::zeros()]);
+        assert_eq!((batches.batches.len(), batches.single.len()), (2, 0));
+        assert!((2..6).all(|i| rows.d_hat[i] == 3.0 - 0.1));
+        assert_eq!(rows.best, Some(2));
     }
 
     #[test]
