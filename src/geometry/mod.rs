@@ -722,15 +722,24 @@ impl PlacedPrimitive {
 ///
 /// The primitives, margin and weight are fixed once built; a process-unique `geometry_id` names
 /// them, so that caches of their packed form ([`wide::Batches`]) see a change without comparing
-/// every number. Clones share the id; equality compares the contents, not the id.
+/// every number. Clones share the id (and the contents: cloning is cheap); equality compares the
+/// contents, not the id. The value is two words, so that the caches' check of every id reads a
+/// quarter of a cache line per obstacle.
 #[derive(Debug, Clone)]
 pub struct ObstacleShape {
-    primitives: Vec<PlacedPrimitive>,
     geometry_id: u64,
+    body: std::sync::Arc<Body>,
+}
+
+const _: () = assert!(std::mem::size_of::<ObstacleShape>() == 16);
+
+/// What an [`ObstacleShape`] holds.
+#[derive(Debug, Clone)]
+struct Body {
+    primitives: Vec<PlacedPrimitive>,
     margin: f64,
     weight: f64,
-    /// The envelope the primitives were built with.
-    pub envelope: Envelope,
+    envelope: Envelope,
     bounding_radius: f64,
 }
 
@@ -802,12 +811,14 @@ impl ObstacleShape {
             });
         }
         Ok(Self {
-            primitives: placed,
             geometry_id: next_geometry_id(),
-            margin,
-            weight,
-            envelope,
-            bounding_radius,
+            body: std::sync::Arc::new(Body {
+                primitives: placed,
+                margin,
+                weight,
+                envelope,
+                bounding_radius,
+            }),
         })
     }
 
@@ -828,17 +839,24 @@ impl ObstacleShape {
 
     /// The same obstacle with another envelope.
     pub fn with_envelope(&self, envelope: Envelope) -> Self {
-        let mut out = self.clone();
-        out.geometry_id = next_geometry_id();
-        out.envelope = envelope;
-        out.bounding_radius = 0.0;
-        for p in &mut out.primitives {
+        let mut body = Body::clone(&self.body);
+        body.envelope = envelope;
+        body.bounding_radius = 0.0;
+        for p in &mut body.primitives {
             p.implicit = p.shape.implicit(envelope);
-            out.bounding_radius = out.bounding_radius.max(
+            body.bounding_radius = body.bounding_radius.max(
                 p.pose_body_primitive.translation.vector.norm() + p.shape.bounding_radius(envelope),
             );
         }
-        out
+        Self {
+            geometry_id: next_geometry_id(),
+            body: std::sync::Arc::new(body),
+        }
+    }
+
+    /// The envelope the primitives were built with.
+    pub fn envelope(&self) -> Envelope {
+        self.body.envelope
     }
 
     /// Names the primitives: equal ids mean equal primitives (see the type's doc).
@@ -850,7 +868,7 @@ impl ObstacleShape {
     /// the kernels then evaluate [`ball_value`] of the squared distance to the centre, skipping
     /// the rotation, which cannot change it.
     pub fn ball(&self) -> Option<f64> {
-        match self.primitives.as_slice() {
+        match self.body.primitives.as_slice() {
             [
                 PlacedPrimitive {
                     implicit: Implicit::Superquadric { inv_h, exponents },
@@ -869,29 +887,29 @@ impl ObstacleShape {
 
     /// Security margin d_s subtracted from S [31] (dimensionless, like S).
     pub fn margin(&self) -> f64 {
-        self.margin
+        self.body.margin
     }
 
     /// Normalising weight w > 0: d̂ = d̃ / w [32].
     pub fn weight(&self) -> f64 {
-        self.weight
+        self.body.weight
     }
 
     /// (d̃, d̂) for a value S of this obstacle's [`ObstacleShape::value`]: d̃ = S − d_s [31],
     /// d̂ = d̃ / w [32] (d̃ itself when w = 1, which is exact).
     #[inline]
     pub fn pseudo_distance(&self, s: f64) -> (f64, f64) {
-        pseudo_distance(s, self.margin, self.weight)
+        pseudo_distance(s, self.body.margin, self.body.weight)
     }
 
     /// The primitives.
     pub fn primitives(&self) -> &[PlacedPrimitive] {
-        &self.primitives
+        &self.body.primitives
     }
 
     /// Radius of a ball about the body origin containing every primitive (true solid and superquadric).
     pub fn bounding_radius(&self) -> f64 {
-        self.bounding_radius
+        self.body.bounding_radius
     }
 
     /// min over primitives of S at `p_body` (body frame), with the winning primitive's index;
@@ -899,7 +917,7 @@ impl ObstacleShape {
     #[inline]
     pub fn value(&self, p_body: &Vector3<f64>) -> (f64, usize) {
         let mut best = (f64::INFINITY, 0);
-        for (j, prim) in self.primitives.iter().enumerate() {
+        for (j, prim) in self.body.primitives.iter().enumerate() {
             let s = prim.implicit.value(&prim.to_primitive(p_body));
             if s < best.0 {
                 best = (s, j);
@@ -910,7 +928,7 @@ impl ObstacleShape {
 
     /// ∇ of primitive `j`'s S with respect to the point in the body frame, at `p_body`.
     pub fn gradient_body(&self, j: usize, p_body: &Vector3<f64>) -> Vector3<f64> {
-        let prim = &self.primitives[j];
+        let prim = &self.body.primitives[j];
         let (_, g) = prim.implicit.value_gradient(&prim.to_primitive(p_body));
         prim.rotation_body_primitive * g
     }
@@ -918,10 +936,10 @@ impl ObstacleShape {
 
 impl PartialEq for ObstacleShape {
     fn eq(&self, other: &Self) -> bool {
-        self.primitives == other.primitives
-            && self.margin == other.margin
-            && self.weight == other.weight
-            && self.envelope == other.envelope
+        self.body.primitives == other.body.primitives
+            && self.body.margin == other.body.margin
+            && self.body.weight == other.body.weight
+            && self.body.envelope == other.body.envelope
     }
 }
 
