@@ -107,6 +107,8 @@ pub struct Batches {
     chunks: Vec<[Wide; 3]>,
     /// The points packed for the point-major kernel of [`super::batch`] (filled when used).
     soa: PointsSoa,
+    /// The points with their codes, for the AVX-512 batches (filled when used).
+    coded: Vec<CodedPoint>,
 }
 
 /// The output rows of [`Batches::pseudo_distances`], and the least d̂ written.
@@ -241,8 +243,9 @@ impl Batches {
         #[cfg(target_arch = "x86_64")]
         if avx512 {
             if !self.batches.is_empty() {
+                CodedPoint::fill(points, &mut self.coded);
                 // SAFETY: the processor has AVX-512F, AVX-512DQ and FMA (checked above).
-                unsafe { batches_avx512(&self.batches, poses_base_body, points, &mut rows) };
+                unsafe { batches_avx512(&self.batches, poses_base_body, &self.coded, &mut rows) };
             }
             return rows.least.index();
         }
@@ -424,7 +427,7 @@ fn batch_min(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -
 unsafe fn batches_avx512(
     batches: &[Batch],
     poses: &[Isometry3<f64>],
-    points: &[Vector3<f64>],
+    points: &[CodedPoint],
     rows: &mut Rows,
 ) {
     use avx512::{load, store};
@@ -472,8 +475,8 @@ unsafe fn batches_avx512(
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{
-        Batch, CAPS, CONE_APEX_SENTINEL, Isometry3, Kind, Placement, SlotLanes, TERM_CAP, Vector3,
-        WIDTH, Wide,
+        Batch, CAPS, CONE_APEX_SENTINEL, CodedPoint, Isometry3, Kind, Placement, SlotLanes,
+        TERM_CAP, Vector3, WIDTH, Wide,
     };
     use std::arch::x86_64::*;
 
@@ -534,7 +537,7 @@ mod avx512 {
     pub(super) fn batch_min(
         batch: &Batch,
         poses: &[Isometry3<f64>],
-        points: &[Vector3<f64>],
+        points: &[CodedPoint],
     ) -> (__m512d, __m512d) {
         let (q, c) = super::gather_poses_avx512(batch, poses);
         if batch.ball {
@@ -618,23 +621,22 @@ mod avx512 {
         ]
     }
 
-    /// encode(k, 0) in every lane for the points k = 0, 1, … in turn (one addition each, exact:
-    /// integers below 2⁵³).
-    pub(super) struct PointCodes(__m512d);
+    /// A point broadcast to every lane.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn broadcast_coded(p: &CodedPoint) -> [__m512d; 3] {
+        [
+            _mm512_set1_pd(p.at[0]),
+            _mm512_set1_pd(p.at[1]),
+            _mm512_set1_pd(p.at[2]),
+        ]
+    }
 
-    impl PointCodes {
-        #[target_feature(enable = "avx512f,fma")]
-        #[inline]
-        pub(super) fn new() -> Self {
-            Self(_mm512_set1_pd(-super::PRIMITIVE_CODES))
-        }
-
-        #[target_feature(enable = "avx512f,fma")]
-        #[inline]
-        pub(super) fn next(&mut self) -> __m512d {
-            self.0 = _mm512_add_pd(self.0, _mm512_set1_pd(super::PRIMITIVE_CODES));
-            self.0
-        }
+    /// A point's code of primitive `j` (0 or 1) in every lane.
+    #[target_feature(enable = "avx512f,fma")]
+    #[inline]
+    fn code(p: &CodedPoint, j: usize) -> __m512d {
+        _mm512_set1_pd(p.codes[j])
     }
 
     /// encode(point, 0) for the eight points of chunk `index` of the point-major kernels, lane by
@@ -788,16 +790,15 @@ mod avx512 {
     pub(super) fn ball(
         c: &[__m512d; 3],
         lanes: &SlotLanes,
-        points: &[Vector3<f64>],
+        points: &[CodedPoint],
     ) -> (__m512d, __m512d) {
         let mut best = _mm512_set1_pd(f64::INFINITY);
-        let mut code = _mm512_setzero_pd();
-        let mut point_code = PointCodes::new();
+        let mut best_code = _mm512_setzero_pd();
         for p in points {
-            let q = squared_distance(&broadcast(p), c);
-            keep_least(&mut best, &mut code, q, point_code.next());
+            let q = squared_distance(&broadcast_coded(p), c);
+            keep_least(&mut best, &mut best_code, q, code(p, 0));
         }
-        (ball_value(best, load(&lanes.params[0])), code)
+        (ball_value(best, load(&lanes.params[0])), best_code)
     }
 
     /// [`ball`] of one ball, its points in the lanes (as [`point_major`]).
@@ -839,17 +840,16 @@ mod avx512 {
         r: &[__m512d; 9],
         c: &[__m512d; 3],
         lanes: &SlotLanes,
-        points: &[Vector3<f64>],
+        points: &[CodedPoint],
     ) -> (__m512d, __m512d) {
         let inv_h = inv_h(lanes);
         let mut best = _mm512_set1_pd(f64::INFINITY);
-        let mut code = _mm512_setzero_pd();
-        let mut point_code = PointCodes::new();
+        let mut best_code = _mm512_setzero_pd();
         for p in points {
-            let s = superquadric(&transform(r, c, &broadcast(p)), &inv_h, [E0, E1, E2]);
-            keep_least(&mut best, &mut code, s, point_code.next());
+            let s = superquadric(&transform(r, c, &broadcast_coded(p)), &inv_h, [E0, E1, E2]);
+            keep_least(&mut best, &mut best_code, s, code(p, 0));
         }
-        (best, code)
+        (best, best_code)
     }
 
     /// min over the batch's primitives of S at `body` (body frame, lane-wise), with the code of
@@ -924,7 +924,7 @@ mod avx512 {
         fn keep_least<const SKIP_CONE: bool>(
             &self,
             body: &[__m512d; 3],
-            code0: __m512d,
+            [code0, code1]: [__m512d; 2],
             best: &mut __m512d,
             code: &mut __m512d,
         ) {
@@ -932,7 +932,6 @@ mod avx512 {
             keep_least(best, code, s0, code0);
             let terms = ConeTerms::new(&sub3(body, &self.offset), &self.cone_params);
             if !SKIP_CONE || _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(terms.lower_bound(), *best) != 0 {
-                let code1 = _mm512_add_pd(code0, _mm512_set1_pd(1.0));
                 keep_least(best, code, terms.exact(), code1);
             }
         }
@@ -949,17 +948,17 @@ mod avx512 {
         c: &[__m512d; 3],
         base: &SlotLanes,
         top: &SlotLanes,
-        points: &[Vector3<f64>],
+        points: &[CodedPoint],
     ) -> (__m512d, __m512d) {
         let stack = Stack::load(base, top);
         let mut best = _mm512_set1_pd(f64::INFINITY);
-        let mut code = _mm512_setzero_pd();
-        let mut point_code = PointCodes::new();
+        let mut best_code = _mm512_setzero_pd();
         for p in points {
-            let body = transform(r, c, &broadcast(p));
-            stack.keep_least::<false>(&body, point_code.next(), &mut best, &mut code);
+            let body = transform(r, c, &broadcast_coded(p));
+            let codes = [code(p, 0), code(p, 1)];
+            stack.keep_least::<false>(&body, codes, &mut best, &mut best_code);
         }
-        (best, code)
+        (best, best_code)
     }
 
     /// [`point_major`] for one cylinder + cone [`Stack`], the cone skipped where its bound
@@ -978,7 +977,9 @@ mod avx512 {
         let mut code = _mm512_setzero_pd();
         for (index, chunk) in chunks.iter().enumerate() {
             let body = transform(r, c, &loads(chunk));
-            stack.keep_least::<true>(&body, chunk_codes(index), &mut best, &mut code);
+            let code0 = chunk_codes(index);
+            let codes = [code0, _mm512_add_pd(code0, _mm512_set1_pd(1.0))];
+            stack.keep_least::<true>(&body, codes, &mut best, &mut code);
         }
         least_across_lanes(best, code)
     }
@@ -990,14 +991,13 @@ mod avx512 {
         batch: &Batch,
         r: &[__m512d; 9],
         c: &[__m512d; 3],
-        points: &[Vector3<f64>],
+        points: &[CodedPoint],
     ) -> (__m512d, __m512d) {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
-        let mut point_code = PointCodes::new();
         for p in points {
-            let body = transform(r, c, &broadcast(p));
-            let (here, here_code) = slots_min(batch, &body, point_code.next(), best);
+            let body = transform(r, c, &broadcast_coded(p));
+            let (here, here_code) = slots_min(batch, &body, code(p, 0), best);
             keep_least(&mut best, &mut best_code, here, here_code);
         }
         (best, best_code)
@@ -1034,6 +1034,25 @@ fn encode(point: usize, primitive: usize) -> f64 {
 }
 
 const PRIMITIVE_CODES: f64 = 1048576.0;
+
+/// A point and the codes of its primitives 0 and 1 ([`encode`]), for the AVX-512 batch kernels:
+/// they broadcast the codes from memory instead of counting them in a register.
+#[derive(Debug, Clone, Copy)]
+struct CodedPoint {
+    at: [f64; 3],
+    codes: [f64; 2],
+}
+
+impl CodedPoint {
+    /// The points with their codes, in `out` (cleared first).
+    fn fill(points: &[Vector3<f64>], out: &mut Vec<CodedPoint>) {
+        out.clear();
+        out.extend(points.iter().enumerate().map(|(k, p)| CodedPoint {
+            at: [p.x, p.y, p.z],
+            codes: [encode(k, 0), encode(k, 1)],
+        }));
+    }
+}
 
 #[inline(always)]
 fn decode(value: f64, code: f64) -> MinValue {
@@ -1330,7 +1349,9 @@ mod tests {
                     poses: &[Isometry3<f64>],
                     points: &[Vector3<f64>],
                 ) -> [Wide; 2] {
-                    let (best, code) = avx512::batch_min(batch, poses, points);
+                    let mut coded = Vec::new();
+                    CodedPoint::fill(points, &mut coded);
+                    let (best, code) = avx512::batch_min(batch, poses, &coded);
                     [avx512::store(best), avx512::store(code)]
                 }
                 // SAFETY: the processor has AVX-512F and FMA (checked just above).
