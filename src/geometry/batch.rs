@@ -7,7 +7,7 @@
 //! ```text
 //! x_body = Rᵀ(p − c)                        (the obstacle's predicted pose)
 //! x_prim = R_offᵀ(x_body − p_off)           (skipped for primitives at the body origin)
-//! S_j    = Σ_axes |x_axis/h|^e − 1  or the cone's form, with |u| clamped as in the parent module
+//! S_j    = min(Σ_axes |x_axis/h|^e, cap) − 1  or the cone's form, clamped as in the parent module
 //! min over primitives, then over points; ties to the first point, then the first primitive
 //! ```
 //!
@@ -29,7 +29,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::{
-    CONE_APEX_SENTINEL, Implicit, ObstacleShape, TERM_CAP, ball_value, cone_value, power,
+    CONE_APEX_SENTINEL, Implicit, ObstacleShape, ball_value, clamped, cone_value, power,
     squared_distance,
 };
 
@@ -136,13 +136,13 @@ fn transform(r: &Matrix3<f64>, c: &Vector3<f64>, p: &Chunk) -> Chunk {
     out
 }
 
-/// s += |u·inv_h|^e (clamped) for every lane.
+/// s += |u·inv_h|^e for every lane.
 #[inline(always)]
-fn add_term(s: &mut Lanes, coord: &Lanes, inv_h: f64, e: f64, cap: f64) {
+fn add_term(s: &mut Lanes, coord: &Lanes, inv_h: f64, e: f64) {
     macro_rules! lanes {
         ($e:expr) => {
             for k in 0..LANES {
-                s[k] += power((coord[k] * inv_h).abs().min(cap), $e);
+                s[k] += power((coord[k] * inv_h).abs(), $e);
             }
         };
     }
@@ -189,7 +189,6 @@ fn min_value_kernel(
         }
         return out;
     }
-    let cap8 = TERM_CAP.powf(0.125);
     for (chunk_index, chunk) in points.chunks.iter().enumerate() {
         let body = transform(rotation, position, chunk);
         let mut best: Lanes = [f64::INFINITY; LANES];
@@ -207,30 +206,13 @@ fn min_value_kernel(
             } else {
                 transform(&placed.rotation_body_primitive, offset, &body)
             };
-            let mut s: Lanes = [-1.0; LANES];
+            let mut s: Lanes = [0.0; LANES];
             match placed.implicit {
                 Implicit::Superquadric { inv_h, exponents } => {
-                    add_term(
-                        &mut s,
-                        &local.x,
-                        inv_h[0],
-                        exponents[0].value(),
-                        exponents[0].cap,
-                    );
-                    add_term(
-                        &mut s,
-                        &local.y,
-                        inv_h[1],
-                        exponents[1].value(),
-                        exponents[1].cap,
-                    );
-                    add_term(
-                        &mut s,
-                        &local.z,
-                        inv_h[2],
-                        exponents[2].value(),
-                        exponents[2].cap,
-                    );
+                    add_term(&mut s, &local.x, inv_h[0], exponents[0].value());
+                    add_term(&mut s, &local.y, inv_h[1], exponents[1].value());
+                    add_term(&mut s, &local.z, inv_h[2], exponents[2].value());
+                    s = s.map(clamped);
                 }
                 Implicit::Cone {
                     r_mid,
@@ -247,7 +229,6 @@ fn min_value_kernel(
                             slope,
                             radial_scale,
                             inv_c,
-                            cap8,
                         );
                         s[k] = if r > 0.0 { value } else { CONE_APEX_SENTINEL };
                     }

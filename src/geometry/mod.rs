@@ -12,10 +12,13 @@
 //! ```
 //!
 //! S < 0 inside, 0 on the surface, > 0 outside. Two guards keep S finite for every finite input:
-//! each term |u|^e is evaluated with |u| clamped to `TERM_CAP^(1/e)` (so a term never exceeds
-//! `TERM_CAP` = 1e300 and the sum never overflows); and where a cone's r(z) ≤ 0 (past its apex) the
-//! paper's formula would describe a mirrored second cone and report "inside" where there is nothing,
-//! so S = [`CONE_APEX_SENTINEL`] (1e6, "far outside") with a zero gradient there.
+//! the sum of the terms is clamped to `TERM_CAP` = 1e300 (S = min(Σ, TERM_CAP) − 1, with a zero
+//! gradient where the clamp acts; a term that overflows to +∞ only reaches the clamp, and none can
+//! be NaN: every term is ≥ 0); and where a cone's r(z) ≤ 0 (past its apex) the paper's formula
+//! would describe a mirrored second cone and report "inside" where there is nothing, so
+//! S = [`CONE_APEX_SENTINEL`] (1e6, "far outside") with a zero gradient there. (Clamping the sum
+//! once, rather than each term, spares the kernels an operation per term; S differs only where a
+//! term alone exceeds 1e300.)
 //!
 //! Envelopes ([`Envelope`]): `Paper` uses the exponents above as they are, and they do not contain
 //! the true solid (the exponent-8 cylinder's rim pokes 0.074 m out of R 0.3 / H 0.4; a cuboid's
@@ -36,7 +39,7 @@ use nalgebra::{Isometry3, Matrix3, Vector3};
 
 pub use solid::{Clearance, Solid};
 
-/// No term of S exceeds this (keeps S finite for every finite point).
+/// S + 1 never exceeds this (keeps S finite for every finite point).
 pub const TERM_CAP: f64 = 1e300;
 /// S reported past a cone's apex (r(z) ≤ 0), with a zero gradient.
 pub const CONE_APEX_SENTINEL: f64 = 1e6;
@@ -172,22 +175,18 @@ impl Exponent {
         }
     }
 
-    /// |u|^e and its derivative d/du, with |u| clamped to `cap` (where the term reaches TERM_CAP).
+    /// d|u|^e/du (finite wherever |u|^e < [`TERM_CAP`], the only place it is used).
     #[inline(always)]
-    fn term(self, u: f64, cap: f64) -> (f64, f64) {
-        let a = u.abs().min(cap);
+    fn derivative(self, u: f64) -> f64 {
+        let a = u.abs();
         let sign = if u < 0.0 { -1.0 } else { 1.0 };
-        let e = self.value();
-        let value = power(a, e);
         let derivative = match self {
             Exponent::Two => 2.0 * a,
             Exponent::Int(n) => n as f64 * power(a, (n - 1) as f64),
             Exponent::Real(e) if a > 0.0 => e * a.powf(e - 1.0),
             Exponent::Real(_) => 0.0,
         };
-        // Beyond the cap the term is constant.
-        let derivative = if u.abs() > cap { 0.0 } else { derivative };
-        (value, sign * derivative)
+        sign * derivative
     }
 }
 
@@ -214,18 +213,16 @@ pub enum Implicit {
     },
 }
 
-/// An exponent with its overflow cap; opaque (build it through [`Primitive::implicit`]).
+/// An exponent in its evaluation form; opaque (build it through [`Primitive::implicit`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImplicitExponent {
     e: Exponent,
-    cap: f64,
 }
 
 impl ImplicitExponent {
     fn new(e: f64) -> Self {
         Self {
             e: Exponent::new(e),
-            cap: TERM_CAP.powf(1.0 / e),
         }
     }
 
@@ -241,7 +238,8 @@ impl ImplicitExponent {
 }
 
 /// a^e for a ≥ 0: unrolled products for e = 2, 4, 6, 8 (the paper's shapes), `powi` for other
-/// integers, `powf` otherwise. The scalar and the batch kernel both use it, so they agree to the bit.
+/// integers, `powf` otherwise. Every kernel sums S's terms from it in the same order (from 0,
+/// which adds exactly), so they agree to the bit.
 #[inline(always)]
 pub(crate) fn power(a: f64, e: f64) -> f64 {
     if e == 2.0 {
@@ -265,6 +263,13 @@ pub(crate) fn power(a: f64, e: f64) -> f64 {
     }
 }
 
+/// S from the sum of its terms: min(Σ, [`TERM_CAP`]) − 1 (a NaN sum, which only a cone's 0/0
+/// can make, is the cap, as `f64::min` and the processors' minimum both give).
+#[inline(always)]
+pub(crate) fn clamped(sum: f64) -> f64 {
+    sum.min(TERM_CAP) - 1.0
+}
+
 /// The cone's radius r (scaled) and S at (x, y, z), valid where r > 0 (the caller applies the sentinel).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
@@ -276,12 +281,10 @@ pub(crate) fn cone_value(
     slope: f64,
     radial_scale: f64,
     inv_c: f64,
-    cap8: f64,
 ) -> (f64, f64) {
     let r = radial_scale * (r_mid + slope * z);
-    let radial = ((x * x + y * y) / (r * r)).min(TERM_CAP);
-    let a = (z * inv_c).abs().min(cap8);
-    (r, radial + power(a, 8.0) - 1.0)
+    let ratio = (x * x + y * y) / (r * r);
+    (r, clamped(ratio + power((z * inv_c).abs(), 8.0)))
 }
 
 fn check_size(value: f64, field: &str) -> Result<(), GeometryError> {
@@ -533,15 +536,19 @@ impl Implicit {
     pub fn value_gradient(&self, p: &Vector3<f64>) -> (f64, Vector3<f64>) {
         match *self {
             Implicit::Superquadric { inv_h, exponents } => {
-                let mut s = -1.0;
+                let mut sum = 0.0;
                 let mut g = Vector3::zeros();
                 for i in 0..3 {
                     let u = p[i] * inv_h[i];
-                    let (t, dt) = exponents[i].e.term(u, exponents[i].cap);
-                    s += t;
-                    g[i] = dt * inv_h[i];
+                    let e = exponents[i].e;
+                    sum += power(u.abs(), e.value());
+                    g[i] = e.derivative(u) * inv_h[i];
                 }
-                (s, g)
+                if sum < TERM_CAP {
+                    (clamped(sum), g)
+                } else {
+                    (clamped(sum), Vector3::zeros())
+                }
             }
             Implicit::Cone {
                 r_mid,
@@ -549,14 +556,16 @@ impl Implicit {
                 radial_scale,
                 inv_c,
             } => {
-                let cap8 = TERM_CAP.powf(0.125);
-                let (r, s) = cone_value(p.x, p.y, p.z, r_mid, slope, radial_scale, inv_c, cap8);
+                let (r, s) = cone_value(p.x, p.y, p.z, r_mid, slope, radial_scale, inv_c);
                 if r <= 0.0 {
                     return (CONE_APEX_SENTINEL, Vector3::zeros());
                 }
+                if s >= TERM_CAP {
+                    return (s, Vector3::zeros());
+                }
                 let inv_r2 = 1.0 / (r * r);
                 let rho2 = p.x * p.x + p.y * p.y;
-                let (_, daxial) = Exponent::Int(8).term(p.z * inv_c, cap8);
+                let daxial = Exponent::Int(8).derivative(p.z * inv_c);
                 let g = if rho2 * inv_r2 < TERM_CAP {
                     let dradial_dz = -2.0 * rho2 * inv_r2 / r * radial_scale * slope;
                     Vector3::new(

@@ -26,8 +26,8 @@ use nalgebra::{Isometry3, Vector3};
 
 use super::batch::{MinValue, PointsSoa, min_value_at_points};
 use super::{
-    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, cone_value, power,
-    pseudo_distance, squared_distance,
+    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, clamped,
+    cone_value, power, pseudo_distance, squared_distance,
 };
 
 /// Obstacles per batch (eight f64 fill one AVX-512 register).
@@ -475,8 +475,8 @@ unsafe fn batches_avx512(
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{
-        Batch, CAPS, CONE_APEX_SENTINEL, CodedPoint, Isometry3, Kind, Placement, SlotLanes,
-        TERM_CAP, Vector3, WIDTH, Wide,
+        Batch, CONE_APEX_SENTINEL, CodedPoint, Isometry3, Kind, Placement, SlotLanes, TERM_CAP,
+        Vector3, WIDTH, Wide,
     };
     use std::arch::x86_64::*;
 
@@ -602,12 +602,15 @@ mod avx512 {
         ]
     }
 
-    /// min(|x|, cap)² as min(x², cap²): the same bits (squaring is monotonic in |x| and exact
-    /// at the sign), one operation fewer.
+    /// [`super::super::clamped`] lane-wise: min(sum, cap) − 1 (a NaN sum gives the cap, as
+    /// `f64::min` does: the instruction returns its second operand then).
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
-    fn clamped_square(x: __m512d, cap: f64) -> __m512d {
-        _mm512_min_pd(_mm512_mul_pd(x, x), _mm512_set1_pd(cap * cap))
+    fn clamped(sum: __m512d) -> __m512d {
+        _mm512_sub_pd(
+            _mm512_min_pd(sum, _mm512_set1_pd(TERM_CAP)),
+            _mm512_set1_pd(1.0),
+        )
     }
 
     /// The point in every lane.
@@ -672,13 +675,15 @@ mod avx512 {
         *code = _mm512_mask_blend_pd(better, *code, here_code);
     }
 
-    /// s + |u·inv_h|^e, |u·inv_h| clamped to the exponent's cap; e ∈ {2, 4, 6, 8}.
+    /// |t|^e for t = u·inv_h: [`super::super::power`] lane-wise (t² = |t|² exactly);
+    /// e ∈ {2, 4, 6, 8}.
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
-    fn add_term(s: __m512d, u: __m512d, inv_h: __m512d, e: u8) -> __m512d {
+    fn term(u: __m512d, inv_h: __m512d, e: u8) -> __m512d {
         let mul = _mm512_mul_pd;
-        let a2 = clamped_square(mul(u, inv_h), CAPS[usize::from(e / 2 - 1)]);
-        let power = match e {
+        let t = mul(u, inv_h);
+        let a2 = mul(t, t);
+        match e {
             2 => a2,
             4 => mul(a2, a2),
             6 => mul(mul(a2, a2), a2),
@@ -686,21 +691,21 @@ mod avx512 {
                 let a4 = mul(a2, a2);
                 mul(a4, a4)
             }
-        };
-        _mm512_add_pd(s, power)
+        }
     }
 
+    /// S of a superquadric: its terms summed in order (the scalar's 0 + t₀ is t₀ exactly), then
+    /// clamped.
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
     fn superquadric(local: &[__m512d; 3], inv_h: &[__m512d; 3], e: [u8; 3]) -> __m512d {
-        let s = _mm512_set1_pd(-1.0);
-        let s = add_term(s, local[0], inv_h[0], e[0]);
-        let s = add_term(s, local[1], inv_h[1], e[1]);
-        add_term(s, local[2], inv_h[2], e[2])
+        let s = term(local[0], inv_h[0], e[0]);
+        let s = _mm512_add_pd(s, term(local[1], inv_h[1], e[1]));
+        clamped(_mm512_add_pd(s, term(local[2], inv_h[2], e[2])))
     }
 
-    /// The cone form up to its division: S = min(radial / r², cap) + axial − 1 where r(z) > 0,
-    /// the sentinel elsewhere.
+    /// The cone form up to its division: S = min(radial / r² + axial, cap) − 1 where r(z) > 0,
+    /// the sentinel elsewhere: [`super::super::cone_value`] lane-wise.
     pub(super) struct ConeTerms {
         radial: __m512d,
         r2: __m512d,
@@ -716,12 +721,10 @@ mod avx512 {
             let [r_mid, slope, radial_scale, inv_c] = *params;
             let [x, y, z] = *local;
             let r = mul(radial_scale, add(r_mid, mul(slope, z)));
-            let a2 = clamped_square(mul(z, inv_c), CAPS[3]);
-            let a4 = mul(a2, a2);
             Self {
                 radial: add(mul(x, x), mul(y, y)),
                 r2: mul(r, r),
-                axial: mul(a4, a4),
+                axial: term(z, inv_c, 8),
                 positive: _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r, _mm512_setzero_pd()),
             }
         }
@@ -730,8 +733,7 @@ mod avx512 {
         #[target_feature(enable = "avx512f,fma")]
         #[inline]
         fn value(&self, ratio: __m512d) -> __m512d {
-            let radial = _mm512_min_pd(ratio, _mm512_set1_pd(TERM_CAP));
-            let value = _mm512_sub_pd(_mm512_add_pd(radial, self.axial), _mm512_set1_pd(1.0));
+            let value = clamped(_mm512_add_pd(ratio, self.axial));
             _mm512_mask_blend_pd(self.positive, _mm512_set1_pd(CONE_APEX_SENTINEL), value)
         }
 
@@ -1024,9 +1026,6 @@ mod avx512 {
     }
 }
 
-/// Per-term caps TERM_CAP^(1/e) for e = 2, 4, 6, 8 (as [`super::ImplicitExponent`] computes them).
-const CAPS: [f64; 4] = [1e150, 1e75, 9.999999999999936e49, 3.1622776601683794e37];
-
 /// (point, primitive) as one f64 lane (exact: both below 2²⁰ · 2³³).
 #[inline(always)]
 fn encode(point: usize, primitive: usize) -> f64 {
@@ -1178,14 +1177,13 @@ fn transform(r: &[Wide; 9], t: &[Wide; 3], x: &[Wide; 3]) -> [Wide; 3] {
     out
 }
 
-/// s += |u·inv_h|^e (clamped) per lane; e ∈ {2, 4, 6, 8}.
+/// s += |u·inv_h|^e per lane; e ∈ {2, 4, 6, 8}.
 #[inline(always)]
 fn add_term(s: &mut Wide, u: &Wide, inv_h: &Wide, e: u8) {
     macro_rules! lanes {
         ($e:expr) => {{
-            let cap = CAPS[$e as usize / 2 - 1];
             for l in 0..WIDTH {
-                s[l] += power((u[l] * inv_h[l]).abs().min(cap), $e);
+                s[l] += power((u[l] * inv_h[l]).abs(), $e);
             }
         }};
     }
@@ -1240,7 +1238,6 @@ fn batch_min_kernel(
         r[7][l] = wi + jk;
         r[8][l] = ww - ii - jj + kk;
     }
-    let cap8 = TERM_CAP.powf(0.125);
     let mut best: Wide = [f64::INFINITY; WIDTH];
     let mut best_code: Wide = [0.0; WIDTH];
     for (k, p) in points.iter().enumerate() {
@@ -1257,12 +1254,13 @@ fn batch_min_kernel(
                 }
                 Placement::Posed => transform(&lanes.rotation, &lanes.translation, &body),
             };
-            let mut s: Wide = [-1.0; WIDTH];
+            let mut s: Wide = [0.0; WIDTH];
             match slot.kind {
                 Kind::Superquadric(e) => {
                     add_term(&mut s, &local[0], &lanes.params[0], e[0]);
                     add_term(&mut s, &local[1], &lanes.params[1], e[1]);
                     add_term(&mut s, &local[2], &lanes.params[2], e[2]);
+                    s = s.map(clamped);
                 }
                 Kind::Cone => {
                     let [r_mid, slope, radial_scale, inv_c] = &lanes.params;
@@ -1275,7 +1273,6 @@ fn batch_min_kernel(
                             slope[l],
                             radial_scale[l],
                             inv_c[l],
-                            cap8,
                         );
                         s[l] = if r > 0.0 { value } else { CONE_APEX_SENTINEL };
                     }
@@ -1300,7 +1297,7 @@ fn batch_min_kernel(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Envelope, Primitive, inverse_transform};
+    use crate::geometry::{Envelope, Primitive, TERM_CAP, inverse_transform};
     use nalgebra::{Translation3, UnitQuaternion};
 
     /// What [`Batches::pseudo_distances`] gives.
@@ -1788,11 +1785,51 @@ mod tests {
         assert_eq!(rows.best, Some(2));
     }
 
+    /// Far out, where the terms overflow and S is clamped (or nearly), every kernel gives the
+    /// scalar S to the bit: batched, alone, and point by point (the batches' d̃ is S − 0.1).
     #[test]
-    fn the_caps_are_the_exponents_caps() {
-        for (e, cap) in [2.0, 4.0, 6.0, 8.0].into_iter().zip(CAPS) {
-            assert_eq!(cap, super::super::ImplicitExponent::new(e).cap, "e = {e}");
+    fn far_points_are_clamped_alike_in_every_kernel() {
+        let shapes = shapes();
+        let poses: Vec<Isometry3<f64>> = (0..shapes.len())
+            .map(|i| Isometry3::rotation(Vector3::new(0.1 * i as f64, 0.3, -0.2)))
+            .collect();
+        let mut batches = Batches::default();
+        let mut capped = 0;
+        for scale in [
+            1e3,
+            1e18,
+            1e37,
+            1e38,
+            1e75,
+            1e76,
+            1e150,
+            1e151,
+            1e300,
+            f64::MAX / 4.0,
+        ] {
+            for direction in [
+                Vector3::x(),
+                Vector3::new(0.6, -0.8, 0.0),
+                Vector3::new(0.1, 0.2, -1.0),
+            ] {
+                let point = direction * scale;
+                for count in [shapes.len(), 1] {
+                    let got = Output::of(&mut batches, &shapes[..count], &poses[..count], &[point]);
+                    for (i, shape) in shapes[..count].iter().enumerate() {
+                        let r = poses[i].rotation.to_rotation_matrix();
+                        let t = poses[i].translation.vector;
+                        let s = shape.value(&inverse_transform(r.matrix(), &t, &point)).0;
+                        assert!(s.is_finite() && s <= TERM_CAP);
+                        // Spheres: from the squared distance, equal to rounding only.
+                        if shape.ball().is_none() {
+                            assert_eq!(got.d_tilde[i], s - 0.1, "{i}: {scale:e} {direction:?}");
+                        }
+                        capped += usize::from(s == TERM_CAP);
+                    }
+                }
+            }
         }
+        assert!(capped > 100, "{capped}");
     }
 
     /// An obstacle changed anywhere — batched, alone, the last, two swapped — rebuilds the
