@@ -7,7 +7,7 @@
 //! ```text
 //! x_body = Rᵀ(p − c)                        (the obstacle's predicted pose)
 //! x_prim = R_offᵀ(x_body − p_off)           (skipped for primitives at the body origin)
-//! S_j    = min(Σ_axes |x_axis/h|^e, cap) − 1  or the cone's form, clamped as in the parent module
+//! S_j    = min(Σ_axes |x_axis/h|^e, TERM_CAP) − 1  or the cone's form, clamped alike
 //! min over primitives, then over points; ties to the first point, then the first primitive
 //! ```
 //!
@@ -29,7 +29,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::{
-    CONE_APEX_SENTINEL, Implicit, ObstacleShape, ball_value, clamped, cone_value, power,
+    CONE_APEX_SENTINEL, Implicit, ObstacleShape, ball_value, clamped, cone_sum, power,
     squared_distance,
 };
 
@@ -221,7 +221,7 @@ fn min_value_kernel(
                     inv_c,
                 } => {
                     for k in 0..LANES {
-                        let (r, value) = cone_value(
+                        let (r, sum) = cone_sum(
                             local.x[k],
                             local.y[k],
                             local.z[k],
@@ -230,7 +230,11 @@ fn min_value_kernel(
                             radial_scale,
                             inv_c,
                         );
-                        s[k] = if r > 0.0 { value } else { CONE_APEX_SENTINEL };
+                        s[k] = if r > 0.0 {
+                            clamped(sum)
+                        } else {
+                            CONE_APEX_SENTINEL
+                        };
                     }
                 }
             }

@@ -13,12 +13,14 @@
 //!
 //! S < 0 inside, 0 on the surface, > 0 outside. Two guards keep S finite for every finite input:
 //! the sum of the terms is clamped to `TERM_CAP` = 1e300 (S = min(Σ, TERM_CAP) − 1, with a zero
-//! gradient where the clamp acts; a term that overflows to +∞ only reaches the clamp, and none can
-//! be NaN: every term is ≥ 0); and where a cone's r(z) ≤ 0 (past its apex) the paper's formula
-//! would describe a mirrored second cone and report "inside" where there is nothing, so
-//! S = [`CONE_APEX_SENTINEL`] (1e6, "far outside") with a zero gradient there. (Clamping the sum
-//! once, rather than each term, spares the kernels an operation per term; S differs only where a
-//! term alone exceeds 1e300.)
+//! gradient where the clamp acts; a term that overflows to +∞ only reaches the clamp, and a NaN
+//! sum — a cone's ratio of 0/0 or ∞/∞ where r(z)² underflows or overflows — is the clamp too);
+//! and where a cone's r(z) ≤ 0 (past its apex) the paper's formula would describe a mirrored
+//! second cone and report "inside" where there is nothing, so S = [`CONE_APEX_SENTINEL`] (1e6,
+//! "far outside") with a zero gradient there. Below the clamp the gradient is finite too: next to
+//! a cone's apex, where 1/r(z) overflows them, its components are clamped to ±`TERM_CAP`.
+//! (Clamping the sum once, rather than each term, spares the kernels an operation per term; S
+//! differs from per-term clamps only where the sum exceeds 1e300.)
 //!
 //! Envelopes ([`Envelope`]): `Paper` uses the exponents above as they are, and they do not contain
 //! the true solid (the exponent-8 cylinder's rim pokes 0.074 m out of R 0.3 / H 0.4; a cuboid's
@@ -35,11 +37,14 @@ pub mod batch;
 pub mod solid;
 pub mod wide;
 
+use std::sync::Arc;
+
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
 pub use solid::{Clearance, Solid};
 
-/// S + 1 never exceeds this (keeps S finite for every finite point).
+/// The clamp of the sum of S's terms (S + 1 never exceeds it; keeps S finite for every finite
+/// point), and of ∇S's components.
 pub const TERM_CAP: f64 = 1e300;
 /// S reported past a cone's apex (r(z) ≤ 0), with a zero gradient.
 pub const CONE_APEX_SENTINEL: f64 = 1e6;
@@ -263,17 +268,29 @@ pub(crate) fn power(a: f64, e: f64) -> f64 {
     }
 }
 
-/// S from the sum of its terms: min(Σ, [`TERM_CAP`]) − 1 (a NaN sum, which only a cone's 0/0
-/// can make, is the cap, as `f64::min` and the processors' minimum both give).
+/// ∇S for the sum of S's terms and their gradient `g`: 0 where the sum is clamped (S is constant
+/// there), else `g` with each component clamped to ±[`TERM_CAP`].
+#[inline(always)]
+fn clamped_gradient(sum: f64, g: Vector3<f64>) -> Vector3<f64> {
+    if sum < TERM_CAP {
+        g.map(|c| c.clamp(-TERM_CAP, TERM_CAP))
+    } else {
+        Vector3::zeros()
+    }
+}
+
+/// S from the sum of its terms: min(Σ, [`TERM_CAP`]) − 1 (a NaN sum, which only a cone's ratio
+/// can make, is the clamp, as `f64::min` and the processors' minimum both give).
 #[inline(always)]
 pub(crate) fn clamped(sum: f64) -> f64 {
     sum.min(TERM_CAP) - 1.0
 }
 
-/// The cone's radius r (scaled) and S at (x, y, z), valid where r > 0 (the caller applies the sentinel).
+/// The cone's radius r (scaled) and the sum of its terms at (x, y, z), (x² + y²)/r² + (z/c)⁸:
+/// S = [`clamped`] of it where r > 0 (the caller applies the sentinel elsewhere).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(crate) fn cone_value(
+pub(crate) fn cone_sum(
     x: f64,
     y: f64,
     z: f64,
@@ -284,7 +301,7 @@ pub(crate) fn cone_value(
 ) -> (f64, f64) {
     let r = radial_scale * (r_mid + slope * z);
     let ratio = (x * x + y * y) / (r * r);
-    (r, clamped(ratio + power((z * inv_c).abs(), 8.0)))
+    (r, ratio + power((z * inv_c).abs(), 8.0))
 }
 
 fn check_size(value: f64, field: &str) -> Result<(), GeometryError> {
@@ -544,11 +561,7 @@ impl Implicit {
                     sum += power(u.abs(), e.value());
                     g[i] = e.derivative(u) * inv_h[i];
                 }
-                if sum < TERM_CAP {
-                    (clamped(sum), g)
-                } else {
-                    (clamped(sum), Vector3::zeros())
-                }
+                (clamped(sum), clamped_gradient(sum, g))
             }
             Implicit::Cone {
                 r_mid,
@@ -556,27 +569,26 @@ impl Implicit {
                 radial_scale,
                 inv_c,
             } => {
-                let (r, s) = cone_value(p.x, p.y, p.z, r_mid, slope, radial_scale, inv_c);
+                let (r, sum) = cone_sum(p.x, p.y, p.z, r_mid, slope, radial_scale, inv_c);
                 if r <= 0.0 {
                     return (CONE_APEX_SENTINEL, Vector3::zeros());
                 }
-                if s >= TERM_CAP {
-                    return (s, Vector3::zeros());
+                // (A NaN sum is clamped too.)
+                if sum.is_nan() || sum >= TERM_CAP {
+                    return (clamped(sum), Vector3::zeros());
                 }
-                let inv_r2 = 1.0 / (r * r);
-                let rho2 = p.x * p.x + p.y * p.y;
-                let daxial = Exponent::Int(8).derivative(p.z * inv_c);
-                let g = if rho2 * inv_r2 < TERM_CAP {
-                    let dradial_dz = -2.0 * rho2 * inv_r2 / r * radial_scale * slope;
-                    Vector3::new(
-                        2.0 * p.x * inv_r2,
-                        2.0 * p.y * inv_r2,
-                        dradial_dz + daxial * inv_c,
-                    )
+                // Below the clamp r² > 0 (else the ratio is 0/0 or ∞), so no component is NaN;
+                // next to the apex they may be infinite, which the clamp of the gradient bounds.
+                let r2 = r * r;
+                let ratio = (p.x * p.x + p.y * p.y) / r2;
+                let dratio_dz = if ratio == 0.0 {
+                    0.0
                 } else {
-                    Vector3::new(0.0, 0.0, daxial * inv_c)
+                    -2.0 * ratio * (radial_scale * slope / r)
                 };
-                (s, g)
+                let daxial_dz = Exponent::Int(8).derivative(p.z * inv_c) * inv_c;
+                let g = Vector3::new(2.0 * p.x / r2, 2.0 * p.y / r2, dratio_dz + daxial_dz);
+                (clamped(sum), clamped_gradient(sum, g))
             }
         }
     }
@@ -737,7 +749,7 @@ impl PlacedPrimitive {
 #[derive(Debug, Clone)]
 pub struct ObstacleShape {
     geometry_id: u64,
-    body: std::sync::Arc<Body>,
+    body: Arc<Body>,
 }
 
 const _: () = assert!(std::mem::size_of::<ObstacleShape>() == 16);
@@ -821,7 +833,7 @@ impl ObstacleShape {
         }
         Ok(Self {
             geometry_id: next_geometry_id(),
-            body: std::sync::Arc::new(Body {
+            body: Arc::new(Body {
                 primitives: placed,
                 margin,
                 weight,
@@ -859,7 +871,7 @@ impl ObstacleShape {
         }
         Self {
             geometry_id: next_geometry_id(),
-            body: std::sync::Arc::new(body),
+            body: Arc::new(body),
         }
     }
 

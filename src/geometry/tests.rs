@@ -118,6 +118,57 @@ fn huge_points_are_far_outside_not_infinite() {
 }
 
 #[test]
+fn the_gradient_is_zero_exactly_where_the_sum_is_clamped() {
+    // A unit sphere at (a, a, 0): Σ = 2a², clamped from 1e300 on.
+    let sphere = Primitive::Sphere { radius: 1.0 }.implicit(Envelope::Paper);
+    for (a2, clamped) in [
+        (0.49e300, false),
+        (0.4999e300, false),
+        (0.5001e300, true),
+        (0.6e300, true),
+    ] {
+        let a = f64::sqrt(a2);
+        let (s, g) = sphere.value_gradient(&Vector3::new(a, a, 0.0));
+        assert_eq!(s == TERM_CAP, clamped, "a² = {a2:e}: S = {s:e}");
+        assert_eq!(g == Vector3::zeros(), clamped, "a² = {a2:e}: ∇S = {g:?}");
+        assert!(g.iter().all(|c| c.is_finite()));
+    }
+}
+
+#[test]
+fn the_cone_gradient_is_finite_next_to_the_apex() {
+    // r(z) = 0.225 − 0.1875·z: the apex at z = 1.2. Approaching it, 1/r overflows the radial
+    // derivatives wherever S is still below the clamp; on the axis the ratio is 0 (not 0/0).
+    let cone = Implicit::Cone {
+        r_mid: 0.225,
+        slope: -0.1875,
+        radial_scale: 1.0,
+        inv_c: 0.5,
+    };
+    let mut below_the_clamp = 0;
+    for gap in [1e-3, 1e-9, 1e-15, 1e-100, 1e-160, 1e-200, 1e-300, 1e-320] {
+        let z = 1.2 - gap;
+        let r = 0.225 - 0.1875 * z;
+        for rho in [0.0, 1e-310, r * 1e-3, r, r * 1e100, r * 1e149, 1e-100, 1.0] {
+            let (s, g) = cone.value_gradient(&Vector3::new(rho, 0.0, z));
+            assert!(
+                s.is_finite() && s <= TERM_CAP,
+                "gap {gap:e}, ρ {rho:e}: S = {s:e}"
+            );
+            assert!(
+                g.iter().all(|c| c.is_finite()),
+                "gap {gap:e}, ρ {rho:e}: ∇S = {g:?}"
+            );
+            if s < CONE_APEX_SENTINEL && rho > 0.0 {
+                below_the_clamp += 1;
+                assert!(g.x > 0.0 && g.z > 0.0, "gap {gap:e}, ρ {rho:e}: ∇S = {g:?}");
+            }
+        }
+    }
+    assert!(below_the_clamp > 10, "{below_the_clamp}");
+}
+
+#[test]
 fn beyond_a_cone_apex_is_outside_not_a_mirrored_cone() {
     // The paper's cone r(z) = z + d has its apex at z = −d; below it the formula would describe a
     // second, mirrored cone and call (0, 0, −d − 0.05) "inside".

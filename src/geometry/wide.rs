@@ -26,8 +26,8 @@ use nalgebra::{Isometry3, Vector3};
 
 use super::batch::{MinValue, PointsSoa, min_value_at_points};
 use super::{
-    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, clamped,
-    cone_value, power, pseudo_distance, squared_distance,
+    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, clamped, cone_sum,
+    power, pseudo_distance, squared_distance,
 };
 
 /// Obstacles per batch (eight f64 fill one AVX-512 register).
@@ -240,7 +240,7 @@ impl Batches {
             );
             rows.set(i, shapes[i].pseudo_distance(m.value), m);
         }
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", target_pointer_width = "64"))]
         if avx512 {
             if !self.batches.is_empty() {
                 CodedPoint::fill(points, &mut self.coded);
@@ -420,9 +420,9 @@ fn batch_min(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -
 }
 
 /// The rows of every batch by [`avx512::batch_min`], with d̃, d̂, the codes' decoding and the
-/// least d̂ lane-wise (the same values as [`Rows::set`] of [`pseudo_distance`] and [`decode`]:
-/// x / 1 = x exactly, so dividing every lane by its weight gives the branch's bits).
-#[cfg(target_arch = "x86_64")]
+/// least d̂ lane-wise: the same values as [`Rows::set`] of [`pseudo_distance`] (every lane divided)
+/// and [`decode`]. It loads the batches' obstacle indices as i64 lanes, hence 64-bit pointers.
+#[cfg(all(target_arch = "x86_64", target_pointer_width = "64"))]
 #[target_feature(enable = "avx512f,avx512dq,fma")]
 unsafe fn batches_avx512(
     batches: &[Batch],
@@ -430,7 +430,7 @@ unsafe fn batches_avx512(
     points: &[CodedPoint],
     rows: &mut Rows,
 ) {
-    use avx512::{load, store};
+    use avx512::{load, store, store_i64};
     use std::arch::x86_64::*;
     let mut least = _mm512_set1_pd(f64::INFINITY);
     let mut least_index = _mm512_set1_epi64(i64::MAX);
@@ -443,7 +443,7 @@ unsafe fn batches_avx512(
         let primitive = _mm512_and_si512(code, _mm512_set1_epi64(0xf_ffff));
         // Ties to the lesser obstacle index (batches are not in index order); lanes past
         // `count` repeat an obstacle and are left out.
-        // SAFETY: eight usizes, 64-bit on x86-64.
+        // SAFETY: eight usizes of 64 bits (the function's cfg).
         let index = unsafe { _mm512_loadu_epi64(batch.obstacles.as_ptr().cast()) };
         let tied = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(d_hat, least)
             & _mm512_cmplt_epi64_mask(index, least_index);
@@ -452,7 +452,7 @@ unsafe fn batches_avx512(
         least = _mm512_mask_blend_pd(better, least, d_hat);
         least_index = _mm512_mask_blend_epi64(better, least_index, index);
         let (d_tilde, d_hat) = (store(d_tilde), store(d_hat));
-        let (point, primitive) = (avx512::store_i64(point), avx512::store_i64(primitive));
+        let (point, primitive) = (store_i64(point), store_i64(primitive));
         for lane in 0..batch.count {
             let i = batch.obstacles[lane];
             debug_assert!(i < rows.d_tilde.len() && i < rows.d_hat.len() && i < rows.closest.len());
@@ -466,7 +466,7 @@ unsafe fn batches_avx512(
             }
         }
     }
-    let (least, least_index) = (store(least), avx512::store_i64(least_index));
+    let (least, least_index) = (store(least), store_i64(least_index));
     for lane in 0..WIDTH {
         rows.least.offer(least[lane], least_index[lane] as usize);
     }
@@ -624,17 +624,6 @@ mod avx512 {
         ]
     }
 
-    /// A point broadcast to every lane.
-    #[target_feature(enable = "avx512f,fma")]
-    #[inline]
-    fn broadcast_coded(p: &CodedPoint) -> [__m512d; 3] {
-        [
-            _mm512_set1_pd(p.at[0]),
-            _mm512_set1_pd(p.at[1]),
-            _mm512_set1_pd(p.at[2]),
-        ]
-    }
-
     /// A point's code of primitive `j` (0 or 1) in every lane.
     #[target_feature(enable = "avx512f,fma")]
     #[inline]
@@ -705,7 +694,7 @@ mod avx512 {
     }
 
     /// The cone form up to its division: S = min(radial / r² + axial, cap) − 1 where r(z) > 0,
-    /// the sentinel elsewhere: [`super::super::cone_value`] lane-wise.
+    /// the sentinel elsewhere: [`super::super::cone_sum`] and [`super::super::clamped`] lane-wise.
     pub(super) struct ConeTerms {
         radial: __m512d,
         r2: __m512d,
@@ -797,7 +786,7 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for p in points {
-            let q = squared_distance(&broadcast_coded(p), c);
+            let q = squared_distance(&broadcast(&p.at), c);
             keep_least(&mut best, &mut best_code, q, code(p, 0));
         }
         (ball_value(best, load(&lanes.params[0])), best_code)
@@ -848,7 +837,7 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for p in points {
-            let s = superquadric(&transform(r, c, &broadcast_coded(p)), &inv_h, [E0, E1, E2]);
+            let s = superquadric(&transform(r, c, &broadcast(&p.at)), &inv_h, [E0, E1, E2]);
             keep_least(&mut best, &mut best_code, s, code(p, 0));
         }
         (best, best_code)
@@ -956,7 +945,7 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for p in points {
-            let body = transform(r, c, &broadcast_coded(p));
+            let body = transform(r, c, &broadcast(&p.at));
             let codes = [code(p, 0), code(p, 1)];
             stack.keep_least::<false>(&body, codes, &mut best, &mut best_code);
         }
@@ -998,7 +987,7 @@ mod avx512 {
         let mut best = _mm512_set1_pd(f64::INFINITY);
         let mut best_code = _mm512_setzero_pd();
         for p in points {
-            let body = transform(r, c, &broadcast_coded(p));
+            let body = transform(r, c, &broadcast(&p.at));
             let (here, here_code) = slots_min(batch, &body, code(p, 0), best);
             keep_least(&mut best, &mut best_code, here, here_code);
         }
@@ -1038,7 +1027,7 @@ const PRIMITIVE_CODES: f64 = 1048576.0;
 /// they broadcast the codes from memory instead of counting them in a register.
 #[derive(Debug, Clone, Copy)]
 struct CodedPoint {
-    at: [f64; 3],
+    at: Vector3<f64>,
     codes: [f64; 2],
 }
 
@@ -1047,7 +1036,7 @@ impl CodedPoint {
     fn fill(points: &[Vector3<f64>], out: &mut Vec<CodedPoint>) {
         out.clear();
         out.extend(points.iter().enumerate().map(|(k, p)| CodedPoint {
-            at: [p.x, p.y, p.z],
+            at: *p,
             codes: [encode(k, 0), encode(k, 1)],
         }));
     }
@@ -1265,7 +1254,7 @@ fn batch_min_kernel(
                 Kind::Cone => {
                     let [r_mid, slope, radial_scale, inv_c] = &lanes.params;
                     for l in 0..WIDTH {
-                        let (r, value) = cone_value(
+                        let (r, sum) = cone_sum(
                             local[0][l],
                             local[1][l],
                             local[2][l],
@@ -1274,7 +1263,11 @@ fn batch_min_kernel(
                             radial_scale[l],
                             inv_c[l],
                         );
-                        s[l] = if r > 0.0 { value } else { CONE_APEX_SENTINEL };
+                        s[l] = if r > 0.0 {
+                            clamped(sum)
+                        } else {
+                            CONE_APEX_SENTINEL
+                        };
                     }
                 }
             }
@@ -1786,7 +1779,8 @@ mod tests {
     }
 
     /// Far out, where the terms overflow and S is clamped (or nearly), every kernel gives the
-    /// scalar S to the bit: batched, alone, and point by point (the batches' d̃ is S − 0.1).
+    /// scalar S to the bit: batched (the dispatched kernel, and each against the portable one),
+    /// alone, and point by point (d̃ is S − 0.1).
     #[test]
     fn far_points_are_clamped_alike_in_every_kernel() {
         let shapes = shapes();
@@ -1825,6 +1819,9 @@ mod tests {
                             assert_eq!(got.d_tilde[i], s - 0.1, "{i}: {scale:e} {direction:?}");
                         }
                         capped += usize::from(s == TERM_CAP);
+                    }
+                    for batch in &batches.batches {
+                        assert_kernels_agree(batch, &poses[..count], &[point]);
                     }
                 }
             }
