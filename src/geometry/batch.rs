@@ -266,31 +266,16 @@ mod tests {
 
     #[test]
     fn the_kernel_agrees_with_the_scalar_path_to_the_bit() {
+        let [cylinder, cone] = crate::geometry::tests::cylinder_and_cone(0.3, 0.1);
+        let superquadric = (
+            Primitive::Superquadric {
+                semi_axes: [0.2, 0.3, 0.1],
+                half_exponents: [1.5, 1.25, 3.0],
+            },
+            Isometry3::translation(0.3, 0.0, 0.0),
+        );
         let shape = ObstacleShape::new(
-            &[
-                (
-                    Primitive::Cylinder {
-                        radius: 0.3,
-                        half_height: 0.4,
-                    },
-                    Isometry3::identity(),
-                ),
-                (
-                    Primitive::TruncatedCone {
-                        r_mid: 0.2,
-                        slope: -0.2,
-                        half_height: 0.3,
-                    },
-                    Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(0.1, 0.0, 0.0)),
-                ),
-                (
-                    Primitive::Superquadric {
-                        semi_axes: [0.2, 0.3, 0.1],
-                        half_exponents: [1.5, 1.25, 3.0],
-                    },
-                    Isometry3::translation(0.3, 0.0, 0.0),
-                ),
-            ],
+            &[cylinder, cone, superquadric],
             0.1,
             1.0,
             Envelope::Enclosing,

@@ -28,6 +28,29 @@ fn all_kinds() -> Vec<Primitive> {
     ]
 }
 
+/// A cylinder (radius `r`, half-height 0.4) with a truncated cone stacked off its axis, the cone
+/// tilted by `tilt` about x: the kernels' tests' stack (0: only translated, the cylinder + cone
+/// kernel's structure).
+pub(super) fn cylinder_and_cone(r: f64, tilt: f64) -> [(Primitive, Isometry3<f64>); 2] {
+    [
+        (
+            Primitive::Cylinder {
+                radius: r,
+                half_height: 0.4,
+            },
+            Isometry3::identity(),
+        ),
+        (
+            Primitive::TruncatedCone {
+                r_mid: 0.2,
+                slope: -0.2,
+                half_height: 0.3,
+            },
+            Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(tilt, 0.0, 0.0)),
+        ),
+    ]
+}
+
 fn central_gradient(implicit: &Implicit, p: &Vector3<f64>) -> Vector3<f64> {
     let h = 1e-6;
     Vector3::from_fn(|i, _| {

@@ -439,8 +439,9 @@ unsafe fn batches_avx512(
         let d_tilde = _mm512_sub_pd(value, load(&batch.margin));
         let d_hat = _mm512_div_pd(d_tilde, load(&batch.weight));
         let code = _mm512_cvttpd_epi64(code);
-        let point = _mm512_srli_epi64::<20>(code);
-        let primitive = _mm512_and_si512(code, _mm512_set1_epi64(0xf_ffff));
+        // `decode` lane-wise.
+        let point = _mm512_srli_epi64::<PRIMITIVE_BITS>(code);
+        let primitive = _mm512_and_si512(code, _mm512_set1_epi64(PRIMITIVE_MASK));
         // Ties to the lesser obstacle index (batches are not in index order); lanes past
         // `count` repeat an obstacle and are left out.
         // SAFETY: eight usizes of 64 bits (the function's cfg).
@@ -1021,7 +1022,10 @@ fn encode(point: usize, primitive: usize) -> f64 {
     (point as f64) * PRIMITIVE_CODES + primitive as f64
 }
 
-const PRIMITIVE_CODES: f64 = 1048576.0;
+/// Bits of a code below its point: the primitive's index.
+const PRIMITIVE_BITS: u32 = 20;
+const PRIMITIVE_CODES: f64 = (1u64 << PRIMITIVE_BITS) as f64;
+const PRIMITIVE_MASK: i64 = (1 << PRIMITIVE_BITS) - 1;
 
 /// A point and the codes of its primitives 0 and 1 ([`encode`]), for the AVX-512 batch kernels:
 /// they broadcast the codes from memory instead of counting them in a register.
@@ -1050,8 +1054,8 @@ fn decode(value: f64, code: f64) -> MinValue {
     let code: i64 = unsafe { code.to_int_unchecked() };
     MinValue {
         value,
-        point: (code >> 20) as usize,
-        primitive: (code & 0xf_ffff) as usize,
+        point: (code >> PRIMITIVE_BITS) as usize,
+        primitive: (code & PRIMITIVE_MASK) as usize,
     }
 }
 
@@ -1355,29 +1359,8 @@ mod tests {
     /// A cylinder with a truncated cone stacked off its axis, the cone tilted by `tilt` about x
     /// (0: only translated, the cylinder + cone kernel; else the general one).
     fn stack(r: f64, tilt: f64) -> ObstacleShape {
-        ObstacleShape::new(
-            &[
-                (
-                    Primitive::Cylinder {
-                        radius: r,
-                        half_height: 0.4,
-                    },
-                    Isometry3::identity(),
-                ),
-                (
-                    Primitive::TruncatedCone {
-                        r_mid: 0.2,
-                        slope: -0.2,
-                        half_height: 0.3,
-                    },
-                    Isometry3::new(Vector3::new(0.0, 0.1, 0.7), Vector3::new(tilt, 0.0, 0.0)),
-                ),
-            ],
-            0.1,
-            1.0,
-            Envelope::Enclosing,
-        )
-        .unwrap()
+        let primitives = crate::geometry::tests::cylinder_and_cone(r, tilt);
+        ObstacleShape::new(&primitives, 0.1, 1.0, Envelope::Enclosing).unwrap()
     }
 
     fn shapes() -> Vec<ObstacleShape> {
