@@ -37,6 +37,7 @@
 //! With no obstacles, k = 0, d̂_min is `None` and ∇H = 0.
 
 mod coverage;
+pub mod guard;
 pub mod safety;
 mod spd;
 
@@ -514,6 +515,7 @@ pub struct Planner<const N: usize> {
     prepared: Option<(usize, SVector<f64, N>)>,
     batches: Batches,
     band_radii: coverage::BandRadii,
+    guard: guard::Guard<N>,
 }
 
 impl<const N: usize> Default for Planner<N> {
@@ -524,6 +526,7 @@ impl<const N: usize> Default for Planner<N> {
             prepared: None,
             batches: Batches::default(),
             band_radii: coverage::BandRadii::default(),
+            guard: guard::Guard::default(),
         }
     }
 }
@@ -711,6 +714,43 @@ impl<const N: usize> Planner<N> {
         report.rate_scale = rate_scale(&qdot, settings.joint_rate_limits.as_ref());
         report.qdot = qdot * report.rate_scale;
         &self.report
+    }
+}
+
+impl<const N: usize> Planner<N> {
+    /// The predictive guard (module [`guard`]) applied to the last step: Θ̇ from the step's
+    /// Θ̇ before rate limiting, kept inside `rate_box` and the approaches' velocity dampers, the
+    /// null space first. Replaces the report's `qdot` (and `rate_scale`, now 1: the box holds the
+    /// limits joint by joint). `moving` as in [`Planner::step_moving_base`] (the same as the step's).
+    pub fn guard(
+        &mut self,
+        arm: &Arm<N>,
+        approaches: &[guard::Approach],
+        rate_box: &guard::RateBox<N>,
+        settings: &guard::GuardSettings,
+        moving: Option<&MovingBase<N>>,
+    ) -> guard::GuardReport {
+        let report = &mut self.report;
+        let solver = &self.solver;
+        let jacobian = report.jacobian;
+        let frames = &report.frames;
+        let point_term = |a: &guard::Approach, u: &Vector3<f64>| {
+            let jp = arm.segment_point_jacobian(frames, a.segment, a.s);
+            with_base_motion(jp.tr_mul(u), &a.point, u, moving)
+        };
+        let project = |v: &SVector<f64, N>| v - solver.apply(&jacobian, &(jacobian * v));
+        let (qdot, outcome) = self.guard.solve(
+            &report.qdot_unlimited,
+            &jacobian,
+            approaches,
+            point_term,
+            project,
+            rate_box,
+            settings,
+        );
+        report.qdot = qdot;
+        report.rate_scale = 1.0;
+        outcome
     }
 }
 
