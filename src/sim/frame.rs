@@ -249,8 +249,15 @@ pub struct Frame {
     pub ee_error: EeError,
     /// Obstacle poses at t.
     pub obstacles: IdMap<PoseSpec>,
-    /// Clearance ≤ 0 or d̂_min ≤ 0.
+    /// A contact, or one that no motion within the arm's limits can avoid any more (the predictive
+    /// guard); with the supervisor, also d̂_min ≤ 0 or a halt.
     pub alarm: bool,
+    /// Why the alarm is raised, for operators; null without an alarm.
+    #[serde(default)]
+    pub alarm_reason: Option<String>,
+    /// How well the task has been kept so far.
+    #[serde(default)]
+    pub tracking: TrackingRecord,
     /// σ_min of the tool Jacobian.
     pub sigma_min: f64,
     /// Damping μ of the pseudo-inverse (0 = exact).
@@ -268,6 +275,42 @@ pub struct Frame {
     /// The free-floating base at t (inertial frame); null for a fixed base.
     #[serde(default)]
     pub base: Option<BaseFrame>,
+}
+
+/// The tracking record of a run so far: how far and how long the end-effector was off its target.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct TrackingRecord {
+    /// The largest position error so far, m.
+    pub max_error: f64,
+    /// Time with the position error above [`OFF_TASK`] (1 cm) so far, s.
+    pub time_off_task: f64,
+    /// The longest completed excursion: from the error passing 1 cm to its return to within
+    /// [`ON_TASK`] (1 mm), s; null while none has completed.
+    pub time_to_recover: Option<f64>,
+    /// When the excursion under way began (the error passed 1 cm and has not yet come back to
+    /// 1 mm), s; null when on task.
+    pub off_task_since: Option<f64>,
+}
+
+/// A position error above this is off task, m.
+pub const OFF_TASK: f64 = 0.01;
+/// An excursion ends when the position error is back within this, m.
+pub const ON_TASK: f64 = 0.001;
+
+impl TrackingRecord {
+    /// Takes the position error of the tick at `t` (of length `dt`) into account.
+    pub fn observe(&mut self, t: f64, dt: f64, error: f64) {
+        self.max_error = self.max_error.max(error);
+        if error > OFF_TASK {
+            self.time_off_task += dt;
+            self.off_task_since.get_or_insert(t);
+        } else if error <= ON_TASK
+            && let Some(since) = self.off_task_since.take()
+        {
+            let took = t - since;
+            self.time_to_recover = Some(self.time_to_recover.map_or(took, |m| m.max(took)));
+        }
+    }
 }
 
 /// A free-floating base in a Frame.
@@ -388,6 +431,8 @@ impl Default for Frame {
             ee_error: EeError::default(),
             obstacles: IdMap::default(),
             alarm: false,
+            alarm_reason: None,
+            tracking: TrackingRecord::default(),
             sigma_min: 0.0,
             damping: 0.0,
             rate_scale: 1.0,
@@ -438,6 +483,8 @@ impl Frame {
             ee_error,
             obstacles,
             alarm,
+            alarm_reason,
+            tracking,
             sigma_min,
             damping,
             rate_scale,
@@ -493,10 +540,26 @@ impl Frame {
         j.raw(b"},\"obstacles\":");
         j.map(obstacles, |j, p| j.pose(p));
         j.raw(if *alarm {
-            b",\"alarm\":true,\"sigma_min\":"
+            b",\"alarm\":true,\"alarm_reason\":"
         } else {
-            b",\"alarm\":false,\"sigma_min\":"
+            b",\"alarm\":false,\"alarm_reason\":"
         });
+        j.opt_str(alarm_reason.as_deref());
+        let TrackingRecord {
+            max_error,
+            time_off_task,
+            time_to_recover,
+            off_task_since,
+        } = tracking;
+        j.raw(b",\"tracking\":{\"max_error\":");
+        j.num(*max_error);
+        j.raw(b",\"time_off_task\":");
+        j.num(*time_off_task);
+        j.raw(b",\"time_to_recover\":");
+        j.opt_num(*time_to_recover);
+        j.raw(b",\"off_task_since\":");
+        j.opt_num(*off_task_since);
+        j.raw(b"},\"sigma_min\":");
         j.num(*sigma_min);
         j.raw(b",\"damping\":");
         j.num(*damping);
@@ -577,6 +640,8 @@ impl Frame {
             ee_error,
             obstacles,
             alarm,
+            alarm_reason,
+            tracking,
             sigma_min,
             damping,
             rate_scale,
@@ -619,6 +684,8 @@ impl Frame {
         *ee_error = src.ee_error;
         copy_values(obstacles, &src.obstacles);
         *alarm = src.alarm;
+        alarm_reason.clone_from(&src.alarm_reason);
+        *tracking = src.tracking;
         *sigma_min = src.sigma_min;
         *damping = src.damping;
         *rate_scale = src.rate_scale;

@@ -12,6 +12,7 @@
 //! - [`figures`]: SVG line charts (joint rates, d̂ per obstacle with λ, clearance).
 //! - [`output`]: `nullspace simulate` — a run written to a directory.
 
+pub mod clearance;
 pub mod frame;
 pub mod motion;
 pub mod run;

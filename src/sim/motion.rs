@@ -79,6 +79,16 @@ impl Motion {
         }
     }
 
+    /// How long after `t` the twist of [`Motion::twist_at`] holds, s (∞ if for ever).
+    pub fn twist_holds_for(&self, t: f64) -> f64 {
+        let next = match self {
+            Motion::Static | Motion::Twist(_) => None,
+            Motion::Piecewise(segs) => segs.get(segment_index(segs, t) + 1).map(|s| s.0),
+            Motion::Waypoints(wps) => wps.iter().map(|w| w.0).find(|&w| w > t),
+        };
+        next.map_or(f64::INFINITY, |n| n - t)
+    }
+
     /// The pose at time `t` of a waypoint motion (`None` for the twist-driven kinds).
     pub fn waypoint_pose_at(&self, t: f64) -> Option<Pose> {
         let Motion::Waypoints(wps) = self else {

@@ -26,18 +26,23 @@
 
 use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion, Vector3, Vector6};
 
-use super::frame::{ActivePoint, BaseFrame, EeError, Frame, Label, ObstacleId, SafetyFrame};
+use super::clearance::approaches_obstacle;
+pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
+use super::frame::{
+    ActivePoint, BaseFrame, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord,
+};
 use super::motion::Motion;
 use super::scenario::{
     ArmSpec, CoverageSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObjectiveSpec,
-    ObstacleSpec, PlannerSpec, PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec,
-    ValidationError,
+    ObstacleSpec, PlannerSpec, PoseSpec, PredictionSpec, SamplingSpec, Scenario, TargetSpec,
+    TwistSpec, ValidationError,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
-use crate::geometry::{self, ObstacleShape, Solid};
+use crate::geometry::{self, ObstacleShape};
 use crate::kinematics::free_floating::{FreeFloatingJacobians, FreeFloatingModel};
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
+use crate::planner::guard::{Approach, GuardSettings, RateBox};
 use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
 use crate::planner::{Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity};
 
@@ -93,17 +98,8 @@ struct ObstacleState {
     motion: Motion,
     /// True solids with their pose in the body frame.
     solids: Vec<PlacedSolid>,
-}
-
-/// A true solid placed in its obstacle's body frame, with its bounding radius (broad phase).
-#[derive(Debug, Clone)]
-pub struct PlacedSolid {
-    /// The solid.
-    pub solid: Solid,
-    /// Its pose in the body frame.
-    pub pose_body_solid: Pose,
-    /// [`Solid::bounding_radius`].
-    pub bounding_radius: f64,
+    /// Radius of a ball about the body origin that holds every solid, m.
+    reach: f64,
 }
 
 /// The state of a free-floating base.
@@ -154,6 +150,13 @@ pub struct Simulation {
     /// Obstacle poses at t and t + Δt in the arm's base frame (= `poses`, `poses_next` when fixed).
     poses_arm: Vec<Pose>,
     poses_next_arm: Vec<Pose>,
+    /// The predictive guard's settings (`None`: the supervisor, or neither).
+    guard: Option<GuardSettings>,
+    /// The pairs the guard constrains this tick.
+    approaches: Vec<Approach>,
+    /// Obstacle twists at t in the arm's base frame.
+    twists_arm: Vec<frames::Twist>,
+    tracking: TrackingRecord,
 }
 
 fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
@@ -243,6 +246,10 @@ impl Simulation {
             floating,
             poses_arm: Vec::with_capacity(scenario.obstacles.len()),
             poses_next_arm: Vec::with_capacity(scenario.obstacles.len()),
+            guard: scenario.planner.safety.guard(),
+            approaches: Vec::new(),
+            twists_arm: Vec::with_capacity(scenario.obstacles.len()),
+            tracking: TrackingRecord::default(),
         };
         for (i, o) in scenario.obstacles.iter().enumerate() {
             sim.upsert_obstacle(o.clone()).map_err(|e| match e {
@@ -378,7 +385,7 @@ impl Simulation {
             .collect();
         let shape = ObstacleShape::new(&prims, spec.margin, spec.weight, self.envelope_of(&spec))
             .map_err(|e| ValidationError::from_geometry(&e, ""))?;
-        let solids = prims
+        let solids: Vec<PlacedSolid> = prims
             .iter()
             .map(|(prim, offset)| {
                 let (solid, z) = prim.true_solid();
@@ -395,11 +402,16 @@ impl Simulation {
             .collect();
         let motion = Motion::from_spec(&spec.motion);
         let pose = body_pose(&spec.pose, &motion, self.time());
+        let reach = solids
+            .iter()
+            .map(|p: &PlacedSolid| p.pose_body_solid.translation.vector.norm() + p.bounding_radius)
+            .fold(0.0, f64::max);
         let state = ObstacleState {
             id: ObstacleId::from(spec.id.as_str()),
             spec,
             motion,
             solids,
+            reach,
         };
         match existing {
             Some(i) => {
@@ -453,6 +465,9 @@ impl Simulation {
         self.obstacles.remove(i);
         self.shapes.remove(i);
         self.poses.remove(i);
+        if i < self.clearances.len() {
+            self.clearances.remove(i); // the warm starts of the obstacles after it keep theirs
+        }
         Ok(())
     }
 
@@ -539,12 +554,19 @@ impl Simulation {
         self.poses_next.clear();
         self.poses_arm.clear();
         self.poses_next_arm.clear();
+        // The world moves exactly; only the planner's view of t + Δt follows `prediction`.
         for (o, pose) in self.obstacles.iter().zip(&self.poses) {
-            let (next, fell_back) = o.motion.advance(pose, t, dt, prediction);
-            self.prediction_fallbacks += u64::from(fell_back);
+            let (next, _) = o.motion.advance(pose, t, dt, PredictionSpec::Exact);
+            let predicted = if prediction == PredictionSpec::Exact {
+                next
+            } else {
+                let (p, fell_back) = o.motion.advance(pose, t, dt, prediction);
+                self.prediction_fallbacks += u64::from(fell_back);
+                p
+            };
             self.poses_next.push(next);
             self.poses_arm.push(to_arm(pose));
-            self.poses_next_arm.push(to_arm(&next));
+            self.poses_next_arm.push(to_arm(&predicted));
         }
 
         // 2. Primary task from the current end-effector pose (in A; the target twist rotated into A).
@@ -598,6 +620,7 @@ impl Simulation {
         }
         let range = self.planner_spec.clearance_range;
         self.threats.clear();
+        self.twists_arm.clear();
         self.clearances.truncate(self.obstacles.len());
         for (i, (o, pose)) in self.obstacles.iter().zip(&self.poses_arm).enumerate() {
             // Last tick's winner first (the clearances are overwritten in place).
@@ -622,6 +645,7 @@ impl Simulation {
                     rotation_arm_world * twist.angular,
                 )
             };
+            self.twists_arm.push(twist);
             let closing_speed = closing_speed(
                 &self.arm,
                 fk,
@@ -641,9 +665,16 @@ impl Simulation {
                 None => self.clearances.push(c),
             }
         }
-        let assessment = self.supervisor.assess(&self.threats, &self.safety, dt);
+        let assessment = match self.guard {
+            None => self.supervisor.assess(&self.threats, &self.safety, dt),
+            Some(_) => safety::Assessment {
+                task_scale: 1.0,
+                limiting: closest_threat(&self.threats),
+            },
+        };
 
-        // 4. Plan, with the task scaled by the supervisor; then bound the accelerations.
+        // 4. Plan, with the task scaled by the supervisor; or the predictive guard on the plan.
+        let moving = floating.as_ref().map(|f| &f.2);
         self.planner.step_moving_base(
             &self.arm,
             &self.q,
@@ -652,8 +683,39 @@ impl Simulation {
             &xdot_e,
             &self.settings,
             assessment.task_scale,
-            floating.as_ref().map(|f| &f.2),
+            moving,
         );
+        let guarded = self.guard.map(|g| {
+            self.approaches.clear();
+            for (i, o) in self.obstacles.iter().enumerate() {
+                let twist = &self.twists_arm[i];
+                let speed = twist.linear.norm() + twist.angular.norm() * o.reach;
+                let reach = g.margin + g.horizon * (speed + ARM_SPEED_BOUND);
+                if self.clearances[i].distance < reach {
+                    approaches_obstacle(
+                        i,
+                        &self.anchors,
+                        &self.link_radii,
+                        &o.solids,
+                        &self.poses_arm[i],
+                        (twist, o.motion.twist_holds_for(t)),
+                        reach,
+                        &mut self.approaches,
+                    );
+                }
+            }
+            let rate_box = RateBox {
+                previous: self.qdot_prev,
+                limits: self.settings.joint_rate_limits,
+                max_acceleration: self.safety.max_joint_acceleration,
+                dt,
+            };
+            let reference = self.planner.report().qdot_unlimited;
+            let outcome = self
+                .planner
+                .guard(&self.arm, &self.approaches, &rate_box, &g, moving);
+            (outcome, reference)
+        });
         let sigma_min = self.planner.sigma_min();
         let report = self.planner.report();
         let mut qdot = safety::limit_acceleration(
@@ -724,13 +786,31 @@ impl Simulation {
         let links = self.clearances.iter().map(|c| &self.link_labels[c.segment]);
         f.clearance_link
             .refill(ids().zip(links), Label::assign, Label::clone);
-        let state = safety::classify(assessment.task_scale, report.k, min_clearance);
+        let (state, task_scale) = match &guarded {
+            None => (
+                safety::classify(assessment.task_scale, report.k, min_clearance),
+                assessment.task_scale,
+            ),
+            Some((outcome, reference)) => {
+                let scale = task_fraction(&report.jacobian, &qdot, reference);
+                let state = if min_clearance.is_some_and(|d| d <= 0.0) {
+                    SafetyState::Collision
+                } else if outcome.task_yielded {
+                    SafetyState::Decelerating
+                } else if outcome.constrained || report.k > 0.0 {
+                    SafetyState::Avoiding
+                } else {
+                    SafetyState::Ok
+                };
+                (state, scale)
+            }
+        };
         let limiting = assessment
             .limiting
             .map(|i| (i, self.threats[i], &self.clearances[i]));
         f.safety = SafetyFrame::new(
             state,
-            assessment.task_scale,
+            task_scale,
             limiting.map(|(i, threat, c)| {
                 (
                     self.obstacles[i].id.clone(),
@@ -740,8 +820,45 @@ impl Simulation {
                 )
             }),
         );
-        f.alarm = f.d_min.is_some_and(|d| d <= 0.0)
-            || matches!(state, SafetyState::Collision | SafetyState::Halted);
+        f.alarm_reason = None;
+        match &guarded {
+            None => {
+                f.alarm = f.d_min.is_some_and(|d| d <= 0.0)
+                    || matches!(state, SafetyState::Collision | SafetyState::Halted);
+            }
+            Some((outcome, _)) => {
+                let contact = self
+                    .clearances
+                    .iter()
+                    .position(|c| c.distance <= 0.0)
+                    .map(|i| (i, self.clearances[i].segment));
+                f.alarm = contact.is_some() || outcome.unavoidable.is_some();
+                if let Some((i, segment)) = contact {
+                    f.alarm_reason = Some(format!(
+                        "contact: {} touches {} ({:.3} m)",
+                        self.obstacles[i].id,
+                        self.link_labels[segment],
+                        self.clearances[i].distance
+                    ));
+                } else if let Some((k, escape)) = outcome.unavoidable {
+                    let a = &self.approaches[k];
+                    f.alarm_reason = Some(unavoidable_reason(
+                        &self.obstacles[a.obstacle].id,
+                        &self.link_labels[a.segment],
+                        a,
+                        &escape,
+                    ));
+                }
+            }
+        }
+        if let Some(reason) = &f.alarm_reason
+            && state != SafetyState::Collision
+            && f.safety.reason.is_none()
+        {
+            f.safety.reason = Some(reason.clone());
+        }
+        self.tracking.observe(t, dt, f.ee_error.position);
+        f.tracking = self.tracking;
         self.qdot_prev = qdot;
 
         // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt; the base by its twist
@@ -770,10 +887,9 @@ impl Simulation {
         }
         self.q += qdot * dt;
         std::mem::swap(&mut self.poses, &mut self.poses_next);
-        let (target_next, fell_back) =
+        let (target_next, _) =
             self.target_motion
-                .advance(&self.target_pose, t, dt, prediction);
-        self.prediction_fallbacks += u64::from(fell_back);
+                .advance(&self.target_pose, t, dt, PredictionSpec::Exact);
         self.target_pose = target_next;
         self.step += 1;
         &self.frame
@@ -818,88 +934,57 @@ pub fn moving_base(
     moving
 }
 
+/// Link points move at most this fast for the guard's reach, m/s: a pair farther than
+/// d_s + T·(obstacle speed + this) cannot close within the horizon.
+const ARM_SPEED_BOUND: f64 = 1.0;
+
+/// The closest threat (for the Frame's safety entry when the guard acts).
+fn closest_threat(threats: &[Threat]) -> Option<usize> {
+    let mut best = (f64::INFINITY, None);
+    for (i, t) in threats.iter().enumerate() {
+        if t.distance < best.0 {
+            best = (t.distance, Some(i));
+        }
+    }
+    best.1
+}
+
+/// How much of the planned task Θ̇ keeps: the component of J·Θ̇ along J·Θ̇_ref, in [0, 1].
+fn task_fraction(
+    jacobian: &crate::kinematics::Jacobian<7>,
+    qdot: &SVector<f64, 7>,
+    reference: &SVector<f64, 7>,
+) -> f64 {
+    let planned = jacobian * reference;
+    let norm2 = planned.norm_squared();
+    if norm2.is_nan() || norm2 <= 1e-24 {
+        return 1.0;
+    }
+    finite_or((jacobian * qdot).dot(&planned) / norm2, 1.0).clamp(0.0, 1.0)
+}
+
+/// The alarm's sentence for a contact that no motion within the limits avoids.
+fn unavoidable_reason(
+    id: &ObstacleId,
+    link: &Label,
+    a: &Approach,
+    escape: &crate::planner::guard::Escape,
+) -> String {
+    let contact = escape.time_to_contact.unwrap_or(0.0);
+    let escape_text = if escape.time_to_escape.is_finite() {
+        format!("the arm needs {:.2} s to escape", escape.time_to_escape)
+    } else {
+        "faster than the arm can ever move away".to_string()
+    };
+    format!(
+        "unavoidable: {id} reaches {link} in {contact:.2} s ({:.3} m away, closing at {:.3} m/s); {escape_text}",
+        a.distance,
+        -a.normal.dot(&a.obstacle_velocity)
+    )
+}
+
 fn finite_or(x: f64, fallback: f64) -> f64 {
     if x.is_finite() { x } else { fallback }
-}
-
-/// The least clearance between one obstacle and the link capsules.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ObstacleClearance {
-    /// Clearance, m (≤ 0 is contact; at or above the range, a broad-phase lower bound).
-    pub distance: f64,
-    /// The solid (index in the obstacle's) where it is reached.
-    pub solid: usize,
-    /// The link segment where it is reached.
-    pub segment: usize,
-    /// Closest points (link, solid) in the base frame, when measured exactly.
-    pub points: Option<(Point3<f64>, Point3<f64>)>,
-}
-
-/// The least clearance between the link capsules (anchors[s]–anchors[s+1], radius radii[s]) and
-/// the solids of one obstacle at `pose_base_body`, and the link segment where it is reached.
-///
-/// Pairs are tried from `hint` (last tick's winning (solid, segment): motion is continuous, so it
-/// usually wins again and sets a tight best at once), then in order; a pair is measured only if
-/// its bounding-ball bound, and then its axis bound, are below the best found. Pairs whose bound
-/// exceeds `range` report that bound instead of an exact distance. The result is the minimum over
-/// all pairs whatever the order (every skipped pair's distance is at least its bound); on exact
-/// ties the earlier pair tried keeps it.
-pub fn clearance_obstacle(
-    anchors: &[Point3<f64>],
-    radii: &[f64; 5],
-    solids: &[PlacedSolid],
-    pose_base_body: &Pose,
-    range: f64,
-    hint: (usize, usize),
-) -> ObstacleClearance {
-    let mut best = ObstacleClearance {
-        distance: f64::INFINITY,
-        solid: 0,
-        segment: 0,
-        points: None,
-    };
-    let segments = anchors.len().saturating_sub(1).min(radii.len());
-    let hinted = (hint.0 < solids.len() && hint.1 < segments).then_some(hint);
-    let mut try_pair = |j: usize, s: usize, pose_world_solid: &Pose| {
-        let placed = &solids[j];
-        let (a, b, r) = (&anchors[s], &anchors[s + 1], radii[s]);
-        let ball =
-            geometry::solid::ball_lower_bound(a, b, r, placed.bounding_radius, pose_world_solid);
-        if ball.is_nan() || ball >= best.distance {
-            return;
-        }
-        let lb =
-            geometry::solid::tighten_lower_bound(a, b, r, &placed.solid, pose_world_solid, ball);
-        if lb.is_nan() || lb >= best.distance {
-            return;
-        }
-        let (d, points) = if lb > range {
-            (lb, None)
-        } else {
-            let c =
-                geometry::solid::clearance_capsule_solid(a, b, r, &placed.solid, pose_world_solid);
-            (c.distance, Some((c.point_on_link, c.point_on_solid)))
-        };
-        if d < best.distance {
-            best = ObstacleClearance {
-                distance: d,
-                solid: j,
-                segment: s,
-                points,
-            };
-        }
-    };
-    if let Some((j, s)) = hinted {
-        try_pair(j, s, &(pose_base_body * solids[j].pose_body_solid));
-    }
-    for (j, placed) in solids.iter().enumerate() {
-        let pose_world_solid = pose_base_body * placed.pose_body_solid;
-        for s in (0..segments).filter(|&s| Some((j, s)) != hinted) {
-            try_pair(j, s, &pose_world_solid);
-        }
-    }
-    best.distance = finite_or(best.distance, f64::MAX);
-    best
 }
 
 /// −ḋ for one obstacle: the relative velocity of its closest point and the link's, along the

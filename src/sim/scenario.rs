@@ -1029,10 +1029,10 @@ impl EnvelopeSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TrackingSpec {
-    /// K on the position error, 1/s. Default 0.1.
+    /// K on the position error, 1/s. Default 0.5.
     #[serde(default = "default_gain")]
     pub position_gain: f64,
-    /// K on the rotation error (log map), 1/s. Default 0.1.
+    /// K on the rotation error (log map), 1/s. Default 0.5.
     #[serde(default = "default_gain")]
     pub rotation_gain: f64,
     /// Largest |v| of ẋₑ, m/s. Default 1.
@@ -1044,7 +1044,7 @@ pub struct TrackingSpec {
 }
 
 fn default_gain() -> f64 {
-    0.1
+    0.5
 }
 fn default_speed() -> f64 {
     1.0
@@ -1053,8 +1053,8 @@ fn default_speed() -> f64 {
 impl Default for TrackingSpec {
     fn default() -> Self {
         Self {
-            position_gain: 0.1,
-            rotation_gain: 0.1,
+            position_gain: default_gain(),
+            rotation_gain: default_gain(),
             max_linear_speed: 1.0,
             max_angular_speed: 1.0,
         }
@@ -1111,14 +1111,38 @@ pub enum CoverageSpec {
     Samples,
 }
 
-/// Task relaxation, halting and acceleration bounds (`planner::safety`).
+/// How the clearance is kept beyond the paper's null-space term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SafetyMode {
+    /// Velocity dampers on the clearance predicted `horizon` ahead, held by the null space first
+    /// and by the task only where the null space cannot (`planner::guard`); the alarm as soon as
+    /// a contact is unavoidable.
+    #[default]
+    Predictive,
+    /// The earlier default: the task slowed and halted by the closing speed (`planner::safety`).
+    Supervisor,
+}
+
+/// Beyond the paper: the predictive guard or the supervisor, and acceleration bounds
+/// (`planner::guard`, `planner::safety`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SafetySpec {
-    /// Whether the task may be slowed and halted. Default true (false = the paper's behaviour).
+    /// Whether either acts. Default true (false = the paper's behaviour).
     #[serde(default = "default_true")]
     pub enabled: bool,
-    /// Clearance at which the task halts while an obstacle still closes, m. Default 0.05.
+    /// `"predictive"` (default) or `"supervisor"`.
+    #[serde(default)]
+    pub mode: SafetyMode,
+    /// Predictive: the horizon T over which the clearance is predicted, s. Default 2.
+    #[serde(default = "default_horizon")]
+    pub horizon: f64,
+    /// Predictive: how far ahead an unavoidable contact is announced, s. Default 10.
+    #[serde(default = "default_alarm_horizon")]
+    pub alarm_horizon: f64,
+    /// The clearance kept (predictive), or at which the task halts while an obstacle still closes
+    /// (supervisor), m. Default 0.05.
     #[serde(default = "default_stop_distance")]
     pub stop_distance: f64,
     /// Slowing starts this far beyond the stop distance, m. Default 0.25.
@@ -1135,6 +1159,12 @@ pub struct SafetySpec {
     pub max_joint_acceleration: Option<f64>,
 }
 
+fn default_horizon() -> f64 {
+    crate::planner::guard::GuardSettings::DEFAULT.horizon
+}
+fn default_alarm_horizon() -> f64 {
+    crate::planner::guard::GuardSettings::DEFAULT.alarm_horizon
+}
 fn default_stop_distance() -> f64 {
     0.05
 }
@@ -1155,6 +1185,9 @@ impl Default for SafetySpec {
     fn default() -> Self {
         Self {
             enabled: true,
+            mode: SafetyMode::default(),
+            horizon: default_horizon(),
+            alarm_horizon: default_alarm_horizon(),
             stop_distance: default_stop_distance(),
             slow_margin: default_slow_margin(),
             slow_time: default_slow_time(),
@@ -1177,7 +1210,20 @@ impl SafetySpec {
         }
     }
 
+    /// The predictive guard's settings; `None` unless it acts.
+    pub fn guard(&self) -> Option<crate::planner::guard::GuardSettings> {
+        (self.enabled && self.mode == SafetyMode::Predictive).then_some(
+            crate::planner::guard::GuardSettings {
+                horizon: self.horizon,
+                margin: self.stop_distance,
+                alarm_horizon: self.alarm_horizon,
+            },
+        )
+    }
+
     fn validate(&self) -> Result<(), ValidationError> {
+        positive(self.horizon, 1e3, "horizon")?;
+        positive(self.alarm_horizon, 1e4, "alarm_horizon")?;
         range(self.stop_distance, 0.0, 100.0, "stop_distance")?;
         range(self.slow_margin, 0.0, 100.0, "slow_margin")?;
         range(self.slow_time, 0.0, 1e4, "slow_time")?;

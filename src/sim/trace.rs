@@ -12,7 +12,7 @@ use std::thread::JoinHandle;
 
 use serde::Serialize;
 
-use super::frame::{EeError, Frame, IdMap, JsonFields, Label, ObstacleId};
+use super::frame::{EeError, Frame, IdMap, JsonFields, Label, ObstacleId, TrackingRecord};
 use super::text::{Digits, Text};
 
 /// The CSV header line for these obstacle columns.
@@ -502,6 +502,11 @@ pub struct Summary {
     pub final_ee_error: EeError,
     /// Largest position tracking error, m.
     pub max_ee_error_position: f64,
+    /// The tracking record at the end: time off task (error > 1 cm), the longest time to recover
+    /// (back within 1 mm), an excursion still under way.
+    pub tracking: TrackingRecord,
+    /// Why the alarm was first raised.
+    pub first_alarm_reason: Option<String>,
     /// Ticks where the paper's Euler prediction fell back to the exact rule.
     pub prediction_fallbacks: u64,
 }
@@ -532,6 +537,8 @@ impl SummaryBuilder {
                 engaged_steps: 0,
                 final_ee_error: EeError::default(),
                 max_ee_error_position: 0.0,
+                tracking: TrackingRecord::default(),
+                first_alarm_reason: None,
                 prediction_fallbacks: 0,
             },
         }
@@ -547,8 +554,12 @@ impl SummaryBuilder {
         }
         if f.alarm {
             s.alarm_steps += 1;
-            s.first_alarm_t.get_or_insert(f.t);
+            if s.first_alarm_t.is_none() {
+                s.first_alarm_t = Some(f.t);
+                s.first_alarm_reason.clone_from(&f.alarm_reason);
+            }
         }
+        s.tracking = f.tracking;
         if f.k > 0.0 {
             s.engaged_steps += 1;
         }
