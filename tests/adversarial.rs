@@ -1,6 +1,7 @@
 //! Issue "Safety beyond the paper": adversarial scenarios (api/examples/adversarial/*.json) run with
-//! the defaults. Each must keep the exact clearance (link radius 0.1 m) above zero, or halt before
-//! contact with the alarm raised — never a silent collision. The paper's method is run beside them
+//! the defaults. Contact is never silent: every frame with an exact clearance (link radius 0.1 m)
+//! ≤ 0 carries the alarm (README, "What the defaults guarantee", 1). Whether each scenario is
+//! avoided, and how, is held in tests/track_and_avoid.rs. The paper's method is run beside them
 //! for the record (`cargo test --test adversarial -- --nocapture` prints both).
 
 use nullspace::sim::scenario::{CoverageSpec, ObjectiveSpec, SamplingSpec};
@@ -10,7 +11,8 @@ struct Outcome {
     min_clearance: f64,
     min_clearance_t: f64,
     first_contact: Option<f64>,
-    halted_with_alarm_before_contact: bool,
+    /// The first frame with clearance ≤ 0 and no alarm.
+    silent_contact: Option<f64>,
     all_finite: bool,
 }
 
@@ -38,7 +40,7 @@ fn run(s: &Scenario) -> Outcome {
         min_clearance: f64::INFINITY,
         min_clearance_t: 0.0,
         first_contact: None,
-        halted_with_alarm_before_contact: false,
+        silent_contact: None,
         all_finite: true,
     };
     while !sim.done() {
@@ -58,11 +60,8 @@ fn run(s: &Scenario) -> Outcome {
         if c <= 0.0 && o.first_contact.is_none() {
             o.first_contact = Some(f.t);
         }
-        if o.first_contact.is_none()
-            && f.alarm
-            && f.safety.state == nullspace::sim::frame::SafetyStateName::Halted
-        {
-            o.halted_with_alarm_before_contact = true;
+        if c <= 0.0 && !f.alarm && o.silent_contact.is_none() {
+            o.silent_contact = Some(f.t);
         }
     }
     o
@@ -80,7 +79,7 @@ fn paper_method(s: &mut Scenario) {
 #[test]
 fn no_silent_collision_on_any_adversarial_scenario() {
     let all = scenarios();
-    assert!(all.len() >= 6, "the six scenarios of the issue");
+    assert!(all.len() >= 12, "the twelve scenarios of the issues");
     let mut failures = Vec::new();
     println!(
         "{:<16} {:>24} {:>30}",
@@ -103,15 +102,11 @@ fn no_silent_collision_on_any_adversarial_scenario() {
                 .unwrap_or_default()
         );
         assert!(ours.all_finite, "{name}: non-finite numbers in a frame");
-        let safe = ours.first_contact.is_none() || ours.halted_with_alarm_before_contact;
-        if !safe {
-            failures.push(format!(
-                "{name}: silent contact at {:?} s",
-                ours.first_contact
-            ));
+        if let Some(t) = ours.silent_contact {
+            failures.push(format!("{name}: silent contact at {t} s"));
         }
-        if ours.first_contact.is_some() {
-            println!("  {name}: contact after a halt with the alarm raised");
+        if let Some(t) = ours.first_contact {
+            println!("  {name}: contact at {t:.2} s, with the alarm raised");
         }
     }
     assert!(failures.is_empty(), "{failures:?}");
