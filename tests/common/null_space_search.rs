@@ -87,12 +87,16 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    /// The profile as text: `0–12 s +0.10, 12–30 s 0, …`.
+    /// The profile as text: `0–12 s +0.10, 12–30 s +0.00, …` (the first 16 segments).
     pub fn profile_text(&self, end: f64) -> String {
+        const SHOWN: usize = 16;
         let mut parts = Vec::new();
-        for (i, (start, sigma)) in self.profile.iter().enumerate() {
+        for (i, (start, sigma)) in self.profile.iter().enumerate().take(SHOWN) {
             let stop = self.profile.get(i + 1).map_or(end, |p| p.0);
             parts.push(format!("{start:.0}–{stop:.0} s {sigma:+.2}"));
+        }
+        if self.profile.len() > SHOWN {
+            parts.push(format!("… ({} segments)", self.profile.len()));
         }
         parts.join(", ")
     }
