@@ -7,7 +7,7 @@
 //! ```text
 //! x_body = Rᵀ(p − c)                        (the obstacle's predicted pose)
 //! x_prim = R_offᵀ(x_body − p_off)           (skipped for primitives at the body origin)
-//! S_j    = min(Σ_axes |x_axis/h|^e, TERM_CAP) − 1  or the cone's form, clamped alike
+//! S_j    = min(Σ_axes |x_axis/h|^e, TERM_CAP) − 1  or the cone's form with its cap, clamped alike
 //! min over primitives, then over points; ties to the first point, then the first primitive
 //! ```
 //!
@@ -29,8 +29,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::{
-    CONE_APEX_SENTINEL, Implicit, ObstacleShape, ball_value, clamped, cone_sum, power,
-    squared_distance,
+    Implicit, ObstacleShape, ball_value, clamped, cone_sum, cone_value, power, squared_distance,
 };
 
 /// Points per chunk (four f64 fill one AVX2 register).
@@ -219,9 +218,10 @@ fn min_value_kernel(
                     slope,
                     radial_scale,
                     inv_c,
+                    cap,
                 } => {
                     for k in 0..LANES {
-                        let (r, sum) = cone_sum(
+                        let (r, sum, cap_sum) = cone_sum(
                             local.x[k],
                             local.y[k],
                             local.z[k],
@@ -229,12 +229,9 @@ fn min_value_kernel(
                             slope,
                             radial_scale,
                             inv_c,
+                            &cap,
                         );
-                        s[k] = if r > 0.0 {
-                            clamped(sum)
-                        } else {
-                            CONE_APEX_SENTINEL
-                        };
+                        s[k] = cone_value(r, sum, cap_sum);
                     }
                 }
             }

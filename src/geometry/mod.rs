@@ -17,7 +17,8 @@
 //! sum — a cone's ratio of 0/0 or ∞/∞ where r(z)² underflows or overflows — is the clamp too);
 //! and where a cone's r(z) ≤ 0 (past its apex) the paper's formula would describe a mirrored
 //! second cone and report "inside" where there is nothing, so S = [`CONE_APEX_SENTINEL`] (1e6,
-//! "far outside") with a zero gradient there. Below the clamp the gradient is finite too: next to
+//! "far outside") with a zero gradient there (under `Enclosing`, the apex cap's S where it is
+//! below that, see below). Below the clamp the gradient is finite too: next to
 //! a cone's apex, where 1/r(z) overflows them, its components are clamped to ±`TERM_CAP`.
 //! (Clamping the sum once, rather than each term, spares the kernels an operation per term; S
 //! differs from per-term clamps only where the sum exceeds 1e300.)
@@ -29,6 +30,31 @@
 //! scaling axis i by u_i^(−1/e_i) with Σu_i = 1 contains the solid, and the least volume is at
 //! u_i ∝ (axes in the term)/e_i. Cylinder and cone: radial ×√(9/8), axial ×9^(1/8); cuboid: every
 //! axis ×3^(1/8). Spheres, ellipsoids and general superquadrics are their own true solids.
+//!
+//! The apex cap (`Enclosing` only, [`ApexCap`]): past the apex the sentinel would be a blind spot
+//! (a point just beyond a cone's tip, centimetres from the solid, reads "far away"), and it is
+//! not even continuous with the cone's side (S → +∞ as r(z) → 0⁺ off the axis, but only
+//! (z_a/c′)⁸ − 1 on it). So every enclosing cone takes the minimum with a ball's S on its axis at
+//! the narrow end z_n (the apex z_a when it lies within |z| ≤ c, else the narrow face's centre):
+//!
+//! ```text
+//! S = min(cone, cap) where r(z) > 0,   min(1e6, cap) past the apex,
+//! cap = (x² + y² + (z − z_n)²)/ρ² − 1
+//! ρ = max(c′ − c − g, (1 + 1e-6)·g / (z_a/c′)⁴),   g = |z_a − z_n|,  c′ = 9^(1/8)·c
+//! ```
+//!
+//! Why it is continuous: the cone's S is continuous where r > 0 and the cap's everywhere, so
+//! only the apex plane r = 0 needs a look. Off the axis the cone's S → +∞ (the clamp) as r → 0⁺,
+//! so the cap wins on both sides. On the axis at the apex the cone's S is at least (z_a/c′)⁸ − 1
+//! nearby (its ratio is ≥ 0), and the cap's there is (g/ρ)² − 1, which the second bound of ρ
+//! keeps below it (for a pointed cone g = 0: the cap's −1 is the least S can be); so near the
+//! apex the minimum is the cap's on both sides. Continuous wherever the cap's S is below the
+//! sentinel, i.e. within 1000·ρ of z_n. Past the apex the cap's centre lies behind the apex
+//! (on the solid's side), so S grows along every ray from the apex into the half-space r ≤ 0.
+//! Conservative: a minimum only enlarges the envelope, and the cap's ball lies within
+//! max(c′ − c, 0.3165·c) ≤ 0.32·c of z_n, a point of the solid — no farther than the envelope's
+//! own overshoot c′ − c = 0.316·c along the axis (the largest least radius, at z_a = 4c/3, is
+//! (81/256)·c = 0.3164·c). The paper's envelope keeps its sentinel (the cap's offset +∞).
 //!
 //! An obstacle [11] is a rigid body of primitives at fixed poses in its body frame; its S is the
 //! minimum over its primitives.
@@ -54,6 +80,8 @@ pub const MAX_EXPONENT: f64 = 200.0;
 pub const MAX_SIZE: f64 = 1e4;
 /// Relative inflation of enclosing envelopes, so that the true solid's extreme points lie strictly inside despite rounding.
 pub const ENCLOSING_SLACK: f64 = 1e-9;
+/// Relative excess of an apex cap's radius over the least that keeps S continuous at the apex.
+pub const APEX_CAP_SLACK: f64 = 1e-6;
 
 /// Errors in a shape definition; `field` is the name of the offending parameter.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -205,7 +233,8 @@ pub enum Implicit {
         /// Exponent per axis.
         exponents: [ImplicitExponent; 3],
     },
-    /// (x² + y²)/(k·r(z))² + (z/c)⁸ − 1 with r(z) = r_mid + slope·z.
+    /// min((x² + y²)/(k·r(z))² + (z/c)⁸, cap) − 1 with r(z) = r_mid + slope·z where r(z) > 0;
+    /// min([`CONE_APEX_SENTINEL`], cap − 1) past the apex (see [`ApexCap`]).
     Cone {
         /// Radius at z = 0, m.
         r_mid: f64,
@@ -215,7 +244,78 @@ pub enum Implicit {
         radial_scale: f64,
         /// 1/c, 1/m (c already scaled by the envelope).
         inv_c: f64,
+        /// The ball at the apex side (never winning under the paper's envelope).
+        cap: ApexCap,
     },
+}
+
+/// A cone's apex cap: the sum of a ball's terms, |p − (0, 0, z)|²/ρ² + offset, which the cone's
+/// S takes the minimum with (so that S is continuous across the apex plane r(z) = 0 and grows
+/// past it instead of jumping to [`CONE_APEX_SENTINEL`]). `offset` is 0 under
+/// [`Envelope::Enclosing`] and +∞ under [`Envelope::Paper`], where the cap never wins and S is
+/// the paper's, sentinel included. Build it through [`Primitive::implicit`]; the radius rule is
+/// in the module's docs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ApexCap {
+    /// Centre on the cone's axis, m (primitive frame): the apex when it lies within |z| ≤ c,
+    /// else the centre of the narrow end face.
+    pub z: f64,
+    /// 1/ρ², 1/m² (1 when the cap is off).
+    pub inv_r2: f64,
+    /// Added to the ball's terms: 0, or +∞ when the cap is off.
+    pub offset: f64,
+}
+
+impl ApexCap {
+    /// The cap that never wins (the paper's envelope, and cones without an apex).
+    pub const OFF: ApexCap = ApexCap {
+        z: 0.0,
+        inv_r2: 1.0,
+        offset: f64::INFINITY,
+    };
+
+    /// The cap of the cone r(z) = r_mid + slope·z over |z| ≤ c whose envelope has 1/c′ = `inv_c`
+    /// (c′ ≥ c): centred on the narrow end z_n (the apex z_a = −r_mid/slope if |z_a| ≤ c, else
+    /// ±c), radius ρ = max(c′ − c − |z_a − z_n|, (1 + [`APEX_CAP_SLACK`])·|z_a − z_n| / (z_a/c′)⁴).
+    pub fn enclosing(r_mid: f64, slope: f64, c: f64, inv_c: f64) -> ApexCap {
+        if slope == 0.0 {
+            return ApexCap::OFF;
+        }
+        let z_apex = -r_mid / slope;
+        // Validation puts the apex below +c for slope > 0 (above −c for slope < 0).
+        let z_narrow = if slope > 0.0 {
+            z_apex.max(-c)
+        } else {
+            z_apex.min(c)
+        };
+        let gap = (z_apex - z_narrow).abs();
+        let overshoot = 1.0 / inv_c - c;
+        // The cone's S on its axis at the apex, (z_a/c′)⁸ − 1, must not be below the cap's there.
+        let least = if gap > 0.0 {
+            let a2 = (z_apex * inv_c) * (z_apex * inv_c);
+            gap / (a2 * a2)
+        } else {
+            0.0
+        };
+        let rho = (overshoot - gap).max((1.0 + APEX_CAP_SLACK) * least);
+        if !(rho > 0.0 && rho.is_finite()) {
+            return ApexCap::OFF;
+        }
+        ApexCap {
+            z: z_narrow,
+            inv_r2: 1.0 / (rho * rho),
+            offset: 0.0,
+        }
+    }
+
+    /// ρ, m (+∞ when off).
+    pub fn radius(&self) -> f64 {
+        if self.offset == 0.0 {
+            1.0 / self.inv_r2.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// An exponent in its evaluation form; opaque (build it through [`Primitive::implicit`]).
@@ -286,8 +386,8 @@ pub(crate) fn clamped(sum: f64) -> f64 {
     sum.min(TERM_CAP) - 1.0
 }
 
-/// The cone's radius r (scaled) and the sum of its terms at (x, y, z), (x² + y²)/r² + (z/c)⁸:
-/// S = [`clamped`] of it where r > 0 (the caller applies the sentinel elsewhere).
+/// The cone's radius r (scaled), the sum of its terms at (x, y, z), (x² + y²)/r² + (z/c)⁸, and
+/// its cap's, (x² + y² + (z − z_cap)²)/ρ² + offset: S = [`cone_value`] of them.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn cone_sum(
@@ -298,10 +398,29 @@ pub(crate) fn cone_sum(
     slope: f64,
     radial_scale: f64,
     inv_c: f64,
-) -> (f64, f64) {
+    cap: &ApexCap,
+) -> (f64, f64, f64) {
     let r = radial_scale * (r_mid + slope * z);
-    let ratio = (x * x + y * y) / (r * r);
-    (r, ratio + power((z * inv_c).abs(), 8.0))
+    let radial = x * x + y * y;
+    let ratio = radial / (r * r);
+    let dz = z - cap.z;
+    (
+        r,
+        ratio + power((z * inv_c).abs(), 8.0),
+        (radial + dz * dz) * cap.inv_r2 + cap.offset,
+    )
+}
+
+/// A cone's S from [`cone_sum`]: [`clamped`] of min(sum, cap) where r > 0 (the cap's sum is never
+/// NaN, so a NaN sum gives the cap's, and the clamp under the paper's +∞), else
+/// min([`CONE_APEX_SENTINEL`], [`clamped`] of the cap's).
+#[inline(always)]
+pub(crate) fn cone_value(r: f64, sum: f64, cap: f64) -> f64 {
+    if r > 0.0 {
+        clamped(sum.min(cap))
+    } else {
+        CONE_APEX_SENTINEL.min(clamped(cap))
+    }
 }
 
 fn check_size(value: f64, field: &str) -> Result<(), GeometryError> {
@@ -426,6 +545,20 @@ impl Primitive {
             inv_h: h.map(|x| 1.0 / x),
             exponents: e.map(ImplicitExponent::new),
         };
+        let cone = |r_mid: f64, slope: f64, c: f64| {
+            let inv_c = 1.0 / inflate(c * axial);
+            Implicit::Cone {
+                r_mid,
+                slope,
+                radial_scale: inflate(radial),
+                inv_c,
+                cap: if enclosing {
+                    ApexCap::enclosing(r_mid, slope, c, inv_c)
+                } else {
+                    ApexCap::OFF
+                },
+            }
+        };
         match *self {
             Primitive::Sphere { radius } => sq([radius; 3], [2.0; 3]),
             Primitive::Ellipsoid { semi_axes } => sq(semi_axes, [2.0; 3]),
@@ -444,22 +577,12 @@ impl Primitive {
                 semi_axes,
                 half_exponents,
             } => sq(semi_axes, half_exponents.map(|m| 2.0 * m)),
-            Primitive::ConePaper { d, c } => Implicit::Cone {
-                r_mid: d,
-                slope: 1.0,
-                radial_scale: inflate(radial),
-                inv_c: 1.0 / inflate(c * axial),
-            },
+            Primitive::ConePaper { d, c } => cone(d, 1.0, c),
             Primitive::TruncatedCone {
                 r_mid,
                 slope,
                 half_height,
-            } => Implicit::Cone {
-                r_mid,
-                slope,
-                radial_scale: inflate(radial),
-                inv_c: 1.0 / inflate(half_height * axial),
-            },
+            } => cone(r_mid, slope, half_height),
         }
     }
 
@@ -568,14 +691,24 @@ impl Implicit {
                 slope,
                 radial_scale,
                 inv_c,
+                cap,
             } => {
-                let (r, sum) = cone_sum(p.x, p.y, p.z, r_mid, slope, radial_scale, inv_c);
-                if r <= 0.0 {
-                    return (CONE_APEX_SENTINEL, Vector3::zeros());
+                let (r, sum, cap_sum) =
+                    cone_sum(p.x, p.y, p.z, r_mid, slope, radial_scale, inv_c, &cap);
+                let s = cone_value(r, sum, cap_sum);
+                // The cap's where it wins: past the apex below the sentinel, and where its sum is
+                // below the cone's (or the cone's is NaN).
+                if (r <= 0.0 && s < CONE_APEX_SENTINEL)
+                    || (r > 0.0 && (cap_sum < sum || sum.is_nan()))
+                {
+                    let g = 2.0 * Vector3::new(p.x, p.y, p.z - cap.z) * cap.inv_r2;
+                    return (s, clamped_gradient(cap_sum, g));
                 }
-                // (A NaN sum is clamped too.)
-                if sum.is_nan() || sum >= TERM_CAP {
-                    return (clamped(sum), Vector3::zeros());
+                if r <= 0.0 {
+                    return (s, Vector3::zeros());
+                }
+                if sum >= TERM_CAP {
+                    return (s, Vector3::zeros());
                 }
                 // Below the clamp r² > 0 (else the ratio is 0/0 or ∞), so no component is NaN;
                 // next to the apex they may be infinite, which the clamp of the gradient bounds.
@@ -588,7 +721,7 @@ impl Implicit {
                 };
                 let daxial_dz = Exponent::Int(8).derivative(p.z * inv_c) * inv_c;
                 let g = Vector3::new(2.0 * p.x / r2, 2.0 * p.y / r2, dratio_dz + daxial_dz);
-                (clamped(sum), clamped_gradient(sum, g))
+                (s, clamped_gradient(sum, g))
             }
         }
     }
@@ -618,10 +751,17 @@ impl Implicit {
                 slope,
                 radial_scale,
                 inv_c,
+                cap,
             } => {
                 let z_max = root(8.0) / inv_c;
                 let rho_max = level.sqrt() * radial_scale * (r_mid.abs() + slope.abs() * z_max);
-                z_max.hypot(rho_max)
+                let cone = z_max.hypot(rho_max);
+                if cap.offset == 0.0 {
+                    // The cap's ball |p − (0, 0, z_cap)| ≤ ρ·√(level + 1).
+                    cone.max(cap.z.abs() + (level / cap.inv_r2).sqrt())
+                } else {
+                    cone
+                }
             }
         }
     }
@@ -992,5 +1132,7 @@ pub fn prefix_field(error: GeometryError, prefix: &str) -> GeometryError {
     }
 }
 
+#[cfg(test)]
+mod apex_tests;
 #[cfg(test)]
 mod tests;

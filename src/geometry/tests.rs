@@ -91,13 +91,19 @@ proptest! {
     fn s_is_zero_on_cone_surfaces(t in -0.99..0.99f64, phi in 0.0..std::f64::consts::TAU, kind in 5usize..7, enclosing in any::<bool>()) {
         let envelope = if enclosing { Envelope::Enclosing } else { Envelope::Paper };
         let implicit = all_kinds()[kind].implicit(envelope);
-        let Implicit::Cone { r_mid, slope, radial_scale, inv_c } = implicit else { unreachable!() };
+        let Implicit::Cone { r_mid, slope, radial_scale, inv_c, cap } = implicit else { unreachable!() };
         let z = t / inv_c;
         let r = radial_scale * (r_mid + slope * z);
         prop_assume!(r > 1e-3);
         let rho = r * (1.0 - (z * inv_c).powi(8)).sqrt();
         let p = Vector3::new(rho * phi.cos(), rho * phi.sin(), z);
-        prop_assert!(implicit.value(&p).abs() < 1e-12);
+        // The apex cap's ball, where it reaches the surface, can only lower S there.
+        let s = implicit.value(&p);
+        if (p - Vector3::new(0.0, 0.0, cap.z)).norm() > cap.radius() * (1.0 + 1e-9) {
+            prop_assert!(s.abs() < 1e-12, "S = {s}");
+        } else {
+            prop_assert!(s < 1e-12, "S = {s}");
+        }
     }
 
     #[test]
@@ -167,6 +173,7 @@ fn the_cone_gradient_is_finite_next_to_the_apex() {
         slope: -0.1875,
         radial_scale: 1.0,
         inv_c: 0.5,
+        cap: ApexCap::OFF,
     };
     let mut below_the_clamp = 0;
     for gap in [1e-3, 1e-9, 1e-15, 1e-100, 1e-160, 1e-200, 1e-300, 1e-320] {

@@ -26,8 +26,8 @@ use nalgebra::{Isometry3, Vector3};
 
 use super::batch::{MinValue, PointsSoa, min_value_at_points};
 use super::{
-    CONE_APEX_SENTINEL, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, clamped, cone_sum,
-    power, pseudo_distance, squared_distance,
+    ApexCap, Exponent, Implicit, ObstacleShape, TERM_CAP, ball_value, clamped, cone_sum,
+    cone_value, power, pseudo_distance, squared_distance,
 };
 
 /// Obstacles per batch (eight f64 fill one AVX-512 register).
@@ -37,6 +37,9 @@ pub const WIDTH: usize = 8;
 const MIN_BATCH: usize = 3;
 
 type Wide = [f64; WIDTH];
+
+/// Per-lane constants of a cone slot (a superquadric uses the first three).
+const CONE_PARAMS: usize = 7;
 
 /// A primitive's part of a batch's structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,8 +71,9 @@ struct Slot {
 /// Per-lane constants of one primitive slot.
 #[derive(Debug, Clone, Default)]
 struct SlotLanes {
-    /// Superquadric: 1/h per axis; cone: r_mid, slope, radial_scale, 1/c.
-    params: [Wide; 4],
+    /// Superquadric: 1/h per axis; cone: r_mid, slope, radial_scale, 1/c and its cap's z, 1/ρ²,
+    /// offset ([`super::ApexCap`]).
+    params: [Wide; CONE_PARAMS],
     /// R_off, entry (i, j) at 3i + j (used when `Posed`).
     rotation: [Wide; 9],
     /// p_off.
@@ -369,13 +373,24 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
             for (l, &i) in obstacles.iter().enumerate() {
                 let placed = &shapes[i].primitives()[j];
                 let params = match placed.implicit {
-                    Implicit::Superquadric { inv_h, .. } => [inv_h[0], inv_h[1], inv_h[2], 0.0],
+                    Implicit::Superquadric { inv_h, .. } => {
+                        [inv_h[0], inv_h[1], inv_h[2], 0.0, 0.0, 0.0, 0.0]
+                    }
                     Implicit::Cone {
                         r_mid,
                         slope,
                         radial_scale,
                         inv_c,
-                    } => [r_mid, slope, radial_scale, inv_c],
+                        cap,
+                    } => [
+                        r_mid,
+                        slope,
+                        radial_scale,
+                        inv_c,
+                        cap.z,
+                        cap.inv_r2,
+                        cap.offset,
+                    ],
                 };
                 for (w, v) in lanes.params.iter_mut().zip(params) {
                     w[l] = v;
@@ -476,8 +491,8 @@ unsafe fn batches_avx512(
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{
-        Batch, CONE_APEX_SENTINEL, CodedPoint, Isometry3, Kind, Placement, SlotLanes, TERM_CAP,
-        Vector3, WIDTH, Wide,
+        Batch, CONE_PARAMS, CodedPoint, Isometry3, Kind, Placement, SlotLanes, TERM_CAP, Vector3,
+        WIDTH, Wide,
     };
     use std::arch::x86_64::*;
 
@@ -694,37 +709,57 @@ mod avx512 {
         clamped(_mm512_add_pd(s, term(local[2], inv_h[2], e[2])))
     }
 
-    /// The cone form up to its division: S = min(radial / r² + axial, cap) − 1 where r(z) > 0,
-    /// the sentinel elsewhere: [`super::super::cone_sum`] and [`super::super::clamped`] lane-wise.
+    /// The cone form up to its division: S = min(min(radial / r² + axial, cap), TERM_CAP) − 1
+    /// where r(z) > 0, min(sentinel, min(cap, TERM_CAP) − 1) elsewhere:
+    /// [`super::super::cone_sum`] and [`super::super::cone_value`] lane-wise.
     pub(super) struct ConeTerms {
         radial: __m512d,
         r2: __m512d,
         axial: __m512d,
+        /// The apex cap's sum (never NaN).
+        cap: __m512d,
         positive: __mmask8,
     }
 
     impl ConeTerms {
         #[target_feature(enable = "avx512f,fma")]
         #[inline]
-        pub(super) fn new(local: &[__m512d; 3], params: &[__m512d; 4]) -> Self {
-            let (mul, add) = (_mm512_mul_pd, _mm512_add_pd);
-            let [r_mid, slope, radial_scale, inv_c] = *params;
+        pub(super) fn new(local: &[__m512d; 3], params: &[__m512d; CONE_PARAMS]) -> Self {
+            let (mul, add, sub) = (_mm512_mul_pd, _mm512_add_pd, _mm512_sub_pd);
+            let [
+                r_mid,
+                slope,
+                radial_scale,
+                inv_c,
+                cap_z,
+                cap_inv_r2,
+                cap_offset,
+            ] = *params;
             let [x, y, z] = *local;
             let r = mul(radial_scale, add(r_mid, mul(slope, z)));
+            let radial = add(mul(x, x), mul(y, y));
+            let dz = sub(z, cap_z);
             Self {
-                radial: add(mul(x, x), mul(y, y)),
+                radial,
                 r2: mul(r, r),
                 axial: term(z, inv_c, 8),
+                cap: add(mul(add(radial, mul(dz, dz)), cap_inv_r2), cap_offset),
                 positive: _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r, _mm512_setzero_pd()),
             }
         }
 
-        /// S from the radial ratio `ratio` (radial / r² or less).
+        /// S from the radial ratio `ratio` (radial / r² or less). The minimum takes the cap's
+        /// sum second: the instruction returns its second operand when either is NaN, as
+        /// `f64::min` returns the number (only the cone's sum can be NaN).
         #[target_feature(enable = "avx512f,fma")]
         #[inline]
         fn value(&self, ratio: __m512d) -> __m512d {
-            let value = clamped(_mm512_add_pd(ratio, self.axial));
-            _mm512_mask_blend_pd(self.positive, _mm512_set1_pd(CONE_APEX_SENTINEL), value)
+            let value = clamped(_mm512_min_pd(_mm512_add_pd(ratio, self.axial), self.cap));
+            let past = _mm512_min_pd(
+                _mm512_set1_pd(super::super::CONE_APEX_SENTINEL),
+                clamped(self.cap),
+            );
+            _mm512_mask_blend_pd(self.positive, past, value)
         }
 
         /// S, as the scalar form computes it.
@@ -737,8 +772,9 @@ mod avx512 {
         /// A lower bound of [`exact`](Self::exact) lane by lane, without the division: the ratio
         /// from the 14-bit reciprocal, lowered by 2⁻¹² (more than the reciprocal's error and its
         /// three roundings together), is below the rounded quotient; the steps after it round
-        /// monotonically, so S from it is below S. Past the apex it is the sentinel itself;
-        /// where a term is below 1e-250 (subnormal products lose the relative bound), −∞.
+        /// monotonically, so S from it is below S (the minimum with the cap too). Past the apex it
+        /// is S itself; where a term is below 1e-250 (subnormal products lose the relative
+        /// bound), −∞.
         #[target_feature(enable = "avx512f,fma")]
         #[inline]
         pub(super) fn lower_bound(&self) -> __m512d {
@@ -868,13 +904,10 @@ mod avx512 {
                     transform(&rotation, &translation, body)
                 }
             };
-            let params = loads(&lanes.params);
             let s = match slot.kind {
-                Kind::Superquadric(e) => {
-                    superquadric(&local, &[params[0], params[1], params[2]], e)
-                }
+                Kind::Superquadric(e) => superquadric(&local, &inv_h(lanes), e),
                 Kind::Cone => {
-                    let terms = ConeTerms::new(&local, &params);
+                    let terms = ConeTerms::new(&local, &loads(&lanes.params));
                     let least = _mm512_min_pd(here, best);
                     if _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(terms.lower_bound(), least) == 0 {
                         continue;
@@ -892,7 +925,7 @@ mod avx512 {
     /// along it (translated, unrotated), in registers.
     struct Stack {
         inv_h: [__m512d; 3],
-        cone_params: [__m512d; 4],
+        cone_params: [__m512d; CONE_PARAMS],
         offset: [__m512d; 3],
     }
 
@@ -1256,9 +1289,22 @@ fn batch_min_kernel(
                     s = s.map(clamped);
                 }
                 Kind::Cone => {
-                    let [r_mid, slope, radial_scale, inv_c] = &lanes.params;
+                    let [
+                        r_mid,
+                        slope,
+                        radial_scale,
+                        inv_c,
+                        cap_z,
+                        cap_inv_r2,
+                        cap_offset,
+                    ] = &lanes.params;
                     for l in 0..WIDTH {
-                        let (r, sum) = cone_sum(
+                        let cap = ApexCap {
+                            z: cap_z[l],
+                            inv_r2: cap_inv_r2[l],
+                            offset: cap_offset[l],
+                        };
+                        let (r, sum, cap_sum) = cone_sum(
                             local[0][l],
                             local[1][l],
                             local[2][l],
@@ -1266,12 +1312,9 @@ fn batch_min_kernel(
                             slope[l],
                             radial_scale[l],
                             inv_c[l],
+                            &cap,
                         );
-                        s[l] = if r > 0.0 {
-                            clamped(sum)
-                        } else {
-                            CONE_APEX_SENTINEL
-                        };
+                        s[l] = cone_value(r, sum, cap_sum);
                     }
                 }
             }
@@ -1556,7 +1599,7 @@ mod tests {
 
     /// The cone's bound without the division is below S in every lane (−∞ allowed where a
     /// term is tiny) and within 2⁻¹¹ of it where it applies: on the axis, at tiny and huge
-    /// scales, past the apex, with either slope.
+    /// scales, past the apex, with either slope, with and without the apex cap.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_cone_bound_is_below_its_value_and_close_to_it() {
@@ -1576,7 +1619,7 @@ mod tests {
             let (mut bounded, mut unbounded) = (0, 0);
             for round in 0..20_000 {
                 let scale = [1.0, 1e-3, 1e-130, 1e-200, 1e100, 1e150][round % 6];
-                let mut lanes = [[0.0; WIDTH]; 7];
+                let mut lanes = [[0.0; WIDTH]; 10];
                 for l in 0..WIDTH {
                     let axis = l == 0 || uniform() < 0.1;
                     lanes[0][l] = if axis {
@@ -1594,6 +1637,10 @@ mod tests {
                     lanes[4][l] = 0.4 * (2.0 * uniform() - 1.0);
                     lanes[5][l] = 0.8 + 0.4 * uniform();
                     lanes[6][l] = 1.0 / (0.1 + uniform());
+                    // The apex cap: on (offset 0) or off (+∞).
+                    lanes[7][l] = 0.4 * (2.0 * uniform() - 1.0);
+                    lanes[8][l] = 1.0 / (0.01 + uniform()).powi(2);
+                    lanes[9][l] = if uniform() < 0.5 { 0.0 } else { f64::INFINITY };
                 }
                 let local = [load(&lanes[0]), load(&lanes[1]), load(&lanes[2])];
                 let params = [
@@ -1601,6 +1648,9 @@ mod tests {
                     load(&lanes[4]),
                     load(&lanes[5]),
                     load(&lanes[6]),
+                    load(&lanes[7]),
+                    load(&lanes[8]),
+                    load(&lanes[9]),
                 ];
                 let terms = ConeTerms::new(&local, &params);
                 let (exact, bound) = (store(terms.exact()), store(terms.lower_bound()));
