@@ -1,6 +1,11 @@
 //! Figures as hand-written SVG (no fonts to embed, nothing to rasterise): a line chart with axes,
 //! "nice" ticks, a legend and optional horizontal reference lines (λ, 0). The figures of a run,
 //! in the manner of the paper's Figs. 9–10 and 12–13, are drawn from a [`Recorder`].
+//!
+//! A chart may clip its y-range ([`Chart::y_clip`]): the d̂ plots keep to
+//! [−D_HAT_CLIP·λ, D_HAT_CLIP·λ] (d̂ of a far obstacle reaches 10⁶ and more, which would squeeze λ
+//! and 0 into one pixel), values beyond are drawn at the edge, and the plot says so. Reference
+//! labels closer than a line's height are moved apart.
 
 use std::fmt::Write as _;
 
@@ -41,7 +46,13 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Reference lines.
     pub references: Vec<Reference>,
+    /// Bounds of the y-range (lo, hi): the range fits the data and the references within them,
+    /// values beyond are drawn at the edge and a note under the title says so. `None`: the data's.
+    pub y_clip: Option<(f64, f64)>,
 }
+
+/// The d̂ plots' y-range: ± this many λ at most.
+pub const D_HAT_CLIP: f64 = 4.0;
 
 const PALETTE: [&str; 10] = [
     "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
@@ -53,6 +64,8 @@ const LEFT: f64 = 75.0;
 const RIGHT: f64 = 160.0;
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 55.0;
+/// Least distance between two reference labels' baselines, px (a 12 px font's line).
+const LABEL_SPACING: f64 = 13.0;
 
 /// Ticks at 1, 2 or 5 × 10ⁿ covering [lo, hi], about `n` of them.
 pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -115,6 +128,14 @@ impl Chart {
         if !x0.is_finite() {
             (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
         }
+        // Whether a point was clipped below / above (the note names the bounds crossed).
+        let mut clipped = (false, false);
+        // (An empty or NaN range clips nothing.)
+        let clip = self.y_clip.filter(|&(lo, hi)| lo <= hi);
+        if let Some((lo, hi)) = clip {
+            clipped = (y0 < lo, y1 > hi);
+            (y0, y1) = (y0.clamp(lo, hi), y1.clamp(lo, hi));
+        }
         if x1 <= x0 {
             x1 = x0 + 1.0;
         }
@@ -127,7 +148,9 @@ impl Chart {
         y1 += pad;
         let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
         let sx = |x: f64| LEFT + (x - x0) / (x1 - x0) * pw;
-        let sy = |y: f64| TOP + (y1 - y) / (y1 - y0) * ph;
+        let (clip_lo, clip_hi) = clip.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        // Clipped values at the edge of the clip range (inside the padding).
+        let sy = |y: f64| TOP + (y1 - y.clamp(clip_lo, clip_hi)) / (y1 - y0) * ph;
         let mut o = String::new();
         let _ = writeln!(
             o,
@@ -140,6 +163,21 @@ impl Chart {
             LEFT + pw / 2.0,
             escape(&self.title)
         );
+        if clipped.0 || clipped.1 {
+            let bound = |y: f64| fmt_tick(y);
+            let what = match clipped {
+                (true, true) => format!("below {} and above {}", bound(clip_lo), bound(clip_hi)),
+                (true, false) => format!("below {}", bound(clip_lo)),
+                _ => format!("above {}", bound(clip_hi)),
+            };
+            let _ = writeln!(
+                o,
+                r##"<text class="clipped" x="{}" y="{}" text-anchor="middle" font-size="11" fill="#555">y-range clipped: values {} drawn at the edge</text>"##,
+                LEFT + pw / 2.0,
+                TOP - 6.0,
+                escape(&what)
+            );
+        }
         for t in nice_ticks(x0, x1, 8) {
             let x = sx(t);
             let _ = writeln!(
@@ -186,19 +224,28 @@ impl Chart {
             TOP + ph / 2.0,
             escape(&self.y_label)
         );
-        for r in &self.references {
-            let y = sy(r.y);
+        // Labels top to bottom, each at least a line below the one above.
+        let mut labels: Vec<(f64, &str)> = self
+            .references
+            .iter()
+            .map(|r| (sy(r.y), r.label.as_str()))
+            .collect();
+        labels.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut below = f64::NEG_INFINITY;
+        for (y, label) in labels {
             let _ = writeln!(
                 o,
                 r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444" stroke-dasharray="2 3"/>"##,
                 LEFT + pw
             );
+            let at = (y + 4.0).max(below + LABEL_SPACING);
+            below = at;
             let _ = writeln!(
                 o,
                 r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
                 LEFT + pw + 4.0,
-                y + 4.0,
-                escape(&r.label)
+                at,
+                escape(label)
             );
         }
         let _ = writeln!(
@@ -346,6 +393,7 @@ pub fn run_figures(
             })
             .collect(),
         references: vec![],
+        y_clip: None,
     };
     out.push((
         "joint_rates.svg".into(),
@@ -391,6 +439,7 @@ pub fn run_figures(
                     label: "0".into(),
                 },
             ],
+            y_clip: Some((-D_HAT_CLIP * lambda, D_HAT_CLIP * lambda)),
         };
         out.push((format!("d_hat_{id}.svg"), chart.to_svg()));
     }
@@ -424,6 +473,7 @@ pub fn run_figures(
             y: 0.0,
             label: "contact".into(),
         }],
+        y_clip: None,
     };
     out.push(("clearance.svg".into(), chart.to_svg()));
     if !run.base_attitude.is_empty() {
@@ -480,6 +530,7 @@ fn base_attitude_chart(run: &Recorder, baseline: Option<&Recorder>, title: &str)
             y: 0.0,
             label: "0".into(),
         }],
+        y_clip: None,
     }
     .to_svg()
 }
@@ -525,5 +576,79 @@ mod tests {
         let svg = chart.to_svg();
         assert_eq!(svg.matches("<polyline").count(), 2);
         assert!(svg.contains("a &lt; b") && !svg.contains("NaN"));
+        assert!(!svg.contains("clipped"), "no clip asked for");
+    }
+
+    /// The y values of a polyline's points, px.
+    fn polyline_ys(svg: &str) -> Vec<f64> {
+        let start = svg.find("points=\"").expect("a polyline") + 8;
+        let end = start + svg[start..].find('"').unwrap();
+        svg[start..end]
+            .split_whitespace()
+            .map(|xy| xy.split(',').nth(1).unwrap().parse().unwrap())
+            .collect()
+    }
+
+    /// A label's baseline, px (its last occurrence: reference labels follow the ticks).
+    fn label_y(svg: &str, label: &str) -> f64 {
+        let end = svg.rfind(&format!(">{label}</text>")).expect("the label");
+        let start = svg[..end].rfind("y=\"").unwrap() + 3;
+        svg[start..start + svg[start..].find('"').unwrap()]
+            .parse()
+            .unwrap()
+    }
+
+    #[test]
+    fn d_hat_plots_clip_a_far_obstacle_and_keep_lambda_and_zero_apart() {
+        // d̂ of an obstacle far away (10⁶, as past a paper cone's apex) beside one near λ.
+        let mut run = Recorder::new(4, 100);
+        run.t = vec![0.0, 1.0, 2.0, 3.0];
+        run.qdot = vec![[0.0; 7]; 4];
+        run.ids = vec!["far".into()];
+        run.d_hat = vec![vec![3.0, 1e6, 2.0e6, 0.5]];
+        run.clearance = vec![vec![1.0; 4]];
+        let figures = run_figures(&run, None, 5.0, "test");
+        let (_, svg) = figures
+            .iter()
+            .find(|(name, _)| name == "d_hat_far.svg")
+            .unwrap();
+        assert!(
+            svg.contains("y-range clipped: values above 20 drawn at the edge"),
+            "{svg}"
+        );
+        assert!(!svg.contains("e6"), "no tick at 10⁶: {svg}");
+        // Every point inside the frame, the clipped ones on its top edge's line (20 = 4λ).
+        let ys = polyline_ys(svg);
+        assert!(ys.iter().all(|y| (TOP..=H - BOTTOM).contains(y)), "{ys:?}");
+        assert_eq!(ys[1], ys[2]);
+        assert!(ys[1] < ys[0] && ys[0] < ys[3]);
+        // λ = 5 and 0 at least a line apart (they were one pixel apart).
+        let (lambda, zero) = (label_y(svg, "λ = 5"), label_y(svg, "0"));
+        assert!(zero - lambda >= LABEL_SPACING, "λ at {lambda}, 0 at {zero}");
+    }
+
+    #[test]
+    fn reference_labels_never_overlap() {
+        let chart = Chart {
+            series: vec![Series {
+                name: "s".into(),
+                points: vec![(0.0, 0.0), (1.0, 1000.0)],
+                dashed: false,
+                color: 0,
+            }],
+            references: vec![
+                Reference {
+                    y: 1.0,
+                    label: "one".into(),
+                },
+                Reference {
+                    y: 0.0,
+                    label: "zero".into(),
+                },
+            ],
+            ..Chart::default()
+        };
+        let svg = chart.to_svg();
+        assert!(label_y(&svg, "zero") - label_y(&svg, "one") >= LABEL_SPACING);
     }
 }
