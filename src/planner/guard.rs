@@ -157,9 +157,14 @@ struct Row<const N: usize> {
 #[derive(Debug, Clone, Default)]
 pub struct Guard<const N: usize> {
     rows: Vec<Row<N>>,
-    multipliers: Vec<f64>,
-    /// (g, h) of every approach, in order.
+    /// Each stage's multipliers, kept for the next tick's warm start while its pairs are the
+    /// same (`keys`).
+    multipliers: [Vec<f64>; 2],
+    keys: [Vec<(usize, usize)>; 2],
+    /// (g, h) of every approach, in order, then the crossing rows.
     constraints: Vec<(SVector<f64, N>, f64)>,
+    pairs: Vec<(usize, usize)>,
+    last_stage: usize,
 }
 
 /// ε of stage 2's metric (module doc).
@@ -173,10 +178,18 @@ const SWEEPS: usize = 400;
 
 /// min ½|w|² s.t. mᵢᵀw + softᵢ·λᵢ ≥ bᵢ by dual coordinate ascent (Hildreth 1957): w = Σ λᵢ·mᵢ,
 /// each λᵢ ≥ 0 maximised in turn until no multiplier moves; returns w and whether it converged.
+///
+/// `lambda` starts from the values it holds when it has one per row (the last tick's, for the
+/// same rows: a warm start, since the active rows change little from tick to tick), else from 0.
 fn hildreth<const N: usize>(rows: &[Row<N>], lambda: &mut Vec<f64>) -> (SVector<f64, N>, bool) {
-    lambda.clear();
-    lambda.resize(rows.len(), 0.0);
+    if lambda.len() != rows.len() {
+        lambda.clear();
+        lambda.resize(rows.len(), 0.0);
+    }
     let mut w = SVector::<f64, N>::zeros();
+    for (row, l) in rows.iter().zip(lambda.iter()) {
+        w += row.m * *l;
+    }
     for _ in 0..SWEEPS {
         let mut moved: f64 = 0.0;
         for (row, l) in rows.iter().zip(lambda.iter_mut()) {
@@ -224,6 +237,9 @@ impl<const N: usize> Guard<N> {
             self.constraints.push((g, h));
         }
         report.unavoidable = self.unavoidable(approaches, rate_box, settings);
+        self.pairs.clear();
+        self.pairs
+            .extend(approaches.iter().map(|a| (a.obstacle, a.segment)));
         // Pairs closing on one link from opposite sides: the way out is across the plane of their
         // normals, which no row sees to first order. A row asks for it (module doc).
         for (u, speed, a) in self.crossings(approaches, settings) {
@@ -259,7 +275,7 @@ impl<const N: usize> Guard<N> {
             }));
             self.push_bounds(e, lo[j] - reference[j], reference[j] - hi[j]);
         }
-        let (delta, converged) = hildreth(&self.rows, &mut self.multipliers);
+        let (delta, converged) = self.solve_stage(0);
         let candidate = reference + delta;
         report.constrained = self.binding(approaches.len());
         if converged && violation(&candidate, &self.constraints) <= TOLERANCE {
@@ -287,7 +303,7 @@ impl<const N: usize> Guard<N> {
             }));
             self.push_bounds(e, lo[j] - reference[j], reference[j] - hi[j]);
         }
-        let (w, _) = hildreth(&self.rows, &mut self.multipliers);
+        let (w, _) = self.solve_stage(1);
         let step = l.transpose().solve_upper_triangular(&w).unwrap_or(w);
         let qdot = clamp(&(reference + step), &lo, &hi);
         report.constrained = self.binding(approaches.len());
@@ -368,9 +384,26 @@ impl<const N: usize> Guard<N> {
         }
     }
 
-    /// Whether a clearance row (the first `count`) has a positive multiplier.
+    /// Hildreth's method on `rows` for `stage` (0: null space, 1: the task gives way), warm
+    /// started when the pairs are those of the stage's last solve.
+    fn solve_stage(&mut self, stage: usize) -> (SVector<f64, N>, bool) {
+        let crossings = self.constraints.len() - self.pairs.len();
+        self.pairs.push((usize::MAX, crossings));
+        if self.keys[stage] != self.pairs {
+            self.keys[stage].clone_from(&self.pairs);
+            self.multipliers[stage].clear();
+        }
+        self.pairs.pop();
+        self.last_stage = stage;
+        hildreth(&self.rows, &mut self.multipliers[stage])
+    }
+
+    /// Whether a clearance row (the first `count`) has a positive multiplier in the last solve.
     fn binding(&self, count: usize) -> bool {
-        self.multipliers.iter().take(count).any(|l| *l > 0.0)
+        self.multipliers[self.last_stage]
+            .iter()
+            .take(count)
+            .any(|l| *l > 0.0)
     }
 
     /// The soonest unavoidable contact among the approaches (module doc, **Escape**).
