@@ -8,6 +8,7 @@ use nullspace::geometry::{Envelope, ObstacleShape, Primitive};
 use nullspace::kinematics::Arm;
 use nullspace::kinematics::free_floating::FreeFloatingModel;
 use nullspace::planner::{MovingBase, Planner, PlannerSettings};
+use nullspace::sim::scenario::SafetyMode;
 use nullspace::sim::{Frame, Scenario, Simulation, parse_scenario};
 use serde_json::Value;
 
@@ -67,7 +68,12 @@ fn fixed_base_frames_have_no_base_and_free_floating_ones_do() {
 /// not the fixed-base J_m·Θ̇·Δt, in the inertial frame.
 #[test]
 fn ee_moves_by_j_g_times_qdot_over_one_tick() {
-    let s = free_floating();
+    // The check is first order in Θ̇·Δt; its 2e-3 holds at the rates of a 0.1/s tracking gain (at
+    // the default 0.5/s the residual grows with |Θ̇|·Δt, to 0.8 % in the first seconds).
+    let s = parse_scenario(&edited(|v| {
+        v["planner"]["tracking"] = serde_json::json!({"position_gain": 0.1, "rotation_gain": 0.1});
+    }))
+    .unwrap();
     let model = FreeFloatingModel::paper_default();
     let arm = Arm::paper();
     let mut sim = Simulation::new(&s).unwrap();
@@ -166,11 +172,13 @@ fn max_joint_difference(a: &[Frame], b: &[Frame]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// As the base's mass and inertia grow, the free-floating run approaches the fixed-base one.
+/// As the base's mass and inertia grow, the free-floating run approaches the fixed-base one (both
+/// with the supervisor: a free-floating base does not take the predictive guard yet).
 #[test]
 fn a_heavy_base_approaches_the_fixed_base_run() {
     let mut fixed = parse_scenario(&example("paper-5-2")).unwrap();
     fixed.duration = 120.0;
+    fixed.planner.safety.mode = SafetyMode::Supervisor;
     let fixed = run(&fixed);
     let mut diffs = Vec::new();
     for factor in [1.0, 1e4, 1e8] {

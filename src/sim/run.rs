@@ -246,11 +246,12 @@ impl Simulation {
             floating,
             poses_arm: Vec::with_capacity(scenario.obstacles.len()),
             poses_next_arm: Vec::with_capacity(scenario.obstacles.len()),
-            guard: scenario.planner.safety.guard(),
+            guard: None,
             approaches: Vec::new(),
             twists_arm: Vec::with_capacity(scenario.obstacles.len()),
             tracking: TrackingRecord::default(),
         };
+        sim.guard = sim.guard_settings();
         for (i, o) in scenario.obstacles.iter().enumerate() {
             sim.upsert_obstacle(o.clone()).map_err(|e| match e {
                 SimError::Invalid(v) => v.under(&format!("obstacles[{i}]")),
@@ -260,6 +261,16 @@ impl Simulation {
             })?;
         }
         Ok(sim)
+    }
+
+    /// The predictive guard's settings when it acts: with avoidance on (it is avoidance: off is
+    /// the paper's "traditional" planning) and a fixed base (a free-floating base keeps the
+    /// supervisor for now).
+    fn guard_settings(&self) -> Option<GuardSettings> {
+        let spec = &self.planner_spec;
+        (spec.avoidance && self.floating.is_none())
+            .then(|| spec.safety.guard())
+            .flatten()
     }
 
     /// The scenario's name.
@@ -510,6 +521,7 @@ impl Simulation {
         let envelope_changed = spec.envelope != self.planner_spec.envelope;
         self.planner_spec = spec;
         self.settings = planner_settings(&spec, &self.arm_spec);
+        self.guard = self.guard_settings();
         if envelope_changed {
             for (o, shape) in self.obstacles.iter().zip(self.shapes.iter_mut()) {
                 *shape =
