@@ -722,6 +722,7 @@ impl<const N: usize> Planner<N> {
     /// Θ̇ before rate limiting, kept inside `rate_box` and the approaches' velocity dampers, the
     /// null space first. Replaces the report's `qdot` (and `rate_scale`, now 1: the box holds the
     /// limits joint by joint). `moving` as in [`Planner::step_moving_base`] (the same as the step's).
+    /// `bias` is added to that Θ̇ first: a null-space rate chosen ahead of time (zero for none).
     pub fn guard(
         &mut self,
         arm: &Arm<N>,
@@ -729,8 +730,10 @@ impl<const N: usize> Planner<N> {
         rate_box: &guard::RateBox<N>,
         settings: &guard::GuardSettings,
         moving: Option<&MovingBase<N>>,
+        bias: &SVector<f64, N>,
     ) -> guard::GuardReport {
         let report = &mut self.report;
+        let reference = report.qdot_unlimited + bias;
         let solver = &self.solver;
         let jacobian = report.jacobian;
         let frames = &report.frames;
@@ -740,13 +743,7 @@ impl<const N: usize> Planner<N> {
         };
         let project = |v: &SVector<f64, N>| v - solver.apply(&jacobian, &(jacobian * v));
         let (qdot, outcome) = self.guard.solve(
-            &report.qdot_unlimited,
-            &jacobian,
-            approaches,
-            point_term,
-            project,
-            rate_box,
-            settings,
+            &reference, &jacobian, approaches, point_term, project, rate_box, settings,
         );
         report.qdot = qdot;
         report.rate_scale = 1.0;

@@ -14,6 +14,7 @@
 
 pub mod clearance;
 pub mod frame;
+pub mod lookahead;
 pub mod motion;
 pub mod run;
 pub mod scenario;

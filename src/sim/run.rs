@@ -31,6 +31,7 @@ pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
 use super::frame::{
     ActivePoint, BaseFrame, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord,
 };
+use super::lookahead::{Ahead, Lookahead};
 use super::motion::Motion;
 use super::scenario::{
     ArmSpec, CoverageSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObjectiveSpec,
@@ -157,6 +158,8 @@ pub struct Simulation {
     /// Obstacle twists at t in the arm's base frame.
     twists_arm: Vec<frames::Twist>,
     tracking: TrackingRecord,
+    /// The self-motion chosen ahead of time (with the guard).
+    lookahead: Lookahead,
 }
 
 fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
@@ -250,6 +253,7 @@ impl Simulation {
             approaches: Vec::new(),
             twists_arm: Vec::with_capacity(scenario.obstacles.len()),
             tracking: TrackingRecord::default(),
+            lookahead: Lookahead::default(),
         };
         sim.guard = sim.guard_settings();
         for (i, o) in scenario.obstacles.iter().enumerate() {
@@ -722,10 +726,32 @@ impl Simulation {
                 max_acceleration: self.safety.max_joint_acceleration,
                 dt,
             };
+            let bias = self.lookahead.bias(
+                t,
+                &self.arm,
+                &self.q,
+                &self.link_radii,
+                self.settings.joint_rate_limits.as_ref(),
+                || {
+                    self.obstacles
+                        .iter()
+                        .enumerate()
+                        .map(|(i, o)| Ahead {
+                            solids: &o.solids,
+                            pose: self.poses_arm[i],
+                            twist: self.twists_arm[i],
+                            holds_for: o.motion.twist_holds_for(t),
+                            clearance: self.clearances[i].distance,
+                            reach: o.reach,
+                        })
+                        .collect()
+                },
+                &self.planner_spec.safety.lookahead(),
+            );
             let reference = self.planner.report().qdot_unlimited;
-            let outcome = self
-                .planner
-                .guard(&self.arm, &self.approaches, &rate_box, &g, moving);
+            let outcome =
+                self.planner
+                    .guard(&self.arm, &self.approaches, &rate_box, &g, moving, &bias);
             (outcome, reference)
         });
         let sigma_min = self.planner.sigma_min();
@@ -807,7 +833,7 @@ impl Simulation {
                 let scale = task_fraction(&report.jacobian, &qdot, reference);
                 let state = if min_clearance.is_some_and(|d| d <= 0.0) {
                     SafetyState::Collision
-                } else if outcome.task_yielded {
+                } else if outcome.task_yielded && scale < TASK_KEPT {
                     SafetyState::Decelerating
                 } else if outcome.constrained || report.k > 0.0 {
                     SafetyState::Avoiding
@@ -945,6 +971,10 @@ pub fn moving_base(
     }
     moving
 }
+
+/// The task counts as kept (the state not `decelerating`) while this fraction of it is: what a
+/// Frame's reason prints as 100 %.
+const TASK_KEPT: f64 = 0.9995;
 
 /// Link points move at most this fast for the guard's reach, m/s: a pair farther than
 /// d_s + T·(obstacle speed + this) cannot close within the horizon.

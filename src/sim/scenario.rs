@@ -1141,6 +1141,11 @@ pub struct SafetySpec {
     /// Predictive: how far ahead an unavoidable contact is announced, s. Default 10.
     #[serde(default = "default_alarm_horizon")]
     pub alarm_horizon: f64,
+    /// Predictive: how far ahead the self-motion is rolled out to take the null space's better
+    /// side early (`sim::lookahead`), s; 0 = off. Default 40: the null space at the default rate
+    /// limits needs tens of seconds to carry a link out of a trap.
+    #[serde(default = "default_lookahead")]
+    pub lookahead: f64,
     /// The clearance kept (predictive), or at which the task halts while an obstacle still closes
     /// (supervisor), m. Default 0.05.
     #[serde(default = "default_stop_distance")]
@@ -1165,6 +1170,9 @@ fn default_horizon() -> f64 {
 fn default_alarm_horizon() -> f64 {
     crate::planner::guard::GuardSettings::DEFAULT.alarm_horizon
 }
+fn default_lookahead() -> f64 {
+    40.0
+}
 fn default_stop_distance() -> f64 {
     0.05
 }
@@ -1188,6 +1196,7 @@ impl Default for SafetySpec {
             mode: SafetyMode::default(),
             horizon: default_horizon(),
             alarm_horizon: default_alarm_horizon(),
+            lookahead: default_lookahead(),
             stop_distance: default_stop_distance(),
             slow_margin: default_slow_margin(),
             slow_time: default_slow_time(),
@@ -1221,8 +1230,20 @@ impl SafetySpec {
         )
     }
 
+    /// The self-motion lookahead's settings (its horizon 0 when off).
+    pub fn lookahead(&self) -> crate::sim::lookahead::LookaheadSettings {
+        crate::sim::lookahead::LookaheadSettings {
+            horizon: self.lookahead,
+            step: 1.0,
+            period: 1.0,
+            trigger: 2.0 * self.stop_distance,
+            gain: 0.02,
+        }
+    }
+
     fn validate(&self) -> Result<(), ValidationError> {
         positive(self.horizon, 1e3, "horizon")?;
+        range(self.lookahead, 0.0, 1e3, "lookahead")?;
         positive(self.alarm_horizon, 1e4, "alarm_horizon")?;
         range(self.stop_distance, 0.0, 100.0, "stop_distance")?;
         range(self.slow_margin, 0.0, 100.0, "slow_margin")?;
