@@ -497,10 +497,9 @@ fn check_smooth(path: &str) {
 }
 
 macro_rules! smoothness_tests {
-    ($($(#[$attr:meta])* $test:ident => $path:literal),* $(,)?) => {
+    ($($test:ident => $path:literal),* $(,)?) => {
         $(
             #[test]
-            $(#[$attr])*
             fn $test() {
                 check_smooth(&format!("{}/{}", examples_dir(), $path));
             }
@@ -535,8 +534,6 @@ smoothness_tests! {
     smooth_cone_apex => "adversarial/cone-apex.json",
     smooth_cuboid_corner => "adversarial/cuboid-corner.json",
     smooth_fast_elbow => "adversarial/fast-elbow.json",
-    #[ignore = "known gap, issue #17 open: in the unavoidable contact (8.0–9.3 s) the rows \
-                flip with the penetration normal, 8 reversals of one joint"]
     smooth_fast_wrist => "adversarial/fast-wrist.json",
     smooth_near_singular => "adversarial/near-singular.json",
     smooth_parked_forearm => "adversarial/parked-forearm.json",

@@ -17,7 +17,9 @@
 //! earlier (Faverjon & Tournassoud 1987; Kanehiro et al. 2008). Every joint rate stays in the box
 //! of the rate limits and of what the acceleration bound allows from the last rate:
 //! lo = max(−v, Θ̇ₖ₋₁ − a·Δt), hi = min(v, Θ̇ₖ₋₁ + a·Δt). Θ̇_ref is the planner's step (the task
-//! J⁺ẋₑ plus the null-space drive). Then, lexicographically:
+//! J⁺ẋₑ plus the null-space drive), brought into the box first as the plain step does (scaled
+//! into the rate limits, its change scaled to the acceleration bound), so that the stages move
+//! it only for the rows. Then, lexicographically:
 //!
 //! ```text
 //! 1. null space:  Θ̇ = Θ̇_ref + δ,  δ ∈ ker J,   min |δ|²                 s.t. every row    (task exact)
@@ -119,6 +121,18 @@ impl<const N: usize> RateBox<N> {
             hi[j] = v.min(p + step);
         }
         (lo, hi)
+    }
+
+    /// `reference` brought into the box the way the plain step does it, keeping directions: scaled
+    /// into the rate limits, then its change from the last rate (clamped into the limits) scaled
+    /// to the acceleration bound. In the box by convexity.
+    pub fn uniform(&self, reference: &SVector<f64, N>) -> SVector<f64, N> {
+        let limited = reference * super::rate_scale(reference, self.limits.as_ref());
+        let previous = SVector::<f64, N>::from_fn(|j, _| {
+            let v = self.limits.map_or(f64::INFINITY, |l| l[j]);
+            self.previous[j].clamp(-v, v)
+        });
+        super::safety::limit_acceleration(&limited, &previous, self.max_acceleration, self.dt)
     }
 }
 
@@ -229,6 +243,10 @@ impl<const N: usize> Guard<N> {
     ) -> (SVector<f64, N>, GuardReport) {
         let mut report = GuardReport::default();
         let (lo, hi) = rate_box.bounds();
+        // Into the box first, as the plain step does: the stages then move Θ̇ only for the rows
+        // (projecting an out-of-box plan in the task metric turns joints against it tick after
+        // tick while the task catches up: a sawtooth).
+        let reference = &rate_box.uniform(reference);
         let horizon = settings.horizon.max(1e-6);
         self.constraints.clear();
         for a in approaches {

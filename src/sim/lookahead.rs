@@ -23,7 +23,7 @@ use nalgebra::{Point3, SMatrix, SVector};
 
 use super::clearance::{PlacedSolid, clearance_obstacle};
 use crate::frames::{self, Pose, Twist};
-use crate::kinematics::Arm;
+use crate::kinematics::{Arm, Frames};
 
 /// Settings of the lookahead. Times in seconds, distances in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,7 +69,8 @@ pub struct Lookahead {
     anchors: Vec<Point3<f64>>,
 }
 
-/// Upper bound on how fast a link point can move in the rollout, m/s (σ_max ≤ 0.8·v, links ≤ 3 m).
+/// How far beyond the trigger an obstacle is still taken into a rollout, m: the links' sweep
+/// along the self-motion is not bounded here (the guard holds every pair in any case).
 const ARM_SWEEP: f64 = 1.0;
 
 impl Lookahead {
@@ -78,31 +79,32 @@ impl Lookahead {
         self.side
     }
 
-    /// The null-space rate to add to this tick's plan at Θ = `q` (zero when staying is safe).
+    /// The null-space rate to add to this tick's plan at Θ = `q` with J = `jacobian` (zero when
+    /// staying is safe). `obstacles` is asked for only when the choice is due.
     #[allow(clippy::too_many_arguments)]
     pub fn bias<'a>(
         &mut self,
         t: f64,
         arm: &Arm<7>,
-        q: &SVector<f64, 7>,
+        (q, jacobian): (&SVector<f64, 7>, &SMatrix<f64, 6, 7>),
         radii: &[f64; 5],
         rate_limits: Option<&SVector<f64, 7>>,
         obstacles: impl FnOnce() -> Vec<Ahead<'a>>,
         settings: &LookaheadSettings,
     ) -> SVector<f64, 7> {
-        if settings.horizon <= 0.0 {
+        let due = t >= self.next_choice;
+        if settings.horizon <= 0.0 || !due && self.side == 0.0 {
             return SVector::zeros();
         }
-        let Some(n) = null_direction(arm, q, &self.direction) else {
+        let Some(n) = null_direction(*jacobian, &self.direction) else {
             return SVector::zeros();
         };
         self.direction = n;
-        let speed = self_motion_speed(&n, rate_limits);
-        if t >= self.next_choice {
+        if due {
             self.next_choice = t + settings.period;
             self.side = self.choose(arm, q, radii, rate_limits, &obstacles(), settings);
         }
-        n * (self.side * speed)
+        n * (self.side * self_motion_speed(&n, rate_limits))
     }
 
     fn choose(
@@ -114,17 +116,16 @@ impl Lookahead {
         obstacles: &[Ahead<'_>],
         settings: &LookaheadSettings,
     ) -> f64 {
+        // Staying, the arm is still: an obstacle farther than its own travel over the horizon
+        // cannot come within the trigger. Moving, the arm sweeps too: `ARM_SWEEP` more.
         let near: Vec<&Ahead<'_>> = obstacles
             .iter()
-            .filter(|o| {
-                let speed = o.twist.linear.norm() + o.twist.angular.norm() * o.reach;
-                o.clearance < settings.trigger + settings.horizon * (speed + ARM_SWEEP)
-            })
+            .filter(|o| o.clearance - settings.horizon * o.speed() < settings.trigger + ARM_SWEEP)
             .collect();
         if near.is_empty() {
             return 0.0;
         }
-        let stay = self.rollout(arm, q, radii, rate_limits, &near, 0.0, settings);
+        let stay = self.rollout_still(arm, q, radii, &near, settings);
         if stay >= settings.trigger {
             return 0.0;
         }
@@ -144,6 +145,35 @@ impl Lookahead {
         best.1
     }
 
+    /// The least clearance over the horizon with the arm held at `q`. An obstacle whose clearance
+    /// now, less its travel since, is not below the least so far is skipped (exact: the clearance
+    /// changes no faster than the obstacle's points move).
+    fn rollout_still(
+        &mut self,
+        arm: &Arm<7>,
+        q: &SVector<f64, 7>,
+        radii: &[f64; 5],
+        obstacles: &[&Ahead<'_>],
+        settings: &LookaheadSettings,
+    ) -> f64 {
+        self.place(arm, q);
+        let mut least = f64::INFINITY;
+        for k in 0..=steps(settings) {
+            let tau = k as f64 * settings.step;
+            for o in obstacles {
+                let moving = tau.min(o.holds_for);
+                if o.clearance - moving * o.speed() >= least.min(settings.trigger) {
+                    continue;
+                }
+                least = least.min(self.clearance(radii, o, moving, least));
+            }
+            if least <= 0.0 {
+                break;
+            }
+        }
+        least
+    }
+
     /// The least clearance along the self-motion at σ = side·σ_max from `q`.
     #[allow(clippy::too_many_arguments)]
     fn rollout(
@@ -159,38 +189,50 @@ impl Lookahead {
         let mut q = *q;
         let mut n = self.direction;
         let mut least = f64::INFINITY;
-        let steps = (settings.horizon / settings.step).ceil() as usize;
-        for k in 0..=steps {
+        for k in 0..=steps(settings) {
             let tau = k as f64 * settings.step;
-            let frames = arm.frames(&q);
-            self.anchors.clear();
-            self.anchors.extend(
-                (0..arm.anchors().len()).map(|a| Point3::from(arm.anchor_position(&frames, a))),
-            );
+            let frames = self.place(arm, &q);
             for o in obstacles {
-                let moving = tau.min(o.holds_for);
-                let pose = frames::predict_pose_exact(&o.pose, &o.twist, moving);
-                let c = clearance_obstacle(&self.anchors, radii, o.solids, &pose, least, (0, 0));
-                least = least.min(c.distance);
+                least = least.min(self.clearance(radii, o, tau.min(o.holds_for), least));
             }
-            if least <= 0.0 || side == 0.0 && k > 0 && obstacles.iter().all(|o| is_still(o, tau)) {
+            let Some(next) = null_direction(arm.jacobian(&frames), &n) else {
+                break;
+            };
+            if least <= 0.0 {
                 break;
             }
-            if side != 0.0 {
-                let Some(next) = null_direction(arm, &q, &n) else {
-                    break;
-                };
-                n = next;
-                q += n * (side * self_motion_speed(&n, rate_limits) * settings.step);
-            }
+            n = next;
+            q += n * (side * self_motion_speed(&n, rate_limits) * settings.step);
         }
         least
     }
+
+    /// The link anchors at `q` into the scratch; the frames.
+    fn place(&mut self, arm: &Arm<7>, q: &SVector<f64, 7>) -> Frames<7> {
+        let frames = arm.frames(q);
+        self.anchors.clear();
+        self.anchors.extend(
+            (0..arm.anchors().len()).map(|a| Point3::from(arm.anchor_position(&frames, a))),
+        );
+        frames
+    }
+
+    /// The clearance of `o`, `moving` seconds on, to the placed links (exact below `range`).
+    fn clearance(&self, radii: &[f64; 5], o: &Ahead<'_>, moving: f64, range: f64) -> f64 {
+        let pose = frames::predict_pose_exact(&o.pose, &o.twist, moving);
+        clearance_obstacle(&self.anchors, radii, o.solids, &pose, range, (0, 0)).distance
+    }
 }
 
-/// An obstacle that stands from `tau` on.
-fn is_still(o: &Ahead<'_>, tau: f64) -> bool {
-    tau >= o.holds_for || o.twist.linear.norm() + o.twist.angular.norm() == 0.0
+impl Ahead<'_> {
+    /// A bound on how fast any of its points moves, m/s.
+    fn speed(&self) -> f64 {
+        self.twist.linear.norm() + self.twist.angular.norm() * self.reach
+    }
+}
+
+fn steps(settings: &LookaheadSettings) -> usize {
+    (settings.horizon / settings.step).ceil() as usize
 }
 
 /// σ_max: 0.8 of the largest self-motion speed within the rate limits (1 rad/s without limits).
@@ -204,14 +246,9 @@ fn self_motion_speed(n: &SVector<f64, 7>, rate_limits: Option<&SVector<f64, 7>>)
     0.8 * limit
 }
 
-/// n̂ ∈ ker J(q), unit, on the side of `previous` (or of the joint axis most in the null space
-/// when there is none yet); `None` at a singularity (JJᵀ not positive definite).
-fn null_direction(
-    arm: &Arm<7>,
-    q: &SVector<f64, 7>,
-    previous: &SVector<f64, 7>,
-) -> Option<SVector<f64, 7>> {
-    let j: SMatrix<f64, 6, 7> = arm.jacobian(&arm.frames(q));
+/// n̂ ∈ ker J, unit, on the side of `previous` (or of the joint axis most in the null space when
+/// there is none yet); `None` at a singularity (JJᵀ not positive definite).
+fn null_direction(j: SMatrix<f64, 6, 7>, previous: &SVector<f64, 7>) -> Option<SVector<f64, 7>> {
     let chol = (j * j.transpose()).cholesky()?;
     let project = |v: &SVector<f64, 7>| v - j.transpose() * chol.solve(&(j * v));
     let n = if previous.norm_squared() > 0.0 {
@@ -227,4 +264,44 @@ fn null_direction(
     };
     let norm = n.norm();
     (norm > 1e-9).then(|| n / norm)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// n̂ is a unit vector of ker J, and carried along a path it keeps its side.
+    #[test]
+    fn the_null_direction_is_unit_in_the_kernel_and_continuous() {
+        let arm = Arm::paper();
+        let mut q = SVector::<f64, 7>::from([0.0, 1.15, 0.0, -1.47, 0.0, -0.87, 1.57]);
+        let mut previous = SVector::zeros();
+        for k in 0..200 {
+            let j = arm.jacobian(&arm.frames(&q));
+            let n = null_direction(j, &previous).expect("regular here");
+            assert!((n.norm() - 1.0).abs() < 1e-12, "tick {k}");
+            assert!(
+                (j * n).norm() < 1e-12,
+                "tick {k}: |J n̂| = {}",
+                (j * n).norm()
+            );
+            if k > 0 {
+                assert!(n.dot(&previous) > 0.99, "tick {k}: the side flipped");
+            }
+            previous = n;
+            q += n * 0.01;
+        }
+    }
+
+    /// σ_max keeps every joint within 80 % of its limit.
+    #[test]
+    fn the_self_motion_speed_respects_every_rate_limit() {
+        let n = SVector::<f64, 7>::from([0.5, -0.5, 0.1, 0.0, 0.7, -0.1, 0.0]).normalize();
+        let limits = SVector::<f64, 7>::from([0.1, 0.2, 0.1, 0.1, 0.05, 0.1, 0.1]);
+        let rates = n * self_motion_speed(&n, Some(&limits));
+        let worst = (0..7)
+            .map(|j| rates[j].abs() / limits[j])
+            .fold(0.0, f64::max);
+        assert!((worst - 0.8).abs() < 1e-12, "{worst}");
+    }
 }

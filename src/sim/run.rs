@@ -729,7 +729,7 @@ impl Simulation {
             let bias = self.lookahead.bias(
                 t,
                 &self.arm,
-                &self.q,
+                (&self.q, &self.planner.report().jacobian),
                 &self.link_radii,
                 self.settings.joint_rate_limits.as_ref(),
                 || {
