@@ -52,7 +52,12 @@ fn bench_tick(c: &mut Criterion) {
     });
     let mut group = c.benchmark_group("tick");
     for n in [2usize, 10, 100] {
-        for (label, planner) in [("defaults", json!({})), ("paper", paper.clone())] {
+        for (label, planner) in [
+            ("defaults", json!({})),
+            ("no_lookahead", json!({"safety": {"lookahead": 0}})),
+            ("supervisor", json!({"safety": {"mode": "supervisor"}})),
+            ("paper", paper.clone()),
+        ] {
             let s = with_obstacles(n, &planner);
             let mut sim = Simulation::new(&s).expect("valid");
             group.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {

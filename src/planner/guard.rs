@@ -128,11 +128,15 @@ impl<const N: usize> RateBox<N> {
     /// to the acceleration bound. In the box by convexity.
     pub fn uniform(&self, reference: &SVector<f64, N>) -> SVector<f64, N> {
         let limited = reference * super::rate_scale(reference, self.limits.as_ref());
-        let previous = SVector::<f64, N>::from_fn(|j, _| {
+        super::safety::limit_acceleration(&limited, &self.start(), self.max_acceleration, self.dt)
+    }
+
+    /// The last rate clamped into the rate limits: where every motion of this tick starts.
+    pub fn start(&self) -> SVector<f64, N> {
+        SVector::<f64, N>::from_fn(|j, _| {
             let v = self.limits.map_or(f64::INFINITY, |l| l[j]);
             self.previous[j].clamp(-v, v)
-        });
-        super::safety::limit_acceleration(&limited, &previous, self.max_acceleration, self.dt)
+        })
     }
 }
 
@@ -432,9 +436,16 @@ impl<const N: usize> Guard<N> {
         settings: &GuardSettings,
     ) -> Option<(usize, Escape)> {
         let mut soonest: Option<(usize, Escape)> = None;
+        let start = rate_box.start();
         for (i, (a, (g, _))) in approaches.iter().zip(&self.constraints).enumerate() {
             let window = settings.alarm_horizon.min(a.velocity_holds_for);
             let path = (&a.normal, &a.obstacle_velocity);
+            // The gap is at least d − (c − e(0))·t (e never decreases): a pair that cannot
+            // close within the window is not searched.
+            let closing = -a.normal.dot(&a.obstacle_velocity) - g.dot(&start);
+            if a.distance > 0.0 && (closing <= 0.0 || a.distance > closing * window) {
+                continue;
+            }
             let escape = escape(g, path, a.distance, rate_box, window);
             if let Some(t) = escape.time_to_contact
                 && soonest.is_none_or(|(_, e)| e.time_to_contact.is_some_and(|s| t < s))
@@ -482,7 +493,7 @@ pub fn escape<const N: usize>(
     let gap = |t: f64| distance - closing * t + profile.travel(t);
     let window = if window.is_finite() { window } else { 1e4 };
     let (mut lo, mut hi) = (0.0, window.max(0.0));
-    for _ in 0..200 {
+    for _ in 0..100 {
         let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
         if gap(a) <= gap(b) { hi = b } else { lo = a }
     }
@@ -500,7 +511,7 @@ pub fn escape<const N: usize>(
     }
     // The gap falls on [0, least_at]: bisect for where it reaches zero.
     let (mut lo, mut hi) = (0.0, least_at);
-    for _ in 0..100 {
+    for _ in 0..64 {
         let mid = 0.5 * (lo + hi);
         if gap(mid) > 0.0 { lo = mid } else { hi = mid }
     }
@@ -524,13 +535,12 @@ struct EscapeProfile<const N: usize> {
 impl<const N: usize> EscapeProfile<N> {
     fn new(g: &SVector<f64, N>, rate_box: &RateBox<N>) -> Self {
         let a = rate_box.max_acceleration.unwrap_or(f64::INFINITY);
-        let mut p = SVector::<f64, N>::zeros();
+        let p = rate_box.start();
         let mut best = SVector::<f64, N>::zeros();
         let mut ramp = SVector::<f64, N>::zeros();
         let mut until = SVector::<f64, N>::zeros();
         for j in 0..N {
             let v = rate_box.limits.map_or(f64::INFINITY, |l| l[j]);
-            p[j] = rate_box.previous[j].clamp(-v, v);
             let sign = if g[j] > 0.0 {
                 1.0
             } else if g[j] < 0.0 {
