@@ -105,7 +105,9 @@ try {
   }, 'the new session to be joined');
   log('session', sid);
   check((await rest('GET', `/sessions/${sid}`)).status === 200, 'the session exists on the server');
-  await page.waitForFunction(() => window.__nullspace.frames > 5, null, { timeout: 10000 });
+  // Frames are counted as they arrive and drawn on the next animation frame (which a loaded
+  // machine delays): wait for one drawn.
+  await page.waitForFunction(() => window.__nullspace.frames > 5 && window.__nullspace.linkPoints !== null, null, { timeout: 10000 });
   const a = await ns('({t: __nullspace.t, n: __nullspace.plotSamples, lp: __nullspace.linkPoints})');
   await page.waitForTimeout(700);
   const b = await ns('({t: __nullspace.t, n: __nullspace.plotSamples, lp: __nullspace.linkPoints})');
