@@ -13,7 +13,7 @@ servers:
   local:
     host: 127.0.0.1:8080
     protocol: ws
-    description: "`nullspace serve`; with a token, pass `?token=` (browsers) or `Authorization: Bearer`."
+    description: "`nullspace serve`; with a token, pass `Authorization: Bearer` or (browsers) `?token=`, percent-encoded; Host and Origin are checked (docs/security.md)."
 channels:
   stream:
     address: /api/v1/sessions/{id}/stream

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use nullspace::server;
 
 #[derive(Parser)]
 #[command(
@@ -69,10 +70,17 @@ struct ServeArgs {
     /// Try to open the viewer in a browser (xdg-open; best effort).
     #[arg(long)]
     open: bool,
+    /// Also answer to this Host name (NAME: any port; NAME:PORT: that port); repeatable. On a
+    /// wildcard address (0.0.0.0, [::]) any Host is accepted until one is given. See docs/security.md.
+    #[arg(long = "allow-host", value_name = "NAME[:PORT]")]
+    allow_host: Vec<server::guard::AllowedHost>,
+    /// Also accept WebSocket upgrades and state-changing requests from pages of this origin
+    /// (scheme://host[:port]); repeatable. The server's own origin is always accepted.
+    #[arg(long = "allow-origin", value_name = "URL")]
+    allow_origin: Vec<server::guard::AllowedOrigin>,
 }
 
 fn serve(args: ServeArgs) -> ExitCode {
-    use nullspace::server;
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
@@ -102,6 +110,8 @@ fn serve(args: ServeArgs) -> ExitCode {
             token,
             data_dir: (!args.no_persist).then_some(args.data.clone()),
             limits: Default::default(),
+            allow_hosts: args.allow_host,
+            allow_origins: args.allow_origin,
         };
         let state = match server::AppState::new(config) {
             Ok(s) => s,

@@ -410,13 +410,14 @@ async fn auth_on_and_off() {
     assert_eq!(r.status(), 401);
     let (st, _) = srv.get("/api/v1/sessions").await; // with the token
     assert_eq!(st, 200);
+    // A query token is for the WebSocket upgrade only (tests/server_security.rs).
     let r = srv
         .client
         .get(srv.url("/api/v1/sessions?token=s3cret"))
         .send()
         .await
         .unwrap();
-    assert_eq!(r.status(), 200);
+    assert_eq!(r.status(), 401);
     // Outside /api: no token.
     for path in ["/healthz", "/metrics", "/", "/api/v1/openapi.json"] {
         let r = srv.client.get(srv.url(path)).send().await.unwrap();

@@ -8,13 +8,16 @@
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{FromRequest, Request};
-use axum::http::{HeaderMap, StatusCode, header};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use utoipa::ToSchema;
 
 use crate::sim::{SimError, ValidationError};
+
+/// The challenge of every 401 (RFC 6750 §3).
+pub const WWW_AUTHENTICATE: &str = "Bearer realm=\"nullspace\"";
 
 /// An API error: the status follows from the variant.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -31,15 +34,38 @@ pub enum ApiError {
     /// the WebSocket route).
     #[error("{0}")]
     BadRequest(String),
-    /// 401 `unauthorized`.
-    #[error("a valid bearer token is required")]
-    Unauthorized,
+    /// 401 `unauthorized`: the token is missing, wrong, or sent where it is not accepted.
+    /// Answered with `WWW-Authenticate: Bearer realm="nullspace"`.
+    #[error("{message}")]
+    Unauthorized {
+        /// What is wrong.
+        message: String,
+        /// Where the token was looked for (`Authorization` or `token`), if one was sent.
+        field: Option<String>,
+    },
+    /// 403 `forbidden`: a header names a party not allowed to drive the server (`Origin`).
+    #[error("{message}")]
+    Forbidden {
+        /// What is wrong.
+        message: String,
+        /// The header.
+        field: String,
+    },
     /// 404 `not_found`.
     #[error("{0}")]
     NotFound(String),
     /// 405 `method_not_allowed`.
     #[error("method not allowed on this route")]
     MethodNotAllowed,
+    /// 421 `misdirected_request`: the `Host` is not a name this server answers to (DNS
+    /// rebinding, or a name missing from `--allow-host`).
+    #[error("{message}")]
+    Misdirected {
+        /// What is wrong.
+        message: String,
+        /// The header.
+        field: String,
+    },
     /// 409 `conflict`: the request does not fit the session's state.
     #[error("{0}")]
     Conflict(String),
@@ -79,12 +105,13 @@ pub struct ErrorBody {
 /// Code, message and field of an error.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, ToSchema)]
 pub struct ErrorDetail {
-    /// `malformed_json` | `bad_request` | `unauthorized` | `not_found` | `method_not_allowed` |
-    /// `conflict` | `payload_too_large` | `invalid` | `too_many` | `internal` | `unavailable`.
+    /// `malformed_json` | `bad_request` | `unauthorized` | `forbidden` | `not_found` |
+    /// `method_not_allowed` | `conflict` | `misdirected_request` | `payload_too_large` | `invalid` |
+    /// `too_many` | `internal` | `unavailable`.
     pub code: String,
     /// Human-readable text.
     pub message: String,
-    /// JSON path of the offending value, or null.
+    /// JSON path of the offending value, the header or query parameter at fault, or null.
     pub field: Option<String>,
 }
 
@@ -93,10 +120,12 @@ impl ApiError {
     pub fn status(&self) -> StatusCode {
         match self {
             ApiError::Malformed { .. } | ApiError::BadRequest(_) => StatusCode::BAD_REQUEST,
-            ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
+            ApiError::Unauthorized { .. } => StatusCode::UNAUTHORIZED,
+            ApiError::Forbidden { .. } => StatusCode::FORBIDDEN,
             ApiError::NotFound(_) => StatusCode::NOT_FOUND,
             ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::Conflict(_) => StatusCode::CONFLICT,
+            ApiError::Misdirected { .. } => StatusCode::MISDIRECTED_REQUEST,
             ApiError::PayloadTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::Invalid { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             ApiError::TooMany(_) => StatusCode::TOO_MANY_REQUESTS,
@@ -110,10 +139,12 @@ impl ApiError {
         match self {
             ApiError::Malformed { .. } => "malformed_json",
             ApiError::BadRequest(_) => "bad_request",
-            ApiError::Unauthorized => "unauthorized",
+            ApiError::Unauthorized { .. } => "unauthorized",
+            ApiError::Forbidden { .. } => "forbidden",
             ApiError::NotFound(_) => "not_found",
             ApiError::MethodNotAllowed => "method_not_allowed",
             ApiError::Conflict(_) => "conflict",
+            ApiError::Misdirected { .. } => "misdirected_request",
             ApiError::PayloadTooLarge { .. } => "payload_too_large",
             ApiError::Invalid { .. } => "invalid",
             ApiError::TooMany(_) => "too_many",
@@ -126,7 +157,10 @@ impl ApiError {
     pub fn body(&self) -> ErrorBody {
         let field = match self {
             ApiError::Malformed { field, .. } => field.clone(),
-            ApiError::Invalid { field, .. } => Some(field.clone()),
+            ApiError::Unauthorized { field, .. } => field.clone(),
+            ApiError::Invalid { field, .. }
+            | ApiError::Forbidden { field, .. }
+            | ApiError::Misdirected { field, .. } => Some(field.clone()),
             _ => None,
         };
         ErrorBody {
@@ -201,12 +235,20 @@ impl IntoResponse for ApiError {
         }
         let status = self.status();
         let body = serde_json::to_vec(&self.body()).unwrap_or_default();
-        (
+        let mut response = (
             status,
             [(header::CONTENT_TYPE, "application/json")],
             Bytes::from(body),
         )
-            .into_response()
+            .into_response();
+        if status == StatusCode::UNAUTHORIZED {
+            // RFC 9110 §11.6.1: every 401 names the scheme it wants.
+            response.headers_mut().insert(
+                header::WWW_AUTHENTICATE,
+                HeaderValue::from_static(WWW_AUTHENTICATE),
+            );
+        }
+        response
     }
 }
 

@@ -10,13 +10,16 @@
 //! - [`openapi`]: the OpenAPI 3.1 document.
 //! - [`store`]: SQLite persistence (creation request + input log per session).
 //! - [`metrics`]: Prometheus exposition. [`auth`]: the bearer token.
+//! - [`guard`]: the Host and Origin checks (DNS rebinding, cross-site requests).
 //! - [`static_files`]: `web/`, built into the binary.
 //!
-//! [`app`] builds the whole router (tests drive it on `127.0.0.1:0`); [`run`] serves it until
-//! the shutdown future resolves, then closes the streams and records every session's progress.
+//! [`app`] builds the whole router for the address it is served on (tests drive it on
+//! `127.0.0.1:0`); [`run`] serves it until the shutdown future resolves, then closes the streams
+//! and records every session's progress.
 
 pub mod auth;
 pub mod error;
+pub mod guard;
 pub mod metrics;
 pub mod openapi;
 pub mod routes;
@@ -27,6 +30,7 @@ pub mod types;
 pub mod ws;
 
 use std::future::Future;
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
@@ -42,6 +46,7 @@ use tower_http::trace::TraceLayer;
 use utoipa_swagger_ui::SwaggerUi;
 
 use error::ApiError;
+use guard::{AllowedHost, AllowedOrigin, Guard};
 use sessions::{Limits, Registry};
 use store::{Store, StoreError};
 use types::{CreateSession, Mode, Session};
@@ -62,11 +67,17 @@ pub struct Config {
     pub data_dir: Option<PathBuf>,
     /// Registry limits.
     pub limits: Limits,
+    /// Host names accepted besides the bound address's (`--allow-host`); default none.
+    pub allow_hosts: Vec<AllowedHost>,
+    /// Web origins accepted besides the server's own (`--allow-origin`); default none.
+    pub allow_origins: Vec<AllowedOrigin>,
 }
 
 struct Inner {
     registry: Registry,
     token: Option<String>,
+    allow_hosts: Vec<AllowedHost>,
+    allow_origins: Vec<AllowedOrigin>,
     shutdown: watch::Sender<bool>,
 }
 
@@ -86,6 +97,8 @@ impl AppState {
         let state = Self(Arc::new(Inner {
             registry,
             token: config.token,
+            allow_hosts: config.allow_hosts,
+            allow_origins: config.allow_origins,
             shutdown,
         }));
         let n = state.registry().restore();
@@ -151,8 +164,13 @@ async fn method_not_allowed() -> ApiError {
     ApiError::MethodNotAllowed
 }
 
-/// The whole application.
-pub fn app(state: AppState) -> Router {
+/// The whole application, served on `local_addr` (the Host and Origin rules follow from it).
+pub fn app(state: AppState, local_addr: SocketAddr) -> Router {
+    let guard = Arc::new(Guard::new(
+        local_addr,
+        &state.0.allow_hosts,
+        &state.0.allow_origins,
+    ));
     let (api, _) = utoipa_axum::router::OpenApiRouter::<AppState>::new()
         .merge(routes::api_router())
         .split_for_parts();
@@ -180,18 +198,22 @@ pub fn app(state: AppState) -> Router {
             StatusCode::SERVICE_UNAVAILABLE,
             REQUEST_TIMEOUT,
         ))
+        // The guard runs inside the trace layer, so refused requests are logged too.
+        .layer(axum::middleware::from_fn_with_state(guard, guard::check))
         .layer(TraceLayer::new_for_http())
         .with_state(state)
 }
 
-/// Serves `app(state)` on `listener` until `shutdown` resolves; then tells every stream to
-/// close, waits up to [`SHUTDOWN_GRACE`] for connections, and records the sessions' progress.
+/// Serves `app(state, its address)` on `listener` until `shutdown` resolves; then tells every
+/// stream to close, waits up to [`SHUTDOWN_GRACE`] for connections, and records the sessions'
+/// progress.
 pub async fn run(
     listener: TcpListener,
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
     let signal = state.0.shutdown.clone();
+    let local_addr = listener.local_addr()?;
     let (done_tx, done_rx) = tokio::sync::oneshot::channel::<()>();
     // TCP_NODELAY: a frame or a small update must not wait ~40 ms for Nagle + delayed ACK.
     let listener = axum::serve::ListenerExt::tap_io(listener, |tcp| {
@@ -199,12 +221,13 @@ pub async fn run(
             tracing::debug!(error = %e, "set_nodelay");
         }
     });
-    let server = axum::serve(listener, app(state.clone())).with_graceful_shutdown(async move {
-        shutdown.await;
-        tracing::info!("shutting down");
-        let _ = signal.send(true);
-        let _ = done_tx.send(());
-    });
+    let server =
+        axum::serve(listener, app(state.clone(), local_addr)).with_graceful_shutdown(async move {
+            shutdown.await;
+            tracing::info!("shutting down");
+            let _ = signal.send(true);
+            let _ = done_tx.send(());
+        });
     let server = tokio::spawn(async move { server.await });
     // Bound the wait for open connections once shutdown has begun.
     let result = tokio::select! {

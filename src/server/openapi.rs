@@ -68,7 +68,7 @@ impl Modify for Security {
                 HttpBuilder::new()
                     .scheme(HttpAuthScheme::Bearer)
                     .description(Some(
-                        "`--token` / NULLSPACE_TOKEN; required when the server listens beyond loopback",
+                        "`--token` / NULLSPACE_TOKEN; required when the server listens beyond loopback. The scheme is matched in any case; a query token is accepted on the WebSocket route only",
                     ))
                     .build(),
             ),

@@ -33,12 +33,14 @@ pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
     path = "/sessions/{id}/stream",
     tag = "stream",
     params(("id" = String, Path, description = "Session id"),
-           ("token" = Option<String>, Query, description = "Bearer token, for browsers")),
+           ("token" = Option<String>, Query, description = "Bearer token, percent-encoded, for browsers (accepted on this route only)")),
     responses(
         (status = 101, description = "Switching to the WebSocket protocol of api/asyncapi.yaml"),
         (status = 400, description = "Not a WebSocket upgrade", body = super::error::ErrorBody),
         (status = 401, description = "Token missing or wrong", body = super::error::ErrorBody),
+        (status = 403, description = "Origin not the server's own nor allow-listed (docs/security.md)", body = super::error::ErrorBody),
         (status = 404, description = "Unknown session", body = super::error::ErrorBody),
+        (status = 421, description = "Host not a name this server answers to (docs/security.md)", body = super::error::ErrorBody),
         (status = 429, description = "Too many subscribers", body = super::error::ErrorBody),
     ),
     security((), ("bearer" = []))

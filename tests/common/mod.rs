@@ -36,6 +36,17 @@ impl TestServer {
         }
     }
 
+    /// A client of a server already listening on `addr` (e.g. the real binary).
+    pub fn attach(addr: SocketAddr, token: Option<String>) -> Self {
+        Self {
+            addr,
+            client: reqwest::Client::new(),
+            token,
+            stop: None,
+            task: None,
+        }
+    }
+
     pub async fn plain() -> Self {
         Self::start(Config::default()).await
     }
@@ -46,7 +57,11 @@ impl TestServer {
 
     pub fn ws_url(&self, id: &str) -> String {
         match &self.token {
-            Some(t) => format!("ws://{}/api/v1/sessions/{id}/stream?token={t}", self.addr),
+            Some(t) => format!(
+                "ws://{}/api/v1/sessions/{id}/stream?token={}",
+                self.addr,
+                percent_encode(t)
+            ),
             None => format!("ws://{}/api/v1/sessions/{id}/stream", self.addr),
         }
     }
@@ -115,6 +130,20 @@ impl TestServer {
             let _ = t.await;
         }
     }
+}
+
+/// `s` with every byte but RFC 3986's unreserved ones as `%XX` (what `encodeURIComponent` does,
+/// and more).
+pub fn percent_encode(s: &str) -> String {
+    s.bytes()
+        .map(|b| {
+            if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
+            }
+        })
+        .collect()
 }
 
 /// A small scenario: the paper's arm, one sphere moving past, 1000 ticks.
