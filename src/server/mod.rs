@@ -10,7 +10,8 @@
 //! - [`openapi`]: the OpenAPI 3.1 document.
 //! - [`store`]: SQLite persistence (creation request + input log per session).
 //! - [`metrics`]: Prometheus exposition. [`auth`]: the bearer token.
-//! - [`guard`]: the Host and Origin checks (DNS rebinding, cross-site requests).
+//! - [`guard`]: the Host and Origin checks (DNS rebinding, cross-site requests);
+//!   [`request_log`]: the request log without the token (docs/security.md).
 //! - [`static_files`]: `web/`, built into the binary.
 //!
 //! [`app`] builds the whole router for the address it is served on (tests drive it on
@@ -22,6 +23,7 @@ pub mod error;
 pub mod guard;
 pub mod metrics;
 pub mod openapi;
+pub mod request_log;
 pub mod routes;
 pub mod sessions;
 pub mod static_files;
@@ -41,6 +43,7 @@ use axum::http::StatusCode;
 use axum::routing::get;
 use tokio::net::TcpListener;
 use tokio::sync::watch;
+use tower_http::sensitive_headers::SetSensitiveRequestHeadersLayer;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 use utoipa_swagger_ui::SwaggerUi;
@@ -198,9 +201,13 @@ pub fn app(state: AppState, local_addr: SocketAddr) -> Router {
             StatusCode::SERVICE_UNAVAILABLE,
             REQUEST_TIMEOUT,
         ))
-        // The guard runs inside the trace layer, so refused requests are logged too.
+        // Outermost last: sensitive headers are marked before the trace layer sees them; the
+        // guard runs inside it, so refused requests are logged too.
         .layer(axum::middleware::from_fn_with_state(guard, guard::check))
-        .layer(TraceLayer::new_for_http())
+        .layer(TraceLayer::new_for_http().make_span_with(request_log::RequestSpan))
+        .layer(SetSensitiveRequestHeadersLayer::new(
+            request_log::SENSITIVE_HEADERS,
+        ))
         .with_state(state)
 }
 
