@@ -1,0 +1,456 @@
+//! "Only the operator drives the arm" through the real interface (docs/security.md): the Host
+//! rule (421), the Origin rule on upgrades and state-changing requests (403), the token's forms
+//! and the 401's challenge, and — against the real binary at RUST_LOG=trace — a log without the
+//! token.
+
+mod common;
+
+use std::io::{BufRead, BufReader, Read};
+use std::net::SocketAddr;
+use std::process::{Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use common::{TestServer, percent_encode, scenario};
+use futures_util::StreamExt;
+use nullspace::server::Config;
+use serde_json::{Value, json};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio_tungstenite::tungstenite::{self, Message, client::IntoClientRequest};
+
+/// A token with every kind of character a query mangles.
+const TOKEN: &str = "n0t/s0+s3cr3t&x=y?#%41;:@ ,!";
+const Q: [f64; 7] = [0.0, 1.15, 0.0, -1.47, 0.0, -0.87, 1.57];
+
+/// One HTTP/1.1 request written by hand (so Host is exactly what we say); answers status,
+/// the header block (lower case) and the body as JSON (or a string).
+async fn raw(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    headers: &[(&str, &str)],
+) -> (u16, String, Value) {
+    let mut s = tokio::net::TcpStream::connect(addr).await.expect("connect");
+    let mut text = format!("{method} {path} HTTP/1.1\r\nConnection: close\r\n");
+    for (k, v) in headers {
+        text.push_str(&format!("{k}: {v}\r\n"));
+    }
+    text.push_str("\r\n");
+    s.write_all(text.as_bytes()).await.expect("write");
+    let mut out = Vec::new();
+    let _ = tokio::time::timeout(Duration::from_secs(20), s.read_to_end(&mut out)).await;
+    let out = String::from_utf8_lossy(&out).into_owned();
+    let (head, body) = out.split_once("\r\n\r\n").unwrap_or((&out, ""));
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(0);
+    let body = serde_json::from_str(body).unwrap_or(Value::String(body.to_string()));
+    (status, head.to_ascii_lowercase(), body)
+}
+
+fn assert_refused(status: u16, body: &Value, want: u16, code: &str, field: &str) {
+    assert_eq!(status, want, "{body}");
+    assert_eq!(body["error"]["code"], code, "{body}");
+    assert_eq!(body["error"]["field"], field, "{body}");
+    assert!(
+        body["error"]["message"]
+            .as_str()
+            .is_some_and(|m| !m.is_empty())
+    );
+}
+
+/// The WebSocket stream of `id` with `Origin: origin` (if any): Ok(first message) or the status.
+async fn ws_with_origin(srv: &TestServer, id: &str, origin: Option<&str>) -> Result<Value, u16> {
+    let mut req = srv.ws_url(id).into_client_request().expect("request");
+    if let Some(o) = origin {
+        req.headers_mut()
+            .insert("origin", o.parse().expect("header"));
+    }
+    match tokio_tungstenite::connect_async(req).await {
+        Ok((mut ws, _)) => {
+            let msg = tokio::time::timeout(Duration::from_secs(20), ws.next())
+                .await
+                .expect("a message in time")
+                .expect("open")
+                .expect("message");
+            match msg {
+                Message::Text(t) => Ok(serde_json::from_str(&t).expect("json")),
+                other => panic!("unexpected {other:?}"),
+            }
+        }
+        Err(tungstenite::Error::Http(r)) => Err(r.status().as_u16()),
+        Err(e) => panic!("connect: {e}"),
+    }
+}
+
+#[tokio::test]
+async fn a_foreign_host_is_refused_and_the_served_names_pass() {
+    let srv = TestServer::start(Config {
+        allow_hosts: vec!["arm.example".parse().unwrap()],
+        ..Config::default()
+    })
+    .await;
+    let port = srv.addr.port();
+    let own = format!("127.0.0.1:{port}");
+    for host in [
+        own.clone(),
+        format!("localhost:{port}"),
+        "arm.example".into(),
+        format!("arm.example:{port}"),
+    ] {
+        let (st, _, b) = raw(srv.addr, "GET", "/healthz", &[("Host", &host)]).await;
+        assert_eq!(st, 200, "{host}: {b}");
+    }
+    // DNS rebinding: the page's name, our address.
+    for (method, path) in [
+        ("GET", "/healthz"),
+        ("GET", "/api/v1/sessions"),
+        ("GET", "/"),
+        ("DELETE", "/api/v1/sessions/x"),
+    ] {
+        let (st, _, b) = raw(
+            srv.addr,
+            method,
+            path,
+            &[("Host", &format!("evil.example:{port}"))],
+        )
+        .await;
+        assert_refused(st, &b, 421, "misdirected_request", "Host");
+    }
+    let (st, _, b) = raw(
+        srv.addr,
+        "GET",
+        "/healthz",
+        &[("Host", &format!("localhost:{}", port.wrapping_add(1)))],
+    )
+    .await;
+    assert_refused(st, &b, 421, "misdirected_request", "Host");
+    // Nonsense is a clear 421, never a panic.
+    for host in ["", "[::1", "a:b:c", "h\u{7f}"] {
+        let (st, _, b) = raw(srv.addr, "GET", "/healthz", &[("Host", host)]).await;
+        assert!(st == 421 || st == 400, "{host:?}: {st} {b}");
+    }
+    // The WebSocket upgrade is checked the same way.
+    let id = srv.create(scenario(), "lockstep").await;
+    let path = format!("/api/v1/sessions/{id}/stream");
+    let upgrade = [
+        ("Host", "evil.example"),
+        ("Upgrade", "websocket"),
+        ("Connection", "Upgrade"),
+        ("Sec-WebSocket-Version", "13"),
+        ("Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="),
+    ];
+    let (st, _, b) = raw(srv.addr, "GET", &path, &upgrade).await;
+    assert_refused(st, &b, 421, "misdirected_request", "Host");
+    srv.stop().await;
+}
+
+/// `PUT …/joints` (a state change: measured joint angles) with `Origin: origin` (if any).
+fn put_joints(srv: &TestServer, id: &str, origin: Option<&str>) -> reqwest::RequestBuilder {
+    let rb = srv
+        .client
+        .put(srv.url(&format!("/api/v1/sessions/{id}/joints")))
+        .json(&json!({"q": Q}));
+    match origin {
+        Some(o) => rb.header("origin", o),
+        None => rb,
+    }
+}
+
+#[tokio::test]
+async fn a_foreign_origin_is_refused_on_upgrades_and_writes() {
+    let srv = TestServer::start(Config {
+        allow_origins: vec!["https://console.example".parse().unwrap()],
+        ..Config::default()
+    })
+    .await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let own = format!("http://{}", srv.addr);
+
+    // A page on another site: refused on the socket and on a PUT.
+    assert_eq!(
+        ws_with_origin(&srv, &id, Some("http://evil.example")).await,
+        Err(403)
+    );
+    let r = put_joints(&srv, &id, Some("http://evil.example"))
+        .send()
+        .await
+        .unwrap();
+    let st = r.status().as_u16();
+    let b: Value = r.json().await.unwrap();
+    assert_refused(st, &b, 403, "forbidden", "Origin");
+    for (method, path) in [
+        ("POST", "/api/v1/sessions"),
+        ("DELETE", &*format!("/api/v1/sessions/{id}")),
+        ("PATCH", &*format!("/api/v1/sessions/{id}/planner")),
+    ] {
+        let (st, _, b) = raw(
+            srv.addr,
+            method,
+            path,
+            &[
+                ("Host", &srv.addr.to_string()),
+                ("Origin", "http://evil.example"),
+            ],
+        )
+        .await;
+        assert_refused(st, &b, 403, "forbidden", "Origin");
+    }
+    // Same name, another port: another origin.
+    let other_port = format!("http://127.0.0.1:{}", srv.addr.port().wrapping_add(1));
+    let (st, _, b) = raw(
+        srv.addr,
+        "DELETE",
+        &format!("/api/v1/sessions/{id}"),
+        &[("Host", &srv.addr.to_string()), ("Origin", &other_port)],
+    )
+    .await;
+    assert_refused(st, &b, 403, "forbidden", "Origin");
+    let (st, _, b) = raw(
+        srv.addr,
+        "DELETE",
+        &format!("/api/v1/sessions/{id}"),
+        &[("Host", &srv.addr.to_string()), ("Origin", "null")],
+    )
+    .await;
+    assert_refused(st, &b, 403, "forbidden", "Origin");
+
+    // The server's own origin (the viewer), an allow-listed one, and none (curl, scripts).
+    for origin in [Some(own.as_str()), Some("https://console.example"), None] {
+        let hello = ws_with_origin(&srv, &id, origin)
+            .await
+            .expect("upgrade allowed");
+        assert_eq!(hello["type"], "hello", "{origin:?}");
+        let r = put_joints(&srv, &id, origin).send().await.unwrap();
+        assert!(r.status().is_success(), "{origin:?}: {}", r.status());
+    }
+    // A cross-site GET is not checked (it changes nothing and the page cannot read it).
+    let r = srv
+        .client
+        .get(srv.url("/api/v1/sessions"))
+        .header("origin", "http://evil.example")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    srv.stop().await;
+}
+
+/// What is sent, the Authorization header's bytes (if any), the field the 401 must name.
+type Case = (&'static str, Option<Vec<u8>>, Option<&'static str>);
+
+#[tokio::test]
+async fn token_forms_and_the_401_challenge() {
+    let srv = TestServer::start(Config {
+        token: Some(TOKEN.into()),
+        ..Config::default()
+    })
+    .await;
+    let url = srv.url("/api/v1/sessions");
+    // Every 401 names its scheme.
+    let cases: [Case; 5] = [
+        ("no token", None, None),
+        (
+            "wrong token",
+            Some(b"Bearer nope".to_vec()),
+            Some("Authorization"),
+        ),
+        (
+            "wrong scheme",
+            Some(format!("Basic {TOKEN}").into_bytes()),
+            Some("Authorization"),
+        ),
+        ("empty", Some(b"Bearer".to_vec()), Some("Authorization")),
+        (
+            "not ASCII",
+            Some(b"Bearer \xe9".to_vec()),
+            Some("Authorization"),
+        ),
+    ];
+    for (what, header, field) in cases {
+        let mut rb = srv.client.get(&url);
+        if let Some(h) = header {
+            let value = reqwest::header::HeaderValue::from_bytes(&h).expect("header");
+            rb = rb.header("authorization", value);
+        }
+        let r = rb.send().await.unwrap();
+        assert_eq!(r.status(), 401, "{what}");
+        let challenge = r
+            .headers()
+            .get("www-authenticate")
+            .map(|v| v.to_str().unwrap().to_string());
+        assert_eq!(
+            challenge.as_deref(),
+            Some("Bearer realm=\"nullspace\""),
+            "{what}"
+        );
+        let b: Value = r.json().await.unwrap();
+        assert_eq!(b["error"]["code"], "unauthorized", "{what}");
+        assert_eq!(b["error"]["field"].as_str(), field, "{what}");
+    }
+    // The scheme in any case.
+    for scheme in ["bearer", "BEARER", "Bearer", "bEaReR"] {
+        let r = srv
+            .client
+            .get(&url)
+            .header("authorization", format!("{scheme} {TOKEN}"))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 200, "{scheme}");
+    }
+    // A query token on a REST route is refused, even the right one, even with the header.
+    let q = format!("{url}?token={}", percent_encode(TOKEN));
+    for with_header in [false, true] {
+        let mut rb = srv.client.get(&q);
+        if with_header {
+            rb = rb.bearer_auth(TOKEN);
+        }
+        let r = rb.send().await.unwrap();
+        assert_eq!(r.status(), 401);
+        assert!(r.headers().contains_key("www-authenticate"));
+        let b: Value = r.json().await.unwrap();
+        assert_eq!(b["error"]["field"], "token", "{b}");
+    }
+    // On the WebSocket, percent-encoded with reserved characters, it opens the stream.
+    let id = srv.create(scenario(), "lockstep").await;
+    let hello = ws_with_origin(&srv, &id, None)
+        .await
+        .expect("the socket opens");
+    assert_eq!(hello["type"], "hello");
+    // A wrong, a raw (unencoded, so cut at '&' and '#') and a missing token: 401.
+    let base = format!("ws://{}/api/v1/sessions/{id}/stream", srv.addr);
+    for url in [
+        format!("{base}?token=nope"),
+        format!("{base}?token={TOKEN}"),
+        base.clone(),
+    ] {
+        match tokio_tungstenite::connect_async(url.as_str()).await {
+            Err(tungstenite::Error::Http(r)) => {
+                assert_eq!(r.status(), 401, "{url}");
+                assert!(r.headers().contains_key("www-authenticate"), "{url}");
+            }
+            Err(e) => panic!("{url}: {e}"),
+            Ok(_) => panic!("{url}: opened"),
+        }
+    }
+    srv.stop().await;
+}
+
+/// Lines of a child's output, collected by a thread.
+fn collect(r: impl Read + Send + 'static, into: Arc<Mutex<String>>) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        for line in BufReader::new(r).lines().map_while(Result::ok) {
+            if let Ok(mut s) = into.lock() {
+                s.push_str(&line);
+                s.push('\n');
+            }
+        }
+    })
+}
+
+#[tokio::test]
+async fn the_token_never_reaches_the_trace_log() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_nullspace"))
+        .args([
+            "serve",
+            "--addr",
+            "127.0.0.1:0",
+            "--no-demo",
+            "--no-persist",
+            "--token",
+            TOKEN,
+        ])
+        .env_remove("NULLSPACE_TOKEN")
+        .env("RUST_LOG", "trace")
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let log = Arc::new(Mutex::new(String::new()));
+    let err = collect(child.stderr.take().expect("stderr"), log.clone());
+    let out = collect(child.stdout.take().expect("stdout"), log.clone());
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let addr: SocketAddr = loop {
+        let found = log.lock().unwrap().lines().find_map(|l| {
+            l.strip_prefix("nullspace listening on ")
+                .and_then(|r| r.split(';').next())
+                .and_then(|a| a.parse().ok())
+        });
+        if let Some(a) = found {
+            break a;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "no listening line: {}",
+            log.lock().unwrap()
+        );
+        assert!(
+            child.try_wait().expect("wait").is_none(),
+            "exited: {}",
+            log.lock().unwrap()
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    };
+    let srv = TestServer::attach(addr, Some(TOKEN.into()));
+
+    // The token in a header (both spellings of the scheme), in a refused REST query, and in the
+    // WebSocket query that opens the stream.
+    let (st, _) = srv.get("/api/v1/sessions").await;
+    assert_eq!(st, 200);
+    let r = srv
+        .client
+        .post(srv.url("/api/v1/sessions"))
+        .header("authorization", format!("bearer {TOKEN}"))
+        .json(&json!({"scenario": scenario(), "mode": "lockstep"}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 201);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let r = srv
+        .client
+        .get(srv.url(&format!("/api/v1/sessions?token={}", percent_encode(TOKEN))))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 401);
+    let hello = ws_with_origin(&srv, &id, None)
+        .await
+        .expect("the socket opens");
+    assert_eq!(hello["type"], "hello");
+
+    let _ = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while child.try_wait().expect("wait").is_none() {
+        assert!(Instant::now() < deadline, "no shutdown within 30 s");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let _ = (err.join(), out.join());
+    let log = log.lock().unwrap().clone();
+    // The test means something only if the log shows requests, their URIs and their headers.
+    assert!(
+        log.contains("/stream?token=[redacted]"),
+        "the WebSocket URI is logged, redacted:\n{log}"
+    );
+    assert!(
+        log.contains("/api/v1/sessions?token=[redacted]"),
+        "the REST URI is logged, redacted"
+    );
+    assert!(log.contains("authorization"), "headers are logged at trace");
+    assert!(
+        log.contains("Sensitive"),
+        "Authorization shows as Sensitive"
+    );
+    for form in [TOKEN.to_string(), percent_encode(TOKEN), "s3cr3t".into()] {
+        assert!(!log.contains(&form), "{form:?} in the log:\n{log}");
+    }
+}
