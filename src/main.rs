@@ -207,7 +207,7 @@ fn simulate(
                     None => println!("  no contact"),
                 }
                 if let Some(b) = &summary.no_avoidance {
-                    match &b.first_contact {
+                    match &b.summary.first_contact {
                         Some(c) => println!(
                             "  without avoidance: first contact at {:.2} s: {} / link {}",
                             c.t, c.obstacle, c.link

@@ -289,6 +289,77 @@ fn mutations_are_validated_and_take_effect_at_the_next_tick() {
     assert_eq!(sim.step().q, q);
 }
 
+/// One run's CSV and JSON Lines traces (20 ticks of stress-crossing): the header, and every cell
+/// equal to its Frame's value (shortest round-trip forms: the same numbers exactly).
+fn check_trace_pair(csv: &str, jsonl: &str, avoidance: bool) {
+    let header = csv.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "t,q1,q2,q3,q4,q5,q6,q7,qd1,qd2,qd3,qd4,qd5,qd6,qd7,d_hat_sphere,d_hat_hybrid,d_min,k,\
+         clearance_sphere,clearance_hybrid,ee_err_pos,ee_err_rot,alarm,\
+         safety_state,task_scale,sigma_min,damping,rate_scale,\
+         ee_x,ee_y,ee_z,ee_qw,ee_qx,ee_qy,ee_qz,\
+         tracking_max_error,tracking_time_off_task,tracking_time_to_recover,\
+         tracking_off_task_since"
+    );
+    assert_eq!(csv.lines().count(), 21);
+    assert!(csv.lines().skip(1).all(|l| l.split(',').count() == 40));
+    assert_eq!(jsonl.lines().count(), 20);
+    let mut states = std::collections::BTreeSet::new();
+    for (row, line) in csv.lines().skip(1).zip(jsonl.lines()) {
+        let cells: Vec<&str> = row.split(',').collect();
+        // A number cell; an empty one stands for null.
+        let num = |i: usize| -> Option<f64> {
+            (!cells[i].is_empty()).then(|| cells[i].parse().expect(cells[i]))
+        };
+        let frame: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert!(frame.get("key_points").is_none() && frame.get("link_points").is_none());
+        assert_eq!(num(0), frame["t"].as_f64());
+        for i in 0..7 {
+            assert_eq!(num(1 + i), frame["q"][i].as_f64(), "{row}");
+            assert_eq!(num(8 + i), frame["qdot"][i].as_f64(), "{row}");
+        }
+        assert_eq!(num(15), frame["d_hat"]["sphere"].as_f64());
+        assert_eq!(num(16), frame["d_hat"]["hybrid"].as_f64());
+        assert_eq!(num(17), frame["d_min"].as_f64());
+        assert_eq!(num(18), frame["k"].as_f64());
+        assert_eq!(num(19), frame["clearance"]["sphere"].as_f64());
+        assert_eq!(num(20), frame["clearance"]["hybrid"].as_f64());
+        assert_eq!(num(21), frame["ee_error"]["position"].as_f64());
+        assert_eq!(num(22), frame["ee_error"]["rotation"].as_f64());
+        assert_eq!(
+            num(23),
+            Some(f64::from(u8::from(frame["alarm"].as_bool().unwrap())))
+        );
+        assert_eq!(Some(cells[24]), frame["safety"]["state"].as_str(), "{row}");
+        states.insert(cells[24].to_string());
+        assert_eq!(num(25), frame["safety"]["task_scale"].as_f64());
+        assert_eq!(num(26), frame["sigma_min"].as_f64());
+        assert_eq!(num(27), frame["damping"].as_f64());
+        assert_eq!(num(28), frame["rate_scale"].as_f64());
+        for i in 0..3 {
+            assert_eq!(num(29 + i), frame["ee"]["position"][i].as_f64(), "{row}");
+        }
+        // The quaternion, signed so that w ≥ 0 (q and −q are the same rotation).
+        let q = &frame["ee"]["orientation"]["quaternion"];
+        let q: Vec<f64> = ["w", "x", "y", "z"].map(|c| q[c].as_f64().unwrap()).into();
+        let sign = if q[0] < 0.0 { -1.0 } else { 1.0 };
+        assert!(num(32).unwrap() >= 0.0, "{row}");
+        for (i, c) in q.iter().enumerate() {
+            assert_eq!(num(32 + i).unwrap(), sign * c + 0.0, "{row}");
+        }
+        let norm: f64 = (0..4).map(|i| num(32 + i).unwrap().powi(2)).sum();
+        assert!((norm - 1.0).abs() < 1e-12, "{row}");
+        let t = &frame["tracking"];
+        assert_eq!(num(36), t["max_error"].as_f64());
+        assert_eq!(num(37), t["time_off_task"].as_f64());
+        assert_eq!(num(38), t["time_to_recover"].as_f64());
+        assert_eq!(num(39), t["off_task_since"].as_f64());
+    }
+    // Stress-crossing starts with both obstacles far: the supervisor reports `ok`.
+    assert!(states.contains("ok"), "avoidance {avoidance}: {states:?}");
+}
+
 #[test]
 fn simulate_writes_traces_summary_and_figures() {
     let mut s = example("stress-crossing");
@@ -307,37 +378,30 @@ fn simulate_writes_traces_summary_and_figures() {
     .unwrap();
     assert_eq!(summary.run.steps, 20);
     assert!(summary.no_avoidance.is_some());
-    let csv = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
-    let header = csv.lines().next().unwrap();
-    assert_eq!(
-        header,
-        "t,q1,q2,q3,q4,q5,q6,q7,qd1,qd2,qd3,qd4,qd5,qd6,qd7,d_hat_sphere,d_hat_hybrid,d_min,k,\
-         clearance_sphere,clearance_hybrid,ee_err_pos,ee_err_rot,alarm"
-    );
-    assert_eq!(csv.lines().count(), 21);
-    assert!(csv.lines().skip(1).all(|l| l.split(',').count() == 24));
-    let jsonl = std::fs::read_to_string(dir.join("trace.jsonl")).unwrap();
-    assert_eq!(jsonl.lines().count(), 20);
-    // Both traces carry the numbers exactly (shortest round-trip forms): CSV cell = JSON value.
-    for (row, line) in csv.lines().skip(1).zip(jsonl.lines()) {
-        let cells: Vec<f64> = row.split(',').map(|c| c.parse().unwrap()).collect();
-        let frame: serde_json::Value = serde_json::from_str(line).unwrap();
-        assert!(frame.get("key_points").is_none() && frame.get("link_points").is_none());
-        assert_eq!(cells[0], frame["t"].as_f64().unwrap());
-        for i in 0..7 {
-            assert_eq!(cells[1 + i], frame["q"][i].as_f64().unwrap(), "{row}");
-            assert_eq!(cells[8 + i], frame["qdot"][i].as_f64().unwrap(), "{row}");
-        }
-        assert_eq!(cells[19], frame["clearance"]["sphere"].as_f64().unwrap());
-        assert_eq!(
-            cells[23],
-            f64::from(u8::from(frame["alarm"].as_bool().unwrap()))
-        );
+    // Both runs' traces: the same columns, the run without avoidance beside the other.
+    for (csv_name, jsonl_name, avoidance) in [
+        ("trace.csv", "trace.jsonl", true),
+        ("trace_no_avoidance.csv", "trace_no_avoidance.jsonl", false),
+    ] {
+        let csv = std::fs::read_to_string(dir.join(csv_name)).unwrap();
+        let jsonl = std::fs::read_to_string(dir.join(jsonl_name)).unwrap();
+        check_trace_pair(&csv, &jsonl, avoidance);
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert!(summary["obstacles"]["sphere"]["min_clearance"].is_number());
     assert!(summary["no_avoidance"]["steps"].is_number());
+    assert_eq!(summary["traces"]["csv"], "trace.csv");
+    assert_eq!(summary["traces"]["jsonl"], "trace.jsonl");
+    assert_eq!(
+        summary["no_avoidance"]["traces"]["csv"],
+        "trace_no_avoidance.csv"
+    );
+    assert_eq!(
+        summary["no_avoidance"]["traces"]["jsonl"],
+        "trace_no_avoidance.jsonl"
+    );
+    assert_eq!(summary["no_avoidance"]["avoidance"], false);
     for f in [
         "joint_rates.svg",
         "joint_rates_no_avoidance.svg",

@@ -362,6 +362,19 @@ pub enum SafetyStateName {
     Collision,
 }
 
+impl SafetyStateName {
+    /// The name as it reads in JSON and in `trace.csv` (`ok`, `avoiding`, …).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SafetyStateName::Ok => "ok",
+            SafetyStateName::Avoiding => "avoiding",
+            SafetyStateName::Decelerating => "decelerating",
+            SafetyStateName::Halted => "halted",
+            SafetyStateName::Collision => "collision",
+        }
+    }
+}
+
 impl SafetyFrame {
     /// The frame entry for a state, α and the limiting threat (obstacle, link, clearance, closing speed).
     pub fn new(

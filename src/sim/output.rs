@@ -1,7 +1,9 @@
 //! `nullspace simulate FILE --out DIR`: run a scenario to its end, writing `trace.csv`,
 //! `trace.jsonl`, `summary.json` and the SVG figures into a directory. With `compare`, the same
-//! scenario is also run without avoidance (the paper's "traditional" planning): its summary is
-//! nested in `summary.json` as `no_avoidance`, and the figures draw it dashed.
+//! scenario is also run without avoidance (the paper's "traditional" planning): its traces are
+//! `trace_no_avoidance.csv` and `trace_no_avoidance.jsonl`, its summary is nested in
+//! `summary.json` as `no_avoidance`, and the figures draw it dashed. Each summary names its
+//! traces (`traces`, file names in DIR).
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -44,15 +46,46 @@ pub struct RunOptions {
     pub arm_points: bool,
 }
 
+/// Where a run's traces are: file names in the output directory.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct TraceFiles {
+    /// The CSV trace (`trace.csv`, `trace_no_avoidance.csv`).
+    pub csv: String,
+    /// The JSON Lines trace (`trace.jsonl`, `trace_no_avoidance.jsonl`).
+    pub jsonl: String,
+}
+
+impl TraceFiles {
+    /// `trace{suffix}.csv` and `trace{suffix}.jsonl`.
+    fn named(suffix: &str) -> Self {
+        Self {
+            csv: format!("trace{suffix}.csv"),
+            jsonl: format!("trace{suffix}.jsonl"),
+        }
+    }
+}
+
+/// The run without avoidance in `summary.json`: its summary and its traces.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BaselineRun {
+    /// Its summary.
+    #[serde(flatten)]
+    pub summary: Summary,
+    /// Its traces.
+    pub traces: TraceFiles,
+}
+
 /// `summary.json`: the run's summary, and the run without avoidance when compared.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SummaryFile {
     /// The run as specified.
     #[serde(flatten)]
     pub run: Summary,
+    /// Its traces.
+    pub traces: TraceFiles,
     /// The same scenario without avoidance (with `--compare`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub no_avoidance: Option<Summary>,
+    pub no_avoidance: Option<BaselineRun>,
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> SimulateError + '_ {
@@ -115,16 +148,17 @@ pub fn run_to_end(
     ))
 }
 
-/// Runs `scenario` and writes its traces, summary and figures into `dir` (created if missing).
-pub fn simulate_to_dir(
-    scenario: &Scenario,
+/// Runs `sim` to its end, writing its traces into `dir` as `files` say.
+fn run_with_traces(
+    sim: &mut Simulation,
+    avoidance: bool,
     dir: &Path,
+    files: &TraceFiles,
     options: RunOptions,
-) -> Result<SummaryFile, SimulateError> {
-    let mut sim = Simulation::new(scenario)?;
-    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let csv_path = dir.join("trace.csv");
-    let jsonl_path = dir.join("trace.jsonl");
+    label: &str,
+) -> Result<(Summary, Recorder), SimulateError> {
+    let csv_path = dir.join(&files.csv);
+    let jsonl_path = dir.join(&files.jsonl);
     let csv = BufWriter::new(File::create(&csv_path).map_err(io_err(&csv_path))?);
     let jsonl = BufWriter::new(File::create(&jsonl_path).map_err(io_err(&jsonl_path))?);
     let fields = if options.arm_points {
@@ -137,32 +171,37 @@ pub fn simulate_to_dir(
         enabled: options.progress,
         last: u64::MAX,
     };
-    let (run, recorder) = run_to_end(
-        &mut sim,
-        scenario.planner.avoidance,
+    let result = run_to_end(
+        sim,
+        avoidance,
         |f| traces.push(f),
-        |done, total| bar.update("simulate", done, total),
+        |done, total| bar.update(label, done, total),
     )
     .map_err(io_err(dir))?;
     traces.finish().map_err(io_err(dir))?;
+    Ok(result)
+}
+
+/// Runs `scenario` and writes its traces, summary and figures into `dir` (created if missing).
+pub fn simulate_to_dir(
+    scenario: &Scenario,
+    dir: &Path,
+    options: RunOptions,
+) -> Result<SummaryFile, SimulateError> {
+    let mut sim = Simulation::new(scenario)?;
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let traces = TraceFiles::named("");
+    let avoidance = scenario.planner.avoidance;
+    let (run, recorder) = run_with_traces(&mut sim, avoidance, dir, &traces, options, "simulate")?;
 
     let mut baseline = None;
     if options.compare {
         let mut plain = scenario.clone();
         plain.planner.avoidance = false;
         let mut sim = Simulation::new(&plain)?;
-        let mut bar = Progress {
-            enabled: options.progress,
-            last: u64::MAX,
-        };
-        let (s, r) = run_to_end(
-            &mut sim,
-            false,
-            |_| Ok(()),
-            |d, t| bar.update("no avoidance", d, t),
-        )
-        .map_err(io_err(dir))?;
-        baseline = Some((s, r));
+        let files = TraceFiles::named("_no_avoidance");
+        let (s, r) = run_with_traces(&mut sim, false, dir, &files, options, "no avoidance")?;
+        baseline = Some((s, r, files));
     }
 
     for (name, svg) in run_figures(
@@ -176,7 +215,8 @@ pub fn simulate_to_dir(
     }
     let file = SummaryFile {
         run,
-        no_avoidance: baseline.map(|b| b.0),
+        traces,
+        no_avoidance: baseline.map(|(summary, _, traces)| BaselineRun { summary, traces }),
     };
     let path = dir.join("summary.json");
     let mut text = serde_json::to_string_pretty(&file).map_err(|e| SimulateError::Io {

@@ -2,8 +2,16 @@
 //! the `summary.json` accumulated from the Frames.
 //!
 //! CSV columns: `t, q1…q7, qd1…qd7, d_hat_<id>…, d_min, k, clearance_<id>…, ee_err_pos, ee_err_rot,
-//! alarm` — the obstacle columns are those of the first Frame, in scenario order (an obstacle
-//! absent from a later Frame leaves its cells empty). An empty cell also stands for a null d_min.
+//! alarm`, then [`CSV_TAIL`]: `safety_state` (its name), `task_scale`, `sigma_min`, `damping`,
+//! `rate_scale`, the end-effector pose `ee_x, ee_y, ee_z` (m, base frame) and
+//! `ee_qw, ee_qx, ee_qy, ee_qz` (unit quaternion, sign chosen so that `ee_qw ≥ 0`), and the tracking
+//! record `tracking_max_error, tracking_time_off_task, tracking_time_to_recover,
+//! tracking_off_task_since`. The obstacle columns are those of the first Frame, in scenario order
+//! (an obstacle absent from a later Frame leaves its cells empty). An empty cell also stands for
+//! a null (d_min, the tracking record's times).
+//!
+//! The quaternion is the JSON's `ee.orientation.quaternion`, negated when its w is negative:
+//! q and −q are the same rotation, and a fixed sign keeps the columns continuous for plotting.
 
 use std::fmt;
 use std::io::{self, Write};
@@ -13,6 +21,7 @@ use std::thread::JoinHandle;
 use serde::Serialize;
 
 use super::frame::{EeError, Frame, IdMap, JsonFields, Label, ObstacleId, TrackingRecord};
+use super::scenario::{Orientation, QuaternionSpec};
 use super::text::{Digits, Text};
 
 /// The CSV header line for these obstacle columns.
@@ -31,9 +40,34 @@ fn csv_header(ids: &[ObstacleId]) -> String {
     for id in ids {
         h += &format!(",clearance_{id}");
     }
-    h += ",ee_err_pos,ee_err_rot,alarm\n";
+    h += ",ee_err_pos,ee_err_rot,alarm";
+    for c in CSV_TAIL {
+        h.push(',');
+        h += c;
+    }
+    h.push('\n');
     h
 }
+
+/// The columns after `alarm`, in order.
+pub const CSV_TAIL: [&str; 16] = [
+    "safety_state",
+    "task_scale",
+    "sigma_min",
+    "damping",
+    "rate_scale",
+    "ee_x",
+    "ee_y",
+    "ee_z",
+    "ee_qw",
+    "ee_qx",
+    "ee_qy",
+    "ee_qz",
+    "tracking_max_error",
+    "tracking_time_off_task",
+    "tracking_time_to_recover",
+    "tracking_off_task_since",
+];
 
 /// Appends the CSV row of a Frame.
 fn push_csv_row(row: &mut Text, f: &Frame, ids: &[ObstacleId], digits: &mut Digits) {
@@ -48,7 +82,34 @@ fn push_csv_row(row: &mut Text, f: &Frame, ids: &[ObstacleId], digits: &mut Digi
     row.cells(ids, &f.clearance);
     row.cell(Some(f.ee_error.position));
     row.cell(Some(f.ee_error.rotation));
-    row.text.raw(if f.alarm { b",1\n" } else { b",0\n" });
+    row.text.raw(if f.alarm { b",1," } else { b",0," });
+    row.text.raw(f.safety.state.as_str().as_bytes());
+    row.cell(Some(f.safety.task_scale));
+    row.cell(Some(f.sigma_min));
+    row.cell(Some(f.damping));
+    row.cell(Some(f.rate_scale));
+    for x in f.ee.position {
+        row.cell(Some(x));
+    }
+    // The Frame's quaternion (its digits are the JSON line's); converted only if a pose ever
+    // carried Euler angles, which Frames do not.
+    let (w, x, y, z) = match f.ee.orientation {
+        Orientation::Quaternion(QuaternionSpec { w, x, y, z }) => (w, x, y, z),
+        ref other => {
+            let q = other.to_quaternion().coords;
+            (q.w, q.x, q.y, q.z)
+        }
+    };
+    for c in [w, x, y, z] {
+        // `0 − c`, not `−c`: a zero component stays `0`, never `-0.0`.
+        row.cell(Some(if w < 0.0 { 0.0 - c } else { c }));
+    }
+    let t = &f.tracking;
+    row.cell(Some(t.max_error));
+    row.cell(Some(t.time_off_task));
+    row.cell(t.time_to_recover);
+    row.cell(t.off_task_since);
+    row.text.byte(b'\n');
 }
 
 /// The obstacle columns of a trace: those of its first Frame.
