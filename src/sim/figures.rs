@@ -10,6 +10,7 @@
 use std::fmt::Write as _;
 
 use super::frame::Frame;
+use super::svg_text::{text_width_px, truncate_to, wrap_to};
 
 /// One polyline.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,6 +50,8 @@ pub struct Chart {
     /// Bounds of the y-range (lo, hi): the range fits the data and the references within them,
     /// values beyond are drawn at the edge and a note under the title says so. `None`: the data's.
     pub y_clip: Option<(f64, f64)>,
+    /// Lines under the title (what the plot shows, in a sentence).
+    pub notes: Vec<String>,
 }
 
 /// The d̂ plots' y-range: ± this many λ at most.
@@ -61,9 +64,29 @@ const PALETTE: [&str; 10] = [
 const W: f64 = 800.0;
 const H: f64 = 450.0;
 const LEFT: f64 = 75.0;
+/// The right margin (legend and reference labels) at least, px …
 const RIGHT: f64 = 160.0;
+/// … and at most, px: longer legend entries wrap.
+const MAX_RIGHT: f64 = 300.0;
+/// The plot's top with at most one note under the title, px.
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 55.0;
+/// The font size of the figures' text, px.
+const FONT: f64 = 12.0;
+/// Text keeps this far from the image's edges, px.
+const MARGIN: f64 = 8.0;
+/// Baseline to baseline of notes under the title, px.
+const NOTE_SPACING: f64 = 13.0;
+/// From the plot's right edge to a legend swatch, px.
+const LEGEND_GAP: f64 = 12.0;
+/// A legend swatch's length, px.
+const LEGEND_SWATCH: f64 = 24.0;
+/// Baseline to baseline within a wrapped legend entry, px.
+const LEGEND_LINE: f64 = 14.0;
+/// From one legend entry to the next (one line each), px.
+const LEGEND_ENTRY: f64 = 18.0;
+/// A legend entry wraps onto at most this many lines (then it is truncated).
+const LEGEND_MAX_LINES: usize = 4;
 /// Least distance between two reference labels' baselines, px (a 12 px font's line).
 const LABEL_SPACING: f64 = 13.0;
 
@@ -102,9 +125,84 @@ fn fmt_tick(v: f64) -> String {
     }
 }
 
+/// The box a piece of text covers, px: from `x0` to `x1` and from `y0` (top) to `y1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TextBox {
+    /// Left edge.
+    pub x0: f64,
+    /// Right edge.
+    pub x1: f64,
+    /// Top edge.
+    pub y0: f64,
+    /// Bottom edge.
+    pub y1: f64,
+}
+
+/// The SVG being written and the boxes of its text ([`svg_text::text_width_px`] estimates).
+struct Svg {
+    o: String,
+    boxes: Vec<TextBox>,
+}
+
+impl Svg {
+    /// `<text>` at (x, y) with this anchor (`start`, `middle`, `end`) and font size; `extra` are
+    /// further attributes. The box spans an em above the baseline and a quarter below.
+    fn text(&mut self, x: f64, y: f64, anchor: &str, size: f64, extra: &str, content: &str) {
+        let w = text_width_px(content, size);
+        let x0 = match anchor {
+            "middle" => x - w / 2.0,
+            "end" => x - w,
+            _ => x,
+        };
+        self.boxes.push(TextBox {
+            x0,
+            x1: x0 + w,
+            y0: y - size,
+            y1: y + 0.25 * size,
+        });
+        let anchor = if anchor == "start" {
+            String::new()
+        } else {
+            format!(r#" text-anchor="{anchor}""#)
+        };
+        let size_attr = if size == FONT {
+            String::new()
+        } else {
+            format!(r#" font-size="{size}""#)
+        };
+        let _ = writeln!(
+            self.o,
+            r#"<text x="{x:.1}" y="{y:.1}"{anchor}{size_attr}{extra}>{}</text>"#,
+            escape(content)
+        );
+    }
+
+    /// A line centred on `x` within the image (moved inward, shrunk to at most `min_size` and
+    /// then truncated if it is too wide).
+    fn centred_line(&mut self, x: f64, y: f64, size: f64, min_size: f64, extra: &str, s: &str) {
+        let room = W - 2.0 * MARGIN;
+        let w = text_width_px(s, size);
+        let size = if w > room {
+            (size * room / w).max(min_size)
+        } else {
+            size
+        };
+        let s = truncate_to(s, size, room);
+        let half = text_width_px(&s, size) / 2.0;
+        let x = x.clamp(MARGIN + half, W - MARGIN - half);
+        self.text(x, y, "middle", size, extra, &s);
+    }
+}
+
 impl Chart {
     /// The SVG document.
     pub fn to_svg(&self) -> String {
+        self.render().0
+    }
+
+    /// The SVG document and the boxes of its text, all within the image (the legend wraps,
+    /// long text is shrunk or truncated).
+    pub fn render(&self) -> (String, Vec<TextBox>) {
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -121,11 +219,11 @@ impl Chart {
                 }
             }
         }
-        for r in &self.references {
+        for r in self.references.iter().filter(|r| r.y.is_finite()) {
             y0 = y0.min(r.y);
             y1 = y1.max(r.y);
         }
-        if !x0.is_finite() {
+        if !(x0.is_finite() && y0.is_finite()) {
             (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
         }
         // Whether a point was clipped below / above (the note names the bounds crossed).
@@ -146,23 +244,8 @@ impl Chart {
         let pad = 0.05 * (y1 - y0);
         y0 -= pad;
         y1 += pad;
-        let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
-        let sx = |x: f64| LEFT + (x - x0) / (x1 - x0) * pw;
         let (clip_lo, clip_hi) = clip.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-        // Clipped values at the edge of the clip range (inside the padding).
-        let sy = |y: f64| TOP + (y1 - y.clamp(clip_lo, clip_hi)) / (y1 - y0) * ph;
-        let mut o = String::new();
-        let _ = writeln!(
-            o,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="12">"#
-        );
-        let _ = writeln!(o, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-        let _ = writeln!(
-            o,
-            r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#,
-            LEFT + pw / 2.0,
-            escape(&self.title)
-        );
+        let mut notes = self.notes.clone();
         if clipped.0 || clipped.1 {
             let bound = |y: f64| fmt_tick(y);
             let what = match clipped {
@@ -170,88 +253,97 @@ impl Chart {
                 (true, false) => format!("below {}", bound(clip_lo)),
                 _ => format!("above {}", bound(clip_hi)),
             };
-            let _ = writeln!(
-                o,
-                r##"<text class="clipped" x="{}" y="{}" text-anchor="middle" font-size="11" fill="#555">y-range clipped: values {} drawn at the edge</text>"##,
-                LEFT + pw / 2.0,
-                TOP - 6.0,
-                escape(&what)
-            );
+            notes.push(format!("y-range clipped: values {what} drawn at the edge"));
+        }
+        // Notes stack under the title; the plot starts below the last.
+        let top = TOP + NOTE_SPACING * notes.len().saturating_sub(1) as f64;
+        let legend = Legend::new(&self.series, &self.references);
+        let (pw, ph) = (W - LEFT - legend.right, H - top - BOTTOM);
+        let sx = |x: f64| LEFT + (x - x0) / (x1 - x0) * pw;
+        // Clipped values at the edge of the clip range (inside the padding).
+        let sy = |y: f64| top + (y1 - y.clamp(clip_lo, clip_hi)) / (y1 - y0) * ph;
+        let mut svg = Svg {
+            o: String::new(),
+            boxes: Vec::new(),
+        };
+        let _ = writeln!(
+            svg.o,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="{FONT}">"#
+        );
+        let _ = writeln!(svg.o, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
+        svg.centred_line(LEFT + pw / 2.0, 22.0, 15.0, 9.0, "", &self.title);
+        for (i, note) in notes.iter().enumerate() {
+            let class = if note.starts_with("y-range clipped") {
+                r##" class="clipped" fill="#555""##
+            } else {
+                r##" class="note" fill="#555""##
+            };
+            let y = TOP - 6.0 + NOTE_SPACING * i as f64;
+            svg.centred_line(LEFT + pw / 2.0, y, 11.0, 8.0, class, note);
         }
         for t in nice_ticks(x0, x1, 8) {
             let x = sx(t);
             let _ = writeln!(
-                o,
-                r##"<line x1="{x:.1}" y1="{TOP}" x2="{x:.1}" y2="{:.1}" stroke="#e5e5e5"/>"##,
-                TOP + ph
+                svg.o,
+                r##"<line x1="{x:.1}" y1="{top}" x2="{x:.1}" y2="{:.1}" stroke="#e5e5e5"/>"##,
+                top + ph
             );
-            let _ = writeln!(
-                o,
-                r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-                TOP + ph + 16.0,
-                fmt_tick(t)
-            );
+            svg.text(x, top + ph + 16.0, "middle", FONT, "", &fmt_tick(t));
         }
         for t in nice_ticks(y0, y1, 6) {
             let y = sy(t);
             let _ = writeln!(
-                o,
+                svg.o,
                 r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e5e5"/>"##,
                 LEFT + pw
             );
-            let _ = writeln!(
-                o,
-                r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
-                LEFT - 6.0,
-                y + 4.0,
-                fmt_tick(t)
-            );
+            svg.text(LEFT - 6.0, y + 4.0, "end", FONT, "", &fmt_tick(t));
         }
         let _ = writeln!(
-            o,
-            r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+            svg.o,
+            r#"<rect x="{LEFT}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
         );
+        svg.centred_line(LEFT + pw / 2.0, H - 12.0, FONT, 8.0, "", &self.x_label);
+        // The y label, rotated: its width runs along the plot's height.
+        let y_label = truncate_to(&self.y_label, FONT, ph);
+        let half = text_width_px(&y_label, FONT) / 2.0;
+        svg.boxes.push(TextBox {
+            x0: 18.0 - FONT,
+            x1: 18.0 + 0.25 * FONT,
+            y0: top + ph / 2.0 - half,
+            y1: top + ph / 2.0 + half,
+        });
         let _ = writeln!(
-            o,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-            LEFT + pw / 2.0,
-            H - 12.0,
-            escape(&self.x_label)
-        );
-        let _ = writeln!(
-            o,
+            svg.o,
             r#"<text transform="translate(18 {:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
-            TOP + ph / 2.0,
-            escape(&self.y_label)
+            top + ph / 2.0,
+            escape(&y_label)
         );
         // Labels top to bottom, each at least a line below the one above.
         let mut labels: Vec<(f64, &str)> = self
             .references
             .iter()
-            .map(|r| (sy(r.y), r.label.as_str()))
+            .zip(&legend.reference_labels)
+            .map(|(r, label)| (sy(r.y), label.as_str()))
             .collect();
         labels.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut below = f64::NEG_INFINITY;
         for (y, label) in labels {
             let _ = writeln!(
-                o,
+                svg.o,
                 r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444" stroke-dasharray="2 3"/>"##,
                 LEFT + pw
             );
             let at = (y + 4.0).max(below + LABEL_SPACING);
             below = at;
-            let _ = writeln!(
-                o,
-                r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
-                LEFT + pw + 4.0,
-                at,
-                escape(label)
-            );
+            svg.text(LEFT + pw + 4.0, at, "start", FONT, "", label);
         }
         let _ = writeln!(
-            o,
-            r#"<clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}"/></clipPath>"#
+            svg.o,
+            r#"<clipPath id="plot"><rect x="{LEFT}" y="{top}" width="{pw}" height="{ph}"/></clipPath>"#
         );
+        let lx = LEFT + pw + LEGEND_GAP;
+        let mut ly = top + 10.0;
         for (i, s) in self.series.iter().enumerate() {
             let color = PALETTE[s.color % PALETTE.len()];
             let dash = if s.dashed {
@@ -266,27 +358,78 @@ impl Chart {
                 }
             }
             let _ = writeln!(
-                o,
+                svg.o,
                 r#"<polyline clip-path="url(#plot)" fill="none" stroke="{color}" stroke-width="1.5"{dash} points="{}"/>"#,
                 pts.trim_end()
             );
-            let ly = TOP + 10.0 + 18.0 * i as f64;
-            let lx = LEFT + pw + 12.0;
+            let Some(lines) = legend.entries.get(i).filter(|_| ly.is_finite()) else {
+                continue;
+            };
+            // The last entry that fits leaves a line for "+ n more" below it.
+            let more = self.series.len() - i - 1;
+            let bottom = ly + 4.0 + LEGEND_LINE * (lines.len() - 1) as f64;
+            let reserve = if more > 0 { LEGEND_ENTRY } else { 0.0 };
+            if bottom + reserve > H - MARGIN - 0.25 * FONT {
+                let n = self.series.len() - i;
+                svg.text(lx, ly + 4.0, "start", FONT, "", &format!("+ {n} more"));
+                ly = f64::INFINITY;
+                continue;
+            }
             let _ = writeln!(
-                o,
+                svg.o,
                 r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{color}" stroke-width="2"{dash}/>"#,
-                lx + 24.0
+                lx + LEGEND_SWATCH
             );
-            let _ = writeln!(
-                o,
-                r#"<text x="{}" y="{}">{}</text>"#,
-                lx + 30.0,
-                ly + 4.0,
-                escape(&s.name)
-            );
+            for (k, line) in lines.iter().enumerate() {
+                let y = ly + 4.0 + LEGEND_LINE * k as f64;
+                svg.text(lx + LEGEND_SWATCH + 6.0, y, "start", FONT, "", line);
+            }
+            ly = bottom - 4.0 + LEGEND_ENTRY;
         }
-        o.push_str("</svg>\n");
-        o
+        svg.o.push_str("</svg>\n");
+        (svg.o, svg.boxes)
+    }
+}
+
+/// The right margin's text: legend entries wrapped to fit it, reference labels truncated to it.
+struct Legend {
+    /// The right margin, px.
+    right: f64,
+    /// Each series' legend lines.
+    entries: Vec<Vec<String>>,
+    /// Each reference's label.
+    reference_labels: Vec<String>,
+}
+
+impl Legend {
+    /// The margin fits the widest entry and label between [`RIGHT`] and [`MAX_RIGHT`]; what is
+    /// wider still is wrapped (entries, up to [`LEGEND_MAX_LINES`]) or truncated (labels).
+    fn new(series: &[Series], references: &[Reference]) -> Self {
+        // Legend text starts after the gap, the swatch and 6 px; labels 4 px after the plot.
+        let entry_inset = LEGEND_GAP + LEGEND_SWATCH + 6.0;
+        let widest_entry = series
+            .iter()
+            .map(|s| entry_inset + text_width_px(&s.name, FONT))
+            .fold(0.0, f64::max);
+        let widest_label = references
+            .iter()
+            .map(|r| 4.0 + text_width_px(&r.label, FONT))
+            .fold(0.0, f64::max);
+        let right = (widest_entry.max(widest_label) + MARGIN).clamp(RIGHT, MAX_RIGHT);
+        Self {
+            right,
+            entries: series
+                .iter()
+                .map(|s| {
+                    let room = right - entry_inset - MARGIN;
+                    wrap_to(&s.name, FONT, room, LEGEND_MAX_LINES)
+                })
+                .collect(),
+            reference_labels: references
+                .iter()
+                .map(|r| truncate_to(&r.label, FONT, right - 4.0 - MARGIN))
+                .collect(),
+        }
     }
 }
 
@@ -368,14 +511,50 @@ fn series(
     }
 }
 
-/// The figures of a run (file name, SVG): joint rates, d̂ per obstacle with λ, clearance; with
-/// `baseline` (the same run without avoidance) drawn dashed beside it.
+/// What the clearance figure measures: the distance to the link capsules of these radii (m, the
+/// segments O-S … W-T).
+pub fn capsule_note(link_radii: &[f64; 5]) -> String {
+    let r = link_radii[0];
+    if link_radii.iter().all(|x| *x == r) {
+        let what = if r == 0.0 {
+            " (the link segments themselves)"
+        } else {
+            ""
+        };
+        format!("clearance to the link capsules of radius {r} m{what}")
+    } else {
+        let radii: Vec<String> = link_radii.iter().map(f64::to_string).collect();
+        format!(
+            "clearance to the link capsules of radii {} m (O-S, S-E1, E1-E2, E2-W, W-T)",
+            radii.join(", ")
+        )
+    }
+}
+
+/// The figures of a run (file name, SVG): joint rates, d̂ per obstacle with λ, clearance (to
+/// the link capsules of `link_radii`, as its note says); with `baseline` (the same run without
+/// avoidance) drawn dashed beside it.
 pub fn run_figures(
     run: &Recorder,
     baseline: Option<&Recorder>,
     lambda: f64,
     title: &str,
+    link_radii: &[f64; 5],
 ) -> Vec<(String, String)> {
+    run_charts(run, baseline, lambda, title, link_radii)
+        .into_iter()
+        .map(|(name, chart)| (name, chart.to_svg()))
+        .collect()
+}
+
+/// The charts of [`run_figures`], with their file names.
+pub fn run_charts(
+    run: &Recorder,
+    baseline: Option<&Recorder>,
+    lambda: f64,
+    title: &str,
+    link_radii: &[f64; 5],
+) -> Vec<(String, Chart)> {
     let mut out = Vec::new();
     let joint_chart = |r: &Recorder, what: &str| Chart {
         title: format!("{title}: joint rates ({what})"),
@@ -394,15 +573,13 @@ pub fn run_figures(
             .collect(),
         references: vec![],
         y_clip: None,
+        notes: vec![],
     };
-    out.push((
-        "joint_rates.svg".into(),
-        joint_chart(run, "collision-free").to_svg(),
-    ));
+    out.push(("joint_rates.svg".into(), joint_chart(run, "collision-free")));
     if let Some(b) = baseline {
         out.push((
             "joint_rates_no_avoidance.svg".into(),
-            joint_chart(b, "no avoidance").to_svg(),
+            joint_chart(b, "no avoidance"),
         ));
     }
     for (i, id) in run.ids.iter().enumerate() {
@@ -440,8 +617,9 @@ pub fn run_figures(
                 },
             ],
             y_clip: Some((-D_HAT_CLIP * lambda, D_HAT_CLIP * lambda)),
+            notes: vec![],
         };
-        out.push((format!("d_hat_{id}.svg"), chart.to_svg()));
+        out.push((format!("d_hat_{id}.svg"), chart));
     }
     let mut s = Vec::new();
     for (i, id) in run.ids.iter().enumerate() {
@@ -474,8 +652,9 @@ pub fn run_figures(
             label: "contact".into(),
         }],
         y_clip: None,
+        notes: vec![capsule_note(link_radii)],
     };
-    out.push(("clearance.svg".into(), chart.to_svg()));
+    out.push(("clearance.svg".into(), chart));
     if !run.base_attitude.is_empty() {
         out.push((
             "base_attitude.svg".into(),
@@ -487,7 +666,7 @@ pub fn run_figures(
 
 /// The free-floating base's attitude drift |log(R₀(t)·R₀(0)ᵀ)| (deg) and its components in
 /// inertial axes; with `baseline` (no avoidance) its drift dashed.
-fn base_attitude_chart(run: &Recorder, baseline: Option<&Recorder>, title: &str) -> String {
+fn base_attitude_chart(run: &Recorder, baseline: Option<&Recorder>, title: &str) -> Chart {
     let deg = |r: &Recorder| -> Vec<f64> {
         attitude_drift_angles(r)
             .into_iter()
@@ -531,8 +710,8 @@ fn base_attitude_chart(run: &Recorder, baseline: Option<&Recorder>, title: &str)
             label: "0".into(),
         }],
         y_clip: None,
+        notes: vec![],
     }
-    .to_svg()
 }
 
 #[cfg(test)]
@@ -607,7 +786,7 @@ mod tests {
         run.ids = vec!["far".into()];
         run.d_hat = vec![vec![3.0, 1e6, 2.0e6, 0.5]];
         run.clearance = vec![vec![1.0; 4]];
-        let figures = run_figures(&run, None, 5.0, "test");
+        let figures = run_figures(&run, None, 5.0, "test", &[0.0; 5]);
         let (_, svg) = figures
             .iter()
             .find(|(name, _)| name == "d_hat_far.svg")
@@ -625,6 +804,75 @@ mod tests {
         // λ = 5 and 0 at least a line apart (they were one pixel apart).
         let (lambda, zero) = (label_y(svg, "λ = 5"), label_y(svg, "0"));
         assert!(zero - lambda >= LABEL_SPACING, "λ at {lambda}, 0 at {zero}");
+    }
+
+    /// A run of `ids` (and its baseline) over four ticks.
+    fn recorder(ids: &[String]) -> Recorder {
+        let mut r = Recorder::new(4, 100);
+        r.t = vec![0.0, 1.0, 2.0, 3.0];
+        r.qdot = vec![[0.01; 7]; 4];
+        r.ids = ids.to_vec();
+        r.d_hat = vec![vec![3.0, 1e6, 2.0, -0.5]; ids.len()];
+        r.clearance = vec![vec![1.0, 0.5, -0.01, 0.2]; ids.len()];
+        r
+    }
+
+    /// Every piece of text of every figure lies within the image, whatever the ids' lengths and
+    /// numbers. (The old layout drew "sphere, no avoidance" from x = 682 px: to ~825 px.)
+    #[test]
+    fn no_text_extends_beyond_the_image() {
+        let long = "a_rather_long_obstacle_identifier_of_sixty_four_characters_ab_xyz";
+        for ids in [
+            vec!["sphere".to_string(), "hybrid".to_string()],
+            vec![long.to_string(), "W".repeat(64)],
+            (0..40).map(|i| format!("obstacle_{i}")).collect(),
+        ] {
+            let run = recorder(&ids);
+            let title = "a scenario whose name is far longer than the title line has room for, \
+                         with more words still";
+            for (name, chart) in
+                run_charts(&run, Some(&run), 5.0, title, &[0.1, 0.1, 0.05, 0.05, 0.0])
+            {
+                let (svg, boxes) = chart.render();
+                assert_eq!(svg.matches("<text").count(), boxes.len(), "{name}");
+                for b in &boxes {
+                    assert!(
+                        b.x0 >= 0.0 && b.x1 <= W && b.y0 >= 0.0 && b.y1 <= H,
+                        "{name}: {b:?} leaves the {W}×{H} image"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_clearance_figure_names_the_capsule_radii_and_legends_wrap() {
+        let run = recorder(&["sphere".into(), "hybrid".into()]);
+        let charts = run_charts(&run, Some(&run), 5.0, "t", &[0.1; 5]);
+        let (_, clearance) = charts.iter().find(|(n, _)| n == "clearance.svg").unwrap();
+        let svg = clearance.to_svg();
+        assert!(
+            svg.contains("clearance to the link capsules of radius 0.1 m"),
+            "{svg}"
+        );
+        // The entry is whole on one line, its right edge inside the image.
+        let (_, boxes) = clearance.render();
+        assert!(svg.contains(">sphere, no avoidance</text>"));
+        assert!(boxes.iter().all(|b| b.x1 <= W - MARGIN));
+        assert_eq!(
+            capsule_note(&[0.0; 5]),
+            "clearance to the link capsules of radius 0 m (the link segments themselves)"
+        );
+        assert!(
+            capsule_note(&[0.1, 0.1, 0.05, 0.05, 0.0]).contains("radii 0.1, 0.1, 0.05, 0.05, 0 m")
+        );
+        // A 64-character id wraps onto several lines of the legend.
+        let long = "x".repeat(64);
+        let run = recorder(std::slice::from_ref(&long));
+        let charts = run_charts(&run, Some(&run), 5.0, "t", &[0.0; 5]);
+        let (_, clearance) = charts.iter().find(|(n, _)| n == "clearance.svg").unwrap();
+        let (svg, _) = clearance.render();
+        assert!(!svg.contains(&long) && svg.contains(&long[..20]), "{svg}");
     }
 
     #[test]

@@ -10,6 +10,7 @@
 //! - [`trace`]: CSV and JSON Lines traces, the run summary.
 //! - [`text`]: numbers and names as trace text (shortest round-trip digits, JSON strings).
 //! - [`figures`]: SVG line charts (joint rates, d̂ per obstacle with λ, clearance).
+//! - [`svg_text`]: text widths, wrapping and truncation for the figures (no font at hand).
 //! - [`output`]: `nullspace simulate` — a run written to a directory.
 
 pub mod clearance;
@@ -26,4 +27,5 @@ pub use run::{PlannerPatch, SimError, Simulation};
 pub use scenario::{Scenario, ValidationError, parse_scenario, scenario_schema_json};
 pub mod figures;
 pub mod output;
+pub mod svg_text;
 pub mod trace;

@@ -209,6 +209,7 @@ pub fn simulate_to_dir(
         baseline.as_ref().map(|b| &b.1),
         scenario.planner.lambda,
         &scenario.name,
+        &scenario.arm.link_radii(),
     ) {
         let path = dir.join(name);
         std::fs::write(&path, svg).map_err(io_err(&path))?;
