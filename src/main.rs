@@ -133,11 +133,7 @@ fn serve(args: ServeArgs) -> ExitCode {
         println!("nullspace listening on {local}; viewer {url}  API docs {url}docs");
         tracing::info!(addr = %local, "listening");
         if args.open {
-            let _ = std::process::Command::new("xdg-open")
-                .arg(&url)
-                .stdout(std::process::Stdio::null())
-                .stderr(std::process::Stdio::null())
-                .spawn();
+            open_in_browser(&url);
         }
         match server::run(listener, state, shutdown).await {
             Ok(()) => ExitCode::SUCCESS,
@@ -147,6 +143,37 @@ fn serve(args: ServeArgs) -> ExitCode {
             }
         }
     })
+}
+
+/// Asks `xdg-open` to show `url`. Best effort: a failure (no browser, no desktop: xdg-open exits
+/// 3) is one warning naming the URL, and a thread waits for the child, so it is reaped rather
+/// than left a zombie for the server's lifetime.
+fn open_in_browser(url: &str) {
+    use std::process::{Command, Stdio};
+    let warn = |why: String| tracing::warn!("could not open a browser ({why}); open {url}");
+    let mut child = match Command::new("xdg-open")
+        .arg(url)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+    {
+        Ok(c) => c,
+        Err(e) => return warn(format!("xdg-open: {e}")),
+    };
+    let url = url.to_string();
+    let waiter = std::thread::Builder::new()
+        .name("xdg-open".into())
+        .spawn(move || match child.wait() {
+            Ok(status) if status.success() => {}
+            Ok(status) => {
+                tracing::warn!("could not open a browser (xdg-open: {status}); open {url}")
+            }
+            Err(e) => tracing::warn!("could not open a browser (xdg-open: {e}); open {url}"),
+        });
+    if let Err(e) = waiter {
+        warn(format!("cannot wait for xdg-open: {e}"));
+    }
 }
 
 fn simulate(

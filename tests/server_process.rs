@@ -92,3 +92,101 @@ fn sigterm_and_sigint_shut_down_gracefully() {
     assert!(status.success(), "{status:?}");
     let _ = std::fs::remove_dir_all(&data);
 }
+
+/// The children of `pid` as (pid, state, command name), from `/proc/*/stat`.
+#[cfg(target_os = "linux")]
+fn children_of(pid: u32) -> Vec<(u32, char, String)> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").expect("/proc").flatten() {
+        let Ok(child) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        // "pid (comm) state ppid …": comm may hold spaces and parentheses, so split at the last ')'.
+        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
+            continue;
+        };
+        let (Some(open), Some(close)) = (stat.find('('), stat.rfind(')')) else {
+            continue;
+        };
+        let mut rest = stat[close + 1..].split_whitespace();
+        let state = rest.next().and_then(|s| s.chars().next()).unwrap_or('?');
+        if rest.next().and_then(|p| p.parse::<u32>().ok()) == Some(pid) {
+            out.push((child, state, stat[open + 1..close].to_string()));
+        }
+    }
+    out
+}
+
+/// `serve --open` where xdg-open fails (no browser: it exits 3): one warning naming the URL,
+/// and no zombie xdg-open kept for the server's lifetime.
+#[cfg(target_os = "linux")]
+#[test]
+fn open_without_a_browser_warns_with_the_url_and_leaves_no_zombie() {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = std::env::temp_dir().join(format!("nullspace-no-browser-{}", std::process::id()));
+    std::fs::create_dir_all(&bin).expect("temp dir");
+    let script = bin.join("xdg-open");
+    std::fs::write(&script, "#!/bin/sh\nexit 3\n").expect("script");
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let mut server = nullspace()
+        .args([
+            "serve",
+            "--addr",
+            "127.0.0.1:0",
+            "--no-demo",
+            "--no-persist",
+            "--open",
+        ])
+        .env("PATH", path)
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let (tx, rx) = std::sync::mpsc::channel();
+    for out in [
+        Box::new(server.stdout.take().expect("stdout")) as Box<dyn std::io::Read + Send>,
+        Box::new(server.stderr.take().expect("stderr")),
+    ] {
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(out).lines().map_while(Result::ok) {
+                let _ = tx.send(line);
+            }
+        });
+    }
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let mut seen = Vec::new();
+    let warning = loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(line) if line.contains("could not open a browser") => break line,
+            Ok(line) => seen.push(line),
+            Err(_) => {
+                let _ = server.kill();
+                let _ = server.wait();
+                panic!("no warning within 30 s; the server said: {seen:#?}");
+            }
+        }
+    };
+    // The warning comes after the child was waited for: nothing of it may remain.
+    let children = children_of(server.id());
+    let _ = server.kill();
+    let _ = server.wait();
+    let _ = std::fs::remove_dir_all(&bin);
+    let url = seen
+        .iter()
+        .find_map(|l| l.split("viewer ").nth(1))
+        .and_then(|rest| rest.split_whitespace().next())
+        .expect("the listening line names the viewer's URL");
+    assert!(
+        warning.contains(&format!("open {url}")) && warning.contains("exit status: 3"),
+        "{warning}"
+    );
+    assert!(children.is_empty(), "children left: {children:?}");
+}
