@@ -451,6 +451,21 @@ async fn examples_simulate_health_metrics_docs() {
     let (st, ex) = srv.get("/api/v1/examples/paper-5-2").await;
     assert_eq!(st, 200);
     assert_eq!(ex, example("paper-5-2"));
+    // The adversarial subfolder is listed as a group, with descriptions, and fetched by its name.
+    let adv = list["examples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == "back-and-forth")
+        .unwrap_or_else(|| panic!("adversarial example not listed: {list}"));
+    assert_eq!(adv["group"], "adversarial", "{adv}");
+    assert!(
+        adv["description"].as_str().is_some_and(|d| !d.is_empty()),
+        "{adv}"
+    );
+    let (st, ex) = srv.get("/api/v1/examples/back-and-forth").await;
+    assert_eq!(st, 200);
+    assert_eq!(ex["name"], "back-and-forth");
 
     let mut sc = scenario();
     sc["duration"] = json!(0.5);

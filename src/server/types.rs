@@ -239,16 +239,22 @@ pub struct SimulateResponse {
 /// One built-in example.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 pub struct ExampleInfo {
-    /// File name without `.json`.
+    /// File name without `.json`, unique across groups: `GET /examples/{name}` fetches it.
     pub name: String,
     /// The scenario's `name`.
     pub title: String,
+    /// The scenario's `description`, whole; absent when it has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The subfolder of `api/examples/` the file is in (`adversarial`); absent for the top level.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
 }
 
 /// `GET /examples`.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 pub struct ExampleList {
-    /// Sorted by name.
+    /// The top level first, then each group; sorted by name within each.
     pub examples: Vec<ExampleInfo>,
 }
 

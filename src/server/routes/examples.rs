@@ -1,9 +1,13 @@
 //! `GET /examples[/{name}]`: the scenarios of `api/examples/`, built into the binary.
+//!
+//! The top-level files and those of each subfolder (a *group*: `adversarial/`) are listed; names
+//! are file names without `.json`, unique across groups, so `/examples/{name}` needs no group
+//! (which keeps the clients written before groups existed working).
 
 use axum::extract::Path;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use include_dir::{Dir, include_dir};
+use include_dir::{Dir, File, include_dir};
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
@@ -14,32 +18,47 @@ use crate::sim::Scenario;
 
 static EXAMPLES: Dir<'static> = include_dir!("$CARGO_MANIFEST_DIR/api/examples");
 
-/// The text of a built-in example by name (file name without `.json`).
-pub fn example_text(name: &str) -> Option<&'static str> {
-    EXAMPLES
-        .get_file(format!("{name}.json"))
-        .filter(|_| !name.contains('/'))
-        .and_then(|f| f.contents_utf8())
+/// Every example file with its group (`None` for the top level), top level first.
+fn example_files() -> impl Iterator<Item = (Option<&'static str>, &'static File<'static>)> {
+    let top = EXAMPLES.files().map(|f| (None, f));
+    let groups = EXAMPLES.dirs().flat_map(|d| {
+        let group = d.path().file_name().and_then(|n| n.to_str());
+        d.files().map(move |f| (group, f))
+    });
+    top.chain(groups)
+        .filter(|(_, f)| f.path().extension().is_some_and(|e| e == "json"))
 }
 
-/// Every built-in example, sorted by name.
+/// The file name without `.json`.
+fn stem(f: &'static File<'static>) -> Option<&'static str> {
+    f.path().file_name()?.to_str()?.strip_suffix(".json")
+}
+
+/// The text of a built-in example by name (file name without `.json`, in any group).
+pub fn example_text(name: &str) -> Option<&'static str> {
+    if name.contains('/') {
+        return None;
+    }
+    example_files()
+        .find(|(_, f)| stem(f) == Some(name))
+        .and_then(|(_, f)| f.contents_utf8())
+}
+
+/// Every built-in example: the top level first, then each group, sorted by name within each.
 pub fn example_list() -> Vec<ExampleInfo> {
-    let mut out: Vec<ExampleInfo> = EXAMPLES
-        .files()
-        .filter_map(|f| {
-            let name = f.path().file_name()?.to_str()?.strip_suffix(".json")?;
-            let title = serde_json::from_str::<serde_json::Value>(f.contents_utf8()?)
-                .ok()?
-                .get("name")?
-                .as_str()?
-                .to_string();
+    let mut out: Vec<ExampleInfo> = example_files()
+        .filter_map(|(group, f)| {
+            let doc = serde_json::from_str::<serde_json::Value>(f.contents_utf8()?).ok()?;
+            let text = |key: &str| doc.get(key)?.as_str().map(str::to_string);
             Some(ExampleInfo {
-                name: name.to_string(),
-                title,
+                name: stem(f)?.to_string(),
+                title: text("name")?,
+                description: text("description"),
+                group: group.map(str::to_string),
             })
         })
         .collect();
-    out.sort_by(|a, b| a.name.cmp(&b.name));
+    out.sort_by(|a, b| (&a.group, &a.name).cmp(&(&b.group, &b.name)));
     out
 }
 
@@ -80,4 +99,45 @@ pub async fn get(Path(name): Path<String>) -> Result<Response, ApiError> {
     let text = example_text(&name)
         .ok_or_else(|| ApiError::NotFound(format!("no example named {name:?}")))?;
     Ok(([(header::CONTENT_TYPE, "application/json")], text).into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_across_groups() {
+        let list = example_list();
+        let mut names: Vec<_> = list.iter().map(|e| e.name.as_str()).collect();
+        names.sort_unstable();
+        let n = names.len();
+        names.dedup();
+        assert_eq!(names.len(), n, "two examples share a name: {list:?}");
+    }
+
+    #[test]
+    fn adversarial_group_is_listed_and_fetchable() {
+        let list = example_list();
+        let first_grouped = list.iter().position(|e| e.group.is_some());
+        assert!(
+            list.iter()
+                .skip(first_grouped.unwrap_or(0))
+                .all(|e| e.group.is_some()),
+            "top level first: {list:?}"
+        );
+        let adv = list
+            .iter()
+            .find(|e| e.name == "back-and-forth")
+            .expect("adversarial/back-and-forth.json listed");
+        assert_eq!(adv.group.as_deref(), Some("adversarial"));
+        assert!(adv.description.as_deref().is_some_and(|d| !d.is_empty()));
+        assert!(example_text("back-and-forth").is_some());
+        assert!(example_text("paper-5-2").is_some());
+        assert!(example_text("adversarial/back-and-forth").is_none());
+        let top = list
+            .iter()
+            .find(|e| e.name == "paper-5-2")
+            .expect("paper-5-2");
+        assert_eq!(top.group, None);
+    }
 }
