@@ -31,6 +31,10 @@ import { Plots, escapeHtml } from './plots.js';
 import { bindControls, showSettings } from './controls.js';
 
 const $ = (id) => document.getElementById(id);
+
+/** After a Reset, frames still in flight from before it are ignored for this long. */
+const RESET_GUARD_MS = 3000;
+
 /** The viewer asks the server for at most this many frames per second (`subscribe.every`). */
 const MAX_FRAMES_PER_S = 100;
 
@@ -138,6 +142,7 @@ class App {
         if (!confirm(`Delete session “${s.name}”?`)) return;
         try {
           await api.deleteSession(s.id);
+          this.actionOk();
         } catch (e) {
           this.flash(e.message, true);
         }
@@ -189,6 +194,7 @@ class App {
     this.frames = this.missed = 0;
     this.firstFrameMs = null;
     this.joinedAt = performance.now();
+    this.resetGuard = null;
     this.resetViews();
     this.scene.forgetFrame();
     history.replaceState(null, '', `?session=${encodeURIComponent(id)}`);
@@ -262,16 +268,49 @@ class App {
     }[state];
     el.textContent = text ?? state;
     if (state === 'deleted') {
-      this.flash('This session no longer exists on the server (deleted, or gone with a restart). Pick or create another one on the left.', true);
+      this.flash('This session no longer exists on the server (deleted, or gone with a restart). Pick or create another one on the left.', true, 'connection');
       this.listSessions();
     } else if (state === 'reconnecting') {
-      this.flash('The server is unreachable; reconnecting with backoff…', true);
+      this.flash('The server is unreachable; reconnecting with backoff…', true, 'connection');
     } else if (state === 'open') {
-      this.flash('');
+      this.clearMessage('connection');
     }
   }
 
-  onFrame(frame, missed) {
+  /**
+   * The session went back to its start (our Reset's answer, or another client's reset seen as an
+   * event): restart t, step and the plots at once, since a reset session is paused and sends no
+   * frame until it plays or steps. The stale arm is hidden, and the first frame after the reset
+   * refits the camera (Scene3D fits on a first frame), as it does on joining.
+   */
+  onReset(s) {
+    this.resetGuard = { at: performance.now(), t: s?.t ?? 0, speed: s?.speed ?? 1 };
+    this.resetViews();
+    this.scene.forgetFrame();
+    $('stat-t').textContent = (s?.t ?? 0).toFixed(2);
+    $('stat-step').textContent = s?.steps ?? 0;
+    $('alarm').hidden = true;
+    $('ee-error').textContent = '';
+    this.plots.draw(true);
+  }
+
+  /**
+   * A frame from before the last Reset, still in flight on the stream (it was sent before the
+   * server reset): its t is far above what the session can have reached since.
+   */
+  staleAfterReset(frame) {
+    const g = this.resetGuard;
+    if (!g) return false;
+    const sinceS = (performance.now() - g.at) / 1000;
+    if (sinceS * 1000 > RESET_GUARD_MS) {
+      this.resetGuard = null;
+      return false;
+    }
+    return frame.t > g.t + 2 * (sinceS + 0.5) * Math.max(1, g.speed);
+  }
+
+  onFrame(frame, missed, fromRest = false) {
+    if (!fromRest && this.staleAfterReset(frame)) return;
     if (this.firstFrameMs === null) this.firstFrameMs = performance.now() - this.joinedAt;
     this.firstFrameAt ??= performance.now(); // since navigation start: the page's time to first frame
     const last = this.pending ?? this.lastFrame;
@@ -287,16 +326,22 @@ class App {
   onEvent(m) {
     switch (m.event) {
       case 'state_changed':
+        // Another client's reset (ours was handled with its answer, just before this event).
+        if (m.detail?.reset && !(this.resetGuard && performance.now() - this.resetGuard.at < RESET_GUARD_MS)) {
+          this.onReset({ t: m.t, steps: 0, speed: m.detail.speed });
+        }
+        this.refreshSoon();
+        break;
       case 'settings_changed':
       case 'obstacles_changed':
       case 'target_changed':
         this.refreshSoon();
         break;
       case 'alarm_raised':
-        this.flash(`alarm at t = ${m.t.toFixed(2)} s`, true);
+        this.flash(`alarm at t = ${m.t.toFixed(2)} s`, true, 'alarm');
         break;
       case 'alarm_cleared':
-        this.flash('');
+        this.clearMessage('alarm');
         break;
     }
   }
@@ -313,11 +358,26 @@ class App {
     this.pending = null;
   }
 
-  flash(text, bad = false) {
+  /**
+   * Show a message in the header. `kind` says what clears it: `action` (a failed request) by the
+   * next action that succeeds, `connection` by the stream coming back, `alarm` by alarm_cleared.
+   */
+  flash(text, bad = false, kind = 'action') {
     const el = $('message');
     el.textContent = text;
     el.title = text;
     el.classList.toggle('bad', bad);
+    el.dataset.kind = text ? kind : '';
+  }
+
+  /** Clear the header's message if it is of this kind. */
+  clearMessage(kind) {
+    if ($('message').dataset.kind === kind) this.flash('');
+  }
+
+  /** A request succeeded: a failed action's message is now stale. */
+  actionOk() {
+    this.clearMessage('action');
   }
 
   /** Once per animation frame: apply the newest frame to the scene, redraw the plots if changed. */
@@ -363,6 +423,7 @@ class App {
       get obstaclePatches() { return app.obstaclePatches; },
       get selected() { return app.scene.selected; },
       get obstacles() { return [...app.scene.obstacles.keys()]; },
+      get fits() { return app.scene.fits ?? 0; },
       select: (id) => app.scene.select(id),
       app,
     };

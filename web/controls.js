@@ -31,6 +31,7 @@ export function bindControls(app) {
     el.hidden = true;
     try {
       await f(...a);
+      app.actionOk();
     } catch (e) {
       el.hidden = false;
       el.textContent = e.field ? `${e.field}: ${e.message.replace(`${e.field}: `, '')}` : e.message;
@@ -45,6 +46,7 @@ export function bindControls(app) {
     const playing = app.session?.state === 'playing';
     try {
       app.applySession(await api.control(sid(), playing ? 'pause' : 'play'));
+      app.actionOk();
     } catch (e) {
       msg(e);
     }
@@ -57,8 +59,9 @@ export function bindControls(app) {
         app.applySession(await api.control(sid(), 'pause')); // stepping means: stop, then step
       }
       const r = await api.step(sid(), n);
-      if (r?.frame) app.onFrame(r.frame, 0);
+      if (r?.frame) app.onFrame(r.frame, 0, true);
       app.refreshSoon();
+      app.actionOk();
     } catch (e) {
       msg(e);
     }
@@ -69,8 +72,9 @@ export function bindControls(app) {
     if (!sid()) return;
     try {
       const session = await api.control(sid(), 'reset');
-      app.resetViews(); // first, so that the answer's t = 0 frame is taken as the newest
+      app.onReset(session); // first: t, step and plots restart now, not at the next frame
       app.applySession(session);
+      app.actionOk();
     } catch (e) {
       msg(e);
     }
@@ -81,6 +85,7 @@ export function bindControls(app) {
     const action = app.session?.state === 'playing' ? 'play' : 'pause';
     try {
       app.applySession(await api.control(sid(), action, speed));
+      app.actionOk();
     } catch (e) {
       msg(e);
     }

@@ -303,6 +303,7 @@ export class Plots {
 
   reset() {
     this.store.clear();
+    this.samples = 0;
   }
 
   draw(force = false) {

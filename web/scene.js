@@ -538,6 +538,7 @@ export class Scene3D {
 
   /** Frame the arm, the obstacles and the target, keeping the current view direction. */
   fitAll() {
+    this.fits = (this.fits ?? 0) + 1; // read by the e2e test
     const box = new THREE.Box3();
     if (this.arm.visible) box.expandByObject(this.arm);
     for (const o of this.obstacles.values()) box.expandByObject(o.group);
