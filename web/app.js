@@ -32,6 +32,33 @@ import { bindControls, showSettings } from './controls.js';
 
 const $ = (id) => document.getElementById(id);
 
+/**
+ * A long description cut to its first sentence (two if the first is short), without worded
+ * asides in parentheses ("(r 0.3 m)"; a tuple "(0, 0.45, …)" stays), at most `max` characters (at
+ * a word, with "…"); the option's title keeps the whole text.
+ */
+function shortDescription(text, max = 72) {
+  let s = String(text ?? '');
+  for (let prev = null; prev !== s; ) {
+    prev = s;
+    s = s.replace(/\s*\([A-Za-z][^()]*\)/g, ''); // innermost first, until none is left
+  }
+  s = s.replace(/\s+/g, ' ').trim();
+  // "0.6 m" has no space after its dot, so a dot then a space (or the end) ends a sentence.
+  let end = s.search(/[.!?](\s|$)/);
+  if (end >= 0 && end < 40) {
+    const next = s.slice(end + 1).search(/[.!?](\s|$)/);
+    end = next >= 0 ? end + 1 + next : -1;
+  }
+  if (end >= 0) s = s.slice(0, end + 1);
+  if (s.length <= max) return s;
+  const cut = s.slice(0, max - 1);
+  return `${cut.slice(0, Math.max(cut.lastIndexOf(' '), max / 2)).replace(/[\s,;:]+$/, '')}…`;
+}
+
+/** The label of an example group in the drop-down (`ExampleInfo.group`; none = the top level). */
+const GROUP_LABEL = { adversarial: 'adversarial (beyond the paper)' };
+
 /** After a Reset, frames still in flight from before it are ignored for this long. */
 const RESET_GUARD_MS = 3000;
 
@@ -94,6 +121,7 @@ class App {
         this.flash(e.message, true);
       }
     };
+    $('example').onchange = () => this.showExample();
     $('json-file').onchange = async (e) => {
       const f = e.target.files?.[0];
       if (f) $('json-text').value = await f.text();
@@ -104,7 +132,7 @@ class App {
   async init() {
     try {
       const { examples } = await api.examples();
-      $('example').innerHTML = examples.map((x) => `<option value="${escapeHtml(x.name)}">${escapeHtml(x.name)} — ${escapeHtml(x.title ?? '')}</option>`).join('');
+      this.fillExamples(examples);
     } catch (e) {
       this.flash(`examples: ${e.message}`, true);
     }
@@ -113,6 +141,33 @@ class App {
     const id = wanted ?? sessions?.[0]?.id;
     if (id) await this.join(id);
     else $('empty').hidden = false;
+  }
+
+  /** The examples as options, grouped (`<optgroup>`), each named and briefly described. */
+  fillExamples(examples) {
+    const option = (x) => {
+      const about = x.description ? shortDescription(x.description) : x.title && x.title !== x.name ? x.title : '';
+      const text = about ? `${x.name} — ${about}` : x.name;
+      return `<option value="${escapeHtml(x.name)}" title="${escapeHtml(x.description ?? x.title ?? '')}" data-about="${escapeHtml(about)}">${escapeHtml(text)}</option>`;
+    };
+    const groups = new Map();
+    for (const x of examples) {
+      const g = x.group ?? '';
+      if (!groups.has(g)) groups.set(g, []);
+      groups.get(g).push(x);
+    }
+    $('example').innerHTML = [...groups]
+      .map(([g, xs]) => `<optgroup label="${escapeHtml(g ? GROUP_LABEL[g] ?? g : 'examples')}" data-group="${escapeHtml(g)}">${xs.map(option).join('')}</optgroup>`)
+      .join('');
+    this.showExample();
+  }
+
+  /** The chosen example's short description under the drop-down, the whole one as its tooltip. */
+  showExample() {
+    const o = $('example').selectedOptions[0];
+    const about = $('example-about');
+    about.textContent = o?.dataset.about ?? '';
+    about.title = $('example').title = o?.title ?? '';
   }
 
   async listSessions(quiet = false) {
@@ -235,7 +290,7 @@ class App {
     const ids = (s.scenario?.obstacles ?? []).map((o) => o.id);
     const have = [...sel.options].slice(1).map((o) => o.value);
     if (ids.join('\n') !== have.join('\n')) {
-      sel.innerHTML = '<option value="">— click one in the view —</option>' + ids.map((id) => `<option>${escapeHtml(id)}</option>`).join('');
+      sel.innerHTML = '<option value="">none: click one</option>' + ids.map((id) => `<option>${escapeHtml(id)}</option>`).join('');
     }
     sel.value = this.scene.selected ?? '';
   }
