@@ -53,15 +53,17 @@ const browser = await chromium.launch({
 
 const consoleErrors = [];
 const foreign = [];
-let expected422 = 0;
+// Answers the test provokes on purpose (Chromium logs every 4xx as a console error): status → count.
+const expected = { 409: 0, 422: 0 };
 let failed = false;
 try {
   const page = await browser.newPage({ viewport: { width: 1366, height: 768 } });
   page.on('console', (m) => {
     if (m.type() !== 'error') return;
-    // The deliberately invalid scenario below is answered 422, and Chromium logs every 4xx.
-    if (expected422 > 0 && /status of 422/.test(m.text())) {
-      expected422 -= 1;
+    // The deliberately invalid scenario (422) and Play on a finished session (409) below.
+    const st = /status of (\d{3})/.exec(m.text())?.[1];
+    if (st && expected[st] > 0) {
+      expected[st] -= 1;
       return;
     }
     consoleErrors.push(m.text());
@@ -82,17 +84,71 @@ try {
   await page.waitForFunction(() => document.querySelectorAll('#example option').length > 0, null, { timeout: 10000 });
   const examples = await page.$$eval('#example option', (os) => os.map((o) => o.value));
   check(examples.includes(EXAMPLE), `the example list (${examples.join(', ')}) offers ${EXAMPLE}`);
+  // The adversarial examples (api/examples/adversarial/) are offered too, in their own group, and
+  // every option is described (short text, the whole description as its tooltip).
+  const listed = (await rest('GET', '/examples')).json.examples;
+  const adversarial = listed.filter((x) => x.group === 'adversarial').map((x) => x.name);
+  check(adversarial.length >= 10, `the server lists the adversarial examples (${adversarial.join(', ')})`);
+  const offered = await page.$$eval('#example optgroup[data-group="adversarial"] option', (os) => os.map((o) => o.value));
+  check(adversarial.every((n) => offered.includes(n)), `the viewer offers them in an "adversarial" group (${offered.length})`);
+  const opts = await page.$$eval('#example option', (os) => os.map((o) => ({ v: o.value, text: o.textContent, title: o.title })));
+  const undescribed = opts.filter((o) => !o.title || o.text === `${o.v} — ${o.v}` || !o.text.startsWith(`${o.v} — `));
+  check(undescribed.length === 0, `every example has a description and a tooltip (${JSON.stringify(undescribed)})`);
+  // The dropped-frames counter explains itself.
+  const droppedTip = await page.getAttribute('#stat-dropped', 'title');
+  check(/newest/.test(droppedTip ?? '') && /harmless/i.test(droppedTip ?? ''), 'the dropped counter has a tooltip saying why and that it is harmless');
+  // The obstacle drop-down's placeholder fits its box (text width + the arrow's room).
+  const fits = await page.$eval('#obstacle', (sel) => {
+    const ctx = document.createElement('canvas').getContext('2d');
+    ctx.font = getComputedStyle(sel).font;
+    return { text: ctx.measureText(sel.options[0].text).width, box: sel.clientWidth };
+  });
+  check(fits.text + 28 <= fits.box, `the obstacle placeholder fits (${fits.text.toFixed(0)} px text, ${fits.box} px box)`);
 
   // -- a bad pasted scenario: the server's 422 is shown with its field path
   const bad = (await rest('GET', `/examples/${EXAMPLE}`)).json;
   bad.obstacles[0].primitives[0].shape.radius = -1;
   await page.click('#json-box summary');
   await page.fill('#json-text', JSON.stringify(bad));
-  expected422 = 1;
+  expected[422] += 1;
   await page.click('#create-json');
   await page.waitForSelector('#json-error:not([hidden])', { timeout: 5000 });
   const errPath = await page.textContent('#json-error .path');
   check(/obstacles\[0\]\.primitives\[0\]\.shape\.radius/.test(errPath), `422 shown at its field path (${errPath})`);
+
+  // -- a short session that finishes: Play is refused (the message shows), Reset succeeds (the
+  // message goes), and t, step and the plots are back at the start at once (a reset session is
+  // paused: no frame comes to do it), and the first frame after it refits the camera.
+  const short = (await rest('GET', `/examples/${EXAMPLE}`)).json;
+  short.duration = 2;
+  await page.fill('#json-text', JSON.stringify({ scenario: short, mode: 'realtime', speed: 20 }));
+  const before0 = (await rest('GET', '/sessions')).json.sessions.map((s) => s.id);
+  await page.click('#create-json');
+  const shortId = await until(async () => {
+    const id = await ns('__nullspace.sessionId');
+    return id && !before0.includes(id) ? id : null;
+  }, 'the short session to be joined');
+  await until(async () => (await rest('GET', `/sessions/${shortId}`)).json.state === 'finished', 'the short session to finish', 20000);
+  await page.waitForFunction(() => window.__nullspace.state === 'finished' && window.__nullspace.t > 1, null, { timeout: 10000 });
+  const tEnd = await page.textContent('#stat-t');
+  expected[409] += 1;
+  await page.click('#play');
+  await page.waitForFunction(() => /finished/.test(document.querySelector('#message').textContent), null, { timeout: 5000 });
+  check(await page.$eval('#message', (m) => m.classList.contains('bad')), 'Play on a finished session shows the server\'s refusal');
+  const fitsBefore = await ns('__nullspace.fits');
+  await page.click('#reset');
+  await page.waitForFunction(() => document.querySelector('#stat-t').textContent === '0.00', null, { timeout: 5000 });
+  const after = await page.evaluate(() => ({
+    step: document.querySelector('#stat-step').textContent,
+    samples: window.__nullspace.plotSamples,
+    message: document.querySelector('#message').textContent,
+  }));
+  check(after.step === '0' && after.samples === 0, `Reset shows t ${tEnd} → 0.00, step ${after.step}, ${after.samples} plot samples, with no frame yet`);
+  check(after.message === '', `the refusal is gone once Reset succeeded (message: ${JSON.stringify(after.message)})`);
+  await page.click('#play');
+  await page.waitForFunction((n) => window.__nullspace.t > 0 && window.__nullspace.fits > n, fitsBefore, { timeout: 10000 });
+  check(true, 'the first frame after Reset refits the camera');
+  // (The short session is left to finish again: deleting it now would race the viewer's re-reads.)
   await page.click('#json-box summary');
 
   // -- create a session from an example, see frames arrive
