@@ -31,6 +31,37 @@ import { Plots, escapeHtml } from './plots.js';
 import { bindControls, showSettings } from './controls.js';
 
 const $ = (id) => document.getElementById(id);
+
+/**
+ * A long description cut to its first sentence (two if the first is short), without worded
+ * asides in parentheses ("(r 0.3 m)"; a tuple "(0, 0.45, …)" stays), at most `max` characters (at
+ * a word, with "…"); the option's title keeps the whole text.
+ */
+function shortDescription(text, max = 72) {
+  let s = String(text ?? '');
+  for (let prev = null; prev !== s; ) {
+    prev = s;
+    s = s.replace(/\s*\([A-Za-z][^()]*\)/g, ''); // innermost first, until none is left
+  }
+  s = s.replace(/\s+/g, ' ').trim();
+  // "0.6 m" has no space after its dot, so a dot then a space (or the end) ends a sentence.
+  let end = s.search(/[.!?](\s|$)/);
+  if (end >= 0 && end < 40) {
+    const next = s.slice(end + 1).search(/[.!?](\s|$)/);
+    end = next >= 0 ? end + 1 + next : -1;
+  }
+  if (end >= 0) s = s.slice(0, end + 1);
+  if (s.length <= max) return s;
+  const cut = s.slice(0, max - 1);
+  return `${cut.slice(0, Math.max(cut.lastIndexOf(' '), max / 2)).replace(/[\s,;:]+$/, '')}…`;
+}
+
+/** The label of an example group in the drop-down (`ExampleInfo.group`; none = the top level). */
+const GROUP_LABEL = { adversarial: 'adversarial (beyond the paper)' };
+
+/** After a Reset, frames still in flight from before it are ignored for this long. */
+const RESET_GUARD_MS = 3000;
+
 /** The viewer asks the server for at most this many frames per second (`subscribe.every`). */
 const MAX_FRAMES_PER_S = 100;
 
@@ -90,6 +121,7 @@ class App {
         this.flash(e.message, true);
       }
     };
+    $('example').onchange = () => this.showExample();
     $('json-file').onchange = async (e) => {
       const f = e.target.files?.[0];
       if (f) $('json-text').value = await f.text();
@@ -100,7 +132,7 @@ class App {
   async init() {
     try {
       const { examples } = await api.examples();
-      $('example').innerHTML = examples.map((x) => `<option value="${escapeHtml(x.name)}">${escapeHtml(x.name)} — ${escapeHtml(x.title ?? '')}</option>`).join('');
+      this.fillExamples(examples);
     } catch (e) {
       this.flash(`examples: ${e.message}`, true);
     }
@@ -109,6 +141,33 @@ class App {
     const id = wanted ?? sessions?.[0]?.id;
     if (id) await this.join(id);
     else $('empty').hidden = false;
+  }
+
+  /** The examples as options, grouped (`<optgroup>`), each named and briefly described. */
+  fillExamples(examples) {
+    const option = (x) => {
+      const about = x.description ? shortDescription(x.description) : x.title && x.title !== x.name ? x.title : '';
+      const text = about ? `${x.name} — ${about}` : x.name;
+      return `<option value="${escapeHtml(x.name)}" title="${escapeHtml(x.description ?? x.title ?? '')}" data-about="${escapeHtml(about)}">${escapeHtml(text)}</option>`;
+    };
+    const groups = new Map();
+    for (const x of examples) {
+      const g = x.group ?? '';
+      if (!groups.has(g)) groups.set(g, []);
+      groups.get(g).push(x);
+    }
+    $('example').innerHTML = [...groups]
+      .map(([g, xs]) => `<optgroup label="${escapeHtml(g ? GROUP_LABEL[g] ?? g : 'examples')}" data-group="${escapeHtml(g)}">${xs.map(option).join('')}</optgroup>`)
+      .join('');
+    this.showExample();
+  }
+
+  /** The chosen example's short description under the drop-down, the whole one as its tooltip. */
+  showExample() {
+    const o = $('example').selectedOptions[0];
+    const about = $('example-about');
+    about.textContent = o?.dataset.about ?? '';
+    about.title = $('example').title = o?.title ?? '';
   }
 
   async listSessions(quiet = false) {
@@ -138,6 +197,7 @@ class App {
         if (!confirm(`Delete session “${s.name}”?`)) return;
         try {
           await api.deleteSession(s.id);
+          this.actionOk();
         } catch (e) {
           this.flash(e.message, true);
         }
@@ -189,6 +249,7 @@ class App {
     this.frames = this.missed = 0;
     this.firstFrameMs = null;
     this.joinedAt = performance.now();
+    this.resetGuard = null;
     this.resetViews();
     this.scene.forgetFrame();
     history.replaceState(null, '', `?session=${encodeURIComponent(id)}`);
@@ -229,7 +290,7 @@ class App {
     const ids = (s.scenario?.obstacles ?? []).map((o) => o.id);
     const have = [...sel.options].slice(1).map((o) => o.value);
     if (ids.join('\n') !== have.join('\n')) {
-      sel.innerHTML = '<option value="">— click one in the view —</option>' + ids.map((id) => `<option>${escapeHtml(id)}</option>`).join('');
+      sel.innerHTML = '<option value="">none: click one</option>' + ids.map((id) => `<option>${escapeHtml(id)}</option>`).join('');
     }
     sel.value = this.scene.selected ?? '';
   }
@@ -262,16 +323,49 @@ class App {
     }[state];
     el.textContent = text ?? state;
     if (state === 'deleted') {
-      this.flash('This session no longer exists on the server (deleted, or gone with a restart). Pick or create another one on the left.', true);
+      this.flash('This session no longer exists on the server (deleted, or gone with a restart). Pick or create another one on the left.', true, 'connection');
       this.listSessions();
     } else if (state === 'reconnecting') {
-      this.flash('The server is unreachable; reconnecting with backoff…', true);
+      this.flash('The server is unreachable; reconnecting with backoff…', true, 'connection');
     } else if (state === 'open') {
-      this.flash('');
+      this.clearMessage('connection');
     }
   }
 
-  onFrame(frame, missed) {
+  /**
+   * The session went back to its start (our Reset's answer, or another client's reset seen as an
+   * event): restart t, step and the plots at once, since a reset session is paused and sends no
+   * frame until it plays or steps. The stale arm is hidden, and the first frame after the reset
+   * refits the camera (Scene3D fits on a first frame), as it does on joining.
+   */
+  onReset(s) {
+    this.resetGuard = { at: performance.now(), t: s?.t ?? 0, speed: s?.speed ?? 1 };
+    this.resetViews();
+    this.scene.forgetFrame();
+    $('stat-t').textContent = (s?.t ?? 0).toFixed(2);
+    $('stat-step').textContent = s?.steps ?? 0;
+    $('alarm').hidden = true;
+    $('ee-error').textContent = '';
+    this.plots.draw(true);
+  }
+
+  /**
+   * A frame from before the last Reset, still in flight on the stream (it was sent before the
+   * server reset): its t is far above what the session can have reached since.
+   */
+  staleAfterReset(frame) {
+    const g = this.resetGuard;
+    if (!g) return false;
+    const sinceS = (performance.now() - g.at) / 1000;
+    if (sinceS * 1000 > RESET_GUARD_MS) {
+      this.resetGuard = null;
+      return false;
+    }
+    return frame.t > g.t + 2 * (sinceS + 0.5) * Math.max(1, g.speed);
+  }
+
+  onFrame(frame, missed, fromRest = false) {
+    if (!fromRest && this.staleAfterReset(frame)) return;
     if (this.firstFrameMs === null) this.firstFrameMs = performance.now() - this.joinedAt;
     this.firstFrameAt ??= performance.now(); // since navigation start: the page's time to first frame
     const last = this.pending ?? this.lastFrame;
@@ -287,16 +381,22 @@ class App {
   onEvent(m) {
     switch (m.event) {
       case 'state_changed':
+        // Another client's reset (ours was handled with its answer, just before this event).
+        if (m.detail?.reset && !(this.resetGuard && performance.now() - this.resetGuard.at < RESET_GUARD_MS)) {
+          this.onReset({ t: m.t, steps: 0, speed: m.detail.speed });
+        }
+        this.refreshSoon();
+        break;
       case 'settings_changed':
       case 'obstacles_changed':
       case 'target_changed':
         this.refreshSoon();
         break;
       case 'alarm_raised':
-        this.flash(`alarm at t = ${m.t.toFixed(2)} s`, true);
+        this.flash(`alarm at t = ${m.t.toFixed(2)} s`, true, 'alarm');
         break;
       case 'alarm_cleared':
-        this.flash('');
+        this.clearMessage('alarm');
         break;
     }
   }
@@ -313,11 +413,26 @@ class App {
     this.pending = null;
   }
 
-  flash(text, bad = false) {
+  /**
+   * Show a message in the header. `kind` says what clears it: `action` (a failed request) by the
+   * next action that succeeds, `connection` by the stream coming back, `alarm` by alarm_cleared.
+   */
+  flash(text, bad = false, kind = 'action') {
     const el = $('message');
     el.textContent = text;
     el.title = text;
     el.classList.toggle('bad', bad);
+    el.dataset.kind = text ? kind : '';
+  }
+
+  /** Clear the header's message if it is of this kind. */
+  clearMessage(kind) {
+    if ($('message').dataset.kind === kind) this.flash('');
+  }
+
+  /** A request succeeded: a failed action's message is now stale. */
+  actionOk() {
+    this.clearMessage('action');
   }
 
   /** Once per animation frame: apply the newest frame to the scene, redraw the plots if changed. */
@@ -363,6 +478,7 @@ class App {
       get obstaclePatches() { return app.obstaclePatches; },
       get selected() { return app.scene.selected; },
       get obstacles() { return [...app.scene.obstacles.keys()]; },
+      get fits() { return app.scene.fits ?? 0; },
       select: (id) => app.scene.select(id),
       app,
     };
