@@ -3,7 +3,9 @@
 //! cannot be served without being documented); the schemas of sim's types (Scenario, Frame, …)
 //! come from the schemars derives they already carry for `api/scenario.schema.json` — one
 //! definition per type. They are spliced into `components.schemas`, and utoipa refers to them by
-//! name through the small [`ToSchema`] impls below.
+//! name through the small [`ToSchema`] impls below. [`crate::sim::schema`] then shapes the whole
+//! document for client generators (string enums as `enum`, titled `oneOf` branches, descriptions
+//! without references into the Rust source), and every operation has its own `operation_id`.
 //!
 //! `api/openapi.json` is the committed copy; `tests/server_openapi.rs` fails when it drifts
 //! (`cargo run -q -- openapi > api/openapi.json` updates it).
@@ -155,6 +157,8 @@ pub fn spec() -> serde_json::Value {
         }
         schemas.sort_keys();
     }
+    // Sim's schemas and utoipa's own parts (handler docs, server bodies) alike.
+    crate::sim::schema::tidy(&mut value);
     value
 }
 

@@ -31,6 +31,7 @@ pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
 #[utoipa::path(
     get,
     path = "/sessions/{id}/stream",
+    operation_id = "stream_session",
     tag = "stream",
     params(("id" = String, Path, description = "Session id"),
            ("token" = Option<String>, Query, description = "Bearer token, percent-encoded, for browsers (accepted on this route only)")),

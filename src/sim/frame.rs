@@ -264,7 +264,7 @@ pub struct Frame {
     pub damping: f64,
     /// Factor (≤ 1) applied to Θ̇ for the joint-rate limits.
     pub rate_scale: f64,
-    /// Key points at Θ (base frame, m), in the order of [`Simulation::key_point_names`](super::Simulation::key_point_names).
+    /// Key points at Θ (base frame, m), in the order of the names in `Session.key_points`.
     #[serde(default)]
     pub key_points: Vec<[f64; 3]>,
     /// The anchors O S E1 E2 W T at Θ (base frame, m): link segments are consecutive pairs.
@@ -282,10 +282,10 @@ pub struct Frame {
 pub struct TrackingRecord {
     /// The largest position error so far, m.
     pub max_error: f64,
-    /// Time with the position error above [`OFF_TASK`] (1 cm) so far, s.
+    /// Time with the position error above 1 cm so far, s.
     pub time_off_task: f64,
     /// The longest completed excursion: from the error passing 1 cm to its return to within
-    /// [`ON_TASK`] (1 mm), s; null while none has completed.
+    /// 1 mm, s; null while none has completed.
     pub time_to_recover: Option<f64>,
     /// When the excursion under way began (the error passed 1 cm and has not yet come back to
     /// 1 mm), s; null when on task.
@@ -343,7 +343,8 @@ pub struct SafetyFrame {
     pub reason: Option<String>,
 }
 
-/// [`crate::planner::safety::SafetyState`] as it reads in JSON.
+/// The safety supervisor's state, as it reads in JSON.
+// The planner's own type is `crate::planner::safety::SafetyState`.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
 )]

@@ -8,6 +8,7 @@
 //!   Θ with explicit Euler.
 //! - [`frame`]: the Frame of DESIGN §3.
 //! - [`trace`]: CSV and JSON Lines traces, the run summary.
+//! - [`schema`]: the emitted JSON Schemas as client generators need them (enums, titles, docs).
 //! - [`text`]: numbers and names as trace text (shortest round-trip digits, JSON strings).
 //! - [`figures`]: SVG line charts (joint rates, d̂ per obstacle with λ, clearance).
 //! - [`svg_text`]: text widths, wrapping and truncation for the figures (no font at hand).
@@ -19,6 +20,7 @@ pub mod lookahead;
 pub mod motion;
 pub mod run;
 pub mod scenario;
+pub mod schema;
 pub mod task;
 pub mod text;
 

@@ -104,7 +104,8 @@ pub fn parse_scenario(text: &str) -> Result<Scenario, ValidationError> {
 
 /// The JSON Schema of [`Scenario`], pretty-printed (what `api/scenario.schema.json` holds).
 pub fn scenario_schema_json() -> String {
-    let schema = schemars::schema_for!(Scenario);
+    let mut schema = schemars::schema_for!(Scenario).to_value();
+    super::schema::tidy(&mut schema);
     let mut text = serde_json::to_string_pretty(&schema).unwrap_or_default();
     text.push('\n');
     text
@@ -485,16 +486,15 @@ impl ArmSpec {
 }
 
 /// The base of the arm: fixed, or free-floating (a space robot whose base moves in reaction to
-/// the arm under zero total momentum, paper eq. 3; module `sim::run` and
-/// `docs/free_floating_sim.md`). A struct with a `mode` (not a tagged enum) so that errors inside
-/// `mass_properties` keep their full JSON path.
+/// the arm under zero total momentum, paper eq. 3; see docs/free_floating_sim.md).
+// A struct with a `mode` (not a tagged enum) so that errors inside `mass_properties` keep their
+// full JSON path; the free-floating loop is in `sim::run`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BaseSpec {
     /// `fixed` (default) or `free_floating`.
     pub mode: BaseMode,
-    /// Free-floating only: mass properties of base and links. Default:
-    /// `FreeFloatingModel::paper_default()`.
+    /// Free-floating only: mass properties of base and links. Default: the paper's model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_properties: Option<MassPropertiesSpec>,
     /// Free-floating only: initial pose of the base centre-of-mass frame in the inertial frame.

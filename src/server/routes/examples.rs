@@ -52,7 +52,7 @@ pub fn router() -> OpenApiRouter<AppState> {
 
 /// Lists the built-in example scenarios.
 #[utoipa::path(
-    get, path = "/examples", tag = "examples",
+    get, path = "/examples", operation_id = "list_examples", tag = "examples",
     responses(
         (status = 200, description = "The examples", body = ExampleList),
         (status = 401, description = "Token missing or wrong", body = ErrorBody),
@@ -67,7 +67,7 @@ pub async fn list() -> Json<ExampleList> {
 
 /// One built-in example scenario.
 #[utoipa::path(
-    get, path = "/examples/{name}", tag = "examples",
+    get, path = "/examples/{name}", operation_id = "get_example", tag = "examples",
     params(("name" = String, Path, description = "e.g. paper-5-2")),
     responses(
         (status = 200, description = "The scenario", body = Scenario),

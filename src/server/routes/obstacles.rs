@@ -28,7 +28,7 @@ fn obstacle_reply(r: Reply) -> Result<(bool, Json<ObstacleResponse>), ApiError> 
 
 /// Adds or replaces an obstacle (its `id` may be omitted; if present it must equal `oid`).
 #[utoipa::path(
-    put, path = "/sessions/{id}/obstacles/{oid}", tag = "obstacles",
+    put, path = "/sessions/{id}/obstacles/{oid}", operation_id = "put_obstacle", tag = "obstacles",
     params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id")),
     request_body(content = ObstacleSpec, example = json!({
         "primitives": [{"shape": {"type": "sphere", "radius": 0.4}}],
@@ -66,7 +66,7 @@ pub async fn put(
 /// Changes an obstacle's pose and/or twist at session time `t`. A pose without a twist
 /// estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt.
 #[utoipa::path(
-    patch, path = "/sessions/{id}/obstacles/{oid}", tag = "obstacles",
+    patch, path = "/sessions/{id}/obstacles/{oid}", operation_id = "patch_obstacle", tag = "obstacles",
     params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id")),
     request_body(content = ObstaclePatch, example = json!({"pose": {"position": [0.5, 3.9, 2.7]}, "t": 12.5})),
     responses(
@@ -89,7 +89,7 @@ pub async fn patch(
 
 /// Removes an obstacle.
 #[utoipa::path(
-    delete, path = "/sessions/{id}/obstacles/{oid}", tag = "obstacles",
+    delete, path = "/sessions/{id}/obstacles/{oid}", operation_id = "delete_obstacle", tag = "obstacles",
     params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id")),
     responses(
         (status = 204, description = "Removed"),

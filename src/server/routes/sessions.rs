@@ -37,7 +37,7 @@ fn session_reply(r: Reply) -> Result<Json<Session>, ApiError> {
 
 /// Creates a session from a scenario.
 #[utoipa::path(
-    post, path = "/sessions", tag = "sessions",
+    post, path = "/sessions", operation_id = "create_session", tag = "sessions",
     request_body(content = CreateSession, example = json!({
         "scenario": {"name": "one-sphere", "initial_joints": [0, 1.1519, 0, -1.4661, 0, -0.8727, 1.57],
             "target": {"pose": {"position": [0.68, 0.55, 5.6]}},
@@ -72,7 +72,7 @@ pub async fn create(
 
 /// Lists the sessions (without scenario and frame).
 #[utoipa::path(
-    get, path = "/sessions", tag = "sessions",
+    get, path = "/sessions", operation_id = "list_sessions", tag = "sessions",
     responses(
         (status = 200, description = "Sessions in creation order", body = SessionList),
         (status = 401, description = "Token missing or wrong", body = ErrorBody),
@@ -92,7 +92,7 @@ pub async fn list(State(state): State<AppState>) -> Json<SessionList> {
 
 /// One session: configuration, state, latest frame.
 #[utoipa::path(
-    get, path = "/sessions/{id}", tag = "sessions",
+    get, path = "/sessions/{id}", operation_id = "get_session", tag = "sessions",
     params(("id" = String, Path, description = "Session id")),
     responses(
         (status = 200, description = "The session", body = Session),
@@ -110,7 +110,7 @@ pub async fn get(
 
 /// Deletes a session; subscribers get `session_deleted`, then their socket closes.
 #[utoipa::path(
-    delete, path = "/sessions/{id}", tag = "sessions",
+    delete, path = "/sessions/{id}", operation_id = "delete_session", tag = "sessions",
     params(("id" = String, Path, description = "Session id")),
     responses(
         (status = 204, description = "Deleted"),
@@ -129,7 +129,7 @@ pub async fn delete(
 
 /// Play, pause or reset (reset: t = 0 with the current configuration, paused).
 #[utoipa::path(
-    post, path = "/sessions/{id}/control", tag = "sessions",
+    post, path = "/sessions/{id}/control", operation_id = "control_session", tag = "sessions",
     params(("id" = String, Path, description = "Session id")),
     request_body(content = ControlRequest, example = json!({"action": "play", "speed": 2.0})),
     responses(
@@ -159,7 +159,7 @@ pub async fn control(
 
 /// Takes ticks (lockstep sessions, or paused realtime ones); answers the last frame.
 #[utoipa::path(
-    post, path = "/sessions/{id}/step", tag = "sessions",
+    post, path = "/sessions/{id}/step", operation_id = "step_session", tag = "sessions",
     params(("id" = String, Path, description = "Session id")),
     request_body(content = StepRequest, example = json!({"steps": 10})),
     responses(
