@@ -2,6 +2,8 @@
 
 use nullspace::server::openapi;
 use nullspace::server::types::{CLIENT_MESSAGE_TYPES, EVENT_KINDS, SERVER_MESSAGE_TYPES};
+use nullspace::sim::{scenario_schema_json, schema};
+use serde_json::Value;
 
 const UPDATE: &str = "cargo run -q -- openapi > api/openapi.json";
 
@@ -91,4 +93,77 @@ fn every_client_message_type_parses() {
         assert!(s.contains(&format!("\"{t}\"")));
         serde_json::from_str::<ClientMessage>(s).unwrap_or_else(|e| panic!("{s}: {e}"));
     }
+}
+
+/// Every schema object in `value`, with its JSON pointer.
+fn schemas_in<'a>(value: &'a Value, pointer: String, out: &mut Vec<(String, &'a Value)>) {
+    match value {
+        Value::Object(object) => {
+            out.push((pointer.clone(), value));
+            for (key, child) in object {
+                if !matches!(key.as_str(), "example" | "examples" | "default" | "const") {
+                    schemas_in(child, format!("{pointer}/{key}"), out);
+                }
+            }
+        }
+        Value::Array(items) => {
+            for (i, child) in items.iter().enumerate() {
+                schemas_in(child, format!("{pointer}/{i}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// What a client generator needs from a schema document: string enums as `enum`, every inline
+/// `oneOf` branch named, and descriptions that do not point into the Rust source.
+fn assert_generator_friendly(document: &Value, name: &str) {
+    let mut objects = Vec::new();
+    schemas_in(document, String::new(), &mut objects);
+    for (pointer, object) in objects {
+        if let Some(branches) = object.get("oneOf").and_then(Value::as_array) {
+            assert!(
+                !branches
+                    .iter()
+                    .all(|b| b.get("const").is_some_and(Value::is_string)),
+                "{name}{pointer}: a oneOf of string consts (emit an enum)"
+            );
+            for (i, branch) in branches.iter().enumerate() {
+                let named = branch.get("title").is_some()
+                    || !branch.as_object().is_some_and(schema::needs_title);
+                assert!(named, "{name}{pointer}/oneOf/{i}: untitled branch");
+            }
+        }
+        if let Some(text) = object.get("description").and_then(Value::as_str) {
+            for internal in ["crate::", "super::", "DESIGN §", "[`"] {
+                assert!(
+                    !text.contains(internal),
+                    "{name}{pointer}: description mentions {internal:?}: {text}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn operation_ids_are_unique() {
+    let spec = openapi::spec();
+    let mut seen = std::collections::BTreeMap::new();
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap() {
+            let id = op["operationId"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{method} {path} has no operationId"));
+            if let Some(other) = seen.insert(id.to_string(), format!("{method} {path}")) {
+                panic!("operationId {id:?} on both {other} and {method} {path}");
+            }
+        }
+    }
+}
+
+#[test]
+fn documents_are_what_client_generators_accept() {
+    assert_generator_friendly(&openapi::spec(), "api/openapi.json");
+    let scenario: Value = serde_json::from_str(&scenario_schema_json()).unwrap();
+    assert_generator_friendly(&scenario, "api/scenario.schema.json");
 }
