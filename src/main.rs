@@ -67,6 +67,13 @@ struct ServeArgs {
     /// Do not start the demo session.
     #[arg(long)]
     no_demo: bool,
+    /// The example a new demo session is made of (a name from `GET /api/v1/examples`). The demo
+    /// restarts whenever it finishes; an existing session named "demo" is reused.
+    #[arg(long, value_name = "EXAMPLE", default_value = "stress-crossing")]
+    demo: String,
+    /// The demo's realtime speed, (0, 100].
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = parse_speed)]
+    demo_speed: f64,
     /// Try to open the viewer in a browser (xdg-open; best effort).
     #[arg(long)]
     open: bool,
@@ -92,6 +99,18 @@ fn serve(args: ServeArgs) -> ExitCode {
         eprintln!(
             "error: --addr {} is not loopback: a token is required (--token or NULLSPACE_TOKEN)",
             args.addr
+        );
+        return ExitCode::from(2);
+    }
+    if !args.no_demo && server::routes::examples::example_text(&args.demo).is_none() {
+        let names: Vec<String> = server::routes::examples::example_list()
+            .into_iter()
+            .map(|e| e.name)
+            .collect();
+        eprintln!(
+            "error: --demo {:?}: no such example; one of: {}",
+            args.demo,
+            names.join(", ")
         );
         return ExitCode::from(2);
     }
@@ -130,12 +149,19 @@ fn serve(args: ServeArgs) -> ExitCode {
         let local = listener.local_addr().unwrap_or(args.addr);
         let url = format!("http://{local}/");
         if !args.no_demo {
-            match state.demo_session().await {
+            let demo = server::Demo {
+                example: args.demo.clone(),
+                speed: args.demo_speed,
+            };
+            match state.start_demo(&demo).await {
                 Ok(s) => {
-                    tracing::info!(session = %s.id, "demo session (stress-crossing, realtime)");
-                    println!("demo session {} (stress-crossing, realtime)", s.id);
+                    tracing::info!(session = %s.id, example = %demo.example, "demo session");
+                    println!(
+                        "demo session {} ({}, realtime, restarts when it ends)",
+                        s.id, demo.example
+                    );
                 }
-                Err(e) => tracing::error!(error = %e, "demo session"),
+                Err(e) => tracing::error!(error = %e, example = %demo.example, "demo session"),
             }
         }
         // Handlers first, then the announcement (a signal right after it must not be lost).
@@ -153,6 +179,13 @@ fn serve(args: ServeArgs) -> ExitCode {
             }
         }
     })
+}
+
+/// A realtime speed for clap: a number the server's own check accepts.
+fn parse_speed(text: &str) -> Result<f64, String> {
+    let x: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    server::types::check_speed(x, "--demo-speed").map_err(|e| e.to_string())?;
+    Ok(x)
 }
 
 /// Asks `xdg-open` to show `url`. Best effort: a failure (no browser, no desktop: xdg-open exits

@@ -52,7 +52,7 @@ use error::ApiError;
 use guard::{AllowedHost, AllowedOrigin, Guard};
 use sessions::{Limits, Registry};
 use store::{Store, StoreError};
-use types::{CreateSession, Mode, Session};
+use types::{CreateSession, Mode, RunState, Session};
 
 /// Largest request body, bytes (4 MiB).
 pub const MAX_BODY_BYTES: usize = 4 << 20;
@@ -126,37 +126,115 @@ impl AppState {
         self.0.shutdown.subscribe()
     }
 
-    /// The demo session: an existing session named "demo" (played), or a new realtime one of
-    /// `api/examples/stress-crossing.json`.
-    pub async fn demo_session(&self) -> Result<Session, ApiError> {
-        if let Some(h) = self
+    /// Starts the demo and keeps it live: the realtime session named "demo" if one exists (a
+    /// stored one comes back paused), else a new one of the example `demo.example`. It is played
+    /// at `demo.speed`; whenever it finishes it shows its end for [`DEMO_HOLD`], then starts again
+    /// from t = 0 (reset, play), until it is deleted, paused by hand, or the server shuts down.
+    pub async fn start_demo(&self, demo: &Demo) -> Result<Session, ApiError> {
+        let existing = self
             .registry()
             .list()
             .into_iter()
-            .find(|h| h.name == "demo")
-        {
-            if h.mode == Mode::Realtime {
-                let _ = h
-                    .call(sessions::Op::Control {
-                        action: types::Action::Play,
-                        speed: None,
+            .find(|h| h.name == "demo" && h.mode == Mode::Realtime);
+        let handle = match existing {
+            Some(h) => h,
+            None => {
+                let text = routes::examples::example_text(&demo.example).ok_or_else(|| {
+                    ApiError::NotFound(format!("no example named {:?}", demo.example))
+                })?;
+                let mut scenario: crate::sim::Scenario = error::parse_json(text.as_bytes())?;
+                scenario.name = "demo".into();
+                let s = self
+                    .registry()
+                    .create(CreateSession {
+                        scenario,
+                        mode: Mode::Realtime,
+                        speed: demo.speed,
+                        paused: true,
                     })
-                    .await;
+                    .await?;
+                self.registry().get(s.id).ok_or(ApiError::Internal)?
             }
-            return h.session().await;
-        }
-        let text = routes::examples::example_text("stress-crossing").ok_or(ApiError::Internal)?;
-        let mut scenario: crate::sim::Scenario = error::parse_json(text.as_bytes())?;
-        scenario.name = "demo".into();
-        self.registry()
-            .create(CreateSession {
-                scenario,
-                mode: Mode::Realtime,
-                speed: 1.0,
-                paused: false,
-            })
-            .await
+        };
+        play_from_anywhere(&handle, demo.speed).await?;
+        self.keep_demo_live(handle.id, demo.speed);
+        handle.session().await
     }
+
+    /// The task that restarts the demo each time it finishes (see [`AppState::start_demo`]).
+    fn keep_demo_live(&self, id: uuid::Uuid, speed: f64) {
+        let state = self.clone();
+        let mut shutdown = self.shutdown_signal();
+        tokio::spawn(async move {
+            let mut poll = tokio::time::interval(Duration::from_millis(250));
+            loop {
+                tokio::select! {
+                    _ = poll.tick() => {}
+                    _ = shutdown.changed() => return,
+                }
+                let Some(h) = state.registry().get(id) else {
+                    return;
+                };
+                if h.summary().state != RunState::Finished {
+                    continue;
+                }
+                tokio::select! {
+                    _ = tokio::time::sleep(DEMO_HOLD) => {}
+                    _ = shutdown.changed() => return,
+                }
+                // Still finished after the hold (nobody reset or deleted it meanwhile)?
+                if h.summary().state != RunState::Finished {
+                    continue;
+                }
+                match play_from_anywhere(&h, speed).await {
+                    Ok(()) => tracing::info!(session = %id, "demo session restarted"),
+                    Err(e) => {
+                        tracing::warn!(session = %id, error = %e, "demo session: cannot restart");
+                        return;
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// The demo session's settings (`serve --demo`, `--demo-speed`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Demo {
+    /// The built-in example a new demo session is made of (`GET /api/v1/examples`).
+    pub example: String,
+    /// Its realtime speed, (0, 100].
+    pub speed: f64,
+}
+
+impl Default for Demo {
+    fn default() -> Self {
+        Self {
+            example: "stress-crossing".into(),
+            speed: 1.0,
+        }
+    }
+}
+
+/// How long a finished demo shows its last frame before it starts again.
+pub const DEMO_HOLD: Duration = Duration::from_secs(5);
+
+/// Plays a realtime session at `speed`, resetting it first if it has finished (asked of its
+/// task, so a session still replaying from the store answers once it is rebuilt).
+async fn play_from_anywhere(h: &sessions::SessionHandle, speed: f64) -> Result<(), ApiError> {
+    if h.session().await?.state == RunState::Finished {
+        h.call(sessions::Op::Control {
+            action: types::Action::Reset,
+            speed: None,
+        })
+        .await?;
+    }
+    h.call(sessions::Op::Control {
+        action: types::Action::Play,
+        speed: Some(speed),
+    })
+    .await?;
+    Ok(())
 }
 
 async fn not_found() -> ApiError {

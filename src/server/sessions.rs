@@ -733,6 +733,9 @@ impl SessionTask {
             }
         }
         self.step_to(target).await;
+        if self.core.sim.done() {
+            self.state = RunState::Finished;
+        }
         self.update_status();
         tracing::info!(session = %self.id, name = %self.name, steps = target, "session rebuilt");
     }
