@@ -9,6 +9,9 @@
 //!   tagged enum's tag property, the single key of an externally tagged variant, or the branch's
 //!   own `const`, after the enum's name: generators then name it `MotionStatic`, not
 //!   `MotionSpecType0`.
+//! - A lone string `const` branch of a mixed `oneOf` (`"paper"` beside `{"per_segment": n}`)
+//!   becomes a one-value `enum`: openapi-python-client 0.29 parses a `const` branch by raising
+//!   when it does not match instead of trying the next branch, an `enum` branch by trying it.
 //! - Descriptions lose what only a reader of the Rust source can follow: intra-doc links become
 //!   code spans (paths shortened to their last segment), and parentheticals that only point into
 //!   the code (`planner::guard`) or the design notes (DESIGN §2) are dropped.
@@ -36,6 +39,7 @@ fn tidy_object(object: &mut Map<String, Value>, name: Option<&str>) {
     }
     collapse_string_consts(object);
     title_branches(object, name);
+    const_branches_to_enums(object);
     for (key, child) in object.iter_mut() {
         match (key.as_str(), child) {
             // Data, not schemas: leave examples and defaults exactly as written.
@@ -114,6 +118,21 @@ fn title_branches(object: &mut Map<String, Value>, name: Option<&str>) {
         if let Some(tag) = branch_tag(branch) {
             let title = format!("{prefix}{}", pascal_case(&tag));
             branch.insert("title".into(), Value::String(title));
+        }
+    }
+}
+
+/// `oneOf: [{type: string, const: "paper"}, {…}]` → the first branch `{type: string, enum:
+/// ["paper"]}` (after [`title_branches`], which names it from its `const`).
+fn const_branches_to_enums(object: &mut Map<String, Value>) {
+    let Some(Value::Array(branches)) = object.get_mut("oneOf") else {
+        return;
+    };
+    for branch in branches.iter_mut().filter_map(Value::as_object_mut) {
+        let typed_string = branch.get("type").is_none_or(|t| t == "string");
+        if typed_string && let Some(value @ Value::String(_)) = branch.remove("const") {
+            branch.insert("type".into(), Value::String("string".into()));
+            branch.insert("enum".into(), Value::Array(vec![value]));
         }
     }
 }
@@ -340,6 +359,13 @@ mod tests {
                 None
             ]
         );
+        assert_eq!(
+            schema["$defs"]["SamplingSpec"]["oneOf"][0],
+            json!({"type": "string", "enum": ["paper"], "title": "SamplingPaper"})
+        );
+        let again = schema.clone();
+        tidy(&mut schema);
+        assert_eq!(schema, again);
     }
 
     #[test]
