@@ -522,3 +522,83 @@ async fn examples_simulate_health_metrics_docs() {
     );
     srv.stop().await;
 }
+
+#[tokio::test]
+async fn history_keeps_the_whole_run_thinned_evenly() {
+    let srv = TestServer::plain().await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let path = format!("/api/v1/sessions/{id}");
+    // Before the first tick: nothing.
+    let (st, h) = srv.get(&format!("{path}/history")).await;
+    assert_eq!(st, 200, "{h}");
+    assert_eq!(h["frames"], json!([]));
+    assert_eq!(h["steps"], 0);
+    assert_eq!(h["stride"], 1);
+    let capacity = h["capacity"].as_u64().unwrap();
+    assert_eq!(capacity, 1024);
+
+    // A short run: every frame, the last the session's own.
+    srv.post(&format!("{path}/step"), &json!({"steps": 5})).await;
+    let (_, h) = srv.get(&format!("{path}/history")).await;
+    let steps: Vec<u64> = h["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["step"].as_u64().unwrap())
+        .collect();
+    assert_eq!(steps, vec![0, 1, 2, 3, 4]);
+    let (_, s) = srv.get(&path).await;
+    assert_eq!(h["frames"][4], s["frame"]);
+    assert_eq!(h["frames"][0]["link_points"].as_array().unwrap().len(), 6);
+
+    // A run longer than the capacity: thinned to an even stride from step 0, ending with the
+    // current frame, bounded, and never a NaN.
+    srv.post(&format!("{path}/step"), &json!({"steps": 3001}))
+        .await;
+    let r = srv
+        .client
+        .get(srv.url(&format!("{path}/history")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    assert!(
+        r.headers()["content-type"]
+            .to_str()
+            .unwrap()
+            .starts_with("application/json")
+    );
+    let text = r.text().await.unwrap();
+    assert!(!text.contains("NaN") && !text.contains("inf"), "non-finite number");
+    let h: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(h["steps"], 3006);
+    let stride = h["stride"].as_u64().unwrap();
+    assert_eq!(stride, 4, "3006 ticks in at most 1024 frames");
+    let frames = h["frames"].as_array().unwrap();
+    assert!(frames.len() as u64 <= capacity + 1);
+    let steps: Vec<u64> = frames.iter().map(|f| f["step"].as_u64().unwrap()).collect();
+    let (last, kept) = steps.split_last().unwrap();
+    assert_eq!(*last, 3005);
+    assert!(kept.iter().enumerate().all(|(i, s)| *s == i as u64 * stride));
+    assert_eq!(*kept.last().unwrap(), 3004);
+    let (_, s) = srv.get(&path).await;
+    assert_eq!(frames.last().unwrap(), &s["frame"]);
+
+    // Reset clears it.
+    srv.post(&format!("{path}/control"), &json!({"action": "reset"}))
+        .await;
+    let (_, h) = srv.get(&format!("{path}/history")).await;
+    assert_eq!(h["frames"], json!([]));
+    assert_eq!(h["stride"], 1);
+
+    // Unknown and malformed ids: the usual 404.
+    for bad in [uuid_like(), "not-a-uuid".to_string()] {
+        let (st, body) = srv.get(&format!("/api/v1/sessions/{bad}/history")).await;
+        assert_error(st, &body, 404, "not_found");
+    }
+    srv.stop().await;
+}
+
+fn uuid_like() -> String {
+    "00000000-0000-4000-8000-000000000000".to_string()
+}

@@ -171,6 +171,15 @@ async fn sessions_survive_sigkill_and_lockstep_rebuilds_bit_identical() {
     let before = call(&c, M::GET, format!("{b}/api/v1/sessions/{}", ids[0]), None)
         .await
         .1;
+    let history_before = call(
+        &c,
+        M::GET,
+        format!("{b}/api/v1/sessions/{}/history", ids[0]),
+        None,
+    )
+    .await
+    .1;
+    assert_eq!(history_before["frames"].as_array().unwrap().len(), 60);
 
     // SIGKILL (Child::kill on Unix), then restart on the same data.
     srv.child.kill().unwrap();
@@ -201,6 +210,9 @@ async fn sessions_survive_sigkill_and_lockstep_rebuilds_bit_identical() {
             .iter()
             .any(|o| o["id"] == "extra")
     );
+    // The replay rebuilt the history too (same frames, same thinning).
+    let (_, history_after) = call(&c, M::GET, format!("{p}/history"), None).await;
+    assert_eq!(history_after, history_before);
     // And it goes on exactly as its twin did without a restart.
     let r = c
         .post(format!("{p}/step"))

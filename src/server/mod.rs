@@ -21,6 +21,7 @@
 pub mod auth;
 pub mod error;
 pub mod guard;
+pub mod history;
 pub mod metrics;
 pub mod openapi;
 pub mod request_log;

@@ -16,6 +16,9 @@
 //!
 //! Everything a client changes is an [`Input`], applied by [`Core::apply`] both live and on
 //! rebuild from the store, so the two paths cannot diverge.
+//!
+//! Every tick (live or replayed from the store) also goes into the task's [`History`], the
+//! thinned frames `GET /sessions/{id}/history` answers; a reset clears it.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
@@ -28,6 +31,7 @@ use tokio::time::{Instant, MissedTickBehavior};
 use uuid::Uuid;
 
 use super::error::ApiError;
+use super::history::{History, SessionHistory};
 use super::metrics::METRICS;
 use super::store::{Store, StoredSession};
 use super::types::{
@@ -329,6 +333,8 @@ pub enum Op {
     Planner(PlannerPatch),
     /// Measured joints.
     Joints([f64; 7]),
+    /// The kept frame history.
+    History,
     /// Delete the session (subscribers get `session_deleted`).
     Delete,
     /// Record progress and stop (server shutdown).
@@ -349,6 +355,8 @@ pub enum Reply {
         /// Its spec now.
         spec: Box<ObstacleSpec>,
     },
+    /// The kept frame history.
+    History(Box<SessionHistory>),
     /// Done, nothing to return.
     Done,
 }
@@ -607,6 +615,7 @@ impl Registry {
             last_alarm: false,
             clock: None,
             last_checkpoint: Instant::now(),
+            history: History::default(),
         };
         self.write().insert(id, (seq, handle.clone()));
         METRICS.sessions.fetch_add(1, Ordering::Relaxed);
@@ -685,6 +694,7 @@ struct SessionTask {
     last_alarm: bool,
     clock: Option<Clock>,
     last_checkpoint: Instant,
+    history: History,
 }
 
 async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
@@ -739,7 +749,7 @@ impl SessionTask {
 
     async fn step_to(&mut self, tick: u64) {
         while self.core.sim.steps_taken() < tick {
-            self.core.sim.step();
+            self.history.record(self.core.sim.step());
             if self.core.sim.steps_taken().is_multiple_of(YIELD_EVERY) {
                 tokio::task::yield_now().await;
             }
@@ -809,8 +819,10 @@ impl SessionTask {
 
     fn step_once(&mut self) {
         let start = std::time::Instant::now();
-        let alarm = self.core.sim.step().alarm;
+        let frame = self.core.sim.step();
+        let alarm = frame.alarm;
         METRICS.step_seconds.observe(start.elapsed().as_secs_f64());
+        self.history.record(frame);
         METRICS.ticks.fetch_add(1, Ordering::Relaxed);
         if alarm != self.last_alarm {
             self.last_alarm = alarm;
@@ -983,6 +995,7 @@ impl SessionTask {
                         self.clock = None;
                         let core = Core::new(&self.core.scenario)?;
                         self.core = core;
+                        self.history.clear();
                         self.last_alarm = false;
                         if let Some(store) = &self.store {
                             let req = CreateSession {
@@ -1083,6 +1096,16 @@ impl SessionTask {
             Op::Joints(q) => {
                 self.input(Input::Joints { q })?;
                 Reply::Done
+            }
+            Op::History => {
+                let steps = self.core.sim.steps_taken();
+                let current = (steps > 0).then(|| self.core.sim.frame());
+                Reply::History(Box::new(SessionHistory {
+                    stride: self.history.stride(),
+                    capacity: u32::try_from(self.history.capacity()).unwrap_or(u32::MAX),
+                    steps,
+                    frames: self.history.frames_with(current),
+                }))
             }
             Op::Delete => {
                 *interval = None;

@@ -1,4 +1,4 @@
-//! `/sessions`: create, list, get, delete, control, step, target, planner, joints.
+//! `/sessions`: create, list, get, delete, control, step, target, planner, joints, history.
 
 use axum::extract::{Path, State};
 use axum::http::{StatusCode, header};
@@ -8,6 +8,7 @@ use utoipa_axum::routes;
 
 use crate::server::AppState;
 use crate::server::error::{ApiError, ErrorBody, Json};
+use crate::server::history::{HISTORY_CAPACITY, SessionHistory};
 use crate::server::sessions::{Op, Reply};
 use crate::server::types::{
     ControlRequest, CreateSession, Empty, JointsRequest, Session, SessionList, StepRequest,
@@ -26,6 +27,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         .routes(routes!(put_target))
         .routes(routes!(patch_planner))
         .routes(routes!(put_joints))
+        .routes(routes!(history))
 }
 
 fn session_reply(r: Reply) -> Result<Json<Session>, ApiError> {
@@ -255,4 +257,33 @@ pub async fn put_joints(
     let h = state.registry().find(&id)?;
     h.call(Op::Joints(req.q)).await?;
     Ok((StatusCode::ACCEPTED, Json(Empty {})))
+}
+
+/// The session's kept frames, for replay: every frame while the run is short; once more than
+/// the capacity (1024) were taken, evenly thinned (spacing `stride`, a power of two) from step 0,
+/// always ending with the current frame.
+#[utoipa::path(
+    get, path = "/sessions/{id}/history", operation_id = "session_history", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    responses(
+        (status = 200, description = "The kept frames in step order, ending with the current one", body = SessionHistory),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn history(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let h = state.registry().find(&id)?;
+    let Reply::History(history) = h.call(Op::History).await? else {
+        return Err(ApiError::Internal);
+    };
+    debug_assert!(history.frames.len() <= HISTORY_CAPACITY + 1);
+    // Up to ~4 MB of JSON: written off the executor's threads.
+    let body = tokio::task::spawn_blocking(move || history.to_json())
+        .await
+        .map_err(|_| ApiError::Internal)?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
 }
