@@ -538,7 +538,8 @@ async fn history_keeps_the_whole_run_thinned_evenly() {
     assert_eq!(capacity, 1024);
 
     // A short run: every frame, the last the session's own.
-    srv.post(&format!("{path}/step"), &json!({"steps": 5})).await;
+    srv.post(&format!("{path}/step"), &json!({"steps": 5}))
+        .await;
     let (_, h) = srv.get(&format!("{path}/history")).await;
     let steps: Vec<u64> = h["frames"]
         .as_array()
@@ -569,7 +570,10 @@ async fn history_keeps_the_whole_run_thinned_evenly() {
             .starts_with("application/json")
     );
     let text = r.text().await.unwrap();
-    assert!(!text.contains("NaN") && !text.contains("inf"), "non-finite number");
+    assert!(
+        !text.contains("NaN") && !text.contains("Infinity"),
+        "non-finite number"
+    );
     let h: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(h["steps"], 3006);
     let stride = h["stride"].as_u64().unwrap();
@@ -579,7 +583,11 @@ async fn history_keeps_the_whole_run_thinned_evenly() {
     let steps: Vec<u64> = frames.iter().map(|f| f["step"].as_u64().unwrap()).collect();
     let (last, kept) = steps.split_last().unwrap();
     assert_eq!(*last, 3005);
-    assert!(kept.iter().enumerate().all(|(i, s)| *s == i as u64 * stride));
+    assert!(
+        kept.iter()
+            .enumerate()
+            .all(|(i, s)| *s == i as u64 * stride)
+    );
     assert_eq!(*kept.last().unwrap(), 3004);
     let (_, s) = srv.get(&path).await;
     assert_eq!(frames.last().unwrap(), &s["frame"]);

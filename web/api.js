@@ -51,6 +51,7 @@ export const api = {
   example: (name) => request('GET', `/examples/${encodeURIComponent(name)}`),
   sessions: () => request('GET', '/sessions'),
   session: (id) => request('GET', `/sessions/${id}`),
+  history: (id) => request('GET', `/sessions/${id}/history`),
   createSession: (body) => request('POST', '/sessions', body),
   deleteSession: (id) => request('DELETE', `/sessions/${id}`),
   control: (id, action, speed) => request('POST', `/sessions/${id}/control`, speed === undefined ? { action } : { action, speed }),

@@ -29,6 +29,7 @@ function noScene() {
 }
 import { Plots, escapeHtml } from './plots.js';
 import { bindControls, showSettings } from './controls.js';
+import { Timeline } from './replay.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -93,6 +94,7 @@ class App {
       $('view').append(note);
     }
     this.plots = new Plots({ dhat: $('plot-dhat'), clearance: $('plot-clearance'), rates: $('plot-rates') });
+    this.replay = new Timeline(this);
     bindControls(this);
     this.bindSessions();
     this.exposeForTests();
@@ -250,6 +252,7 @@ class App {
     this.firstFrameMs = null;
     this.joinedAt = performance.now();
     this.resetGuard = null;
+    this.replay.follow();
     this.resetViews();
     this.scene.forgetFrame();
     history.replaceState(null, '', `?session=${encodeURIComponent(id)}`);
@@ -265,6 +268,76 @@ class App {
       onError: (e) => this.flash(`server: ${e.field ? e.field + ': ' : ''}${e.message}`, true),
     });
     if (known) this.applySession(known);
+    this.loadHistory(id);
+  }
+
+  /**
+   * The session's kept history into the timeline and the plots (live frames that came meanwhile
+   * are kept after it). A finished session then shows its whole run in the plots, at its end.
+   */
+  async loadHistory(id) {
+    let h, s;
+    try {
+      [h, s] = await Promise.all([api.history(id), api.session(id)]);
+    } catch (e) {
+      if (e.status !== 404) this.flash(`history: ${e.message}`, true);
+      return;
+    }
+    if (id !== this.sessionId || !h?.frames?.length) return;
+    const frames = this.replay.loadHistory(h.frames);
+    this.plots.reset();
+    for (const f of frames) this.plots.push(f);
+    if (s?.state === 'finished') this.setPlotWindow('all');
+    this.plots.draw(true);
+  }
+
+  /** The plots' time window: seconds, or 'all' (the whole run kept). */
+  setPlotWindow(w) {
+    $('window').value = String(w);
+    this.plots.windowS = w === 'all' ? Infinity : parseFloat(w);
+  }
+
+  /** A trace.jsonl opened or dropped: leave the session and replay the file (see replay.js). */
+  onTraceLoaded(name, frames, scenario) {
+    this.stream?.stop('closed');
+    this.stream = null;
+    this.sessionId = null;
+    history.replaceState(null, '', location.pathname);
+    for (const li of $('sessions').children) li.classList.remove('current');
+    const ids = Object.keys(frames[0].d_hat ?? {});
+    const sc = scenario ?? { obstacles: [], planner: {} };
+    const s = { id: null, name, mode: 'trace', state: 'finished', speed: 1, t: frames[frames.length - 1].t, scenario: sc, key_points: [], links: [] };
+    this.session = s;
+    $('session-name').textContent = `${name} (trace)`;
+    $('session-name').title = name;
+    $('sim-state').textContent = 'trace';
+    this.onConnection('closed', {});
+    $('conn').textContent = 'file';
+    $('empty').hidden = true;
+    this.resetViews();
+    this.scene.forgetFrame();
+    this.scene.setSession(s);
+    this.plots.setSession(s);
+    if (!this.plots.obstacleIds.length) this.plots.obstacleIds = ids;
+    showSettings(s);
+    this.fillObstacleList(s);
+    this.replay.loadTrace(frames);
+    for (const f of this.replay.frames) this.plots.push(f);
+    this.frames = frames.length;
+    this.setPlotWindow('all');
+    this.plots.draw(true);
+    const missing = [];
+    if (!frames[0].link_points.length) missing.push('no arm (write the trace with simulate --arm-points)');
+    if (!scenario) missing.push('no obstacle shapes (open the scenario .json with it)');
+    this.flash(`replaying ${name}: ${frames.length} frames${missing.length ? ` — ${missing.join('; ')}` : ''}`);
+  }
+
+  /** The timeline left the newest frame: the view now shows the replayed one. */
+  onReplayStart() {}
+
+  /** The timeline follows the newest frame again: draw it. */
+  onReplayEnd() {
+    this.pending ??= this.lastFrame;
   }
 
   /** A Session from the server: configuration (shapes, settings) and maybe a frame. */
@@ -374,7 +447,10 @@ class App {
     this.rxCount += 1;
     this.missed += missed;
     // A step's REST answer and its streamed copy are the same frame: plot it once.
-    if (!(last && frame.step === last.step && frame.t === last.t)) this.plots.push(frame);
+    if (!(last && frame.step === last.step && frame.t === last.t)) {
+      this.plots.push(frame);
+      this.replay.push(frame);
+    }
     this.pending = frame;
   }
 
@@ -408,6 +484,7 @@ class App {
 
   resetViews() {
     this.plots.reset();
+    this.replay.clear();
     this.scene.clearTrail();
     this.lastFrame = null;
     this.pending = null;
@@ -439,10 +516,18 @@ class App {
   tick() {
     requestAnimationFrame(this.tick);
     const started = performance.now();
-    const f = this.pending;
-    if (f) {
+    this.replay.tick(started);
+    // While the timeline views a frame of its own, live frames wait in `pending` (the newest).
+    let f;
+    if (this.replay.viewing) {
+      f = this.replay.take();
+    } else {
+      f = this.pending;
       this.pending = null;
-      this.lastFrame = f;
+      if (f) this.lastFrame = f;
+    }
+    if (f) {
+      this.shown = f;
       this.scene.setFrame(f);
       $('stat-t').textContent = f.t.toFixed(2);
       $('stat-step').textContent = f.step ?? '–';
@@ -451,7 +536,7 @@ class App {
       $('ee-error').textContent = f.ee_error ? `ee error ${(f.ee_error.position * 1000).toFixed(2)} mm, ${((f.ee_error.rotation * 180) / Math.PI).toFixed(3)}°` : '';
       if (this.scene.selected && !this.scene.gizmo.dragging) this.showSelectedPose?.(this.scene.selectedPose()?.position);
     }
-    this.plots.draw();
+    this.plots.draw(false, this.replay.cursorT());
     // JS time per animation frame (scene update + plots), averaged: the 60 fps budget is 16.7 ms.
     this.tickMs = 0.95 * (this.tickMs ?? 0) + 0.05 * (performance.now() - started);
   }
@@ -468,6 +553,10 @@ class App {
       get t() { return app.lastFrame?.t ?? null; },
       get step() { return app.lastFrame?.step ?? null; },
       get linkPoints() { return app.lastFrame?.link_points ?? null; },
+      // The frame on screen (the replayed one while the timeline views one) and the timeline.
+      get shown() { return app.shown ? { t: app.shown.t, step: app.shown.step, q: app.shown.q, alarm: app.shown.alarm } : null; },
+      get timeline() { const r = app.replay; return { mode: r.viewing ? (r.source === 'trace' ? 'trace' : 'replay') : 'live', frames: r.frames.length, index: r.index, playing: r.playing, firstT: r.frames[0]?.t ?? null, lastT: r.frames[r.frames.length - 1]?.t ?? null, closest: r.closestIndex(), alarm: r.alarmIndex() }; },
+      seekTime: (t) => app.replay.seekTime(t),
       get plotSamples() { return app.plots.samples; },
       get plotLastT() { return app.plots.store.lastT(); },
       get firstFrameMs() { return app.firstFrameMs; },

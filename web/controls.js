@@ -146,7 +146,7 @@ export function bindControls(app) {
   $('fit').onclick = () => app.scene.fitAll();
   $('clear-trail').onclick = () => app.scene.clearTrail();
   $('window').onchange = (e) => {
-    app.plots.windowS = parseFloat(e.target.value);
+    app.plots.windowS = e.target.value === 'all' ? Infinity : parseFloat(e.target.value);
     app.plots.draw(true);
   };
 
@@ -166,6 +166,10 @@ export function bindControls(app) {
       app.scene.fitAll();
     } else if (e.key === 'Escape') {
       app.scene.select(null);
+    } else if (e.key === ',' || e.key === '.') {
+      app.replay.stepBy(e.key === ',' ? -1 : 1);
+    } else if (e.key === 'p') {
+      app.replay.togglePlay();
     }
   });
 }

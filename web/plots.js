@@ -84,14 +84,19 @@ export class Plot {
     new ResizeObserver(() => (this.drawnVersion = -1)).observe(this.canvas);
   }
 
-  draw(store, windowS, force = false) {
+  /**
+   * `windowS` may be Infinity (the whole run kept); `cursorT` (s, or null) is the replayed time:
+   * a vertical line there, and the legend's values are that time's.
+   */
+  draw(store, windowS, force = false, cursorT = null) {
     const now = performance.now();
-    if (now - this.legendAt > 200) {
+    if (now - this.legendAt > 200 || cursorT !== this.drawnCursor) {
       this.legendAt = now;
-      this.updateLegend(store);
+      this.updateLegend(store, cursorT);
     }
-    if (!force && store.version === this.drawnVersion) return;
+    if (!force && store.version === this.drawnVersion && cursorT === this.drawnCursor) return;
     this.drawnVersion = store.version;
+    this.drawnCursor = cursorT;
     const c = this.canvas, ctx = this.ctx;
     const dpr = Math.min(window.devicePixelRatio || 1, 2);
     const W = Math.max(1, Math.round(c.clientWidth * dpr)), H = Math.max(1, Math.round(c.clientHeight * dpr));
@@ -105,7 +110,9 @@ export class Plot {
 
     // The window fills left to right from the first sample, then scrolls.
     const tEnd = store.len ? store.lastT() : 0;
-    const t0 = Math.max(store.len ? store.t[store.at(0)] : 0, tEnd - windowS);
+    const tFirst = store.len ? store.t[store.at(0)] : 0;
+    if (!Number.isFinite(windowS)) windowS = Math.max(tEnd - tFirst, 1e-3);
+    const t0 = Math.max(tFirst, tEnd - windowS);
     const first = store.lowerBound(t0);
     const series = this.series().filter((s) => store.channels.has(s.name));
     const refs = this.lines();
@@ -205,11 +212,21 @@ export class Plot {
       ctx.stroke();
     }
     ctx.setLineDash([]);
+    if (Number.isFinite(cursorT) && cursorT >= t0 && cursorT <= t0 + windowS) {
+      ctx.strokeStyle = '#ffffff';
+      ctx.lineWidth = 1;
+      ctx.beginPath();
+      ctx.moveTo(Math.round(X(cursorT)) + 0.5, T);
+      ctx.lineTo(Math.round(X(cursorT)) + 0.5, T + ph);
+      ctx.stroke();
+    }
     ctx.restore();
   }
 
-  updateLegend(store) {
-    const last = store.len ? store.at(store.len - 1) : -1;
+  updateLegend(store, cursorT = null) {
+    let k = store.len - 1;
+    if (Number.isFinite(cursorT) && store.len) k = Math.min(store.len - 1, Math.max(0, store.lowerBound(cursorT + 1e-9) - 1));
+    const last = store.len ? store.at(k) : -1;
     const parts = [];
     for (const s of this.series()) {
       const v = last >= 0 ? store.channels.get(s.name)?.[last] : NaN;
@@ -306,7 +323,8 @@ export class Plots {
     this.samples = 0;
   }
 
-  draw(force = false) {
-    for (const p of this.all) p.draw(this.store, this.windowS, force);
+  /** `cursorT`: the replayed time (s), or null while live. */
+  draw(force = false, cursorT = null) {
+    for (const p of this.all) p.draw(this.store, this.windowS, force, cursorT);
   }
 }

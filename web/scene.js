@@ -545,10 +545,13 @@ export class Scene3D {
     if (this.frame?.target) box.expandByPoint(this.targetAxes.position);
     if (box.isEmpty()) box.setFromCenterAndSize(new THREE.Vector3(0, 0, 3), new THREE.Vector3(8, 8, 8));
     const sphere = box.getBoundingSphere(new THREE.Sphere());
+    // A lone point (a trace without arm or shapes: only the target) would put the camera on it.
+    sphere.radius = Math.max(sphere.radius, 1);
     const fov = THREE.MathUtils.degToRad(this.camera.fov);
     const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * this.camera.aspect));
     const dist = (sphere.radius * 0.95) / Math.sin(fit / 2);
     const dir = new THREE.Vector3().subVectors(this.camera.position, this.orbit.target).normalize();
+    if (!(dir.lengthSq() > 0.5)) dir.set(1, -1, 0.6).normalize(); // camera on its target, or NaN
     this.orbit.target.copy(sphere.center);
     this.camera.position.copy(sphere.center).addScaledVector(dir, dist);
     this.camera.near = Math.max(0.01, dist / 200);

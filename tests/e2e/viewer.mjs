@@ -6,6 +6,7 @@
 // state the app exposes on `window.__nullspace`, and checks the server's side through REST.
 // Exit code 0 = pass; anything else prints what failed.
 
+import fs from 'node:fs';
 import { chromium } from 'playwright-core';
 
 const BASE = (process.env.NULLSPACE_URL ?? 'http://127.0.0.1:8099').replace(/\/$/, '');
@@ -151,6 +152,84 @@ try {
   // (The short session is left to finish again: deleting it now would race the viewer's re-reads.)
   await page.click('#json-box summary');
 
+  // -- a finished session opens at its end with its whole history in the plots
+  const fin = (await rest('GET', `/examples/${EXAMPLE}`)).json;
+  fin.duration = 2;
+  const finId = (await rest('POST', '/sessions', { scenario: fin, mode: 'realtime', speed: 20 })).json.id;
+  await until(async () => (await rest('GET', `/sessions/${finId}`)).json.state === 'finished', 'the run to finish', 20000);
+  const hist = (await rest('GET', `/sessions/${finId}/history`)).json.frames;
+  check(hist.length >= 150, `the server kept the run (${hist.length} frames, ${hist[0].t}–${hist[hist.length - 1].t} s)`);
+  const endT = hist[hist.length - 1].t;
+  await page.goto(`${BASE}/?session=${finId}`, { waitUntil: 'load' });
+  await page.waitForFunction((n) => window.__nullspace?.timeline?.frames >= n && window.__nullspace.plotSamples >= n, hist.length, { timeout: 10000 });
+  await page.waitForFunction((t) => document.querySelector('#stat-t').textContent === t, endT.toFixed(2), { timeout: 5000 });
+  const opened = await ns('({tl: __nullspace.timeline, samples: __nullspace.plotSamples, shown: __nullspace.shown, win: document.querySelector("#window").value})');
+  check(opened.tl.mode === 'live' && opened.tl.index === opened.tl.frames - 1 && opened.shown.t === endT, `it opens at its end (t ${opened.shown.t}, frame ${opened.tl.index + 1} of ${opened.tl.frames})`);
+  check(opened.samples >= hist.length && opened.tl.firstT === 0 && opened.win === 'all', `the plots hold the whole run (${opened.samples} samples from t = ${opened.tl.firstT}, window "${opened.win}")`);
+
+  // -- scrub to a time with the slider: the frame shown is that time's (time, step, joints)
+  const shownIs = async (f, what) => {
+    await page.waitForFunction((want) => {
+      const tl = document.querySelector('#timeline').dataset;
+      return document.querySelector('#stat-t').textContent === want.label && tl.step === String(want.step) && window.__nullspace.shown?.step === want.step;
+    }, { label: f.t.toFixed(2), step: f.step }, { timeout: 5000 });
+    const shown = await ns('__nullspace.shown');
+    const dq = Math.max(...shown.q.map((x, i) => Math.abs(x - f.q[i])));
+    check(shown.t === f.t && dq === 0, `${what}: t ${shown.t} s, step ${shown.step}, joints as the server's (|Δq| ${dq})`);
+  };
+  const at = (t) => hist.reduce((best, f, i) => (f.t <= t ? i : best), 0);
+  const i1 = at(1.0);
+  await page.$eval('#tl-slider', (el, i) => {
+    el.value = String(i);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, i1);
+  await shownIs(hist[i1], 'scrubbed to t = 1 s');
+  check((await ns('__nullspace.timeline.mode')) === 'replay', 'the timeline is in replay');
+  await page.click('#tl-fwd');
+  await shownIs(hist[i1 + 1], '+1 frame');
+  await page.keyboard.press(',');
+  await shownIs(hist[i1], '−1 frame (the "," key)');
+  // Closest approach: the frame of least clearance, as computed here from the server's frames.
+  const least = (f) => Math.min(...Object.values(f.clearance ?? {}));
+  const closest = hist.reduce((b, f, i) => (least(f) < least(hist[b]) ? i : b), 0);
+  await page.click('#tl-closest');
+  await shownIs(hist[closest], `closest approach (${least(hist[closest]).toFixed(3)} m)`);
+  const firstAlarm = hist.findIndex((f) => f.alarm);
+  if (firstAlarm >= 0) {
+    await page.click('#tl-alarm');
+    await shownIs(hist[firstAlarm], 'the first alarm');
+  } else {
+    check(await page.$eval('#tl-alarm', (b) => b.disabled), 'no alarm in this run: the alarm jump is disabled');
+  }
+  // Play from the start at ×0.5 (the whole 2 s run takes 4 s): time advances, then pause holds it.
+  await page.click('#tl-start');
+  await page.selectOption('#tl-speed', '0.5');
+  await page.click('#tl-play');
+  await page.waitForFunction(() => Number(document.querySelector('#timeline').dataset.t) > 0.3, null, { timeout: 5000 });
+  await page.click('#tl-play');
+  const held = await ns('__nullspace.shown.t');
+  await page.waitForTimeout(300);
+  check((await ns('__nullspace.shown.t')) === held && held > 0.3 && held < endT, `replay plays and pauses (held at t = ${held})`);
+  await page.click('#tl-live');
+  await page.waitForFunction((t) => window.__nullspace.timeline.mode === 'live' && window.__nullspace.shown.t === t, endT, { timeout: 5000 });
+  check(true, '"live" returns to the newest frame');
+
+  // -- a trace.jsonl (the rows simulate writes: Frames without key_points and link_points),
+  // opened with the file button, replays the same way
+  const tracePath = `${SHOT}.trace.jsonl`;
+  const rows = hist.map(({ key_points, link_points, ...row }) => JSON.stringify(row)).join('\n') + '\n';
+  fs.writeFileSync(tracePath, rows);
+  await page.setInputFiles('#trace-file', tracePath);
+  await page.waitForFunction((n) => window.__nullspace.timeline.mode === 'trace' && window.__nullspace.timeline.frames === n, hist.length, { timeout: 5000 });
+  check((await ns('__nullspace.sessionId')) === null && /replaying/.test(await page.textContent('#message')), 'the trace replaces the session (the message says what it lacks)');
+  const i2 = at(1.5);
+  await page.$eval('#tl-slider', (el, i) => {
+    el.value = String(i);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, i2);
+  await shownIs(hist[i2], 'trace scrubbed to t = 1.5 s');
+  fs.rmSync(tracePath, { force: true });
+
   // -- create a session from an example, see frames arrive
   await page.selectOption('#example', EXAMPLE);
   const before = (await rest('GET', '/sessions')).json.sessions.map((s) => s.id);
@@ -171,6 +250,15 @@ try {
   const moved = Math.max(...b.lp.flat().map((x, i) => Math.abs(x - a.lp.flat()[i])));
   check(moved > 1e-6, `the arm moves (largest anchor displacement ${moved.toExponential(2)} m)`);
   check((await ns('__nullspace.connection')) === 'open', 'the stream is connected');
+  // Looking back on a live session: one frame back views it while frames keep coming; live again.
+  const n0 = await ns('__nullspace.frames');
+  await page.click('#tl-back');
+  await page.waitForFunction((n) => window.__nullspace.timeline.mode === 'replay' && window.__nullspace.frames > n + 5, n0, { timeout: 5000 });
+  const look = await ns('({shown: __nullspace.shown.t, newest: __nullspace.timeline.lastT})');
+  check(look.shown < look.newest, `a live session can be looked back on (viewing ${look.shown} s, newest recorded ${look.newest} s)`);
+  await page.click('#tl-live');
+  await page.waitForFunction(() => window.__nullspace.timeline.mode === 'live' && window.__nullspace.shown.t === window.__nullspace.t, null, { timeout: 5000 });
+  check(true, 'and follows the stream again');
 
   // -- pause, then step
   await page.click('#play');
