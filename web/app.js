@@ -332,9 +332,6 @@ class App {
     this.flash(`replaying ${name}: ${frames.length} frames${missing.length ? ` — ${missing.join('; ')}` : ''}`);
   }
 
-  /** The timeline left the newest frame: the view now shows the replayed one. */
-  onReplayStart() {}
-
   /** The timeline follows the newest frame again: draw it. */
   onReplayEnd() {
     this.pending ??= this.lastFrame;

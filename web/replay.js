@@ -56,7 +56,7 @@ function approach(f) {
 const $ = (id) => document.getElementById(id);
 
 export class Timeline {
-  /** `app` gives: onTraceLoaded(name, frames, scenario), plots, scene, flash(). */
+  /** `app` gives: onTraceLoaded(name, frames, scenario), onReplayEnd(), scene, flash(). */
   constructor(app) {
     this.app = app;
     this.frames = [];
@@ -230,12 +230,8 @@ export class Timeline {
     this.index = i;
     const wasViewing = this.viewing;
     this.viewing = this.source === 'trace' || i < n - 1 || this.playing;
-    if (this.viewing) {
-      this.dirty = true;
-      if (!wasViewing) this.app.onReplayStart?.();
-    } else if (wasViewing) {
-      this.app.onReplayEnd?.();
-    }
+    if (this.viewing) this.dirty = true;
+    else if (wasViewing) this.app.onReplayEnd();
     this.updateUi(true);
   }
 

@@ -12,9 +12,9 @@
 //! run is. Dropped frames go to a spare pool and are refilled with [`Frame::copy_from`], so a
 //! warmed-up history allocates nothing per tick.
 //!
-//! Memory (estimated from the fields): a kept Frame is ≈ 2 KiB with 2 obstacles and 21 key
-//! points, so a full history is ≈ 2 MiB (1024 frames; the spares refill what thinning freed, so
-//! kept + spare stay ≤ 1025 while running, ≤ 513 spares after a reset). It is owned by
+//! Memory (measured, docs/server.md): ≈ 1.9 KiB per kept Frame with 2 obstacles and 21 key
+//! points, ≈ 2 MiB for a full history (the spares refill what thinning freed, so kept + spare
+//! stay ≤ 1025 while running, ≤ 513 spares after a reset). It is owned by
 //! the session task; nothing else holds it, and a reset clears it.
 
 use serde::{Deserialize, Serialize};
