@@ -484,6 +484,7 @@ class App {
     this.replay.clear();
     this.scene.clearTrail();
     this.lastFrame = null;
+    this.shown = null;
     this.pending = null;
   }
 
