@@ -92,6 +92,29 @@ fn target_dir(root: &Path) -> PathBuf {
         .unwrap_or_else(|| root.join("target"))
 }
 
+/// Runs `nullspace simulate` on paper-5-3-oscillating cut to 2 s, into `dir/sim`; answers the
+/// paths of its `trace.jsonl` and of the scenario it ran.
+fn simulate_trace(root: &Path, dir: &Path) -> (PathBuf, PathBuf) {
+    let text = std::fs::read_to_string(root.join("api/examples/paper-5-3-oscillating.json"))
+        .expect("read the example");
+    let mut scenario: serde_json::Value = serde_json::from_str(&text).expect("example JSON");
+    scenario["duration"] = serde_json::json!(2.0);
+    let out = dir.join("sim");
+    std::fs::create_dir_all(&out).expect("create the simulate dir");
+    let file = dir.join("short-scenario.json");
+    std::fs::write(&file, scenario.to_string()).expect("write the scenario");
+    let ok = Command::new(env!("CARGO_BIN_EXE_nullspace"))
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(ok, "nullspace simulate failed");
+    (out.join("trace.jsonl"), file)
+}
+
 #[test]
 fn viewer_in_headless_chromium() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -147,12 +170,16 @@ fn viewer_in_headless_chromium() {
     let target = target_dir(root);
     std::fs::create_dir_all(&target).expect("create target/");
     let shot = target.join("viewer.png");
+    // A real trace for the replay: `simulate` on a 2 s cut of the example, as a user would.
+    let (trace, trace_scenario) = simulate_trace(root, &data);
     let out = Command::new("node")
         .arg("viewer.mjs")
         .current_dir(&e2e)
         .env("NULLSPACE_URL", format!("http://{addr}"))
         .env("CHROMIUM", &chromium)
         .env("SCREENSHOT", &shot)
+        .env("NULLSPACE_TRACE", &trace)
+        .env("NULLSPACE_TRACE_SCENARIO", &trace_scenario)
         .output()
         .expect("run node tests/e2e/viewer.mjs");
     let log = format!(

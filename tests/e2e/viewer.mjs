@@ -175,7 +175,7 @@ try {
     }, { label: f.t.toFixed(2), step: f.step }, { timeout: 5000 });
     const shown = await ns('__nullspace.shown');
     const dq = Math.max(...shown.q.map((x, i) => Math.abs(x - f.q[i])));
-    check(shown.t === f.t && dq === 0, `${what}: t ${shown.t} s, step ${shown.step}, joints as the server's (|Δq| ${dq})`);
+    check(shown.t === f.t && dq === 0, `${what}: t ${shown.t} s, step ${shown.step}, joints equal to the source frame's (|Δq| ${dq})`);
   };
   const at = (t) => hist.reduce((best, f, i) => (f.t <= t ? i : best), 0);
   const i1 = at(1.0);
@@ -214,21 +214,29 @@ try {
   await page.waitForFunction((t) => window.__nullspace.timeline.mode === 'live' && window.__nullspace.shown.t === t, endT, { timeout: 5000 });
   check(true, '"live" returns to the newest frame');
 
-  // -- a trace.jsonl (the rows simulate writes: Frames without key_points and link_points),
+  // -- a trace.jsonl written by `simulate` (NULLSPACE_TRACE, with its scenario; without them, the
+  // history's frames as the rows simulate writes: Frames without key_points and link_points),
   // opened with the file button, replays the same way
-  const tracePath = `${SHOT}.trace.jsonl`;
-  const rows = hist.map(({ key_points, link_points, ...row }) => JSON.stringify(row)).join('\n') + '\n';
-  fs.writeFileSync(tracePath, rows);
-  await page.setInputFiles('#trace-file', tracePath);
-  await page.waitForFunction((n) => window.__nullspace.timeline.mode === 'trace' && window.__nullspace.timeline.frames === n, hist.length, { timeout: 5000 });
-  check((await ns('__nullspace.sessionId')) === null && /replaying/.test(await page.textContent('#message')), 'the trace replaces the session (the message says what it lacks)');
-  const i2 = at(1.5);
+  const made = !process.env.NULLSPACE_TRACE;
+  const tracePath = process.env.NULLSPACE_TRACE ?? `${SHOT}.trace.jsonl`;
+  if (made) fs.writeFileSync(tracePath, hist.map(({ key_points, link_points, ...row }) => JSON.stringify(row)).join('\n') + '\n');
+  const traceRows = fs.readFileSync(tracePath, 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
+  check(traceRows.length > 100 && traceRows.every((r) => r.link_points === undefined), `the trace has ${traceRows.length} rows without arm points`);
+  const files = process.env.NULLSPACE_TRACE_SCENARIO ? [tracePath, process.env.NULLSPACE_TRACE_SCENARIO] : [tracePath];
+  await page.setInputFiles('#trace-file', files);
+  await page.waitForFunction((n) => window.__nullspace.timeline.mode === 'trace' && window.__nullspace.timeline.frames === n, traceRows.length, { timeout: 5000 });
+  check((await ns('__nullspace.sessionId')) === null && /replaying/.test(await page.textContent('#message')), `the trace replaces the session (${await page.textContent('#message')})`);
+  if (files.length > 1) {
+    const drawn = await ns('__nullspace.obstacles');
+    check(drawn.length === Object.keys(traceRows[0].d_hat).length, `with its scenario, the obstacles are drawn (${drawn.join(', ')})`);
+  }
+  const i2 = traceRows.reduce((best, f, i) => (f.t <= 1.5 ? i : best), 0);
   await page.$eval('#tl-slider', (el, i) => {
     el.value = String(i);
     el.dispatchEvent(new Event('input', { bubbles: true }));
   }, i2);
-  await shownIs(hist[i2], 'trace scrubbed to t = 1.5 s');
-  fs.rmSync(tracePath, { force: true });
+  await shownIs(traceRows[i2], 'trace scrubbed to t = 1.5 s');
+  if (made) fs.rmSync(tracePath, { force: true });
 
   // -- create a session from an example, see frames arrive
   await page.selectOption('#example', EXAMPLE);
