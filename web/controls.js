@@ -44,6 +44,7 @@ export function bindControls(app) {
   const playPause = async () => {
     if (!sid()) return;
     const playing = app.session?.state === 'playing';
+    app.replay.toLive(); // the session's own playback shows the session, not a replayed frame
     try {
       app.applySession(await api.control(sid(), playing ? 'pause' : 'play'));
       app.actionOk();
@@ -54,6 +55,7 @@ export function bindControls(app) {
   const step = async () => {
     if (!sid()) return;
     const n = Math.max(1, Math.min(100000, parseInt($('step-n').value, 10) || 1));
+    app.replay.toLive();
     try {
       if (app.session?.state === 'playing' && app.session?.mode === 'realtime') {
         app.applySession(await api.control(sid(), 'pause')); // stepping means: stop, then step

@@ -235,6 +235,11 @@ export class Timeline {
     this.updateUi(true);
   }
 
+  /** A live session: follow the newest frame again (before a server-side play or step). */
+  toLive() {
+    if (this.source === 'session' && this.viewing) this.seek(this.frames.length - 1);
+  }
+
   /** Show the frame at time `t` (s): the last one at or before it. */
   seekTime(t) {
     this.seek(this.indexAt(t));
