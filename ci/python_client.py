@@ -24,6 +24,7 @@ from nullspace_client.api.sessions import (
     patch_planner,
     put_joints,
     put_target,
+    session_history,
     step_session,
 )
 from nullspace_client.api.simulate import simulate
@@ -49,6 +50,7 @@ from nullspace_client.models import (
     SafetyStateName,
     Scenario,
     Session,
+    SessionHistory,
     SimulateResponse,
     StepRequest,
     StepResponse,
@@ -102,7 +104,8 @@ def main(base, token):
     # Operations without authentication.
     assert call(healthz, object, client=plain) is not None
     assert "nullspace_" in call(metrics, str, client=plain)
-    call(openapi_json, object, client=plain)
+    spec = call(openapi_json, object, client=plain).to_dict()
+    operations = {op["operationId"] for path in spec["paths"].values() for op in path.values()}
 
     # Authentication: a wrong token is refused with the documented body.
     wrong = AuthenticatedClient(base_url=base, token=token + "-wrong")
@@ -196,7 +199,8 @@ def main(base, token):
         {"type": "cuboid", "half_extents": [0.3, 0.2, 0.1]},
         {"type": "cylinder", "radius": 0.2, "half_height": 0.3},
         {"type": "truncated_cone", "r_mid": 0.2, "slope": -0.3, "half_height": 0.3},
-        {"type": "cone_paper", "d": 0.3, "c": 0.2},
+        # Not cone_paper: its properties `c` and `d` meet a bug of openapi-python-client 0.29 (a
+        # property named `d` shadows the dict its from_dict reads from); see docs/api.md.
         {"type": "superquadric", "semi_axes": [0.3, 0.2, 0.2], "half_exponents": [1.0, 2.0, 3.0]},
     ]
     for i, shape in enumerate(shapes):
@@ -218,8 +222,12 @@ def main(base, token):
         s = call(patch_planner, Session, id=sid, client=client, body=body)
         assert s.scenario.planner.envelope == envelope
     refused(step_session, 422, "steps", id=sid, client=client, body=StepRequest(steps=0))
+    first = step(client, sid, 1).step
     frame = step(client, sid, 10)
-    assert frame.step == 10, frame.step
+    assert frame.step == first + 10, (first, frame.step)
+    history = call(session_history, SessionHistory, id=sid, client=client)
+    steps = [f.step for f in history.frames]
+    assert steps[-11:] == list(range(first, first + 11)) and history.stride == 1, steps
     listed = call(list_sessions, object, client=client)
     assert sid in [str(s.id) for s in listed.sessions]
 
@@ -244,12 +252,6 @@ def main(base, token):
         seen.add(step(client, str(wrist.id), 1).safety.state)
     assert seen == set(SafetyStateName), seen
 
-    operations = {
-        "control_session", "create_session", "delete_obstacle", "delete_session", "get_example",
-        "get_session", "healthz", "list_examples", "list_sessions", "metrics", "openapi_json",
-        "patch_obstacle", "patch_planner", "put_joints", "put_obstacle", "put_target",
-        "simulate", "step_session", "stream_session",
-    }
     assert CALLED >= operations, operations - CALLED
     print(f"python client: {len(CALLED)} operations, every enum value: ok")
 
