@@ -146,6 +146,13 @@ fn serve(args: ServeArgs) -> ExitCode {
                 return ExitCode::from(1);
             }
         };
+        if state.quarantined() > 0 {
+            println!(
+                "warning: {} stored session(s) could not be read and were left in {} unread (see the log)",
+                state.quarantined(),
+                args.data.display()
+            );
+        }
         let local = listener.local_addr().unwrap_or(args.addr);
         let url = format!("http://{local}/");
         if !args.no_demo {

@@ -3,46 +3,22 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader};
-use std::net::SocketAddr;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::TestServer;
+use common::{Binary, TestServer};
 
-/// `serve` with `args`; answers the child, its address and the demo session's id.
-fn serve(args: &[&str]) -> (Child, SocketAddr, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_nullspace"))
-        .arg("serve")
-        .args(["--addr", "127.0.0.1:0"])
-        .args(args)
-        .env_remove("NULLSPACE_TOKEN")
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("spawn");
-    let mut lines = BufReader::new(child.stdout.take().expect("stdout")).lines();
-    let mut demo = None;
-    let addr = loop {
-        let line = lines
-            .next()
-            .expect("the server exited before listening")
-            .expect("read");
-        if let Some(rest) = line.strip_prefix("demo session ") {
-            demo = rest.split_whitespace().next().map(str::to_string);
-        }
-        if let Some(rest) = line.strip_prefix("nullspace listening on ") {
-            let addr = rest.split(';').next().expect("address");
-            break addr.parse().expect("socket address");
-        }
-    };
-    std::thread::spawn(move || for _ in lines {});
-    (
-        child,
-        addr,
-        demo.expect("a demo session line before listening"),
-    )
+/// `serve` with `args`; answers the server and the demo session's id.
+fn serve(args: &[&str]) -> (Binary, String) {
+    let server = Binary::serve(args);
+    let demo = server
+        .printed
+        .iter()
+        .find_map(|l| l.strip_prefix("demo session "))
+        .and_then(|rest| rest.split_whitespace().next())
+        .expect("a demo session line before listening")
+        .to_string();
+    (server, demo)
 }
 
 /// Polls the session every 20 ms until `pred(state, t)` holds; answers the session, or panics
@@ -71,21 +47,11 @@ async fn wait_for(
     }
 }
 
-fn stop(mut child: Child) {
-    let ok = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .expect("kill")
-        .success();
-    assert!(ok);
-    assert!(child.wait().expect("wait").success());
-}
-
 #[tokio::test]
 async fn the_demo_restarts_when_it_finishes() {
     // fast-wrist lasts 20 s: 2 s of wall time at ×10.
-    let (child, addr, id) = serve(&["--no-persist", "--demo", "fast-wrist", "--demo-speed", "10"]);
-    let server = TestServer::attach(addr, None);
+    let (binary, id) = serve(&["--no-persist", "--demo", "fast-wrist", "--demo-speed", "10"]);
+    let server = TestServer::attach(binary.addr, None);
     let s = wait_for(&server, &id, Duration::from_secs(5), "playing", |st, _| {
         st == "playing"
     })
@@ -115,7 +81,7 @@ async fn the_demo_restarts_when_it_finishes() {
         held >= nullspace::server::DEMO_HOLD.mul_f64(0.9),
         "restarted after {held:?}"
     );
-    stop(child);
+    binary.stop();
 }
 
 #[tokio::test]
@@ -123,7 +89,7 @@ async fn a_finished_demo_in_the_store_plays_again_on_the_next_serve() {
     let data = std::env::temp_dir().join(format!("nullspace-demo-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&data);
     let data_arg = data.to_str().expect("utf-8 path");
-    let (child, addr, id) = serve(&[
+    let (binary, id) = serve(&[
         "--data",
         data_arg,
         "--demo",
@@ -131,7 +97,7 @@ async fn a_finished_demo_in_the_store_plays_again_on_the_next_serve() {
         "--demo-speed",
         "100",
     ]);
-    let server = TestServer::attach(addr, None);
+    let server = TestServer::attach(binary.addr, None);
     wait_for(
         &server,
         &id,
@@ -140,12 +106,12 @@ async fn a_finished_demo_in_the_store_plays_again_on_the_next_serve() {
         |st, _| st == "finished",
     )
     .await;
-    stop(child);
+    binary.stop();
 
     // The same session, live again at the new speed (20 s at ×1: still playing when asked).
-    let (child, addr, again) = serve(&["--data", data_arg, "--demo", "fast-wrist"]);
+    let (binary, again) = serve(&["--data", data_arg, "--demo", "fast-wrist"]);
     assert_eq!(again, id, "the stored demo is reused");
-    let server = TestServer::attach(addr, None);
+    let server = TestServer::attach(binary.addr, None);
     let s = wait_for(&server, &id, Duration::from_secs(5), "playing", |st, t| {
         st == "playing" && t < 20.0
     })
@@ -153,7 +119,7 @@ async fn a_finished_demo_in_the_store_plays_again_on_the_next_serve() {
     assert_eq!(s["speed"], 1.0);
     let (_, list) = server.get("/api/v1/sessions").await;
     assert_eq!(list["sessions"].as_array().map(Vec::len), Some(1), "{list}");
-    stop(child);
+    binary.stop();
     let _ = std::fs::remove_dir_all(&data);
 }
 

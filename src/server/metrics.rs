@@ -3,7 +3,8 @@
 //! the dependency tree small; the metrics crates would add a recorder and a registry for the
 //! same eight series.)
 //!
-//! Series: `nullspace_sessions`, `nullspace_ws_clients` (gauges); `nullspace_ticks_total`,
+//! Series: `nullspace_sessions`, `nullspace_ws_clients`, `nullspace_store_quarantined_sessions`
+//! (gauges); `nullspace_ticks_total`,
 //! `nullspace_frames_sent_total`, `nullspace_frames_dropped_total` (counters);
 //! `nullspace_step_seconds` (CPU time of one `Simulation::step`) and
 //! `nullspace_tick_lateness_seconds` (wall time past a realtime tick's schedule), histograms.
@@ -74,6 +75,8 @@ pub struct Metrics {
     pub sessions: AtomicI64,
     /// Open WebSocket connections.
     pub ws_clients: AtomicI64,
+    /// Stored sessions left unread at start (quarantined).
+    pub store_quarantined: AtomicI64,
     /// Ticks taken by all sessions.
     pub ticks: AtomicU64,
     /// Frame messages sent to subscribers.
@@ -90,6 +93,7 @@ pub struct Metrics {
 pub static METRICS: Metrics = Metrics {
     sessions: AtomicI64::new(0),
     ws_clients: AtomicI64::new(0),
+    store_quarantined: AtomicI64::new(0),
     ticks: AtomicU64::new(0),
     frames_sent: AtomicU64::new(0),
     frames_dropped: AtomicU64::new(0),
@@ -113,6 +117,12 @@ pub fn render() -> String {
             "gauge",
             "Open WebSocket connections.",
             m.ws_clients.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_store_quarantined_sessions",
+            "gauge",
+            "Stored sessions left in the store unread at start (their row, an input or their scenario does not parse).",
+            m.store_quarantined.load(Ordering::Relaxed) as f64,
         ),
         (
             "nullspace_ticks_total",

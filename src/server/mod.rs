@@ -105,11 +105,27 @@ impl AppState {
             allow_origins: config.allow_origins,
             shutdown,
         }));
-        let n = state.registry().restore();
-        if n > 0 {
-            tracing::info!(sessions = n, "sessions rebuilt from the store");
+        let restored = state.registry().restore()?;
+        if restored.sessions > 0 {
+            tracing::info!(
+                sessions = restored.sessions,
+                "sessions rebuilt from the store"
+            );
+        }
+        if restored.quarantined > 0 {
+            tracing::warn!(
+                sessions = restored.quarantined,
+                "stored sessions quarantined: left in the store unread (see the warnings above)"
+            );
         }
         Ok(state)
+    }
+
+    /// Stored sessions left unread at start (quarantined; see [`store`]).
+    pub fn quarantined(&self) -> i64 {
+        metrics::METRICS
+            .store_quarantined
+            .load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// The session registry.

@@ -21,7 +21,7 @@
 //! thinned frames `GET /sessions/{id}/history` answers; a reset clears it.
 
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, RwLock};
 use std::time::Duration;
 
@@ -33,7 +33,7 @@ use uuid::Uuid;
 use super::error::ApiError;
 use super::history::{History, SessionHistory};
 use super::metrics::METRICS;
-use super::store::{Store, StoredSession};
+use super::store::{Store, StoreError, StoredSession};
 use super::types::{
     Action, CreateSession, Mode, ObstaclePatch, RunState, Session, SessionSummary, check_speed,
     check_steps,
@@ -484,6 +484,8 @@ pub struct Registry {
     store: Option<Arc<Store>>,
     limits: Limits,
     seq: AtomicU64,
+    /// Live sessions plus those being created (the limit is kept on this).
+    slots: AtomicUsize,
 }
 
 impl Registry {
@@ -495,6 +497,7 @@ impl Registry {
             store,
             limits,
             seq: AtomicU64::new(seq),
+            slots: AtomicUsize::new(0),
         }
     }
 
@@ -544,20 +547,23 @@ impl Registry {
     /// Creates a session (validated; stored before it is acknowledged).
     pub async fn create(&self, req: CreateSession) -> Result<Session, ApiError> {
         req.validate()?;
-        if self.len() >= self.limits.max_sessions {
-            return Err(ApiError::TooMany(format!(
-                "at most {} sessions",
-                self.limits.max_sessions
-            )));
-        }
         let core = Core::new(&req.scenario)?;
+        // The slot is taken before anything is made, so concurrent creates cannot pass the
+        // limit together; every early return gives it back.
+        let max = self.limits.max_sessions;
+        self.slots
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
+                (n < max).then_some(n + 1)
+            })
+            .map_err(|_| ApiError::TooMany(format!("at most {max} sessions")))?;
         let id = Uuid::new_v4();
         let seq = self.seq.fetch_add(1, Ordering::Relaxed);
-        if let Some(store) = &self.store {
-            store.create(id, seq, &req).map_err(|e| {
-                tracing::error!(error = %e, "store: create");
-                ApiError::Internal
-            })?;
+        if let Some(store) = &self.store
+            && let Err(e) = store.create(id, seq, &req)
+        {
+            self.slots.fetch_sub(1, Ordering::AcqRel);
+            tracing::error!(error = %e, "store: create");
+            return Err(store_unavailable(&e));
         }
         let state = if req.mode == Mode::Lockstep || req.paused {
             RunState::Paused
@@ -629,37 +635,43 @@ impl Registry {
         let removed = self.write().remove(&handle.id).is_some();
         if removed {
             METRICS.sessions.fetch_sub(1, Ordering::Relaxed);
+            self.slots.fetch_sub(1, Ordering::AcqRel);
         }
         handle.call(Op::Delete).await.map(|_| ())
     }
 
-    /// Rebuilds every stored session (realtime ones paused at their last time). Replays run in
-    /// the sessions' own tasks, so the server answers while they catch up.
-    pub fn restore(&self) -> usize {
-        let Some(store) = &self.store else { return 0 };
-        let stored = match store.load() {
-            Ok(s) => s,
-            Err(e) => {
-                tracing::error!(error = %e, "store: load");
-                return 0;
-            }
+    /// Rebuilds every stored session (realtime ones paused at their last time, finished ones
+    /// finished). Replays run in the sessions' own tasks, so the server answers while they catch
+    /// up. A store that cannot be read is an error; a session that cannot be is quarantined.
+    pub fn restore(&self) -> Result<Restored, StoreError> {
+        let Some(store) = &self.store else {
+            return Ok(Restored::default());
         };
-        let mut n = 0;
-        for (i, s) in stored.into_iter().enumerate() {
+        let loaded = store.load()?;
+        let mut out = Restored {
+            sessions: 0,
+            quarantined: loaded.quarantined,
+        };
+        for (i, s) in loaded.sessions.into_iter().enumerate() {
             let core = match Core::new(&s.create.scenario) {
                 Ok(c) => c,
                 Err(e) => {
-                    tracing::warn!(session = %s.id, error = %e, "stored scenario no longer valid; skipped");
+                    tracing::warn!(session = %s.id, error = %e, "stored session quarantined: its scenario is no longer valid; left in the store, not rebuilt");
+                    out.quarantined += 1;
                     continue;
                 }
             };
             let mut req = s.create.clone();
             req.speed = s.speed;
             let seq = self.seq.fetch_add(1, Ordering::Relaxed).max(i as u64);
+            self.slots.fetch_add(1, Ordering::AcqRel);
             self.spawn(s.id, seq, req, core, RunState::Paused, Some(s));
-            n += 1;
+            out.sessions += 1;
         }
-        n
+        METRICS
+            .store_quarantined
+            .store(out.quarantined as i64, Ordering::Relaxed);
+        Ok(out)
     }
 
     /// Records every session's progress and stops their tasks.
@@ -669,6 +681,22 @@ impl Registry {
             let _ = h.call(Op::Shutdown).await;
         }
     }
+}
+
+/// What [`Registry::restore`] rebuilt.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct Restored {
+    /// Sessions rebuilt.
+    pub sessions: usize,
+    /// Sessions left in the store unread (their row, an input or their scenario does not parse).
+    pub quarantined: usize,
+}
+
+/// The answer to a request the store could not record: nothing was changed.
+fn store_unavailable(e: &StoreError) -> ApiError {
+    ApiError::Unavailable(format!(
+        "the session store cannot be written ({e}); nothing was changed"
+    ))
 }
 
 /// Wall-clock anchor of a playing realtime session.
@@ -917,16 +945,28 @@ impl SessionTask {
         }
     }
 
-    /// Applies and logs an input (logged before the caller is answered).
+    /// Logs, then applies an input: one the store cannot take changes nothing live (503), one
+    /// the session refuses is taken out of the log again (and, should that fail, is refused the
+    /// same way on replay).
     fn input(&mut self, input: Input) -> Result<(), ApiError> {
-        self.core.apply(&input)?;
-        if let Some(store) = &self.store
-            && let Err(e) = store.append(self.id, self.core.sim.steps_taken(), &input)
+        let logged = match &self.store {
+            Some(store) => match store.append(self.id, self.core.sim.steps_taken(), &input) {
+                Ok(row) => Some((store, row)),
+                Err(e) => {
+                    tracing::error!(session = %self.id, error = %e, "store: append");
+                    return Err(store_unavailable(&e));
+                }
+            },
+            None => None,
+        };
+        let applied = self.core.apply(&input);
+        if applied.is_err()
+            && let Some((store, row)) = logged
+            && let Err(e) = store.retract(row)
         {
-            tracing::error!(session = %self.id, error = %e, "store: append");
-            return Err(ApiError::Internal);
+            tracing::warn!(session = %self.id, error = %e, "store: a refused input stays in the log (replays refuse it too)");
         }
-        Ok(())
+        applied
     }
 
     fn set_speed(&mut self, speed: f64, interval: &mut Option<tokio::time::Interval>) {

@@ -17,11 +17,26 @@
 //!
 //! The connection sits behind a `std::sync::Mutex`: every call is one short statement, never
 //! held across an `.await`, so an async lock would buy nothing.
+//!
+//! What the store refuses rather than serve from silently:
+//! - a directory another server holds (an exclusive lock on `DIR/nullspace.lock` for the
+//!   store's lifetime; the OS releases it when the process dies, even by SIGKILL);
+//! - a database file that is empty (truncated), not a database, or fails SQLite's `quick_check`
+//!   (the error names the file and what SQLite found);
+//! - a store written in a newer format (`meta.format` above [`FORMAT`]).
+//!
+//! A session whose row or inputs no longer parse is **quarantined**: left in the file as it is,
+//! not rebuilt, counted in [`Loaded::quarantined`] and logged, so nothing is served changed.
+//!
+//! ```text
+//! meta(key TEXT PRIMARY KEY, value TEXT)   -- format, written_by
+//! ```
 
-use std::path::Path;
+use std::fs::File;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use rusqlite::{Connection, params};
+use rusqlite::{Connection, ErrorCode, params};
 use uuid::Uuid;
 
 use super::sessions::Input;
@@ -39,6 +54,44 @@ pub enum StoreError {
     /// The directory could not be created.
     #[error("data directory: {0}")]
     Io(#[from] std::io::Error),
+    /// Another process holds the directory.
+    #[error("{} is in use by another nullspace server (it holds {})", .dir.display(), .lock.display())]
+    Locked {
+        /// The data directory.
+        dir: PathBuf,
+        /// The lock file.
+        lock: PathBuf,
+    },
+    /// The database file is damaged.
+    #[error("{}: {what}; nothing was changed (move the file away to start with an empty store)", .file.display())]
+    Damaged {
+        /// The database file.
+        file: PathBuf,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// Written by a newer build.
+    #[error("{} was written in store format {found} (by nullspace {by}); this build reads format {FORMAT}", .file.display())]
+    Newer {
+        /// The database file.
+        file: PathBuf,
+        /// Its format.
+        found: i64,
+        /// The build that wrote it.
+        by: String,
+    },
+}
+
+/// The store's format: raised whenever the tables or the stored documents change meaning.
+pub const FORMAT: i64 = 1;
+
+/// What [`Store::load`] found.
+#[derive(Debug, Default)]
+pub struct Loaded {
+    /// The sessions that parse, in creation order.
+    pub sessions: Vec<StoredSession>,
+    /// Sessions left in the store unread because their row or an input does not parse.
+    pub quarantined: usize,
 }
 
 /// A session as stored.
@@ -60,13 +113,62 @@ pub struct StoredSession {
 #[derive(Debug)]
 pub struct Store {
     conn: Mutex<Connection>,
+    /// Held (locked) for the store's lifetime.
+    _lock: File,
 }
 
 impl Store {
-    /// Opens (creating) `dir/nullspace.sqlite3`.
+    /// Opens (creating) `dir/nullspace.sqlite3`, after taking the directory's lock; refuses a
+    /// damaged or newer file (see the module docs).
     pub fn open(dir: &Path) -> Result<Self, StoreError> {
         std::fs::create_dir_all(dir)?;
-        let conn = Connection::open(dir.join("nullspace.sqlite3"))?;
+        let lock_path = dir.join("nullspace.lock");
+        let lock = File::options()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock_path)?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(StoreError::Locked {
+                    dir: dir.to_path_buf(),
+                    lock: lock_path,
+                });
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(e.into()),
+        }
+        let file = dir.join("nullspace.sqlite3");
+        let damaged = |what: String| StoreError::Damaged {
+            file: file.clone(),
+            what,
+        };
+        if std::fs::metadata(&file).is_ok_and(|m| m.len() == 0) {
+            return Err(damaged("the file is empty (0 bytes): truncated".into()));
+        }
+        let conn = Connection::open(&file)?;
+        Self::prepare(&conn, &file).map_err(|e| match e {
+            StoreError::Sqlite(e) if is_corruption(&e) => damaged(e.to_string()),
+            e => e,
+        })?;
+        Ok(Self {
+            conn: Mutex::new(conn),
+            _lock: lock,
+        })
+    }
+
+    /// Checks the file, creates what is missing, records this build.
+    fn prepare(conn: &Connection, file: &Path) -> Result<(), StoreError> {
+        let problems: Vec<String> = conn
+            .prepare("PRAGMA quick_check")?
+            .query_map([], |r| r.get(0))?
+            .collect::<Result<_, _>>()?;
+        if problems != ["ok"] {
+            return Err(StoreError::Damaged {
+                file: file.to_path_buf(),
+                what: format!("SQLite's quick_check: {}", problems.join("; ")),
+            });
+        }
         conn.execute_batch(
             "PRAGMA journal_mode = WAL;
              PRAGMA synchronous = NORMAL;
@@ -76,11 +178,35 @@ impl Store {
              CREATE TABLE IF NOT EXISTS inputs (
                  rowid INTEGER PRIMARY KEY AUTOINCREMENT, session TEXT NOT NULL,
                  tick INTEGER NOT NULL, input_json TEXT NOT NULL);
-             CREATE INDEX IF NOT EXISTS inputs_session ON inputs(session, rowid);",
+             CREATE INDEX IF NOT EXISTS inputs_session ON inputs(session, rowid);
+             CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);",
         )?;
-        Ok(Self {
-            conn: Mutex::new(conn),
-        })
+        conn.execute(
+            "INSERT OR IGNORE INTO meta (key, value) VALUES ('format', ?1)",
+            params![FORMAT.to_string()],
+        )?;
+        let meta = |key: &str| -> Result<String, rusqlite::Error> {
+            conn.query_row("SELECT value FROM meta WHERE key = ?1", params![key], |r| {
+                r.get(0)
+            })
+            .or_else(|e| match e {
+                rusqlite::Error::QueryReturnedNoRows => Ok(String::new()),
+                e => Err(e),
+            })
+        };
+        let found: i64 = meta("format")?.parse().unwrap_or(i64::MAX);
+        if found > FORMAT {
+            return Err(StoreError::Newer {
+                file: file.to_path_buf(),
+                found,
+                by: meta("written_by")?,
+            });
+        }
+        conn.execute(
+            "INSERT OR REPLACE INTO meta (key, value) VALUES ('written_by', ?1)",
+            params![env!("CARGO_PKG_VERSION")],
+        )?;
+        Ok(())
     }
 
     fn conn(&self) -> std::sync::MutexGuard<'_, Connection> {
@@ -98,13 +224,21 @@ impl Store {
         Ok(())
     }
 
-    /// Appends an input applied at `tick`.
-    pub fn append(&self, id: Uuid, tick: u64, input: &Input) -> Result<(), StoreError> {
+    /// Appends an input to apply at `tick`; answers its row, for [`Store::retract`].
+    pub fn append(&self, id: Uuid, tick: u64, input: &Input) -> Result<i64, StoreError> {
         let json = serde_json::to_string(input)?;
-        self.conn().execute(
+        let conn = self.conn();
+        conn.execute(
             "INSERT INTO inputs (session, tick, input_json) VALUES (?1, ?2, ?3)",
             params![id.to_string(), tick as i64, json],
         )?;
+        Ok(conn.last_insert_rowid())
+    }
+
+    /// Removes an appended input that was then refused.
+    pub fn retract(&self, row: i64) -> Result<(), StoreError> {
+        self.conn()
+            .execute("DELETE FROM inputs WHERE rowid = ?1", params![row])?;
         Ok(())
     }
 
@@ -150,8 +284,9 @@ impl Store {
         Ok(())
     }
 
-    /// Every stored session in creation order; rows that no longer parse are skipped (logged).
-    pub fn load(&self) -> Result<Vec<StoredSession>, StoreError> {
+    /// Every stored session in creation order; a session whose row or any input no longer
+    /// parses is quarantined (counted, logged, left in the file).
+    pub fn load(&self) -> Result<Loaded, StoreError> {
         let conn = self.conn();
         let mut stmt =
             conn.prepare("SELECT id, create_json, steps, speed FROM sessions ORDER BY seq")?;
@@ -160,32 +295,25 @@ impl Store {
             .collect::<Result<_, _>>()?;
         let mut inputs_stmt =
             conn.prepare("SELECT tick, input_json FROM inputs WHERE session = ?1 ORDER BY rowid")?;
-        let mut out = Vec::with_capacity(rows.len());
+        let mut out = Loaded::default();
         for (id_text, create_json, steps, speed) in rows {
-            let (Ok(id), Ok(create)) = (
-                Uuid::parse_str(&id_text),
-                serde_json::from_str::<CreateSession>(&create_json),
-            ) else {
-                tracing::warn!(session = %id_text, "stored session does not parse; skipped");
-                continue;
-            };
-            let mut inputs = Vec::new();
             let logged: Vec<(i64, String)> = inputs_stmt
                 .query_map(params![id_text], |r| Ok((r.get(0)?, r.get(1)?)))?
                 .collect::<Result<_, _>>()?;
-            for (tick, json) in logged {
-                match serde_json::from_str::<Input>(&json) {
-                    Ok(input) => inputs.push((tick.max(0) as u64, input)),
-                    Err(e) => tracing::warn!(session = %id, error = %e, "stored input skipped"),
+            let parsed = parse_session(&id_text, &create_json, &logged);
+            match parsed {
+                Ok((id, create, inputs)) => out.sessions.push(StoredSession {
+                    id,
+                    create,
+                    steps: steps.max(0) as u64,
+                    speed,
+                    inputs,
+                }),
+                Err(why) => {
+                    tracing::warn!(session = %id_text, error = %why, "stored session quarantined: left in the store, not rebuilt");
+                    out.quarantined += 1;
                 }
             }
-            out.push(StoredSession {
-                id,
-                create,
-                steps: steps.max(0) as u64,
-                speed,
-                inputs,
-            });
         }
         Ok(out)
     }
@@ -199,4 +327,33 @@ impl Store {
                 })?;
         Ok(n.max(0) as u64)
     }
+}
+
+/// A stored session's id, request and inputs, or what does not parse.
+fn parse_session(
+    id: &str,
+    create_json: &str,
+    logged: &[(i64, String)],
+) -> Result<(Uuid, CreateSession, Vec<(u64, Input)>), String> {
+    let id = Uuid::parse_str(id).map_err(|e| format!("id: {e}"))?;
+    let create = serde_json::from_str::<CreateSession>(create_json)
+        .map_err(|e| format!("creation request: {e}"))?;
+    let inputs = logged
+        .iter()
+        .enumerate()
+        .map(|(i, (tick, json))| {
+            serde_json::from_str::<Input>(json)
+                .map(|input| ((*tick).max(0) as u64, input))
+                .map_err(|e| format!("input {i}: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok((id, create, inputs))
+}
+
+/// Whether SQLite says the file is damaged or not a database.
+fn is_corruption(e: &rusqlite::Error) -> bool {
+    matches!(
+        e.sqlite_error_code(),
+        Some(ErrorCode::DatabaseCorrupt | ErrorCode::NotADatabase)
+    )
 }

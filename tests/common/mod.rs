@@ -170,3 +170,86 @@ pub fn example(name: &str) -> Value {
     .expect("example");
     serde_json::from_str(&text).expect("json")
 }
+
+/// The real binary serving on 127.0.0.1:0 with `args`, and what it printed before listening.
+pub struct Binary {
+    pub child: std::process::Child,
+    pub addr: SocketAddr,
+    /// Standard-output lines up to and including the "listening" one.
+    pub printed: Vec<String>,
+}
+
+impl Binary {
+    /// Starts `nullspace serve --addr 127.0.0.1:0 ARGS`; panics if it exits before listening.
+    pub fn serve(args: &[&str]) -> Self {
+        Self::try_serve(args).unwrap_or_else(|out| panic!("the server exited: {out}"))
+    }
+
+    /// As [`Binary::serve`]; a server that exits first answers its stdout and stderr.
+    pub fn try_serve(args: &[&str]) -> Result<Self, String> {
+        use std::io::{BufRead, BufReader, Read};
+        use std::process::{Command, Stdio};
+        let mut child = Command::new(env!("CARGO_BIN_EXE_nullspace"))
+            .arg("serve")
+            .args(["--addr", "127.0.0.1:0"])
+            .args(args)
+            .env_remove("NULLSPACE_TOKEN")
+            .env("RUST_LOG", "warn")
+            .env("NO_COLOR", "1")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn");
+        let mut lines = BufReader::new(child.stdout.take().expect("stdout")).lines();
+        let mut printed = Vec::new();
+        loop {
+            let Some(Ok(line)) = lines.next() else {
+                let _ = child.wait();
+                let mut err = String::new();
+                let _ = child
+                    .stderr
+                    .take()
+                    .expect("stderr")
+                    .read_to_string(&mut err);
+                return Err(format!("stdout {printed:?}, stderr {err}"));
+            };
+            printed.push(line.clone());
+            if let Some(rest) = line.strip_prefix("nullspace listening on ") {
+                let addr = rest.split(';').next().expect("address");
+                let addr = addr.parse().expect("socket address");
+                std::thread::spawn(move || for _ in lines {});
+                return Ok(Self {
+                    child,
+                    addr,
+                    printed,
+                });
+            }
+        }
+    }
+
+    /// Standard error so far is not kept: take it (for the log lines) once the server stopped.
+    pub fn stop(mut self) -> String {
+        use std::io::Read;
+        let _ = std::process::Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status();
+        let mut err = String::new();
+        if let Some(mut stderr) = self.child.stderr.take() {
+            let _ = stderr.read_to_string(&mut err);
+        }
+        let status = self.child.wait().expect("wait");
+        assert!(status.success(), "{status:?}: {err}");
+        err
+    }
+
+    /// Ends it with SIGKILL.
+    pub fn kill(self) {}
+}
+
+/// A server never outlives its test, whatever the test does (SIGKILL).
+impl Drop for Binary {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
