@@ -173,6 +173,52 @@ pub struct Clearance {
 }
 
 impl Solid {
+    /// The support point s(d) = argmax { x · d : x ∈ S } of the (sanitised) solid, in its own
+    /// frame, for a direction `d_solid` in its frame (any length; 0 gives a point of the solid).
+    ///
+    /// Every solid here is convex, so the support points for the directions in a plane trace the
+    /// outline of its orthographic projection onto that plane (what `sim::states` draws).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::geometry::Solid;
+    /// let cube = Solid::Cuboid { half_extents: Vector3::new(1.0, 2.0, 3.0) };
+    /// assert_eq!(cube.support_point(&Vector3::new(1.0, -1.0, 1.0)), Vector3::new(1.0, -2.0, 3.0));
+    /// ```
+    pub fn support_point(&self, d_solid: &Vector3<f64>) -> Vector3<f64> {
+        let dir = to_parry(d_solid);
+        let x = match self.sanitized() {
+            Solid::Ball { radius } => Ball::new(radius).local_support_point(dir),
+            Solid::Ellipsoid { semi_axes } => EllipsoidShape {
+                semi_axes: to_parry(&semi_axes),
+            }
+            .local_support_point(dir),
+            Solid::Cylinder {
+                radius,
+                half_height,
+            } => AxisZ::up(Cylinder::new(half_height, radius)).local_support_point(dir),
+            Solid::Cuboid { half_extents } => {
+                Cuboid::new(to_parry(&half_extents)).local_support_point(dir)
+            }
+            Solid::TruncatedCone {
+                r_bottom,
+                r_top,
+                half_height,
+            } => FrustumShape {
+                r_bottom,
+                r_top,
+                half_height,
+            }
+            .local_support_point(dir),
+            Solid::Superquadric {
+                semi_axes,
+                exponents,
+            } => SuperquadricShape::new(to_parry(&semi_axes), to_parry(&exponents))
+                .local_support_point(dir),
+        };
+        from_parry(x)
+    }
+
     /// Radius of the smallest origin-centred ball that contains it.
     ///
     /// For the superquadric this is the square root of max Σ h_i² u_i^{2/e_i} over the simplex
@@ -2145,35 +2191,7 @@ mod tests {
 
     /// Support point of a (sanitised) solid in its frame, through the shapes the query uses.
     fn support(solid: &Solid, dir: Vector) -> Vector {
-        match *solid {
-            Solid::Ball { radius } => Ball::new(radius).local_support_point(dir),
-            Solid::Ellipsoid { semi_axes } => EllipsoidShape {
-                semi_axes: to_parry(&semi_axes),
-            }
-            .local_support_point(dir),
-            Solid::Cylinder {
-                radius,
-                half_height,
-            } => AxisZ::up(Cylinder::new(half_height, radius)).local_support_point(dir),
-            Solid::Cuboid { half_extents } => {
-                Cuboid::new(to_parry(&half_extents)).local_support_point(dir)
-            }
-            Solid::TruncatedCone {
-                r_bottom,
-                r_top,
-                half_height,
-            } => FrustumShape {
-                r_bottom,
-                r_top,
-                half_height,
-            }
-            .local_support_point(dir),
-            Solid::Superquadric {
-                semi_axes,
-                exponents,
-            } => SuperquadricShape::new(to_parry(&semi_axes), to_parry(&exponents))
-                .local_support_point(dir),
-        }
+        to_parry(&solid.support_point(&from_parry(dir)))
     }
 
     #[test]
