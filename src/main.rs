@@ -24,7 +24,8 @@ enum Command {
         /// The probe file.
         file: PathBuf,
     },
-    /// Run a scenario; write trace.csv, trace.jsonl, summary.json and SVG figures into DIR.
+    /// Run a scenario; write trace.csv, trace.jsonl, summary.json and SVG figures (states.svg:
+    /// the arm and the obstacles at typical moments) into DIR.
     Simulate {
         /// The scenario file (JSON, see api/scenario.schema.json).
         file: PathBuf,
@@ -41,6 +42,10 @@ enum Command {
         /// of a Frame's numbers) into trace.jsonl.
         #[arg(long)]
         arm_points: bool,
+        /// Moments drawn in states.svg, seconds in [0, duration] (each at its nearest tick; at
+        /// most 12). Default: the start, each obstacle's closest approach, the end.
+        #[arg(long, value_name = "T1,T2,…")]
+        states: Option<nullspace::sim::states::StateTimes>,
     },
     /// Print the JSON Schema of scenarios (what api/scenario.schema.json holds).
     Schema,
@@ -192,6 +197,7 @@ fn simulate(
     compare: bool,
     quiet: bool,
     arm_points: bool,
+    states: Option<nullspace::sim::states::StateTimes>,
 ) -> ExitCode {
     use std::io::IsTerminal;
     let text = match std::fs::read_to_string(file) {
@@ -208,12 +214,17 @@ fn simulate(
             return ExitCode::from(2);
         }
     };
+    let states = states.unwrap_or_default();
+    if let Err(e) = states.check(scenario.duration) {
+        eprintln!("error: --states: {e}");
+        return ExitCode::from(2);
+    }
     let options = nullspace::sim::output::RunOptions {
         compare,
         progress: !quiet && std::io::stderr().is_terminal(),
         arm_points,
     };
-    match nullspace::sim::output::simulate_to_dir(&scenario, out, options) {
+    match nullspace::sim::output::simulate_to_dir_with_states(&scenario, out, options, &states) {
         Ok(summary) => {
             if !quiet {
                 let s = &summary.run;
@@ -271,7 +282,8 @@ fn main() -> ExitCode {
             compare,
             quiet,
             arm_points,
-        } => simulate(&file, &out, compare, quiet, arm_points),
+            states,
+        } => simulate(&file, &out, compare, quiet, arm_points, states),
         Command::Openapi => {
             print!("{}", nullspace::server::openapi::spec_json());
             ExitCode::SUCCESS

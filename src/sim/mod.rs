@@ -11,6 +11,8 @@
 //! - [`schema`]: the emitted JSON Schemas as client generators need them (enums, titles, docs).
 //! - [`text`]: numbers and names as trace text (shortest round-trip digits, JSON strings).
 //! - [`figures`]: SVG line charts (joint rates, d̂ per obstacle with λ, clearance).
+//! - [`states`]: `states.svg` — the arm and the obstacles' true solids at typical moments
+//!   (paper Figs. 11 and 14), orthographic views.
 //! - [`svg_text`]: text widths, wrapping and truncation for the figures (no font at hand).
 //! - [`output`]: `nullspace simulate` — a run written to a directory.
 
@@ -29,5 +31,6 @@ pub use run::{PlannerPatch, SimError, Simulation};
 pub use scenario::{Scenario, ValidationError, parse_scenario, scenario_schema_json};
 pub mod figures;
 pub mod output;
+pub mod states;
 pub mod svg_text;
 pub mod trace;

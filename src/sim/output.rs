@@ -3,7 +3,8 @@
 //! scenario is also run without avoidance (the paper's "traditional" planning): its traces are
 //! `trace_no_avoidance.csv` and `trace_no_avoidance.jsonl`, its summary is nested in
 //! `summary.json` as `no_avoidance`, and the figures draw it dashed. Each summary names its
-//! traces (`traces`, file names in DIR).
+//! traces (`traces`, file names in DIR). `states.svg` draws the arm and the obstacles at typical
+//! moments ([`super::states`]); the run without avoidance is drawn at the same ticks.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -16,6 +17,7 @@ use super::figures::{Recorder, run_figures};
 use super::frame::JsonFields;
 use super::run::Simulation;
 use super::scenario::{Scenario, ValidationError};
+use super::states::{StateRecorder, StateTimes, StateTimesError, StatesFigure, scenario_solids};
 use super::trace::{Summary, SummaryBuilder, TraceWriter};
 
 /// Errors of [`simulate_to_dir`].
@@ -24,6 +26,9 @@ pub enum SimulateError {
     /// The scenario is invalid.
     #[error("{0}")]
     Invalid(#[from] ValidationError),
+    /// The moments asked for `states.svg` are not in the run.
+    #[error("--states: {0}")]
+    States(StateTimesError),
     /// A file could not be written.
     #[error("{path}: {source}")]
     Io {
@@ -148,7 +153,8 @@ pub fn run_to_end(
     ))
 }
 
-/// Runs `sim` to its end, writing its traces into `dir` as `files` say.
+/// Runs `sim` to its end, writing its traces into `dir` as `files` say and keeping the states
+/// `states` asks for.
 fn run_with_traces(
     sim: &mut Simulation,
     avoidance: bool,
@@ -156,6 +162,7 @@ fn run_with_traces(
     files: &TraceFiles,
     options: RunOptions,
     label: &str,
+    states: &mut StateRecorder,
 ) -> Result<(Summary, Recorder), SimulateError> {
     let csv_path = dir.join(&files.csv);
     let jsonl_path = dir.join(&files.jsonl);
@@ -174,7 +181,10 @@ fn run_with_traces(
     let result = run_to_end(
         sim,
         avoidance,
-        |f| traces.push(f),
+        |f| {
+            states.observe(f);
+            traces.push(f)
+        },
         |done, total| bar.update(label, done, total),
     )
     .map_err(io_err(dir))?;
@@ -182,27 +192,71 @@ fn run_with_traces(
     Ok(result)
 }
 
-/// Runs `scenario` and writes its traces, summary and figures into `dir` (created if missing).
+/// Runs `scenario` and writes its traces, summary and figures into `dir` (created if missing),
+/// `states.svg` at the typical moments.
 pub fn simulate_to_dir(
     scenario: &Scenario,
     dir: &Path,
     options: RunOptions,
 ) -> Result<SummaryFile, SimulateError> {
+    simulate_to_dir_with_states(scenario, dir, options, &StateTimes::Typical)
+}
+
+/// [`simulate_to_dir`], `states.svg` at the moments `states` names (refused if after the end).
+pub fn simulate_to_dir_with_states(
+    scenario: &Scenario,
+    dir: &Path,
+    options: RunOptions,
+    states: &StateTimes,
+) -> Result<SummaryFile, SimulateError> {
     let mut sim = Simulation::new(scenario)?;
+    states
+        .check(scenario.duration)
+        .map_err(SimulateError::States)?;
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let traces = TraceFiles::named("");
     let avoidance = scenario.planner.avoidance;
-    let (run, recorder) = run_with_traces(&mut sim, avoidance, dir, &traces, options, "simulate")?;
+    let mut kept = StateRecorder::new(states, sim.dt(), sim.total_steps());
+    let (run, recorder) = run_with_traces(
+        &mut sim, avoidance, dir, &traces, options, "simulate", &mut kept,
+    )?;
+    let ids = kept.ids.clone();
+    let states = kept.finish();
 
     let mut baseline = None;
+    let mut baseline_states = None;
     if options.compare {
         let mut plain = scenario.clone();
         plain.planner.avoidance = false;
         let mut sim = Simulation::new(&plain)?;
         let files = TraceFiles::named("_no_avoidance");
-        let (s, r) = run_with_traces(&mut sim, false, dir, &files, options, "no avoidance")?;
+        // The same ticks as the run's panels (the obstacles move the same in both runs).
+        let mut at = StateRecorder::at_steps(states.iter().map(|s| s.snapshot.step));
+        let (s, r) = run_with_traces(
+            &mut sim,
+            false,
+            dir,
+            &files,
+            options,
+            "no avoidance",
+            &mut at,
+        )?;
         baseline = Some((s, r, files));
+        baseline_states = Some(at.into_snapshots());
     }
+
+    let solids = scenario_solids(scenario);
+    let figure = StatesFigure {
+        title: &scenario.name,
+        ids: &ids,
+        solids: &solids,
+        link_radii: scenario.arm.link_radii(),
+        states: &states,
+        baseline: baseline_states.as_deref(),
+        avoidance,
+    };
+    let path = dir.join("states.svg");
+    std::fs::write(&path, figure.to_svg()).map_err(io_err(&path))?;
 
     for (name, svg) in run_figures(
         &recorder,
