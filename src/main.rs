@@ -44,7 +44,7 @@ enum Command {
         arm_points: bool,
         /// Moments drawn in states.svg, seconds in [0, duration] (each at its nearest tick; at
         /// most 12). Default: the start, each obstacle's closest approach, the end.
-        #[arg(long, value_name = "T1,T2,…")]
+        #[arg(long, value_name = "T1,T2,…", allow_negative_numbers = true)]
         states: Option<nullspace::sim::states::StateTimes>,
     },
     /// Print the JSON Schema of scenarios (what api/scenario.schema.json holds).

@@ -40,6 +40,7 @@ fn simulate_writes_its_outputs_and_reports_an_invalid_file_by_path() {
         "joint_rates.svg",
         "clearance.svg",
         "d_hat_sphere.svg",
+        "states.svg",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
@@ -145,5 +146,50 @@ fn arm_points_in_the_json_lines_only_when_asked() {
         members.remove("link_points");
         assert_eq!(*l, f);
     }
+    let _ = std::fs::remove_file(&file);
+}
+
+/// `--states`: a bad list is a usage error naming the piece, a time after the run's end is
+/// refused before anything runs (exit 2, nothing written), and good times draw one panel each.
+#[test]
+fn simulate_states_refuses_bad_times_with_a_message() {
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/api/examples/stress-crossing.json"
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(example).unwrap()).unwrap();
+    v["duration"] = 1.0.into();
+    let file = temp("states.json");
+    std::fs::write(&file, v.to_string()).unwrap();
+    let out = temp("states-out");
+    let run = |states: &str| {
+        bin()
+            .args(["simulate", file.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .args(["--quiet", "--states", states])
+            .output()
+            .unwrap()
+    };
+    for (states, message) in [
+        ("0,abc", "`abc` is not a number of seconds"),
+        ("0,,1", "no time given"),
+        ("-1", "-1 s is before the start of the run"),
+        ("NaN", "`NaN` is not a number of seconds"),
+        ("0,1.5", "1.5 s is after the end of the run (1 s)"),
+    ] {
+        let o = run(states);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "--states {states}: {stderr}");
+        assert!(stderr.contains(message), "--states {states}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!out.exists(), "--states {states}: wrote {}", out.display());
+    }
+    let o = run("0, 0.5,1");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(out.join("states.svg")).unwrap();
+    assert_eq!(svg.matches(r#"class="state""#).count(), 3);
+    assert!(svg.contains(r#"data-t="0.5""#), "the tick at 0.5 s");
+    let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_file(&file);
 }

@@ -685,7 +685,7 @@ impl StatesFigure<'_> {
                 if target {
                     let _ = write!(
                         g,
-                        r##"<circle cx="{ox:.1}" cy="{oy:.1}" r="3" fill="none" stroke="#444444"/>"##
+                        r##"<circle cx="{ox:.1}" cy="{oy:.1}" r="3" fill="none" stroke="#777777"/>"##
                     );
                 }
                 g.push_str("</g>");
