@@ -254,6 +254,7 @@ pub fn simulate_to_dir_with_states(
         states: &states,
         baseline: baseline_states.as_deref(),
         avoidance,
+        clearance_range: scenario.planner.clearance_range,
     };
     let path = dir.join("states.svg");
     std::fs::write(&path, figure.to_svg()).map_err(io_err(&path))?;

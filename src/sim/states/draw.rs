@@ -131,6 +131,9 @@ pub struct StatesFigure<'a> {
     pub baseline: Option<&'a [Snapshot]>,
     /// Whether the run avoids (the legend says "with avoidance" or not).
     pub avoidance: bool,
+    /// `planner.clearance_range`, m: clearances at or above it are broad-phase lower bounds
+    /// (written "≥").
+    pub clearance_range: f64,
 }
 
 const FONT: f64 = 12.0;
@@ -540,7 +543,12 @@ impl StatesFigure<'_> {
         let mut lines = vec![format!("t = {:.2} s — {}", s.t, why.join("; "))];
         let least = |s: &Snapshot, what: &str| match &s.least {
             Some((i, d, link)) => format!(
-                "{what}least clearance {} m ({}, {link})",
+                "{what}least clearance {}{} m ({}, {link})",
+                if *d >= self.clearance_range {
+                    "≥ "
+                } else {
+                    ""
+                },
                 fmt_m(*d),
                 self.ids.get(*i).map_or("?", |id| id.as_str())
             ),
@@ -803,6 +811,7 @@ mod tests {
             states,
             baseline,
             avoidance: true,
+            clearance_range: 2.0,
         }
         .render()
     }
