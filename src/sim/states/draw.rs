@@ -21,8 +21,8 @@
 //!
 //! # Scale and cropping
 //! Each view's extent is the union over all panels of the arms (with their capsule radii), the
-//! frames and the obstacles — the obstacles only within [`CROP_FACTOR`] × the arm's extent (at
-//! least [`CROP_MIN_M`]) around the arm, so a far obstacle does not shrink the arm to a dot; what
+//! frames and the obstacles — the obstacles only within [`CROP_FACTOR`] × the arm's extent (its
+//! largest side in any view; at least [`CROP_MIN_M`]) around the arm, so a far obstacle does not shrink the arm to a dot; what
 //! lies beyond is cut at the view's edge, and a note says so. The layout (panel grid, legend rows)
 //! is computed from conservative text widths (`sim::svg_text`): no text leaves the image.
 
@@ -104,13 +104,8 @@ impl View {
 /// The views of every panel: a three-quarter view and the view from above.
 fn views() -> [View; 2] {
     [
-        View::new(
-            "oblique",
-            "view from azimuth −55°, elevation 25°",
-            -55.0,
-            25.0,
-        ),
-        View::new("top", "top view (x right, y up)", -90.0, 90.0),
+        View::new("oblique", "azimuth −55°, elevation 25°", -55.0, 25.0),
+        View::new("top", "from above (x right, y up)", -90.0, 90.0),
     ]
 }
 
@@ -326,6 +321,12 @@ impl StatesFigure<'_> {
         }
         let mut extent = [Bounds::EMPTY; 2];
         let mut cropped = false;
+        // The arm's extent: its largest side in any view (a vertical arm is small from above).
+        let size = arm_b
+            .iter()
+            .filter(|b| !b.is_empty())
+            .map(|b| (b.x1 - b.x0).max(b.y1 - b.y0))
+            .fold(0.0, f64::max);
         for vi in 0..2 {
             let arm = if arm_b[vi].is_empty() {
                 Bounds {
@@ -337,7 +338,6 @@ impl StatesFigure<'_> {
             } else {
                 arm_b[vi]
             };
-            let size = (arm.x1 - arm.x0).max(arm.y1 - arm.y0);
             let crop = arm.grown((CROP_FACTOR * size).max(CROP_MIN_M));
             let near = obstacle_b[vi].intersect(&crop);
             cropped |= !crop.contains(&obstacle_b[vi]);
@@ -597,9 +597,19 @@ impl StatesFigure<'_> {
             let mut items: Vec<Item> = Vec::new();
             for (i, solid, pose) in self.placed(s) {
                 let c = OBSTACLE_COLORS[i % OBSTACLE_COLORS.len()];
+                let outline = view.outline(solid, &pose);
+                let mut box_m = Bounds::EMPTY;
+                for p in &outline {
+                    box_m.add(*p, 0.0);
+                }
+                // Wholly beyond the view (cropped): nothing to draw, no bytes to write.
+                let pad = VIEW_PAD / scale;
+                if box_m.intersect(&b.grown(pad)).is_empty() {
+                    continue;
+                }
                 let mut pts = String::new();
                 let mut last = String::new();
-                for (u, v) in view.outline(solid, &pose) {
+                for (u, v) in outline {
                     let p = format!("{:.1},{:.1}", sx(u), sy(v));
                     if p != last {
                         pts.push_str(&p);
@@ -879,5 +889,42 @@ mod tests {
             .find(r#"<g id="state-"#)
             .map_or(svg.len(), |e| start + 1 + e);
         &svg[start..end]
+    }
+
+    #[test]
+    fn a_far_obstacle_is_cut_and_said_so_and_no_obstacles_is_fine() {
+        let ids = [ObstacleId::from("near"), ObstacleId::from("far")];
+        let mut state = State {
+            snapshot: snapshot(0, 0.0),
+            reasons: vec![Reason::Start, Reason::End],
+        };
+        state.snapshot.pose_obstacles = vec![
+            Some(Isometry3::translation(1.5, 1.0, 2.0)),
+            Some(Isometry3::translation(500.0, 0.0, 0.0)),
+        ];
+        let (svg, _) = figure_svg(&ids, std::slice::from_ref(&state), None);
+        assert!(
+            svg.contains("are cut at the view&#39;s edge")
+                || svg.contains("cut at the view's edge")
+        );
+        assert_eq!(svg.matches(r#"data-obstacle="near""#).count(), 2);
+        assert_eq!(
+            svg.matches(r#"data-obstacle="far""#).count(),
+            0,
+            "wholly beyond the view"
+        );
+        assert!(svg.contains("t = 0.00 s — start; end"), "{svg}");
+        // The arm's scale is the arm's, not 500 m's: the links are long on screen.
+        let (w, _) = size(&svg);
+        assert!(w < 1400.0);
+        // No obstacles at all.
+        state.snapshot.pose_obstacles.clear();
+        state.snapshot.least = None;
+        let (svg, _) = figure_svg(&[], std::slice::from_ref(&state), None);
+        assert!(
+            svg.contains("no obstacles") && !svg.contains("cut at"),
+            "{svg}"
+        );
+        assert_eq!(svg.matches(r#"class="link""#).count(), 10);
     }
 }
