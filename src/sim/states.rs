@@ -98,15 +98,31 @@ impl std::str::FromStr for StateTimes {
 }
 
 impl StateTimes {
-    /// Refuses times after `duration` (s).
+    /// Refuses times after `duration` (s), and what parsing refuses (for values built in code).
     pub fn check(&self, duration: f64) -> Result<(), StateTimesError> {
-        match self {
-            StateTimes::Typical => Ok(()),
-            StateTimes::At(times) => match times.iter().find(|t| **t > duration) {
-                Some(&t) => Err(StateTimesError::AfterEnd { t, duration }),
-                None => Ok(()),
-            },
+        let StateTimes::At(times) = self else {
+            return Ok(());
+        };
+        if times.is_empty() {
+            return Err(StateTimesError::Empty);
         }
+        if times.len() > MAX_STATES {
+            return Err(StateTimesError::TooMany { n: times.len() });
+        }
+        for &t in times {
+            if !t.is_finite() {
+                return Err(StateTimesError::NotANumber {
+                    text: t.to_string(),
+                });
+            }
+            if t < 0.0 {
+                return Err(StateTimesError::BeforeStart { t });
+            }
+            if t > duration {
+                return Err(StateTimesError::AfterEnd { t, duration });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -416,6 +432,13 @@ mod tests {
         ));
         let at = StateTimes::At(vec![0.0, 10.0]);
         assert_eq!(at.check(10.0), Ok(()));
+        assert_eq!(
+            StateTimes::At(vec![]).check(1.0),
+            Err(StateTimesError::Empty)
+        );
+        assert!(StateTimes::At(vec![f64::NAN]).check(1.0).is_err());
+        assert!(StateTimes::At(vec![-0.5]).check(1.0).is_err());
+        assert_eq!(StateTimes::Typical.check(0.0), Ok(()));
         assert_eq!(
             at.check(5.0),
             Err(StateTimesError::AfterEnd {
