@@ -35,7 +35,7 @@ use crate::frames::Pose;
 use crate::geometry::Solid;
 use crate::sim::figures::{TextBox, escape};
 use crate::sim::frame::ObstacleId;
-use crate::sim::svg_text::{text_width_px, truncate_to};
+use crate::sim::svg_text::{text_width_px, truncate_to, wrap_to};
 
 /// Points on an obstacle primitive's outline.
 pub const OUTLINE_POINTS: usize = 48;
@@ -136,7 +136,7 @@ const MARGIN: f64 = 10.0;
 /// A view's content fits this box at the common scale, px.
 const VIEW_MAX: f64 = 250.0;
 /// Room around a view's content (triads, strokes), px.
-const VIEW_PAD: f64 = 16.0;
+const VIEW_PAD: f64 = TRIAD_PX + 4.0;
 const VIEW_GAP: f64 = 10.0;
 const PANEL_GAP: f64 = 18.0;
 const LINE: f64 = 14.0;
@@ -399,10 +399,9 @@ impl StatesFigure<'_> {
                 "obstacles farther than {CROP_FACTOR} × the arm's extent from it are cut at the view's edge"
             ));
         }
-        for note in &notes {
+        for line in notes.iter().flat_map(|n| wrap_to(n, 11.0, room, 3)) {
             y += LINE;
-            let note = truncate_to(note, 11.0, room);
-            head.text(width / 2.0, y, "middle", 11.0, "note", &note);
+            head.text(width / 2.0, y, "middle", 11.0, "note", &line);
         }
         y += 8.0;
         let mut entries: Vec<(String, String)> = Vec::new();
