@@ -300,15 +300,12 @@ impl Store {
             let logged: Vec<(i64, String)> = inputs_stmt
                 .query_map(params![id_text], |r| Ok((r.get(0)?, r.get(1)?)))?
                 .collect::<Result<_, _>>()?;
-            let parsed = parse_session(&id_text, &create_json, &logged);
-            match parsed {
-                Ok((id, create, inputs)) => out.sessions.push(StoredSession {
-                    id,
-                    create,
-                    steps: steps.max(0) as u64,
-                    speed,
-                    inputs,
-                }),
+            match parse_session(&id_text, &create_json, &logged) {
+                Ok(mut session) => {
+                    session.steps = steps.max(0) as u64;
+                    session.speed = speed;
+                    out.sessions.push(session);
+                }
                 Err(why) => {
                     tracing::warn!(session = %id_text, error = %why, "stored session quarantined: left in the store, not rebuilt");
                     out.quarantined += 1;
@@ -329,12 +326,13 @@ impl Store {
     }
 }
 
-/// A stored session's id, request and inputs, or what does not parse.
+/// A stored session from its id, request and inputs (progress not yet filled in), or what does
+/// not parse.
 fn parse_session(
     id: &str,
     create_json: &str,
     logged: &[(i64, String)],
-) -> Result<(Uuid, CreateSession, Vec<(u64, Input)>), String> {
+) -> Result<StoredSession, String> {
     let id = Uuid::parse_str(id).map_err(|e| format!("id: {e}"))?;
     let create = serde_json::from_str::<CreateSession>(create_json)
         .map_err(|e| format!("creation request: {e}"))?;
@@ -347,7 +345,13 @@ fn parse_session(
                 .map_err(|e| format!("input {i}: {e}"))
         })
         .collect::<Result<_, _>>()?;
-    Ok((id, create, inputs))
+    Ok(StoredSession {
+        id,
+        speed: create.speed,
+        create,
+        steps: 0,
+        inputs,
+    })
 }
 
 /// Whether SQLite says the file is damaged or not a database.
