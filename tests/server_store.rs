@@ -314,7 +314,7 @@ async fn a_full_disk_refuses_inputs_and_applies_none_of_them() {
         )
         .await;
     assert_eq!(status, 503, "{body}");
-    assert_eq!(session_ids(&client).await, [id.clone()]);
+    assert_eq!(session_ids(&client).await, vec![id.clone()]);
     server.kill();
     // With room again, the restart brings back what was live: every accepted input, no other.
     let remounted = std::process::Command::new("mount")
