@@ -559,7 +559,7 @@ impl Registry {
         let id = Uuid::new_v4();
         let seq = self.seq.fetch_add(1, Ordering::Relaxed);
         if let Some(store) = &self.store
-            && let Err(e) = store.create(id, seq, &req)
+            && let Err(e) = store.create(id, seq, &req).await
         {
             self.slots.fetch_sub(1, Ordering::AcqRel);
             tracing::error!(error = %e, "store: create");
@@ -679,6 +679,11 @@ impl Registry {
         let all = self.list();
         for h in all {
             let _ = h.call(Op::Shutdown).await;
+        }
+        if let Some(store) = &self.store
+            && let Err(e) = store.flush().await
+        {
+            tracing::error!(error = %e, "store: the last progress records");
         }
     }
 }
@@ -920,10 +925,8 @@ impl SessionTask {
 
     fn checkpoint(&mut self) {
         self.last_checkpoint = Instant::now();
-        if let Some(store) = &self.store
-            && let Err(e) = store.progress(self.id, self.core.sim.steps_taken(), self.speed)
-        {
-            tracing::error!(session = %self.id, error = %e, "store: progress");
+        if let Some(store) = &self.store {
+            store.progress(self.id, self.core.sim.steps_taken(), self.speed);
         }
     }
 
@@ -948,9 +951,10 @@ impl SessionTask {
     /// Logs, then applies an input: one the store cannot take changes nothing live (503), one
     /// the session refuses is taken out of the log again (and, should that fail, is refused the
     /// same way on replay).
-    fn input(&mut self, input: Input) -> Result<(), ApiError> {
+    async fn input(&mut self, input: Input) -> Result<(), ApiError> {
+        let tick = self.core.sim.steps_taken();
         let logged = match &self.store {
-            Some(store) => match store.append(self.id, self.core.sim.steps_taken(), &input) {
+            Some(store) => match store.append(self.id, tick, &input).await {
                 Ok(row) => Some((store, row)),
                 Err(e) => {
                     tracing::error!(session = %self.id, error = %e, "store: append");
@@ -962,7 +966,7 @@ impl SessionTask {
         let applied = self.core.apply(&input);
         if applied.is_err()
             && let Some((store, row)) = logged
-            && let Err(e) = store.retract(row)
+            && let Err(e) = store.retract(row).await
         {
             tracing::warn!(session = %self.id, error = %e, "store: a refused input stays in the log (replays refuse it too)");
         }
@@ -1047,7 +1051,7 @@ impl SessionTask {
                                 speed: self.speed,
                                 paused: true,
                             };
-                            store.reset(self.id, &req).map_err(|e| {
+                            store.reset(self.id, &req).await.map_err(|e| {
                                 tracing::error!(session = %self.id, error = %e, "store: reset");
                                 ApiError::Internal
                             })?;
@@ -1090,7 +1094,7 @@ impl SessionTask {
                     .map_err(|e| ApiError::from_validation(e, ""))?;
                 let created = self.core.sim.obstacle_spec(&spec.id).is_none();
                 let id = spec.id.clone();
-                self.input(Input::ObstaclePut { obstacle: spec })?;
+                self.input(Input::ObstaclePut { obstacle: spec }).await?;
                 self.event(
                     "obstacles_changed",
                     serde_json::json!({"id": id, "change": if created { "added" } else { "replaced" }}),
@@ -1103,7 +1107,7 @@ impl SessionTask {
             }
             Op::PatchObstacle(id, patch) => {
                 let input = self.core.resolve_patch(&id, patch)?;
-                self.input(input)?;
+                self.input(input).await?;
                 self.event(
                     "obstacles_changed",
                     serde_json::json!({"id": id, "change": "patched"}),
@@ -1115,7 +1119,7 @@ impl SessionTask {
                 }
             }
             Op::DeleteObstacle(id) => {
-                self.input(Input::ObstacleDelete { id: id.clone() })?;
+                self.input(Input::ObstacleDelete { id: id.clone() }).await?;
                 self.event(
                     "obstacles_changed",
                     serde_json::json!({"id": id, "change": "removed"}),
@@ -1123,12 +1127,12 @@ impl SessionTask {
                 Reply::Done
             }
             Op::Target(target) => {
-                self.input(Input::Target { target })?;
+                self.input(Input::Target { target }).await?;
                 self.event("target_changed", serde_json::json!({}));
                 Reply::Session(Box::new(self.session()))
             }
             Op::Planner(planner) => {
-                self.input(Input::Planner { planner })?;
+                self.input(Input::Planner { planner }).await?;
                 self.update_names();
                 self.event(
                     "settings_changed",
@@ -1137,7 +1141,7 @@ impl SessionTask {
                 Reply::Session(Box::new(self.session()))
             }
             Op::Joints(q) => {
-                self.input(Input::Joints { q })?;
+                self.input(Input::Joints { q }).await?;
                 Reply::Done
             }
             Op::History => {
@@ -1153,7 +1157,7 @@ impl SessionTask {
             Op::Delete => {
                 *interval = None;
                 if let Some(store) = &self.store
-                    && let Err(e) = store.delete(self.id)
+                    && let Err(e) = store.delete(self.id).await
                 {
                     tracing::error!(session = %self.id, error = %e, "store: delete");
                 }

@@ -15,8 +15,10 @@
 //! realtime session comes back at most that much earlier. `synchronous = NORMAL` in WAL mode:
 //! a commit survives the process being killed, not necessarily a power loss.
 //!
-//! The connection sits behind a `std::sync::Mutex`: every call is one short statement, never
-//! held across an `.await`, so an async lock would buy nothing.
+//! Writes run on a thread of the store's own (`store-writer`), in the order they were asked
+//! for, never on the async executor: a session awaits the ones it must acknowledge (create,
+//! input, reset, delete) and queues its progress records. The connection sits behind a
+//! `std::sync::Mutex` shared by that thread and the start-up reads.
 //!
 //! What the store refuses rather than serve from silently:
 //! - a directory another server holds (an exclusive lock on `DIR/nullspace.lock` for the
@@ -34,7 +36,7 @@
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, mpsc};
 
 use rusqlite::{Connection, ErrorCode, params};
 use uuid::Uuid;
@@ -70,6 +72,9 @@ pub enum StoreError {
         /// What is wrong with it.
         what: String,
     },
+    /// The writer thread is gone (the store is shutting down).
+    #[error("the store's writer has stopped")]
+    Stopped,
     /// Written by a newer build.
     #[error("{} was written in store format {found} (by nullspace {by}); this build reads format {FORMAT}", .file.display())]
     Newer {
@@ -109,12 +114,21 @@ pub struct StoredSession {
     pub inputs: Vec<(u64, Input)>,
 }
 
+/// A write, run on the writer thread.
+type Job = Box<dyn FnOnce(&Connection) + Send>;
+
 /// The session store.
-#[derive(Debug)]
 pub struct Store {
-    conn: Mutex<Connection>,
+    conn: Arc<Mutex<Connection>>,
+    writer: mpsc::Sender<Job>,
     /// Held (locked) for the store's lifetime.
     _lock: File,
+}
+
+impl std::fmt::Debug for Store {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Store").finish_non_exhaustive()
+    }
 }
 
 impl Store {
@@ -151,10 +165,61 @@ impl Store {
             StoreError::Sqlite(e) if is_corruption(&e) => damaged(e.to_string()),
             e => e,
         })?;
+        let conn = Arc::new(Mutex::new(conn));
+        let (writer, jobs) = mpsc::channel::<Job>();
+        let shared = conn.clone();
+        std::thread::Builder::new()
+            .name("store-writer".into())
+            .spawn(move || {
+                for job in jobs {
+                    job(&lock_connection(&shared));
+                }
+            })?;
         Ok(Self {
-            conn: Mutex::new(conn),
+            conn,
+            writer,
             _lock: lock,
         })
+    }
+
+    /// Runs `f` on the writer thread, after every write asked for before; answers its result.
+    async fn write<R: Send + 'static>(
+        &self,
+        f: impl FnOnce(&Connection) -> Result<R, StoreError> + Send + 'static,
+    ) -> Result<R, StoreError> {
+        let (tx, rx) = tokio::sync::oneshot::channel();
+        self.writer
+            .send(Box::new(move |conn| {
+                let _ = tx.send(f(conn));
+            }))
+            .map_err(|_| StoreError::Stopped)?;
+        rx.await.map_err(|_| StoreError::Stopped)?
+    }
+
+    /// Queues `f` on the writer thread without waiting; a failure is logged as `what`.
+    fn write_later(
+        &self,
+        what: &'static str,
+        f: impl FnOnce(&Connection) -> Result<(), StoreError> + Send + 'static,
+    ) {
+        let job: Job = Box::new(move |conn| {
+            if let Err(e) = f(conn) {
+                tracing::error!(error = %e, "store: {what}");
+            }
+        });
+        if self.writer.send(job).is_err() {
+            tracing::error!("store: {what}: the writer has stopped");
+        }
+    }
+
+    /// Waits until every write asked for so far is done, then folds the WAL into the database
+    /// file (at shutdown: the directory is then one self-contained file).
+    pub async fn flush(&self) -> Result<(), StoreError> {
+        self.write(|conn| {
+            conn.execute_batch("PRAGMA wal_checkpoint(TRUNCATE);")?;
+            Ok(())
+        })
+        .await
     }
 
     /// Checks the file, creates what is missing, records this build.
@@ -210,78 +275,97 @@ impl Store {
     }
 
     fn conn(&self) -> std::sync::MutexGuard<'_, Connection> {
-        // A panic while holding the lock leaves the connection usable: take it anyway.
-        self.conn.lock().unwrap_or_else(|e| e.into_inner())
+        lock_connection(&self.conn)
     }
 
     /// Records a new session.
-    pub fn create(&self, id: Uuid, seq: u64, create: &CreateSession) -> Result<(), StoreError> {
+    pub async fn create(
+        &self,
+        id: Uuid,
+        seq: u64,
+        create: &CreateSession,
+    ) -> Result<(), StoreError> {
         let json = serde_json::to_string(create)?;
-        self.conn().execute(
-            "INSERT INTO sessions (id, seq, create_json, steps, speed) VALUES (?1, ?2, ?3, 0, ?4)",
-            params![id.to_string(), seq as i64, json, create.speed],
-        )?;
-        Ok(())
+        let speed = create.speed;
+        self.write(move |conn| {
+            conn.execute(
+                "INSERT INTO sessions (id, seq, create_json, steps, speed) VALUES (?1, ?2, ?3, 0, ?4)",
+                params![id.to_string(), seq as i64, json, speed],
+            )?;
+            Ok(())
+        })
+        .await
     }
 
     /// Appends an input to apply at `tick`; answers its row, for [`Store::retract`].
-    pub fn append(&self, id: Uuid, tick: u64, input: &Input) -> Result<i64, StoreError> {
+    pub async fn append(&self, id: Uuid, tick: u64, input: &Input) -> Result<i64, StoreError> {
         let json = serde_json::to_string(input)?;
-        let conn = self.conn();
-        conn.execute(
-            "INSERT INTO inputs (session, tick, input_json) VALUES (?1, ?2, ?3)",
-            params![id.to_string(), tick as i64, json],
-        )?;
-        Ok(conn.last_insert_rowid())
+        self.write(move |conn| {
+            conn.execute(
+                "INSERT INTO inputs (session, tick, input_json) VALUES (?1, ?2, ?3)",
+                params![id.to_string(), tick as i64, json],
+            )?;
+            Ok(conn.last_insert_rowid())
+        })
+        .await
     }
 
     /// Removes an appended input that was then refused.
-    pub fn retract(&self, row: i64) -> Result<(), StoreError> {
-        self.conn()
-            .execute("DELETE FROM inputs WHERE rowid = ?1", params![row])?;
-        Ok(())
+    pub async fn retract(&self, row: i64) -> Result<(), StoreError> {
+        self.write(move |conn| {
+            conn.execute("DELETE FROM inputs WHERE rowid = ?1", params![row])?;
+            Ok(())
+        })
+        .await
     }
 
-    /// Records progress and speed.
-    pub fn progress(&self, id: Uuid, steps: u64, speed: f64) -> Result<(), StoreError> {
-        self.conn().execute(
-            "UPDATE sessions SET steps = ?2, speed = ?3 WHERE id = ?1",
-            params![id.to_string(), steps as i64, speed],
-        )?;
-        Ok(())
+    /// Queues a record of progress and speed (in order with the other writes; failures logged).
+    pub fn progress(&self, id: Uuid, steps: u64, speed: f64) {
+        self.write_later("progress", move |conn| {
+            conn.execute(
+                "UPDATE sessions SET steps = ?2, speed = ?3 WHERE id = ?1",
+                params![id.to_string(), steps as i64, speed],
+            )?;
+            Ok(())
+        });
     }
 
     /// A reset: the session starts over from `create` with an empty log.
-    pub fn reset(&self, id: Uuid, create: &CreateSession) -> Result<(), StoreError> {
+    pub async fn reset(&self, id: Uuid, create: &CreateSession) -> Result<(), StoreError> {
         let json = serde_json::to_string(create)?;
-        let mut conn = self.conn();
-        let tx = conn.transaction()?;
-        tx.execute(
-            "DELETE FROM inputs WHERE session = ?1",
-            params![id.to_string()],
-        )?;
-        tx.execute(
-            "UPDATE sessions SET create_json = ?2, steps = 0, speed = ?3 WHERE id = ?1",
-            params![id.to_string(), json, create.speed],
-        )?;
-        tx.commit()?;
-        Ok(())
+        let speed = create.speed;
+        self.write(move |conn| {
+            let tx = conn.unchecked_transaction()?;
+            tx.execute(
+                "DELETE FROM inputs WHERE session = ?1",
+                params![id.to_string()],
+            )?;
+            tx.execute(
+                "UPDATE sessions SET create_json = ?2, steps = 0, speed = ?3 WHERE id = ?1",
+                params![id.to_string(), json, speed],
+            )?;
+            tx.commit()?;
+            Ok(())
+        })
+        .await
     }
 
     /// Forgets a session.
-    pub fn delete(&self, id: Uuid) -> Result<(), StoreError> {
-        let mut conn = self.conn();
-        let tx = conn.transaction()?;
-        tx.execute(
-            "DELETE FROM inputs WHERE session = ?1",
-            params![id.to_string()],
-        )?;
-        tx.execute(
-            "DELETE FROM sessions WHERE id = ?1",
-            params![id.to_string()],
-        )?;
-        tx.commit()?;
-        Ok(())
+    pub async fn delete(&self, id: Uuid) -> Result<(), StoreError> {
+        self.write(move |conn| {
+            let tx = conn.unchecked_transaction()?;
+            tx.execute(
+                "DELETE FROM inputs WHERE session = ?1",
+                params![id.to_string()],
+            )?;
+            tx.execute(
+                "DELETE FROM sessions WHERE id = ?1",
+                params![id.to_string()],
+            )?;
+            tx.commit()?;
+            Ok(())
+        })
+        .await
     }
 
     /// Every stored session in creation order; a session whose row or any input no longer
@@ -352,6 +436,11 @@ fn parse_session(
         steps: 0,
         inputs,
     })
+}
+
+/// The connection, also after a panic while it was held (it stays usable).
+fn lock_connection(conn: &Mutex<Connection>) -> std::sync::MutexGuard<'_, Connection> {
+    conn.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Whether SQLite says the file is damaged or not a database.
