@@ -68,7 +68,7 @@ fn unknown_fields_are_rejected_with_their_path() {
     let e = err(&edited(|v| {
         v["obstacles"][1]["primitives"][0]["shape"]["colour"] = "red".into()
     }));
-    assert_eq!(e.path, "obstacles[1].primitives[0].shape");
+    assert_eq!(e.path, "obstacles[1].primitives[0].shape.colour");
     assert!(e.message.contains("colour"), "{e}");
     let e = err(&edited(|v| v["planner"]["kmax"] = 0.2.into()));
     assert_eq!(e.path, "planner.kmax");
@@ -206,4 +206,102 @@ fn the_complete_example_in_the_docs_is_valid() {
         sim.step();
     }
     assert_eq!(sim.frame().obstacles.len(), 2);
+}
+
+/// The stress example with the JSON text `replace` put in place of obstacle 0's motion (raw text,
+/// so that the order of the keys is the test's).
+fn with_motion(motion: &str) -> String {
+    let v = edited(|v| v["obstacles"][0]["motion"] = "MOTION".into());
+    v.replace("\"MOTION\"", motion)
+}
+
+#[test]
+fn a_field_the_motion_type_does_not_take_is_refused_not_dropped() {
+    // Regression (#18): a static motion with a velocity was accepted and the velocity dropped.
+    let e = err(&with_motion(
+        r#"{"type": "static", "linear": [0, 0, -0.1]}"#,
+    ));
+    assert_eq!(e.path, "obstacles[0].motion.linear");
+    assert!(
+        e.message.contains("`linear`") && e.message.contains("`static`"),
+        "{e}"
+    );
+    // With the `type` after the field, the error is at the `type` and still names the field.
+    let e = err(&with_motion(
+        r#"{"linear": [0, 0, -0.1], "type": "static"}"#,
+    ));
+    assert_eq!(e.path, "obstacles[0].motion.type");
+    assert!(e.message.contains("`linear`"), "{e}");
+    let e = err(&with_motion(r#"{"type": "twist", "segments": []}"#));
+    assert_eq!(e.path, "obstacles[0].motion.segments");
+    let e = err(&with_motion(r#"{"type": "static", "extra": 1}"#));
+    assert_eq!(e.path, "obstacles[0].motion.extra");
+    let e = err(&with_motion(
+        r#"{"type": "twist", "linear": [0, 0, 0], "linear": [1, 0, 0]}"#,
+    ));
+    assert!(e.message.contains("duplicate field `linear`"), "{e}");
+    // What each type takes still parses, with the same defaults.
+    for ok in [
+        r#"{"type": "static"}"#,
+        r#"{"type": "twist", "linear": [0, 0, -0.1]}"#,
+        r#"{"angular": [0, 0, 0.1], "type": "twist"}"#,
+    ] {
+        parse_scenario(&with_motion(ok)).unwrap_or_else(|e| panic!("{ok}: {e}"));
+    }
+}
+
+#[test]
+fn errors_inside_a_motion_or_shape_keep_their_whole_path() {
+    let e = err(&with_motion(r#"{"type": "twist", "linear": [0, "x", 0]}"#));
+    assert_eq!(e.path, "obstacles[0].motion.linear[1]");
+    let e = err(&with_motion(
+        r#"{"type": "waypoints", "waypoints": [{"t": 0, "pose": {"position": [0, 0, 0], "colour": 1}}]}"#,
+    ));
+    assert_eq!(e.path, "obstacles[0].motion.waypoints[0].pose.colour");
+    let e = err(&with_motion(r#"{"type": "piecewise"}"#));
+    assert_eq!(e.path, "obstacles[0].motion");
+    assert!(e.message.contains("missing field `segments`"), "{e}");
+    let e = err(&edited(
+        |v| {
+            v["obstacles"][0]["primitives"][0]["shape"] =
+                serde_json::json!({"type": "sphere", "radius": 1, "half_height": 1})
+        },
+    ));
+    // (json! sorts the keys: `type` comes last, so the error is at it.)
+    assert_eq!(e.path, "obstacles[0].primitives[0].shape.type");
+    assert!(
+        e.message.contains("`half_height`") && e.message.contains("`sphere`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_array_is_never_taken_for_an_object() {
+    // Regression (#18): serde takes a struct from the sequence of its fields.
+    for (edit, path) in [
+        (serde_json::json!({"planner": [0.3]}), "planner"),
+        (serde_json::json!({"arm": [null]}), "arm"),
+        (serde_json::json!({"target": [null]}), "target"),
+    ] {
+        let text = edited(|v| {
+            for (k, x) in edit.as_object().unwrap() {
+                v[k] = x.clone();
+            }
+        });
+        let e = err(&text);
+        assert_eq!(e.path, path, "{e}");
+        assert!(e.message.contains("expected a JSON object"), "{e}");
+    }
+    let e = err(&edited(|v| {
+        v["obstacles"][0]["primitives"][0]["shape"] = serde_json::json!(["sphere", 1])
+    }));
+    assert_eq!(e.path, "obstacles[0].primitives[0].shape");
+    let e = err(&with_motion(r#"["twist", [0, 0, 1]]"#));
+    assert_eq!(e.path, "obstacles[0].motion");
+    let e = err(&with_motion(
+        r#"{"type": "waypoints", "waypoints": [[0, {}]]}"#,
+    ));
+    assert_eq!(e.path, "obstacles[0].motion.waypoints[0]");
+    let e = err("[]");
+    assert_eq!(e.path, "");
 }

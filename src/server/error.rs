@@ -14,6 +14,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use utoipa::ToSchema;
 
+use crate::sim::strict::Strict;
 use crate::sim::{SimError, ValidationError};
 
 /// The challenge of every 401 (RFC 6750 §3).
@@ -252,10 +253,11 @@ impl IntoResponse for ApiError {
     }
 }
 
-/// Parses a JSON document into `T`, every error an [`ApiError`] naming the field.
+/// Parses a JSON document into `T`, every error an [`ApiError`] naming the field. Strict: a
+/// struct is never taken from an array (`[0.3]` as a PlannerPatch), see [`Strict`].
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut de = serde_json::Deserializer::from_slice(bytes);
-    let value = serde_path_to_error::deserialize(&mut de).map_err(ApiError::from_serde)?;
+    let value = serde_path_to_error::deserialize(Strict(&mut de)).map_err(ApiError::from_serde)?;
     // Trailing characters after the document.
     de.end().map_err(|e| ApiError::Malformed {
         message: e.to_string(),

@@ -8,6 +8,7 @@
 //!   Θ with explicit Euler.
 //! - [`frame`]: the Frame of DESIGN §3.
 //! - [`trace`]: CSV and JSON Lines traces, the run summary.
+//! - [`strict`]: serde adapter that takes structs from JSON objects only, at every depth.
 //! - [`schema`]: the emitted JSON Schemas as client generators need them (enums, titles, docs).
 //! - [`text`]: numbers and names as trace text (shortest round-trip digits, JSON strings).
 //! - [`figures`]: SVG line charts (joint rates, d̂ per obstacle with λ, clearance).
@@ -21,6 +22,7 @@ pub mod motion;
 pub mod run;
 pub mod scenario;
 pub mod schema;
+pub mod strict;
 pub mod task;
 pub mod text;
 

@@ -15,6 +15,7 @@ use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vec
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::strict::{self, Strict};
 use crate::frames::{self, Pose, Twist};
 use crate::geometry::{Envelope, GeometryError, MAX_SIZE, Primitive};
 use crate::kinematics::free_floating::{FreeFloatingError, FreeFloatingModel, RigidBodyInertia};
@@ -93,7 +94,7 @@ impl ValidationError {
 /// Parse a scenario from JSON text and validate it; errors carry the JSON path.
 pub fn parse_scenario(text: &str) -> Result<Scenario, ValidationError> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+    let scenario: Scenario = serde_path_to_error::deserialize(Strict(de)).map_err(|e| {
         let path = e.path().to_string();
         let path = if path == "." { String::new() } else { path };
         ValidationError::new(path, e.into_inner().to_string())
@@ -687,7 +688,8 @@ pub struct Waypoint {
 }
 
 /// How a body (obstacle or target) moves from its `pose`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+// Deserialize: see `impl Tagged` below (a field of another kind is refused, not dropped).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum MotionSpec {
     /// At rest.
@@ -713,6 +715,90 @@ pub enum MotionSpec {
         /// At least one, times strictly increasing.
         waypoints: Vec<Waypoint>,
     },
+}
+
+/// The `type` of a [`MotionSpec`].
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// [`MotionSpec::Static`].
+    Static,
+    /// [`MotionSpec::Twist`].
+    Twist,
+    /// [`MotionSpec::Piecewise`].
+    Piecewise,
+    /// [`MotionSpec::Waypoints`].
+    Waypoints,
+}
+
+/// Every field of every [`MotionSpec`], as read.
+#[derive(Debug, Default)]
+pub struct MotionFields {
+    linear: Option<[f64; 3]>,
+    angular: Option<[f64; 3]>,
+    segments: Option<Vec<TwistSegment>>,
+    waypoints: Option<Vec<Waypoint>>,
+}
+
+impl strict::Tagged for MotionSpec {
+    type Kind = MotionKind;
+    type Fields = MotionFields;
+    const FIELDS: &'static [&'static str] = &["linear", "angular", "segments", "waypoints"];
+    const EXPECTING: &'static str = "a motion";
+
+    fn kind_name(kind: MotionKind) -> &'static str {
+        match kind {
+            MotionKind::Static => "static",
+            MotionKind::Twist => "twist",
+            MotionKind::Piecewise => "piecewise",
+            MotionKind::Waypoints => "waypoints",
+        }
+    }
+
+    fn takes(kind: MotionKind) -> &'static [&'static str] {
+        match kind {
+            MotionKind::Static => &[],
+            MotionKind::Twist => &["linear", "angular"],
+            MotionKind::Piecewise => &["segments"],
+            MotionKind::Waypoints => &["waypoints"],
+        }
+    }
+
+    fn read<'de, A: serde::de::MapAccess<'de>>(
+        f: &mut MotionFields,
+        i: usize,
+        map: &mut A,
+    ) -> Result<(), A::Error> {
+        match i {
+            0 => f.linear = Some(map.next_value()?),
+            1 => f.angular = Some(map.next_value()?),
+            2 => f.segments = Some(map.next_value()?),
+            _ => f.waypoints = Some(map.next_value()?),
+        }
+        Ok(())
+    }
+
+    fn build<E: serde::de::Error>(kind: MotionKind, f: MotionFields) -> Result<Self, E> {
+        Ok(match kind {
+            MotionKind::Static => MotionSpec::Static,
+            MotionKind::Twist => MotionSpec::Twist {
+                linear: f.linear.unwrap_or_default(),
+                angular: f.angular.unwrap_or_default(),
+            },
+            MotionKind::Piecewise => MotionSpec::Piecewise {
+                segments: strict::required(f.segments, "segments")?,
+            },
+            MotionKind::Waypoints => MotionSpec::Waypoints {
+                waypoints: strict::required(f.waypoints, "waypoints")?,
+            },
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for MotionSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        strict::deserialize_tagged(deserializer)
+    }
 }
 
 impl MotionSpec {
@@ -823,7 +909,8 @@ fn body_validate(pose: &Option<PoseSpec>, motion: &MotionSpec) -> Result<(), Val
 }
 
 /// A primitive shape in its own frame (axis of symmetry z). Lengths in metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+// Deserialize: see `impl Tagged` below (a field of another kind is refused, not dropped).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// Ball.
@@ -871,6 +958,128 @@ pub enum ShapeSpec {
         /// Half-height, m.
         half_height: f64,
     },
+}
+
+/// The `type` of a [`ShapeSpec`].
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeKind {
+    /// [`ShapeSpec::Sphere`].
+    Sphere,
+    /// [`ShapeSpec::Ellipsoid`].
+    Ellipsoid,
+    /// [`ShapeSpec::Cylinder`].
+    Cylinder,
+    /// [`ShapeSpec::Cuboid`].
+    Cuboid,
+    /// [`ShapeSpec::Superquadric`].
+    Superquadric,
+    /// [`ShapeSpec::ConePaper`].
+    ConePaper,
+    /// [`ShapeSpec::TruncatedCone`].
+    TruncatedCone,
+}
+
+/// Every field of every [`ShapeSpec`], as read (numbers in `FIELDS` order: radius, half_height,
+/// d, c, r_mid, slope; triples: semi_axes, half_extents, half_exponents).
+#[derive(Debug, Default)]
+pub struct ShapeFields {
+    numbers: [Option<f64>; 6],
+    triples: [Option<[f64; 3]>; 3],
+}
+
+impl strict::Tagged for ShapeSpec {
+    type Kind = ShapeKind;
+    type Fields = ShapeFields;
+    const FIELDS: &'static [&'static str] = &[
+        "radius",
+        "half_height",
+        "d",
+        "c",
+        "r_mid",
+        "slope",
+        "semi_axes",
+        "half_extents",
+        "half_exponents",
+    ];
+    const EXPECTING: &'static str = "a shape";
+
+    fn kind_name(kind: ShapeKind) -> &'static str {
+        match kind {
+            ShapeKind::Sphere => "sphere",
+            ShapeKind::Ellipsoid => "ellipsoid",
+            ShapeKind::Cylinder => "cylinder",
+            ShapeKind::Cuboid => "cuboid",
+            ShapeKind::Superquadric => "superquadric",
+            ShapeKind::ConePaper => "cone_paper",
+            ShapeKind::TruncatedCone => "truncated_cone",
+        }
+    }
+
+    fn takes(kind: ShapeKind) -> &'static [&'static str] {
+        match kind {
+            ShapeKind::Sphere => &["radius"],
+            ShapeKind::Ellipsoid => &["semi_axes"],
+            ShapeKind::Cylinder => &["radius", "half_height"],
+            ShapeKind::Cuboid => &["half_extents"],
+            ShapeKind::Superquadric => &["semi_axes", "half_exponents"],
+            ShapeKind::ConePaper => &["d", "c"],
+            ShapeKind::TruncatedCone => &["r_mid", "slope", "half_height"],
+        }
+    }
+
+    fn read<'de, A: serde::de::MapAccess<'de>>(
+        f: &mut ShapeFields,
+        i: usize,
+        map: &mut A,
+    ) -> Result<(), A::Error> {
+        if i < 6 {
+            f.numbers[i] = Some(map.next_value()?);
+        } else {
+            f.triples[i - 6] = Some(map.next_value()?);
+        }
+        Ok(())
+    }
+
+    fn build<E: serde::de::Error>(kind: ShapeKind, f: ShapeFields) -> Result<Self, E> {
+        let [radius, half_height, d, c, r_mid, slope] = f.numbers;
+        let [semi_axes, half_extents, half_exponents] = f.triples;
+        use strict::required as req;
+        Ok(match kind {
+            ShapeKind::Sphere => ShapeSpec::Sphere {
+                radius: req(radius, "radius")?,
+            },
+            ShapeKind::Ellipsoid => ShapeSpec::Ellipsoid {
+                semi_axes: req(semi_axes, "semi_axes")?,
+            },
+            ShapeKind::Cylinder => ShapeSpec::Cylinder {
+                radius: req(radius, "radius")?,
+                half_height: req(half_height, "half_height")?,
+            },
+            ShapeKind::Cuboid => ShapeSpec::Cuboid {
+                half_extents: req(half_extents, "half_extents")?,
+            },
+            ShapeKind::Superquadric => ShapeSpec::Superquadric {
+                semi_axes: req(semi_axes, "semi_axes")?,
+                half_exponents: req(half_exponents, "half_exponents")?,
+            },
+            ShapeKind::ConePaper => ShapeSpec::ConePaper {
+                d: req(d, "d")?,
+                c: req(c, "c")?,
+            },
+            ShapeKind::TruncatedCone => ShapeSpec::TruncatedCone {
+                r_mid: req(r_mid, "r_mid")?,
+                slope: req(slope, "slope")?,
+                half_height: req(half_height, "half_height")?,
+            },
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for ShapeSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        strict::deserialize_tagged(deserializer)
+    }
 }
 
 impl ShapeSpec {
