@@ -278,3 +278,296 @@ async fn a_slow_consumer_gets_the_newest_frame_and_a_missed_count() {
     assert!(missed_total > 0);
     srv.stop().await;
 }
+
+/// Sends raw text and returns the `error` the server answers with.
+async fn error_for(ws: &mut Ws, text: &str) -> Value {
+    ws.send(Message::Text(text.into())).await.expect("send");
+    next_of(ws, "error").await["error"].clone()
+}
+
+#[tokio::test]
+async fn client_messages_are_strict_and_errors_name_the_field() {
+    let srv = TestServer::plain().await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let mut ws = connect(&srv, &id).await;
+    next_of(&mut ws, "hello").await;
+    // (code, field) for each message; raw text so that the order of the keys is the test's.
+    let cases = [
+        // Unknown fields in every type, the unit ones included (accepted before #18).
+        (r#"{"type": "pause", "extra": 1}"#, "extra"),
+        (r#"{"type": "play", "extra": 1}"#, "extra"),
+        (r#"{"type": "reset", "extra": 1}"#, "extra"),
+        (r#"{"type": "subscribe", "every": 1, "extra": 1}"#, "extra"),
+        (r#"{"type": "step", "steps": 1, "extra": 1}"#, "extra"),
+        (
+            r#"{"type": "obstacle_delete", "id": "ball", "extra": 1}"#,
+            "extra",
+        ),
+        // A field of another type is refused, not dropped: at the field, or at `type` after it.
+        (r#"{"type": "pause", "speed": 2}"#, "speed"),
+        (r#"{"speed": 2, "type": "pause"}"#, "type"),
+        // Shape errors name the field (they all had field "" before #18).
+        (r#"{"type": "step", "steps": "one"}"#, "steps"),
+        (r#"{"type": "speed", "speed": [1]}"#, "speed"),
+        (r#"{"type": "joints", "q": [0, 0, 0]}"#, "q"),
+        (
+            r#"{"type": "obstacle_patch", "id": "ball", "pose": {"position": [0, "x", 0]}}"#,
+            "pose.position[1]",
+        ),
+        (
+            r#"{"type": "target", "target": {"pose": {}, "motion": {"type": "static", "linear": [1, 0, 0]}}}"#,
+            "target.motion.linear",
+        ),
+        (
+            r#"{"type": "obstacle_put", "id": "b", "obstacle": {"primitives": [{"shape": {"type": "sphere", "radius": 1, "semi_axes": [1, 1, 1]}}], "pose": {}}}"#,
+            "obstacle.primitives[0].shape.type",
+        ),
+        (
+            r#"{"type": "obstacle_put", "id": "b", "obstacle": {"primitives": [], "pose": {}, "motion": {"type": "static", "linear": [1, 0, 0]}}}"#,
+            "obstacle.motion.type",
+        ),
+        // (`obstacle` is a JSON value until the id is checked, and re-serialised with sorted
+        // keys: there, `type` always comes last.)
+        // No array for an object, at any depth.
+        (r#"["pause"]"#, ""),
+        (r#"["speed", 2]"#, ""),
+        (r#"{"type": "planner", "planner": [0.3]}"#, "planner"),
+        (r#"{"type": "planner", "planner": [null, null]}"#, "planner"),
+        (
+            r#"{"type": "target", "target": [null, {"type": "static"}]}"#,
+            "target",
+        ),
+        (
+            r#"{"type": "obstacle_patch", "id": "ball", "pose": [[1, 2, 3]]}"#,
+            "pose",
+        ),
+        (r#"{"type": "subscribe", "every": 0}"#, "every"),
+        (r#"{"type": "dance"}"#, "type"),
+        (r#"{"steps": 1}"#, ""),
+    ];
+    for (text, field) in cases {
+        let e = error_for(&mut ws, text).await;
+        assert_eq!(e["code"], "invalid", "{text}: {e}");
+        assert_eq!(e["field"], field, "{text}: {e}");
+    }
+    // The socket is still open and the session untouched.
+    let (_, s) = srv.get(&format!("/api/v1/sessions/{id}")).await;
+    assert_eq!(
+        s["scenario"]["planner"]["k_max"],
+        scenario_k_max(&srv).await
+    );
+    assert_eq!(s["steps"], 0);
+    srv.stop().await;
+}
+
+/// The k_max of a fresh session of the test scenario.
+async fn scenario_k_max(srv: &TestServer) -> Value {
+    let id = srv.create(scenario(), "lockstep").await;
+    srv.get(&format!("/api/v1/sessions/{id}")).await.1["scenario"]["planner"]["k_max"].clone()
+}
+
+#[tokio::test]
+async fn subscribe_without_every_means_every_frame() {
+    // docs/api.md: "every k-th frame (default 1)"; before #18 a missing `every` was an error.
+    let srv = TestServer::plain().await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let mut ws = connect(&srv, &id).await;
+    next_of(&mut ws, "hello").await;
+    send(&mut ws, json!({"type": "subscribe", "every": 3})).await;
+    send(&mut ws, json!({"type": "subscribe"})).await;
+    for step in 0..3 {
+        send(&mut ws, json!({"type": "step", "steps": 1})).await;
+        let m = next(&mut ws).await.expect("a frame");
+        assert_eq!(m["type"], "frame", "{m}");
+        assert_eq!(m["frame"]["step"], step);
+    }
+    srv.stop().await;
+}
+
+/// The close frame the server ends with (`None` if the stream ended without one).
+async fn close_frame(ws: &mut Ws) -> Option<(u16, String)> {
+    loop {
+        let msg = tokio::time::timeout(Duration::from_secs(20), ws.next())
+            .await
+            .expect("the server closes within 20 s")?;
+        match msg {
+            Ok(Message::Close(Some(f))) => return Some((f.code.into(), f.reason.to_string())),
+            Ok(Message::Close(None)) => return Some((1005, String::new())),
+            Ok(_) => continue,
+            Err(_) => return None,
+        }
+    }
+}
+
+#[tokio::test]
+async fn an_oversize_message_is_closed_with_1009_and_a_reason() {
+    let srv = TestServer::plain().await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let mut ws = connect(&srv, &id).await;
+    next_of(&mut ws, "hello").await;
+    let big = format!(
+        "{{\"type\": \"obstacle_delete\", \"id\": \"{}\"}}",
+        "x".repeat(nullspace::server::ws::MAX_MESSAGE_BYTES)
+    );
+    ws.send(Message::Text(big.into())).await.expect("send");
+    let (code, reason) = close_frame(&mut ws)
+        .await
+        .expect("a close frame, not a bare 1006");
+    assert_eq!(code, 1009);
+    assert!(reason.contains("1048576"), "{reason}");
+    srv.stop().await;
+}
+
+#[tokio::test]
+async fn a_client_close_is_answered_with_a_close_frame() {
+    let srv = TestServer::plain().await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let mut ws = connect(&srv, &id).await;
+    next_of(&mut ws, "hello").await;
+    ws.close(Some(tokio_tungstenite::tungstenite::protocol::CloseFrame {
+        code: tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode::Normal,
+        reason: "bye".into(),
+    }))
+    .await
+    .expect("close");
+    let (code, _) = close_frame(&mut ws)
+        .await
+        .expect("the server's close frame");
+    assert_eq!(code, 1000);
+    // The subscriber is counted out.
+    let path = format!("/api/v1/sessions/{id}");
+    for _ in 0..500 {
+        if srv.get(&path).await.1["subscribers"] == 0 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    assert_eq!(srv.get(&path).await.1["subscribers"], 0);
+    srv.stop().await;
+}
+
+#[tokio::test]
+async fn a_deleted_session_closes_with_1000() {
+    let srv = TestServer::plain().await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let mut ws = connect(&srv, &id).await;
+    next_of(&mut ws, "hello").await;
+    srv.delete(&format!("/api/v1/sessions/{id}")).await;
+    assert_eq!(next_of(&mut ws, "event").await["event"], "session_deleted");
+    let (code, reason) = close_frame(&mut ws).await.expect("a close frame");
+    assert_eq!((code, reason.as_str()), (1000, "session deleted"));
+    srv.stop().await;
+}
+
+#[tokio::test]
+async fn events_a_slow_subscriber_missed_are_counted() {
+    // Before #18, events more than 64 behind were dropped without notice.
+    let srv = TestServer::plain().await;
+    let mut sc = scenario();
+    sc["duration"] = json!(1000.0);
+    let (_, s) = srv
+        .post("/api/v1/sessions", &json!({"scenario": sc, "speed": 100}))
+        .await;
+    let id = s["id"].as_str().unwrap().to_string();
+    let mut slow = connect(&srv, &id).await;
+    next_of(&mut slow, "hello").await;
+    // Do not read: frames fill the socket's buffers and the server's send side waits on them.
+    let path = format!("/api/v1/sessions/{id}");
+    let start = srv.get(&path).await.1["steps"].as_u64().unwrap();
+    for _ in 0..3000 {
+        let now = srv.get(&path).await.1["steps"].as_u64().unwrap();
+        if now > start + 30000 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // Meanwhile 200 events (each patch is one obstacles_changed), more than the queue of 64.
+    for i in 0..200 {
+        let (st, _) = srv
+            .patch(
+                &format!("{path}/obstacles/ball"),
+                &json!({"pose": {"position": [0.0, 4.1, 2.6 + f64::from(i) * 1e-3]}}),
+            )
+            .await;
+        assert_eq!(st, 200);
+    }
+    srv.post(&format!("{path}/control"), &json!({"action": "pause"}))
+        .await;
+    // Read: every event is either received or counted in a `lagged` message.
+    let (mut received, mut missed) = (0u64, 0u64);
+    while received + missed < 200 {
+        let m = next(&mut slow).await.expect("messages");
+        match m["type"].as_str() {
+            Some("event") if m["event"] == "obstacles_changed" => received += 1,
+            Some("lagged") => missed += m["missed_events"].as_u64().unwrap(),
+            _ => {}
+        }
+    }
+    assert!(missed > 0, "the test did not make the subscriber lag");
+    srv.stop().await;
+}
+
+/// Every object schema under `value` (not through `$ref`), with its path.
+fn object_schemas<'a>(
+    value: &'a serde_yaml::Value,
+    path: String,
+    out: &mut Vec<(String, &'a serde_yaml::Value)>,
+) {
+    if let Some(map) = value.as_mapping() {
+        if map.get("type").and_then(|t| t.as_str()) == Some("object") {
+            out.push((path.clone(), value));
+        }
+        for (k, v) in map {
+            let k = k.as_str().unwrap_or_default();
+            if !matches!(k, "const" | "default" | "examples" | "description") {
+                object_schemas(v, format!("{path}/{k}"), out);
+            }
+        }
+    }
+}
+
+#[test]
+fn asyncapi_messages_and_payloads_are_named() {
+    // Model generators name an untitled inline schema `AnonymousSchema_<n>` (#18).
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/api/asyncapi.yaml")).unwrap();
+    let doc: serde_yaml::Value = serde_yaml::from_str(&text).expect("valid YAML");
+    let messages = doc["components"]["messages"].as_mapping().unwrap();
+    for (key, m) in messages {
+        let key = key.as_str().unwrap();
+        assert_eq!(
+            m["name"].as_str(),
+            Some(key),
+            "message {key} lacks its name"
+        );
+        assert!(m["title"].as_str().is_some(), "message {key} lacks a title");
+        let payload = m["payload"]["$ref"].as_str().unwrap_or_default();
+        let schema = payload
+            .strip_prefix("#/components/schemas/")
+            .unwrap_or_else(|| {
+                panic!("message {key}: the payload is not a named schema of components/schemas")
+            });
+        assert!(
+            doc["components"]["schemas"].get(schema).is_some(),
+            "{key}: no schema {schema}"
+        );
+    }
+    let mut objects = Vec::new();
+    object_schemas(&doc["components"]["schemas"], String::new(), &mut objects);
+    assert!(objects.len() > messages.len());
+    for (path, o) in objects {
+        assert!(
+            o["title"].as_str().is_some(),
+            "components/schemas{path}: untitled object"
+        );
+    }
+    // The client messages are as strict as the server: no field besides those listed.
+    for t in nullspace::server::types::CLIENT_MESSAGE_TYPES {
+        let name = messages.get(t).unwrap()["payload"]["$ref"]
+            .as_str()
+            .unwrap();
+        let schema =
+            &doc["components"]["schemas"][name.trim_start_matches("#/components/schemas/")];
+        assert_eq!(schema["additionalProperties"].as_bool(), Some(false), "{t}");
+    }
+}

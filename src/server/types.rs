@@ -8,6 +8,7 @@ use uuid::Uuid;
 
 use super::error::{ApiError, ErrorDetail};
 use crate::sim::scenario::{ObstacleSpec, PoseSpec, TargetSpec, TwistSpec};
+use crate::sim::strict;
 use crate::sim::trace::Summary;
 use crate::sim::{Frame, PlannerPatch, Scenario};
 
@@ -266,12 +267,14 @@ pub struct Health {
 }
 
 /// Client → server WebSocket messages (the same updates as REST).
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+// Deserialize: see `impl Tagged` below, so that every field keeps its JSON path in errors, and a
+// field of another type (`{"type": "pause", "speed": 2}`) is refused rather than dropped.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
 pub enum ClientMessage {
-    /// Every k-th frame (default 1).
+    /// Every k-th frame.
     Subscribe {
-        /// k ≥ 1.
+        /// k in 1..=1000000; default 1.
         every: u32,
     },
     /// Start ticking.
@@ -302,13 +305,10 @@ pub enum ClientMessage {
         /// The obstacle's id.
         id: String,
         /// New pose.
-        #[serde(default)]
         pose: Option<PoseSpec>,
         /// New twist.
-        #[serde(default)]
         twist: Option<TwistSpec>,
         /// Session time of the pose.
-        #[serde(default)]
         t: Option<f64>,
     },
     /// Remove an obstacle.
@@ -333,6 +333,151 @@ pub enum ClientMessage {
     },
 }
 
+/// The `type` of a [`ClientMessage`] (names in [`CLIENT_MESSAGE_TYPES`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClientMessageKind {
+    /// [`ClientMessage::Subscribe`].
+    Subscribe,
+    /// [`ClientMessage::Play`].
+    Play,
+    /// [`ClientMessage::Pause`].
+    Pause,
+    /// [`ClientMessage::Reset`].
+    Reset,
+    /// [`ClientMessage::Speed`].
+    Speed,
+    /// [`ClientMessage::Step`].
+    Step,
+    /// [`ClientMessage::ObstaclePut`].
+    ObstaclePut,
+    /// [`ClientMessage::ObstaclePatch`].
+    ObstaclePatch,
+    /// [`ClientMessage::ObstacleDelete`].
+    ObstacleDelete,
+    /// [`ClientMessage::Target`].
+    Target,
+    /// [`ClientMessage::Planner`].
+    Planner,
+    /// [`ClientMessage::Joints`].
+    Joints,
+}
+
+/// Every field of every [`ClientMessage`], as read.
+#[derive(Debug, Default)]
+pub struct ClientMessageFields {
+    every: Option<u32>,
+    speed: Option<f64>,
+    steps: Option<u32>,
+    id: Option<String>,
+    obstacle: Option<serde_json::Value>,
+    pose: Option<PoseSpec>,
+    twist: Option<TwistSpec>,
+    t: Option<f64>,
+    target: Option<TargetSpec>,
+    planner: Option<PlannerPatch>,
+    q: Option<[f64; 7]>,
+}
+
+impl strict::Tagged for ClientMessage {
+    type Kind = ClientMessageKind;
+    type Fields = ClientMessageFields;
+    const FIELDS: &'static [&'static str] = &[
+        "every", "speed", "steps", "id", "obstacle", "pose", "twist", "t", "target", "planner", "q",
+    ];
+    const EXPECTING: &'static str = "a client message";
+
+    fn kind_name(kind: ClientMessageKind) -> &'static str {
+        CLIENT_MESSAGE_TYPES[kind as usize]
+    }
+
+    fn takes(kind: ClientMessageKind) -> &'static [&'static str] {
+        use ClientMessageKind as K;
+        match kind {
+            K::Subscribe => &["every"],
+            K::Play | K::Pause | K::Reset => &[],
+            K::Speed => &["speed"],
+            K::Step => &["steps"],
+            K::ObstaclePut => &["id", "obstacle"],
+            K::ObstaclePatch => &["id", "pose", "twist", "t"],
+            K::ObstacleDelete => &["id"],
+            K::Target => &["target"],
+            K::Planner => &["planner"],
+            K::Joints => &["q"],
+        }
+    }
+
+    fn read<'de, A: serde::de::MapAccess<'de>>(
+        f: &mut ClientMessageFields,
+        i: usize,
+        map: &mut A,
+    ) -> Result<(), A::Error> {
+        // The optional fields of obstacle_patch take null for "not given", as REST's PATCH does.
+        match i {
+            0 => f.every = Some(map.next_value()?),
+            1 => f.speed = Some(map.next_value()?),
+            2 => f.steps = Some(map.next_value()?),
+            3 => f.id = Some(map.next_value()?),
+            4 => f.obstacle = Some(map.next_value()?),
+            5 => f.pose = map.next_value()?,
+            6 => f.twist = map.next_value()?,
+            7 => f.t = map.next_value()?,
+            8 => f.target = Some(map.next_value()?),
+            9 => f.planner = Some(map.next_value()?),
+            _ => f.q = Some(map.next_value()?),
+        }
+        Ok(())
+    }
+
+    fn build<E: serde::de::Error>(
+        kind: ClientMessageKind,
+        f: ClientMessageFields,
+    ) -> Result<Self, E> {
+        use ClientMessageKind as K;
+        use strict::required as req;
+        Ok(match kind {
+            K::Subscribe => ClientMessage::Subscribe {
+                every: f.every.unwrap_or(1),
+            },
+            K::Play => ClientMessage::Play,
+            K::Pause => ClientMessage::Pause,
+            K::Reset => ClientMessage::Reset,
+            K::Speed => ClientMessage::Speed {
+                speed: req(f.speed, "speed")?,
+            },
+            K::Step => ClientMessage::Step {
+                steps: req(f.steps, "steps")?,
+            },
+            K::ObstaclePut => ClientMessage::ObstaclePut {
+                id: req(f.id, "id")?,
+                obstacle: req(f.obstacle, "obstacle")?,
+            },
+            K::ObstaclePatch => ClientMessage::ObstaclePatch {
+                id: req(f.id, "id")?,
+                pose: f.pose,
+                twist: f.twist,
+                t: f.t,
+            },
+            K::ObstacleDelete => ClientMessage::ObstacleDelete {
+                id: req(f.id, "id")?,
+            },
+            K::Target => ClientMessage::Target {
+                target: req(f.target, "target")?,
+            },
+            K::Planner => ClientMessage::Planner {
+                planner: req(f.planner, "planner")?,
+            },
+            K::Joints => ClientMessage::Joints { q: req(f.q, "q")? },
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for ClientMessage {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        strict::deserialize_tagged(deserializer)
+    }
+}
+
 /// The `type` tags of [`ClientMessage`] (checked against `api/asyncapi.yaml` by a test).
 pub const CLIENT_MESSAGE_TYPES: [&str; 12] = [
     "subscribe",
@@ -349,8 +494,8 @@ pub const CLIENT_MESSAGE_TYPES: [&str; 12] = [
     "joints",
 ];
 
-/// Server → client message types (`hello`, `frame`, `event`, `error`).
-pub const SERVER_MESSAGE_TYPES: [&str; 4] = ["hello", "frame", "event", "error"];
+/// Server → client message types (`hello`, `frame`, `event`, `lagged`, `error`).
+pub const SERVER_MESSAGE_TYPES: [&str; 5] = ["hello", "frame", "event", "lagged", "error"];
 
 /// Events a subscriber may receive.
 pub const EVENT_KINDS: [&str; 7] = [

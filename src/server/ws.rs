@@ -1,13 +1,23 @@
 //! The WebSocket protocol of `GET /api/v1/sessions/{id}/stream` (api/asyncapi.yaml).
 //!
-//! One connection = a send task and a receive task joined with `select!`: when either ends, the
-//! other is aborted. The send task waits on the session's frame `watch` (newest frame only), its
-//! event `broadcast` (bounded; a lagging subscriber skips old events), the replies of the
-//! receive task (bounded mpsc) and the server's shutdown signal. `missed` counts the frames of
-//! this subscriber's rate (every k-th) that a newer frame replaced before it could be sent.
+//! One connection = a send task and a receive task joined with `select!`. The send task waits on
+//! the session's frame `watch` (newest frame only), its event `broadcast` (bounded; a lagging
+//! subscriber skips old events and gets `lagged` with their count), the replies of the receive
+//! task (bounded mpsc) and the server's shutdown signal. `missed` counts the frames of this
+//! subscriber's rate (every k-th) that a newer frame replaced before it could be sent.
+//!
+//! Every close carries a code: 1000 session deleted or ended, 1001 shutdown, 1009 a message over
+//! [`MAX_MESSAGE_BYTES`], 1007 / 1002 unreadable frames; when the client closes, tungstenite
+//! answers its close frame as the receive task reads on, and the send task stops when the
+//! receive task does (the reply channel closes). When the send task ends first, the receive task
+//! is aborted; when the receive task ends first, the send task gets [`CLOSE_GRACE`] to finish.
+//!
+//! Client messages go through [`parse_client_message`]: `parse_json` (strict, field paths) as
+//! REST bodies do, then the same checks.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::Duration;
 
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, State};
@@ -76,6 +86,41 @@ fn error_text(e: &ApiError) -> String {
     .unwrap_or_default()
 }
 
+/// What the receive task asks the send task to send.
+enum Outgoing {
+    /// A reply (an `error` message).
+    Text(String),
+    /// A close frame: code and reason; the send task stops after it.
+    Close(u16, &'static str),
+}
+
+/// How long the send task keeps the socket after a close frame it sent for a message it could
+/// not read: unread bytes left in the socket would make the kernel answer the close with a
+/// reset, and the client could lose the close frame with its code.
+const CLOSE_LINGER: Duration = Duration::from_millis(500);
+/// How long a connection whose receive side ended waits for its send side to finish.
+const CLOSE_GRACE: Duration = Duration::from_secs(2);
+
+/// The close frame for a message that could not be read (RFC 6455 §7.4.1). The error is
+/// tungstenite's behind `axum::Error`, known here by its text: axum does not export the type.
+fn close_for_read_error(e: &axum::Error) -> (u16, &'static str) {
+    let text = e.to_string();
+    if text.contains("Message too long") || text.contains("Space limit exceeded") {
+        (1009, "message too big: at most 1048576 bytes")
+    } else if text.contains("UTF-8") || text.contains("utf-8") {
+        (1007, "text message is not UTF-8")
+    } else {
+        (1002, "WebSocket protocol error")
+    }
+}
+
+fn close_message(code: u16, reason: &'static str) -> Message {
+    Message::Close(Some(CloseFrame {
+        code,
+        reason: Utf8Bytes::from_static(reason),
+    }))
+}
+
 async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandle>) {
     let (mut sink, mut stream) = socket.split();
     // Subscribe before the hello, so nothing after it is lost.
@@ -95,7 +140,7 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
         return;
     }
     let every = Arc::new(AtomicU32::new(1));
-    let (reply_tx, mut reply_rx) = mpsc::channel::<String>(REPLY_QUEUE);
+    let (reply_tx, mut reply_rx) = mpsc::channel::<Outgoing>(REPLY_QUEUE);
 
     let every_send = every.clone();
     let mut send_task = tokio::spawn(async move {
@@ -104,30 +149,39 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
             tokio::select! {
                 biased;
                 _ = shutdown.changed() => {
-                    let _ = sink.send(Message::Close(Some(CloseFrame {
-                        code: 1001,
-                        reason: Utf8Bytes::from_static("server shutting down"),
-                    }))).await;
+                    let _ = sink.send(close_message(1001, "server shutting down")).await;
                     break;
                 }
-                reply = reply_rx.recv() => {
-                    let Some(text) = reply else { break };
-                    if sink.send(Message::Text(text.into())).await.is_err() { break; }
-                }
+                reply = reply_rx.recv() => match reply {
+                    // The receive side ended (the client closed; tungstenite answered it).
+                    None => break,
+                    Some(Outgoing::Text(text)) => {
+                        if sink.send(Message::Text(text.into())).await.is_err() { break; }
+                    }
+                    Some(Outgoing::Close(code, reason)) => {
+                        let _ = sink.send(close_message(code, reason)).await;
+                        tokio::time::sleep(CLOSE_LINGER).await;
+                        break;
+                    }
+                },
                 event = events.recv() => match event {
                     Ok(text) => {
                         let deleted = text.contains("\"event\":\"session_deleted\"");
                         if sink.send(Message::Text(text.as_ref().into())).await.is_err() { break; }
                         if deleted {
-                            let _ = sink.send(Message::Close(Some(CloseFrame {
-                                code: 1000,
-                                reason: Utf8Bytes::from_static("session deleted"),
-                            }))).await;
+                            let _ = sink.send(close_message(1000, "session deleted")).await;
                             break;
                         }
                     }
-                    Err(broadcast::error::RecvError::Lagged(_)) => continue,
-                    Err(broadcast::error::RecvError::Closed) => break,
+                    // The broadcast overwrote events this subscriber had not taken: say how many.
+                    Err(broadcast::error::RecvError::Lagged(n)) => {
+                        let text = format!("{{\"type\":\"lagged\",\"missed_events\":{n}}}");
+                        if sink.send(Message::Text(text.into())).await.is_err() { break; }
+                    }
+                    Err(broadcast::error::RecvError::Closed) => {
+                        let _ = sink.send(close_message(1000, "session ended")).await;
+                        break;
+                    }
                 },
                 changed = frames.changed() => {
                     if changed.is_err() {
@@ -135,7 +189,7 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                         while let Ok(text) = events.try_recv() {
                             let _ = sink.send(Message::Text(text.as_ref().into())).await;
                         }
-                        let _ = sink.send(Message::Close(None)).await;
+                        let _ = sink.send(close_message(1000, "session ended")).await;
                         break;
                     }
                     let Some(p) = frames.borrow_and_update().clone() else { continue };
@@ -162,24 +216,36 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
     });
 
     let mut recv_task = tokio::spawn(async move {
-        while let Some(Ok(msg)) = stream.next().await {
+        while let Some(msg) = stream.next().await {
             let text = match msg {
-                Message::Text(t) => t,
-                Message::Binary(_) => {
+                Ok(Message::Text(t)) => t,
+                Ok(Message::Binary(_)) => {
                     let e = ApiError::Malformed {
                         message: "messages are JSON text".into(),
                         field: None,
                     };
-                    if reply_tx.send(error_text(&e)).await.is_err() {
+                    if reply_tx.send(Outgoing::Text(error_text(&e))).await.is_err() {
                         break;
                     }
                     continue;
                 }
-                Message::Close(_) => break,
-                _ => continue,
+                // tungstenite queues the answering close frame; reading on sends it, and then
+                // the stream ends.
+                Ok(Message::Close(_)) => continue,
+                Ok(_) => continue,
+                Err(e) => {
+                    let (code, reason) = close_for_read_error(&e);
+                    tracing::debug!(error = %e, code, "closing a WebSocket after a read error");
+                    let _ = reply_tx.send(Outgoing::Close(code, reason)).await;
+                    break;
+                }
             };
-            if let Err(e) = client_message(&handle, &every, text.as_bytes()).await
-                && reply_tx.send(error_text(&e)).await.is_err()
+            let reply = match parse_client_message(text.as_bytes()) {
+                Ok(request) => client_request(&handle, &every, request).await,
+                Err(e) => Err(e),
+            };
+            if let Err(e) = reply
+                && reply_tx.send(Outgoing::Text(error_text(&e))).await.is_err()
             {
                 break;
             }
@@ -188,24 +254,37 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
 
     tokio::select! {
         _ = &mut send_task => recv_task.abort(),
-        _ = &mut recv_task => send_task.abort(),
+        _ = &mut recv_task => {
+            // Let the send side deliver its close frame (it stops when the replies end).
+            if tokio::time::timeout(CLOSE_GRACE, &mut send_task).await.is_err() {
+                send_task.abort();
+            }
+        }
     }
 }
 
-/// Handles one client message: the same operations as REST.
-async fn client_message(
-    handle: &SessionHandle,
-    every: &AtomicU32,
-    text: &[u8],
-) -> Result<(), ApiError> {
+/// A client message, parsed and checked as far as it can be without the session.
+#[derive(Debug)]
+pub enum ClientRequest {
+    /// `subscribe`: every k-th frame.
+    Subscribe(u32),
+    /// An operation on the session (the same as REST's).
+    Op(Op),
+}
+
+/// Parses one client message: the entry point of the server (and of the fuzz target). Errors
+/// name the field by its JSON path, as REST's do (`planner.k_max`, `obstacle.primitives[0]`).
+pub fn parse_client_message(text: &[u8]) -> Result<ClientRequest, ApiError> {
     let msg: ClientMessage = parse_json(text)?;
     let op = match msg {
         ClientMessage::Subscribe { every: k } => {
             if k == 0 || k > 1_000_000 {
-                return Err(ApiError::invalid("every", "must be in 1..=1000000"));
+                return Err(ApiError::invalid(
+                    "every",
+                    format!("must be in 1..=1000000, got {k}"),
+                ));
             }
-            every.store(k, Ordering::Relaxed);
-            return Ok(());
+            return Ok(ClientRequest::Subscribe(k));
         }
         ClientMessage::Play => Op::Control {
             action: super::types::Action::Play,
@@ -234,6 +313,22 @@ async fn client_message(
         ClientMessage::Target { target } => Op::Target(target),
         ClientMessage::Planner { planner } => Op::Planner(planner),
         ClientMessage::Joints { q } => Op::Joints(q),
+    };
+    Ok(ClientRequest::Op(op))
+}
+
+/// Carries out one parsed client message.
+async fn client_request(
+    handle: &SessionHandle,
+    every: &AtomicU32,
+    request: ClientRequest,
+) -> Result<(), ApiError> {
+    let op = match request {
+        ClientRequest::Subscribe(k) => {
+            every.store(k, Ordering::Relaxed);
+            return Ok(());
+        }
+        ClientRequest::Op(op) => op,
     };
     let field = match &op {
         Op::PutObstacle(_) => "obstacle",

@@ -449,7 +449,7 @@ mod tests {
     fn strict<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T, String> {
         let mut de = serde_json::Deserializer::from_str(text);
         serde_path_to_error::deserialize(Strict(&mut de))
-            .map_err(|e| format!("{}: {}", e.path(), e.into_inner()))
+            .map_err(|e| format!("{}: {}", e.path().clone(), e.into_inner()))
     }
 
     #[test]
