@@ -7,7 +7,12 @@ info:
     The server sends `hello` first, then frames and events; a bad client message gets an
     `error` and the socket stays open. Frames go out with newest-frame semantics: a slow
     consumer gets the newest frame and `missed`, the number of frames (at its rate) that were
-    replaced before it could take them — never a growing queue. Schemas of Session, Frame,
+    replaced before it could take them — never a growing queue. Events are never dropped
+    without a count: a subscriber more than 64 events behind gets `lagged` with the number it
+    missed. Client messages are strict: unknown fields, fields of another `type` and arrays in
+    place of objects are refused with an `error` naming the field. Every close carries a code:
+    1000 (session deleted or ended), 1001 (server shutting down), 1009 (a message over 1 MiB),
+    1002/1007 (unreadable frames); a client's close is answered with a close frame. Schemas of Session, Frame,
     ObstacleSpec, TargetSpec, PlannerPatch, PoseSpec and TwistSpec are those of api/openapi.json.
 servers:
   local:
@@ -24,6 +29,7 @@ channels:
       hello: {$ref: '#/components/messages/hello'}
       frame: {$ref: '#/components/messages/frame'}
       event: {$ref: '#/components/messages/event'}
+      lagged: {$ref: '#/components/messages/lagged'}
       error: {$ref: '#/components/messages/error'}
       subscribe: {$ref: '#/components/messages/subscribe'}
       play: {$ref: '#/components/messages/play'}
@@ -46,6 +52,7 @@ operations:
       - $ref: '#/channels/stream/messages/hello'
       - $ref: '#/channels/stream/messages/frame'
       - $ref: '#/channels/stream/messages/event'
+      - $ref: '#/channels/stream/messages/lagged'
       - $ref: '#/channels/stream/messages/error'
   sendToServer:
     action: send
@@ -67,117 +74,232 @@ operations:
 components:
   messages:
     hello:
-      summary: First message; the session as GET /sessions/{id} answers it.
-      payload:
-        type: object
-        required: [type, session]
-        properties:
-          type: {const: hello}
-          session: {$ref: 'openapi.json#/components/schemas/Session'}
+      name: hello
+      title: Hello
+      summary: "First message; the session as GET /sessions/{id} answers it."
+      payload: {$ref: '#/components/schemas/HelloMessage'}
     frame:
-      summary: One control period (every k-th with subscribe).
-      payload:
-        type: object
-        required: [type, frame, missed]
-        properties:
-          type: {const: frame}
-          frame: {$ref: 'openapi.json#/components/schemas/Frame'}
-          missed: {type: integer, minimum: 0, description: Frames dropped for this subscriber since its last frame.}
+      name: frame
+      title: Frame
+      summary: "One control period (every k-th with subscribe)."
+      payload: {$ref: '#/components/schemas/FrameMessage'}
     event:
-      summary: Something changed.
-      payload:
-        type: object
-        required: [type, event, t, detail]
-        properties:
-          type: {const: event}
-          event:
-            type: string
-            enum: [alarm_raised, alarm_cleared, state_changed, session_deleted, settings_changed, obstacles_changed, target_changed]
-          t: {type: number, description: Session time, s.}
-          detail:
-            type: object
-            description: |
-              alarm_*: {step, d_min, active}; state_changed: {state, speed, reset?};
-              obstacles_changed: {id, change: added|replaced|patched|removed};
-              settings_changed: the PlannerPatch; session_deleted: {id}; target_changed: {}.
+      name: event
+      title: Event
+      summary: "Something changed."
+      payload: {$ref: '#/components/schemas/EventMessage'}
+    lagged:
+      name: lagged
+      title: Lagged
+      summary: "Events this subscriber was too slow to take (more than 64 behind): it will not get them; sent in their place, before the next event."
+      payload: {$ref: '#/components/schemas/LaggedMessage'}
     error:
-      summary: A client message was rejected (the socket stays open).
-      payload:
-        type: object
-        required: [type, error]
-        properties:
-          type: {const: error}
-          error: {$ref: 'openapi.json#/components/schemas/ErrorDetail'}
+      name: error
+      title: Error
+      summary: "A client message was rejected (the socket stays open); `field` is the JSON path of the offending value in the message, empty for the message itself."
+      payload: {$ref: '#/components/schemas/ErrorMessage'}
     subscribe:
-      payload:
-        type: object
-        required: [type, every]
-        properties:
-          type: {const: subscribe}
-          every: {type: integer, minimum: 1, maximum: 1000000, description: Every k-th frame (default 1).}
+      name: subscribe
+      title: Subscribe
+      summary: "Every k-th frame."
+      payload: {$ref: '#/components/schemas/SubscribeMessage'}
     play:
-      payload: {type: object, required: [type], properties: {type: {const: play}}}
+      name: play
+      title: Play
+      summary: "Start ticking (realtime)."
+      payload: {$ref: '#/components/schemas/PlayMessage'}
     pause:
-      payload: {type: object, required: [type], properties: {type: {const: pause}}}
+      name: pause
+      title: Pause
+      summary: "Stop ticking."
+      payload: {$ref: '#/components/schemas/PauseMessage'}
     reset:
-      payload: {type: object, required: [type], properties: {type: {const: reset}}}
+      name: reset
+      title: Reset
+      summary: "Back to t = 0, paused."
+      payload: {$ref: '#/components/schemas/ResetMessage'}
     speed:
-      payload:
-        type: object
-        required: [type, speed]
-        properties:
-          type: {const: speed}
-          speed: {type: number, exclusiveMinimum: 0, maximum: 100}
+      name: speed
+      title: Speed
+      summary: "A new speed factor."
+      payload: {$ref: '#/components/schemas/SpeedMessage'}
     step:
-      payload:
-        type: object
-        required: [type, steps]
-        properties:
-          type: {const: step}
-          steps: {type: integer, minimum: 1, maximum: 100000}
+      name: step
+      title: Step
+      summary: "Take ticks (lockstep or paused)."
+      payload: {$ref: '#/components/schemas/StepMessage'}
     obstacle_put:
-      payload:
-        type: object
-        required: [type, id, obstacle]
-        properties:
-          type: {const: obstacle_put}
-          id: {type: string}
-          obstacle: {$ref: 'openapi.json#/components/schemas/ObstacleSpec'}
+      name: obstacle_put
+      title: ObstaclePut
+      summary: "Add or replace an obstacle."
+      payload: {$ref: '#/components/schemas/ObstaclePutMessage'}
     obstacle_patch:
-      payload:
-        type: object
-        required: [type, id]
-        properties:
-          type: {const: obstacle_patch}
-          id: {type: string}
-          pose: {$ref: 'openapi.json#/components/schemas/PoseSpec'}
-          twist: {$ref: 'openapi.json#/components/schemas/TwistSpec'}
-          t: {type: number, description: Session time of the pose, s.}
+      name: obstacle_patch
+      title: ObstaclePatch
+      summary: "Change an obstacle's pose and/or twist."
+      payload: {$ref: '#/components/schemas/ObstaclePatchMessage'}
     obstacle_delete:
-      payload:
-        type: object
-        required: [type, id]
-        properties:
-          type: {const: obstacle_delete}
-          id: {type: string}
+      name: obstacle_delete
+      title: ObstacleDelete
+      summary: "Remove an obstacle."
+      payload: {$ref: '#/components/schemas/ObstacleDeleteMessage'}
     target:
-      payload:
-        type: object
-        required: [type, target]
-        properties:
-          type: {const: target}
-          target: {$ref: 'openapi.json#/components/schemas/TargetSpec'}
+      name: target
+      title: Target
+      summary: "Replace the target."
+      payload: {$ref: '#/components/schemas/TargetMessage'}
     planner:
-      payload:
-        type: object
-        required: [type, planner]
-        properties:
-          type: {const: planner}
-          planner: {$ref: 'openapi.json#/components/schemas/PlannerPatch'}
+      name: planner
+      title: Planner
+      summary: "Change planner settings."
+      payload: {$ref: '#/components/schemas/PlannerMessage'}
     joints:
-      payload:
-        type: object
-        required: [type, q]
-        properties:
-          type: {const: joints}
-          q: {type: array, items: {type: number}, minItems: 7, maxItems: 7}
+      name: joints
+      title: Joints
+      summary: "Measured joint angles, rad."
+      payload: {$ref: '#/components/schemas/JointsMessage'}
+  schemas:
+    HelloMessage:
+      title: HelloMessage
+      type: object
+      required: [type, session]
+      properties:
+        type: {const: hello}
+        session: {$ref: 'openapi.json#/components/schemas/Session'}
+    FrameMessage:
+      title: FrameMessage
+      type: object
+      required: [type, frame, missed]
+      properties:
+        type: {const: frame}
+        frame: {$ref: 'openapi.json#/components/schemas/Frame'}
+        missed: {type: integer, minimum: 0, description: Frames dropped for this subscriber since its last frame.}
+    EventMessage:
+      title: EventMessage
+      type: object
+      required: [type, event, t, detail]
+      properties:
+        type: {const: event}
+        event:
+          title: EventKind
+          type: string
+          enum: [alarm_raised, alarm_cleared, state_changed, session_deleted, settings_changed, obstacles_changed, target_changed]
+        t: {type: number, description: Session time, s.}
+        detail:
+          title: EventDetail
+          type: object
+          description: |
+            alarm_*: {step, d_min, active}; state_changed: {state, speed, reset?};
+            obstacles_changed: {id, change: added|replaced|patched|removed};
+            settings_changed: the PlannerPatch; session_deleted: {id}; target_changed: {}.
+    LaggedMessage:
+      title: LaggedMessage
+      type: object
+      required: [type, missed_events]
+      properties:
+        type: {const: lagged}
+        missed_events: {type: integer, minimum: 1, description: Events dropped for this subscriber since the last one it got.}
+    ErrorMessage:
+      title: ErrorMessage
+      type: object
+      required: [type, error]
+      properties:
+        type: {const: error}
+        error: {$ref: 'openapi.json#/components/schemas/ErrorDetail'}
+    SubscribeMessage:
+      title: SubscribeMessage
+      type: object
+      additionalProperties: false
+      required: [type]
+      properties:
+        type: {const: subscribe}
+        every: {type: integer, minimum: 1, maximum: 1000000, default: 1, description: Every k-th frame (default 1).}
+    PlayMessage:
+      title: PlayMessage
+      type: object
+      additionalProperties: false
+      required: [type]
+      properties:
+        type: {const: play}
+    PauseMessage:
+      title: PauseMessage
+      type: object
+      additionalProperties: false
+      required: [type]
+      properties:
+        type: {const: pause}
+    ResetMessage:
+      title: ResetMessage
+      type: object
+      additionalProperties: false
+      required: [type]
+      properties:
+        type: {const: reset}
+    SpeedMessage:
+      title: SpeedMessage
+      type: object
+      additionalProperties: false
+      required: [type, speed]
+      properties:
+        type: {const: speed}
+        speed: {type: number, exclusiveMinimum: 0, maximum: 100}
+    StepMessage:
+      title: StepMessage
+      type: object
+      additionalProperties: false
+      required: [type, steps]
+      properties:
+        type: {const: step}
+        steps: {type: integer, minimum: 1, maximum: 100000}
+    ObstaclePutMessage:
+      title: ObstaclePutMessage
+      type: object
+      additionalProperties: false
+      required: [type, id, obstacle]
+      properties:
+        type: {const: obstacle_put}
+        id: {type: string}
+        obstacle: {$ref: 'openapi.json#/components/schemas/ObstacleSpec'}
+    ObstaclePatchMessage:
+      title: ObstaclePatchMessage
+      type: object
+      additionalProperties: false
+      required: [type, id]
+      properties:
+        type: {const: obstacle_patch}
+        id: {type: string}
+        pose: {$ref: 'openapi.json#/components/schemas/PoseSpec'}
+        twist: {$ref: 'openapi.json#/components/schemas/TwistSpec'}
+        t: {type: number, description: Session time of the pose, s.}
+    ObstacleDeleteMessage:
+      title: ObstacleDeleteMessage
+      type: object
+      additionalProperties: false
+      required: [type, id]
+      properties:
+        type: {const: obstacle_delete}
+        id: {type: string}
+    TargetMessage:
+      title: TargetMessage
+      type: object
+      additionalProperties: false
+      required: [type, target]
+      properties:
+        type: {const: target}
+        target: {$ref: 'openapi.json#/components/schemas/TargetSpec'}
+    PlannerMessage:
+      title: PlannerMessage
+      type: object
+      additionalProperties: false
+      required: [type, planner]
+      properties:
+        type: {const: planner}
+        planner: {$ref: 'openapi.json#/components/schemas/PlannerPatch'}
+    JointsMessage:
+      title: JointsMessage
+      type: object
+      additionalProperties: false
+      required: [type, q]
+      properties:
+        type: {const: joints}
+        q: {type: array, items: {type: number}, minItems: 7, maxItems: 7}

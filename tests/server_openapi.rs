@@ -54,17 +54,19 @@ fn asyncapi_lists_every_message_type() {
         let m = messages
             .get(*t)
             .unwrap_or_else(|| panic!("asyncapi lacks message {t}"));
-        assert_eq!(
-            m["payload"]["properties"]["type"]["const"].as_str(),
-            Some(*t)
-        );
+        // Payloads are named schemas (#18): follow the $ref.
+        let name = m["payload"]["$ref"].as_str().unwrap_or_default();
+        let payload =
+            &doc["components"]["schemas"][name.trim_start_matches("#/components/schemas/")];
+        assert_eq!(payload["properties"]["type"]["const"].as_str(), Some(*t));
     }
-    let events: Vec<_> = messages.get("event").unwrap()["payload"]["properties"]["event"]["enum"]
-        .as_sequence()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap().to_string())
-        .collect();
+    let events: Vec<_> =
+        doc["components"]["schemas"]["EventMessage"]["properties"]["event"]["enum"]
+            .as_sequence()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect();
     for e in EVENT_KINDS {
         assert!(events.iter().any(|x| x == e), "asyncapi lacks event {e}");
     }
