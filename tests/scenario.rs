@@ -305,3 +305,36 @@ fn an_array_is_never_taken_for_an_object() {
     let e = err("[]");
     assert_eq!(e.path, "");
 }
+
+#[test]
+fn every_example_round_trips_through_its_serialisation() {
+    // The server stores scenarios as serialised and reads them back on restart: the strict
+    // tagged kinds must take what they write.
+    let dir = format!("{}/api/examples", env!("CARGO_MANIFEST_DIR"));
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    paths.extend(
+        std::fs::read_dir(format!("{dir}/adversarial"))
+            .unwrap()
+            .map(|e| e.unwrap().path()),
+    );
+    let mut kinds = std::collections::BTreeSet::new();
+    for path in paths
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+    {
+        let s = parse_scenario(&std::fs::read_to_string(path).unwrap())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let text = serde_json::to_string(&s).unwrap();
+        assert_eq!(parse_scenario(&text).unwrap(), s, "{}", path.display());
+        for o in &s.obstacles {
+            kinds.insert(serde_json::to_value(&o.motion).unwrap()["type"].to_string());
+            for p in &o.primitives {
+                kinds.insert(serde_json::to_value(p.shape).unwrap()["type"].to_string());
+            }
+        }
+    }
+    assert!(kinds.len() >= 5, "{kinds:?}");
+}
