@@ -10,7 +10,7 @@
 //! [`MAX_MESSAGE_BYTES`], 1007 / 1002 unreadable frames; when the client closes, tungstenite
 //! answers its close frame as the receive task reads on, and the send task stops when the
 //! receive task does (the reply channel closes). When the send task ends first, the receive task
-//! is aborted; when the receive task ends first, the send task gets [`CLOSE_GRACE`] to finish.
+//! is aborted; when the receive task ends first, the send task gets `CLOSE_GRACE` to finish.
 //!
 //! Client messages go through [`parse_client_message`]: `parse_json` (strict, field paths) as
 //! REST bodies do, then the same checks.
