@@ -527,3 +527,20 @@ pub struct HelloMessage<'a> {
     /// The session as it is.
     pub session: &'a Session,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::strict::Tagged;
+
+    #[test]
+    fn kind_names_are_the_message_types() {
+        for name in CLIENT_MESSAGE_TYPES {
+            let kind: ClientMessageKind = serde_json::from_value(name.into()).unwrap();
+            assert_eq!(ClientMessage::kind_name(kind), name);
+            for field in ClientMessage::takes(kind) {
+                assert!(ClientMessage::FIELDS.contains(field), "{name}: {field}");
+            }
+        }
+    }
+}
