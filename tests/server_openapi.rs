@@ -169,3 +169,30 @@ fn documents_are_what_client_generators_accept() {
     let scenario: Value = serde_json::from_str(&scenario_schema_json()).unwrap();
     assert_generator_friendly(&scenario, "api/scenario.schema.json");
 }
+
+/// The limits the server enforces, as the schema states them (utoipa takes literals only, so
+/// this ties each one to the constant the server checks against).
+#[test]
+fn the_schema_states_the_limits_the_server_enforces() {
+    use nullspace::server::types::{MAX_SPEED_FACTOR, MAX_STEPS_PER_REQUEST};
+    let spec = openapi::spec();
+    let s = &spec["components"]["schemas"];
+    for (schema, field) in [("CreateSession", "speed"), ("ControlRequest", "speed")] {
+        let p = &s[schema]["properties"][field];
+        assert_eq!(p["exclusiveMinimum"], 0.0, "{schema}.{field}");
+        assert_eq!(p["maximum"], MAX_SPEED_FACTOR, "{schema}.{field}");
+    }
+    let steps = &s["StepRequest"]["properties"]["steps"];
+    assert_eq!(steps["minimum"], 1);
+    assert_eq!(steps["maximum"], MAX_STEPS_PER_REQUEST);
+    let q = &s["JointsRequest"]["properties"]["q"];
+    assert_eq!((q["minItems"].as_u64(), q["maxItems"].as_u64()), (Some(7), Some(7)));
+    let duration = &s["Scenario"]["properties"]["duration"];
+    assert_eq!(duration["exclusiveMinimum"], 0.0);
+    assert_eq!(duration["maximum"], 1e9);
+    let per_segment = &s["SamplingSpec"]["oneOf"][1]["properties"]["per_segment"];
+    assert_eq!(
+        per_segment["maximum"].as_u64(),
+        Some(nullspace::kinematics::MAX_SAMPLES_PER_SEGMENT as u64)
+    );
+}

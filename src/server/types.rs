@@ -55,6 +55,7 @@ pub struct CreateSession {
     pub mode: Mode,
     /// Wall-clock speed factor in (0, 100]. Default 1.
     #[serde(default = "default_speed")]
+    #[schema(exclusive_minimum = 0.0, maximum = 100.0)]
     pub speed: f64,
     /// Start paused (realtime). Default false.
     #[serde(default)]
@@ -164,6 +165,7 @@ pub struct ControlRequest {
     pub action: Action,
     /// A new speed factor, (0, 100].
     #[serde(default)]
+    #[schema(exclusive_minimum = 0.0, maximum = 100.0)]
     pub speed: Option<f64>,
 }
 
@@ -172,6 +174,7 @@ pub struct ControlRequest {
 #[serde(deny_unknown_fields)]
 pub struct StepRequest {
     /// Ticks to take, 1..=100000.
+    #[schema(minimum = 1, maximum = 100000)]
     pub steps: u32,
 }
 
@@ -221,6 +224,7 @@ pub struct ObstaclePatch {
 #[serde(deny_unknown_fields)]
 pub struct JointsRequest {
     /// Measured Θ, rad, used from the next tick.
+    #[schema(min_items = 7, max_items = 7)]
     pub q: [f64; 7],
 }
 

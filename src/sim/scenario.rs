@@ -27,6 +27,8 @@ pub const MAX_OBSTACLES: usize = 1000;
 pub const MAX_PRIMITIVES: usize = 64;
 /// Most control periods in one run (duration / dt).
 pub const MAX_STEPS: f64 = 1e6;
+/// Longest scenario, s.
+pub const MAX_DURATION: f64 = 1e9;
 /// Smallest and largest control period, s.
 pub const DT_RANGE_S: (f64, f64) = (1e-5, 10.0);
 /// Most segments or waypoints in one scripted motion.
@@ -140,7 +142,8 @@ pub struct Scenario {
     /// Planner settings.
     #[serde(default)]
     pub planner: PlannerSpec,
-    /// Simulated time, s.
+    /// Simulated time, s, in (0, 1e9] (and at most 10⁶ ticks of `planner.dt`).
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_DURATION))]
     pub duration: f64,
 }
 
@@ -350,7 +353,7 @@ pub enum SamplingSpec {
     /// The paper's ten key points.
     Paper,
     /// The anchors and n interior points per segment.
-    PerSegment(usize),
+    PerSegment(#[schemars(range(max = MAX_SAMPLES_PER_SEGMENT))] usize),
 }
 
 /// Samples per segment of the default sampling.
@@ -1615,7 +1618,7 @@ impl Scenario {
             }
         }
         self.planner.validate().map_err(|e| e.under("planner"))?;
-        positive(self.duration, 1e9, "duration")?;
+        positive(self.duration, MAX_DURATION, "duration")?;
         let steps = (self.duration / self.planner.dt).ceil();
         if steps > MAX_STEPS {
             return Err(ValidationError::new(
