@@ -186,7 +186,10 @@ fn the_schema_states_the_limits_the_server_enforces() {
     assert_eq!(steps["minimum"], 1);
     assert_eq!(steps["maximum"], MAX_STEPS_PER_REQUEST);
     let q = &s["JointsRequest"]["properties"]["q"];
-    assert_eq!((q["minItems"].as_u64(), q["maxItems"].as_u64()), (Some(7), Some(7)));
+    assert_eq!(
+        (q["minItems"].as_u64(), q["maxItems"].as_u64()),
+        (Some(7), Some(7))
+    );
     let duration = &s["Scenario"]["properties"]["duration"];
     assert_eq!(duration["exclusiveMinimum"], 0.0);
     assert_eq!(duration["maximum"], 1e9);

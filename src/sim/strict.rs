@@ -199,16 +199,27 @@ macro_rules! forward_deserialize {
     )*};
 }
 
+macro_rules! forward_integer {
+    ($($method:ident)*) => {$(
+        fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, D::Error> {
+            self.0.$method(Wrap::integer(visitor))
+        }
+    )*};
+}
+
 impl<'de, D: Deserializer<'de>> Deserializer<'de> for Strict<D> {
     type Error = D::Error;
 
     forward_deserialize! {
-        deserialize_any deserialize_bool deserialize_i8 deserialize_i16 deserialize_i32
-        deserialize_i64 deserialize_i128 deserialize_u8 deserialize_u16 deserialize_u32
-        deserialize_u64 deserialize_u128 deserialize_f32 deserialize_f64 deserialize_char
+        deserialize_any deserialize_bool deserialize_f32 deserialize_f64 deserialize_char
         deserialize_str deserialize_string deserialize_bytes deserialize_byte_buf
         deserialize_option deserialize_unit deserialize_seq deserialize_map
         deserialize_identifier deserialize_ignored_any
+    }
+
+    forward_integer! {
+        deserialize_i8 deserialize_i16 deserialize_i32 deserialize_i64 deserialize_i128
+        deserialize_u8 deserialize_u16 deserialize_u32 deserialize_u64 deserialize_u128
     }
 
     fn deserialize_unit_struct<V: Visitor<'de>>(
@@ -273,6 +284,9 @@ impl<'de, D: Deserializer<'de>> Deserializer<'de> for Strict<D> {
 struct Wrap<V> {
     visitor: V,
     object: bool,
+    /// An integer was asked for: a float with no fractional part (`1.0`, an integer to JSON
+    /// Schema) is read as that integer.
+    integer: bool,
 }
 
 impl<V> Wrap<V> {
@@ -280,12 +294,19 @@ impl<V> Wrap<V> {
         Self {
             visitor,
             object: false,
+            integer: false,
         }
     }
     fn object(visitor: V) -> Self {
         Self {
-            visitor,
             object: true,
+            ..Self::new(visitor)
+        }
+    }
+    fn integer(visitor: V) -> Self {
+        Self {
+            integer: true,
+            ..Self::new(visitor)
         }
     }
 }
@@ -308,9 +329,23 @@ impl<'de, V: Visitor<'de>> Visitor<'de> for Wrap<V> {
     forward_visit! {
         visit_bool(bool) visit_i8(i8) visit_i16(i16) visit_i32(i32) visit_i64(i64)
         visit_i128(i128) visit_u8(u8) visit_u16(u16) visit_u32(u32) visit_u64(u64)
-        visit_u128(u128) visit_f32(f32) visit_f64(f64) visit_char(char) visit_str(&str)
+        visit_u128(u128) visit_f32(f32) visit_char(char) visit_str(&str)
         visit_borrowed_str(&'de str) visit_string(String) visit_bytes(&[u8])
         visit_borrowed_bytes(&'de [u8]) visit_byte_buf(Vec<u8>)
+    }
+
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+        // 2⁶³ bounds both casts: every integral f64 below it is exact as an i64 or u64.
+        const LIMIT: f64 = 9_223_372_036_854_775_808.0;
+        if self.integer && v.fract() == 0.0 && v.abs() < LIMIT {
+            if v >= 0.0 {
+                self.visitor.visit_u64(v as u64)
+            } else {
+                self.visitor.visit_i64(v as i64)
+            }
+        } else {
+            self.visitor.visit_f64(v)
+        }
     }
 
     fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
@@ -450,6 +485,17 @@ mod tests {
         let mut de = serde_json::Deserializer::from_str(text);
         serde_path_to_error::deserialize(Strict(&mut de))
             .map_err(|e| format!("{}: {}", e.path().clone(), e.into_inner()))
+    }
+
+    #[test]
+    fn integral_floats_are_integers_and_nothing_else_is() {
+        assert_eq!(strict::<u32>("247.0"), Ok(247));
+        assert_eq!(strict::<i64>("-3.0"), Ok(-3));
+        assert_eq!(strict::<u64>("1e3"), Ok(1000));
+        assert_eq!(strict::<f64>("2.0"), Ok(2.0));
+        for text in ["1.5", "-1.0", "1e300", "4294967296.0"] {
+            assert!(strict::<u32>(text).is_err(), "{text}");
+        }
     }
 
     #[test]
