@@ -610,3 +610,33 @@ async fn history_keeps_the_whole_run_thinned_evenly() {
 fn uuid_like() -> String {
     "00000000-0000-4000-8000-000000000000".to_string()
 }
+
+/// The smallest speed the contract allows (any f64 in (0, 100]) plays without killing the
+/// session (found by schemathesis: Δt/5e-324 overflowed the tick period).
+#[tokio::test]
+async fn the_tiniest_speed_is_a_session_that_hardly_ticks() {
+    let server = TestServer::plain().await;
+    let (status, s) = server
+        .post(
+            "/api/v1/sessions",
+            &json!({"scenario": common::scenario(), "mode": "realtime", "speed": 5e-324}),
+        )
+        .await;
+    assert_eq!(status, 201, "{s}");
+    let id = s["id"].as_str().expect("id");
+    tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+    let (status, s) = server.get(&format!("/api/v1/sessions/{id}")).await;
+    assert_eq!(status, 200, "{s}");
+    assert_eq!(
+        (s["state"].as_str(), s["steps"].as_u64()),
+        (Some("playing"), Some(0))
+    );
+    let (status, s) = server
+        .post(
+            &format!("/api/v1/sessions/{id}/control"),
+            &json!({"action": "play", "speed": 5e-324}),
+        )
+        .await;
+    assert_eq!(status, 200, "{s}");
+    server.stop().await;
+}

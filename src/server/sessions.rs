@@ -793,8 +793,10 @@ impl SessionTask {
         self.last_alarm = self.core.sim.frame().alarm;
     }
 
+    /// The wall time between wakes: Δt/speed, at least 1 ms, at most a day (a speed as small as
+    /// 5e-324 is valid and must neither overflow the Duration nor the clock's Instant).
     fn period(&self) -> Duration {
-        Duration::from_secs_f64((self.core.sim.dt() / self.speed).max(1e-3))
+        Duration::from_secs_f64((self.core.sim.dt() / self.speed).clamp(1e-3, 86_400.0))
     }
 
     fn start_clock(&mut self) -> tokio::time::Interval {

@@ -7,7 +7,7 @@ use utoipa::ToSchema;
 use uuid::Uuid;
 
 use super::error::{ApiError, ErrorDetail};
-use crate::sim::scenario::{ObstacleSpec, PoseSpec, TargetSpec, TwistSpec};
+use crate::sim::scenario::{MAX_JOINT_ANGLE, ObstacleSpec, PoseSpec, TargetSpec, TwistSpec};
 use crate::sim::strict;
 use crate::sim::trace::Summary;
 use crate::sim::{Frame, PlannerPatch, Scenario};
@@ -223,9 +223,27 @@ pub struct ObstaclePatch {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointsRequest {
-    /// Measured Θ, rad, used from the next tick.
-    #[schema(min_items = 7, max_items = 7)]
+    /// Measured Θ, rad, used from the next tick; each within ±100.
+    #[schema(schema_with = joint_angles)]
     pub q: [f64; 7],
+}
+
+/// Seven joint angles, each within ±[`MAX_JOINT_ANGLE`] rad (what the server checks).
+fn joint_angles() -> utoipa::openapi::schema::Array {
+    use utoipa::openapi::schema::{ArrayBuilder, KnownFormat, ObjectBuilder, SchemaFormat, Type};
+    let angle = ObjectBuilder::new()
+        .schema_type(Type::Number)
+        .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double)))
+        .minimum(Some(-MAX_JOINT_ANGLE))
+        .maximum(Some(MAX_JOINT_ANGLE));
+    ArrayBuilder::new()
+        .items(angle)
+        .min_items(Some(7))
+        .max_items(Some(7))
+        .description(Some(
+            "Measured Θ, rad, used from the next tick; each within ±100.",
+        ))
+        .build()
 }
 
 /// An empty object.

@@ -74,11 +74,13 @@ pub enum SimError {
 )]
 #[serde(deny_unknown_fields)]
 pub struct PlannerPatch {
-    /// k_m.
+    /// k_m, in [0, 1000].
     #[serde(default)]
+    #[schemars(range(min = 0.0, max = crate::sim::scenario::MAX_K_MAX))]
     pub k_max: Option<f64>,
-    /// λ.
+    /// λ, in (0, 1e6].
     #[serde(default)]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::sim::scenario::MAX_LAMBDA))]
     pub lambda: Option<f64>,
     /// Key-point sampling.
     #[serde(default)]

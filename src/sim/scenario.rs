@@ -33,6 +33,10 @@ pub const MAX_DURATION: f64 = 1e9;
 pub const DT_RANGE_S: (f64, f64) = (1e-5, 10.0);
 /// Most segments or waypoints in one scripted motion.
 pub const MAX_SCRIPT_LEN: usize = 10_000;
+/// Largest k_m.
+pub const MAX_K_MAX: f64 = 1e3;
+/// Largest λ.
+pub const MAX_LAMBDA: f64 = 1e6;
 /// Largest speed accepted anywhere, m/s (linear) and rad/s (angular).
 pub const MAX_SPEED: f64 = 1e3;
 /// Largest joint angle accepted, rad.
@@ -132,7 +136,8 @@ pub struct Scenario {
     /// The base. Default: fixed.
     #[serde(default)]
     pub base: BaseSpec,
-    /// Θ0, rad.
+    /// Θ0, rad, each within ±100.
+    #[schemars(inner(range(min = -MAX_JOINT_ANGLE, max = MAX_JOINT_ANGLE)))]
     pub initial_joints: [f64; 7],
     /// What the end-effector follows.
     pub target: TargetSpec,
@@ -710,12 +715,14 @@ pub enum MotionSpec {
     /// A piecewise-constant twist; the last segment lasts forever.
     Piecewise {
         /// Segments in time order, the first at t = 0.
+        #[schemars(length(min = 1, max = MAX_SCRIPT_LEN))]
         segments: Vec<TwistSegment>,
     },
     /// Time-stamped poses, linear in position and slerp in rotation between them; held before the
     /// first and after the last. `pose` of the body is then not used (it may be omitted).
     Waypoints {
         /// At least one, times strictly increasing.
+        #[schemars(length(min = 1, max = MAX_SCRIPT_LEN))]
         waypoints: Vec<Waypoint>,
     },
 }
@@ -881,6 +888,11 @@ impl MotionSpec {
 /// What the end-effector follows: a pose that moves (constant twist, piecewise, or waypoints).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+// The schema says what `body_validate` checks: a pose unless the motion is waypoints.
+#[schemars(extend(
+    "if" = {"required": ["motion"], "properties": {"motion": {"required": ["type"], "properties": {"type": {"const": "waypoints"}}}}},
+    "else" = {"required": ["pose"], "properties": {"pose": {"type": "object"}}}
+))]
 pub struct TargetSpec {
     /// The pose at t = 0 (required unless `motion` is waypoints).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1134,10 +1146,16 @@ pub struct PrimitiveSpec {
 /// An obstacle: a rigid body of primitives [11] with its motion, margin and weight.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+// As for `TargetSpec`: a pose unless the motion is waypoints.
+#[schemars(extend(
+    "if" = {"required": ["motion"], "properties": {"motion": {"required": ["type"], "properties": {"type": {"const": "waypoints"}}}}},
+    "else" = {"required": ["pose"], "properties": {"pose": {"type": "object"}}}
+))]
 pub struct ObstacleSpec {
     /// Unique id, `[A-Za-z0-9_.-]{1,64}` (it names CSV columns).
     pub id: String,
     /// 1 to 64 primitives.
+    #[schemars(length(min = 1, max = MAX_PRIMITIVES))]
     pub primitives: Vec<PrimitiveSpec>,
     /// Pose of the body frame at t = 0 (required unless `motion` is waypoints).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1475,11 +1493,13 @@ pub struct PlannerSpec {
     /// Control period Δt, s. Default 0.01.
     #[serde(default = "default_dt")]
     pub dt: f64,
-    /// k_m, the largest null-space gain. Default 0.1.
+    /// k_m, the largest null-space gain, in [0, 1000]. Default 0.1.
     #[serde(default = "default_k_max")]
+    #[schemars(range(min = 0.0, max = MAX_K_MAX))]
     pub k_max: f64,
-    /// λ, the pseudo-distance below which avoidance engages. Default 5.
+    /// λ, the pseudo-distance below which avoidance engages, in (0, 1e6]. Default 5.
     #[serde(default = "default_lambda")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_LAMBDA))]
     pub lambda: f64,
     /// Obstacle prediction. Default `"exact"`.
     #[serde(default)]
@@ -1550,8 +1570,8 @@ impl PlannerSpec {
     /// Checks every setting; paths relative to `planner`.
     pub fn validate(&self) -> Result<(), ValidationError> {
         range(self.dt, DT_RANGE_S.0, DT_RANGE_S.1, "dt")?;
-        range(self.k_max, 0.0, 1e3, "k_max")?;
-        positive(self.lambda, 1e6, "lambda")?;
+        range(self.k_max, 0.0, MAX_K_MAX, "k_max")?;
+        positive(self.lambda, MAX_LAMBDA, "lambda")?;
         let t = &self.tracking;
         for (v, f) in [
             (t.position_gain, "position_gain"),
