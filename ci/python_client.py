@@ -40,9 +40,9 @@ from nullspace_client.models import (
     JointsRequest,
     Mode,
     ObjectiveSpec,
+    ObstacleBody,
     ObstaclePatch,
     ObstacleResponse,
-    ObstacleSpec,
     PlannerPatch,
     PredictionSpec,
     RunState,
@@ -205,12 +205,11 @@ def main(base, token):
     ]
     for i, shape in enumerate(shapes):
         spec = {
-            "id": f"o{i}",
             "primitives": [{"shape": shape}],
             "pose": {"position": [2.0 + i, 2.0, 3.0]},
             "motion": {"type": "twist", "linear": [0.0, -0.01, 0.0]},
         }
-        body = ObstacleSpec.from_dict(spec)
+        body = ObstacleBody.from_dict(spec)
         answer = call(put_obstacle, ObstacleResponse, id=sid, oid=f"o{i}", client=client, body=body)
         assert answer.obstacle.id == f"o{i}", answer
     patch = ObstaclePatch.from_dict({"pose": {"position": [2.5, 2.0, 3.0]}})

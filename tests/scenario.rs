@@ -338,3 +338,30 @@ fn every_example_round_trips_through_its_serialisation() {
     }
     assert!(kinds.len() >= 5, "{kinds:?}");
 }
+
+/// A quaternion of any size a component up to 1e6 is normalised (a tiny one too, without its
+/// squared norm underflowing); zero, or a component beyond 1e6, is refused naming the field.
+#[test]
+fn quaternions_of_any_size_normalise_and_beyond_1e6_is_refused() {
+    for scale in [5e-324, 1e-300, 1e-3, 1.0, 1e6] {
+        let text = edited(|v| {
+            v["obstacles"][0]["pose"]["orientation"] =
+                serde_json::json!({"quaternion": {"w": scale, "x": scale, "y": 0, "z": 0}})
+        });
+        let scenario = parse_scenario(&text).expect("valid");
+        let pose = scenario.obstacles[0].pose.expect("pose");
+        let c = pose.orientation.to_quaternion().coords;
+        let half = std::f64::consts::FRAC_1_SQRT_2;
+        assert!(
+            (c.w - half).abs() < 1e-15 && (c.x - half).abs() < 1e-15,
+            "{scale}: {c:?}"
+        );
+    }
+    let e = err(&edited(
+        |v| {
+            v["obstacles"][0]["pose"]["orientation"] =
+                serde_json::json!({"quaternion": {"w": 2e6, "x": 0, "y": 0, "z": 0}})
+        },
+    ));
+    assert_eq!(e.path, "obstacles[0].pose.orientation.quaternion.w");
+}

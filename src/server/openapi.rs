@@ -155,11 +155,39 @@ pub fn spec() -> serde_json::Value {
         for (name, schema) in sim_schemas() {
             schemas.insert(name, schema);
         }
+        if let Some(body) = obstacle_body(schemas) {
+            schemas.insert("ObstacleBody".into(), body);
+        }
         schemas.sort_keys();
+    }
+    if let Some(schema) = value.pointer_mut(
+        "/paths/~1api~1v1~1sessions~1{id}~1obstacles~1{oid}/put/requestBody/content/application~1json/schema",
+    ) {
+        *schema = serde_json::json!({"$ref": "#/components/schemas/ObstacleBody"});
     }
     // Sim's schemas and utoipa's own parts (handler docs, server bodies) alike.
     crate::sim::schema::tidy(&mut value);
     value
+}
+
+/// The body of `PUT …/obstacles/{oid}`: an `ObstacleSpec` without its `id`, which is the
+/// path's (the server also takes an `id` equal to it, but a schema cannot say "equal to the
+/// path", and a generated client has no reason to send it twice).
+fn obstacle_body(
+    schemas: &serde_json::Map<String, serde_json::Value>,
+) -> Option<serde_json::Value> {
+    let mut body = schemas.get("ObstacleSpec")?.clone();
+    body.get_mut("properties")?.as_object_mut()?.remove("id");
+    if let Some(required) = body.get_mut("required").and_then(|r| r.as_array_mut()) {
+        required.retain(|f| f != "id");
+    }
+    body["description"] = serde_json::Value::String(
+        "An obstacle as `PUT /sessions/{id}/obstacles/{oid}` takes it: an ObstacleSpec whose id \
+         is the path's `oid`."
+            .into(),
+    );
+    body["title"] = serde_json::Value::String("ObstacleBody".into());
+    Some(body)
 }
 
 /// The document, pretty-printed with a final newline (what `api/openapi.json` holds).

@@ -152,18 +152,35 @@ pub struct Scenario {
     pub duration: f64,
 }
 
-/// A unit quaternion (normalised on input; must not be zero).
+/// Largest quaternion component accepted (it is normalised).
+pub const MAX_QUATERNION_COMPONENT: f64 = 1e6;
+
+/// A unit quaternion (normalised on input; any size up to 1e6 a component, not zero).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(extend("not" = {"properties": {"w": {"const": 0}, "x": {"const": 0}, "y": {"const": 0}, "z": {"const": 0}}}))]
 pub struct QuaternionSpec {
     /// Scalar part.
+    #[schemars(range(min = -MAX_QUATERNION_COMPONENT, max = MAX_QUATERNION_COMPONENT))]
     pub w: f64,
     /// x of the vector part.
+    #[schemars(range(min = -MAX_QUATERNION_COMPONENT, max = MAX_QUATERNION_COMPONENT))]
     pub x: f64,
     /// y of the vector part.
+    #[schemars(range(min = -MAX_QUATERNION_COMPONENT, max = MAX_QUATERNION_COMPONENT))]
     pub y: f64,
     /// z of the vector part.
+    #[schemars(range(min = -MAX_QUATERNION_COMPONENT, max = MAX_QUATERNION_COMPONENT))]
     pub z: f64,
+}
+
+impl QuaternionSpec {
+    /// The largest |component|.
+    fn largest(&self) -> f64 {
+        [self.w, self.x, self.y, self.z]
+            .into_iter()
+            .fold(0.0, |m, c| m.max(c.abs()))
+    }
 }
 
 /// An orientation, one of three tagged forms (radians).
@@ -205,13 +222,12 @@ impl Orientation {
         match self {
             Orientation::Quaternion(q) => {
                 for (v, f) in [(q.w, "w"), (q.x, "x"), (q.y, "y"), (q.z, "z")] {
-                    finite(v, &format!("quaternion.{f}"))?;
+                    bounded(v, MAX_QUATERNION_COMPONENT, &format!("quaternion.{f}"))?;
                 }
-                let n = (q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z).sqrt();
-                if !(1e-6..=1e6).contains(&n) {
+                if q.largest() == 0.0 {
                     return Err(ValidationError::new(
                         "quaternion",
-                        "must have a norm in [1e-6, 1e6] (it is normalised)",
+                        "must not be zero (it is normalised)",
                     ));
                 }
                 Ok(())
@@ -225,7 +241,11 @@ impl Orientation {
     pub fn to_quaternion(&self) -> UnitQuaternion<f64> {
         match self {
             Orientation::Quaternion(q) => {
-                UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
+                // A tiny quaternion is scaled up first, so that its squared norm cannot
+                // underflow; any other is normalised as given (the same bits as before).
+                let m = q.largest();
+                let s = if m < 1e-100 { m } else { 1.0 };
+                UnitQuaternion::from_quaternion(Quaternion::new(q.w / s, q.x / s, q.y / s, q.z / s))
             }
             Orientation::EulerXyz(a) => {
                 frames::quaternion_from_matrix(&frames::rotation_from_euler_xyz(&Vector3::from(*a)))
