@@ -193,6 +193,13 @@ fn the_schema_states_the_limits_the_server_enforces() {
     let duration = &s["Scenario"]["properties"]["duration"];
     assert_eq!(duration["exclusiveMinimum"], 0.0);
     assert_eq!(duration["maximum"], 1e9);
+    let id_len = format!("{{1,{}}}$", nullspace::sim::scenario::MAX_ID_LEN);
+    let pattern = s["ObstacleSpec"]["properties"]["id"]["pattern"].as_str();
+    assert!(pattern.is_some_and(|p| p.ends_with(&id_len)), "{pattern:?}");
+    let oid = spec["paths"]["/api/v1/sessions/{id}/obstacles/{oid}"]["put"]["parameters"][1]
+        ["schema"]["pattern"]
+        .as_str();
+    assert_eq!(oid, pattern);
     let per_segment = &s["SamplingSpec"]["oneOf"][1]["properties"]["per_segment"];
     assert_eq!(
         per_segment["maximum"].as_u64(),

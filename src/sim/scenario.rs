@@ -27,6 +27,10 @@ pub const MAX_OBSTACLES: usize = 1000;
 pub const MAX_PRIMITIVES: usize = 64;
 /// Most control periods in one run (duration / dt).
 pub const MAX_STEPS: f64 = 1e6;
+/// Largest obstacle margin d_s, m.
+pub const MAX_MARGIN: f64 = 999.0;
+/// Largest obstacle weight w.
+pub const MAX_WEIGHT: f64 = 1e6;
 /// Longest scenario, s.
 pub const MAX_DURATION: f64 = 1e9;
 /// Smallest and largest control period, s.
@@ -261,8 +265,9 @@ impl Orientation {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
-    /// Position, m.
+    /// Position, m, each coordinate within 10 km.
     #[serde(default)]
+    #[schemars(inner(range(min = -MAX_SIZE, max = MAX_SIZE)))]
     pub position: [f64; 3],
     /// Orientation. Default: identity.
     #[serde(default)]
@@ -950,38 +955,46 @@ fn body_validate(pose: &Option<PoseSpec>, motion: &MotionSpec) -> Result<(), Val
 pub enum ShapeSpec {
     /// Ball.
     Sphere {
-        /// Radius, m.
+        /// Radius, m, in (0, 1e4].
+        #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::geometry::MAX_SIZE))]
         radius: f64,
     },
     /// Ellipsoid.
     Ellipsoid {
-        /// Semi-axes along x, y, z, m.
+        /// Semi-axes along x, y, z, m, each in (0, 1e4].
+        #[schemars(inner(range(min = 5e-324, max = crate::geometry::MAX_SIZE)))] // > 0
         semi_axes: [f64; 3],
     },
     /// Cylinder along z.
     Cylinder {
-        /// Radius, m.
+        /// Radius, m, in (0, 1e4].
+        #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::geometry::MAX_SIZE))]
         radius: f64,
-        /// Half-height, m.
+        /// Half-height, m, in (0, 1e4].
+        #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::geometry::MAX_SIZE))]
         half_height: f64,
     },
     /// Box.
     Cuboid {
-        /// Half-extents, m.
+        /// Half-extents, m, each in (0, 1e4].
+        #[schemars(inner(range(min = 5e-324, max = crate::geometry::MAX_SIZE)))] // > 0
         half_extents: [f64; 3],
     },
     /// |x/h₁|^(2m) + |y/h₂|^(2n) + |z/h₃|^(2p) ≤ 1.
     Superquadric {
-        /// h₁ h₂ h₃, m.
+        /// h₁ h₂ h₃, m, each in (0, 1e4].
+        #[schemars(inner(range(min = 5e-324, max = crate::geometry::MAX_SIZE)))] // > 0
         semi_axes: [f64; 3],
-        /// (m, n, p), each ≥ 1.
+        /// (m, n, p), each in [1, MAX_EXPONENT/2].
+        #[schemars(inner(range(min = 1.0, max = crate::geometry::MAX_EXPONENT / 2.0)))]
         half_exponents: [f64; 3],
     },
     /// The paper's cone [10]: r(z) = z + d, |z| ≤ c.
     ConePaper {
-        /// Radius at z = 0, m.
+        /// Radius at z = 0, m (d + c > 0: a positive radius somewhere).
         d: f64,
-        /// Half-height, m.
+        /// Half-height, m, in (0, 1e4].
+        #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::geometry::MAX_SIZE))]
         c: f64,
     },
     /// r(z) = r_mid + slope·z, |z| ≤ half_height.
@@ -990,7 +1003,8 @@ pub enum ShapeSpec {
         r_mid: f64,
         /// dr/dz (negative narrows toward +z).
         slope: f64,
-        /// Half-height, m.
+        /// Half-height, m, in (0, 1e4].
+        #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::geometry::MAX_SIZE))]
         half_height: f64,
     },
 }
@@ -1173,6 +1187,7 @@ pub struct PrimitiveSpec {
 ))]
 pub struct ObstacleSpec {
     /// Unique id, `[A-Za-z0-9_.-]{1,64}` (it names CSV columns).
+    #[schemars(regex(pattern = r"^[A-Za-z0-9_.-]{1,64}$"))]
     pub id: String,
     /// 1 to 64 primitives.
     #[schemars(length(min = 1, max = MAX_PRIMITIVES))]
@@ -1183,11 +1198,13 @@ pub struct ObstacleSpec {
     /// How it moves. Default static.
     #[serde(default)]
     pub motion: MotionSpec,
-    /// Security margin d_s subtracted from S [31]. Default 0.1.
+    /// Security margin d_s subtracted from S [31], m, in [0, 999]. Default 0.1.
     #[serde(default = "default_margin")]
+    #[schemars(range(min = 0.0, max = MAX_MARGIN))]
     pub margin: f64,
-    /// Normalising weight w > 0 [32]. Default 1.
+    /// Normalising weight w [32], in (0, 1e6]. Default 1.
     #[serde(default = "default_weight")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_WEIGHT))]
     pub weight: f64,
     /// Envelope of this obstacle's superquadrics; default: the planner's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1221,8 +1238,8 @@ impl ObstacleSpec {
                 .validate()
                 .map_err(|e| e.under(&format!("{prefix}.offset")))?;
         }
-        range(self.margin, 0.0, 999.0, "margin")?;
-        positive(self.weight, 1e6, "weight")?;
+        range(self.margin, 0.0, MAX_MARGIN, "margin")?;
+        positive(self.weight, MAX_WEIGHT, "weight")?;
         body_validate(&self.pose, &self.motion)
     }
 }

@@ -29,7 +29,7 @@ fn obstacle_reply(r: Reply) -> Result<(bool, Json<ObstacleResponse>), ApiError> 
 /// Adds or replaces an obstacle (its `id` may be omitted; if present it must equal `oid`).
 #[utoipa::path(
     put, path = "/sessions/{id}/obstacles/{oid}", operation_id = "put_obstacle", tag = "obstacles",
-    params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id")),
+    params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id, `[A-Za-z0-9_.-]{1,64}`", pattern = r"^[A-Za-z0-9_.-]{1,64}$")),
     request_body(content = ObstacleSpec, example = json!({
         "primitives": [{"shape": {"type": "sphere", "radius": 0.4}}],
         "pose": {"position": [1.0, 2.0, 3.0]},
@@ -67,7 +67,7 @@ pub async fn put(
 /// estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt.
 #[utoipa::path(
     patch, path = "/sessions/{id}/obstacles/{oid}", operation_id = "patch_obstacle", tag = "obstacles",
-    params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id")),
+    params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id, `[A-Za-z0-9_.-]{1,64}`", pattern = r"^[A-Za-z0-9_.-]{1,64}$")),
     request_body(content = ObstaclePatch, example = json!({"pose": {"position": [0.5, 3.9, 2.7]}, "t": 12.5})),
     responses(
         (status = 200, description = "Patched", body = ObstacleResponse),
@@ -90,7 +90,7 @@ pub async fn patch(
 /// Removes an obstacle.
 #[utoipa::path(
     delete, path = "/sessions/{id}/obstacles/{oid}", operation_id = "delete_obstacle", tag = "obstacles",
-    params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id")),
+    params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id, `[A-Za-z0-9_.-]{1,64}`", pattern = r"^[A-Za-z0-9_.-]{1,64}$")),
     responses(
         (status = 204, description = "Removed"),
         (status = 401, description = "Token missing or wrong", body = ErrorBody),
