@@ -1,0 +1,389 @@
+//! The planner's settings in a scenario: prediction, envelope, objective, coverage, tracking,
+//! singularity handling, safety, and the [`PlannerSpec`] that holds them.
+
+use super::*;
+
+/// How obstacles are predicted one Δt ahead (DESIGN §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PredictionSpec {
+    /// R' = exp([ω]×Δt)·R.
+    #[default]
+    Exact,
+    /// Through X-Y-Z Euler angles, ψ' = ψ + N(ψ)⁻¹ω·Δt [26–28] (falls back to exact at β = ±90°).
+    Paper,
+}
+
+/// Which superquadric stands for a true solid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum EnvelopeSpec {
+    /// Scaled to contain the true solid.
+    #[default]
+    Enclosing,
+    /// The paper's exponents as they are.
+    Paper,
+}
+
+impl EnvelopeSpec {
+    /// The geometry form.
+    pub fn to_envelope(self) -> Envelope {
+        match self {
+            EnvelopeSpec::Enclosing => Envelope::Enclosing,
+            EnvelopeSpec::Paper => Envelope::Paper,
+        }
+    }
+}
+
+/// The primary task ẋₑ = target twist + K·(pose error), with speed limits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingSpec {
+    /// K on the position error, 1/s. Default 0.5.
+    #[serde(default = "default_gain")]
+    pub position_gain: f64,
+    /// K on the rotation error (log map), 1/s. Default 0.5.
+    #[serde(default = "default_gain")]
+    pub rotation_gain: f64,
+    /// Largest |v| of ẋₑ, m/s. Default 1.
+    #[serde(default = "default_speed")]
+    pub max_linear_speed: f64,
+    /// Largest |ω| of ẋₑ, rad/s. Default 1.
+    #[serde(default = "default_speed")]
+    pub max_angular_speed: f64,
+}
+
+fn default_gain() -> f64 {
+    0.5
+}
+fn default_speed() -> f64 {
+    1.0
+}
+
+impl Default for TrackingSpec {
+    fn default() -> Self {
+        Self {
+            position_gain: default_gain(),
+            rotation_gain: default_gain(),
+            max_linear_speed: 1.0,
+            max_angular_speed: 1.0,
+        }
+    }
+}
+
+/// Pseudo-inverse near singularities.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SingularitySpec {
+    /// Below this σ_min of J damped least squares takes over, m. Default 0.02; 0 = exact everywhere.
+    #[serde(default = "default_sigma")]
+    pub sigma_threshold: f64,
+    /// Damping μ reached at σ_min = 0. Default 0.05.
+    #[serde(default = "default_damping")]
+    pub max_damping: f64,
+}
+
+fn default_sigma() -> f64 {
+    0.02
+}
+fn default_damping() -> f64 {
+    0.05
+}
+
+impl Default for SingularitySpec {
+    fn default() -> Self {
+        Self {
+            sigma_threshold: 0.02,
+            max_damping: 0.05,
+        }
+    }
+}
+
+/// Which objective drives the null space (`planner::Objective`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectiveSpec {
+    /// Σ k(d̂)·∇d̂ over every pair inside λ: every threat acts.
+    #[default]
+    Barrier,
+    /// The paper's H = d̂_min: only the closest pair acts.
+    Paper,
+}
+
+/// Where along the links the pseudo-distance is measured (`planner::Coverage`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CoverageSpec {
+    /// Key points plus the minimum along every link segment.
+    #[default]
+    Continuous,
+    /// Key points only (the paper's).
+    Samples,
+}
+
+/// How the clearance is kept beyond the paper's null-space term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SafetyMode {
+    /// Velocity dampers on the clearance predicted `horizon` ahead, held by the null space first
+    /// and by the task only where the null space cannot (`planner::guard`); the alarm as soon as
+    /// a contact is unavoidable.
+    #[default]
+    Predictive,
+    /// The earlier default: the task slowed and halted by the closing speed (`planner::safety`).
+    Supervisor,
+}
+
+/// Beyond the paper: the predictive guard or the supervisor, and acceleration bounds
+/// (`planner::guard`, `planner::safety`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SafetySpec {
+    /// Whether either acts. Default true (false = the paper's behaviour).
+    #[serde(default = "default_true")]
+    pub enabled: bool,
+    /// `"predictive"` (default) or `"supervisor"`.
+    #[serde(default)]
+    pub mode: SafetyMode,
+    /// Predictive: the horizon T over which the clearance is predicted, s. Default 2.
+    #[serde(default = "default_horizon")]
+    pub horizon: f64,
+    /// Predictive: how far ahead an unavoidable contact is announced, s. Default 10.
+    #[serde(default = "default_alarm_horizon")]
+    pub alarm_horizon: f64,
+    /// Predictive: how far ahead the self-motion is rolled out to take the null space's better
+    /// side early (`sim::lookahead`), s; 0 = off. Default 40: the null space at the default rate
+    /// limits needs tens of seconds to carry a link out of a trap.
+    #[serde(default = "default_lookahead")]
+    pub lookahead: f64,
+    /// The clearance kept (predictive), or at which the task halts while an obstacle still closes
+    /// (supervisor), m. Default 0.05.
+    #[serde(default = "default_stop_distance")]
+    pub stop_distance: f64,
+    /// Slowing starts this far beyond the stop distance, m. Default 0.25.
+    #[serde(default = "default_slow_margin")]
+    pub slow_margin: f64,
+    /// ... and farther by closing speed × this, s. Default 8.
+    #[serde(default = "default_slow_time")]
+    pub slow_time: f64,
+    /// How fast the task scale may rise again, 1/s. Default 0.25.
+    #[serde(default = "default_recovery_rate")]
+    pub recovery_rate: f64,
+    /// Bound on every joint acceleration, rad/s²; null = unbounded. Default 0.5.
+    #[serde(default = "default_max_joint_acceleration")]
+    pub max_joint_acceleration: Option<f64>,
+}
+
+fn default_horizon() -> f64 {
+    crate::planner::guard::GuardSettings::DEFAULT.horizon
+}
+fn default_alarm_horizon() -> f64 {
+    crate::planner::guard::GuardSettings::DEFAULT.alarm_horizon
+}
+fn default_lookahead() -> f64 {
+    40.0
+}
+fn default_stop_distance() -> f64 {
+    0.05
+}
+fn default_slow_margin() -> f64 {
+    0.25
+}
+fn default_slow_time() -> f64 {
+    8.0
+}
+fn default_recovery_rate() -> f64 {
+    0.25
+}
+fn default_max_joint_acceleration() -> Option<f64> {
+    Some(0.5)
+}
+
+impl Default for SafetySpec {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            mode: SafetyMode::default(),
+            horizon: default_horizon(),
+            alarm_horizon: default_alarm_horizon(),
+            lookahead: default_lookahead(),
+            stop_distance: default_stop_distance(),
+            slow_margin: default_slow_margin(),
+            slow_time: default_slow_time(),
+            recovery_rate: default_recovery_rate(),
+            max_joint_acceleration: default_max_joint_acceleration(),
+        }
+    }
+}
+
+impl SafetySpec {
+    /// The planner's settings.
+    pub fn to_settings(&self) -> crate::planner::safety::SafetySettings {
+        crate::planner::safety::SafetySettings {
+            enabled: self.enabled,
+            stop_distance: self.stop_distance,
+            slow_margin: self.slow_margin,
+            slow_time: self.slow_time,
+            recovery_rate: self.recovery_rate,
+            max_joint_acceleration: self.max_joint_acceleration,
+        }
+    }
+
+    /// The predictive guard's settings; `None` unless it acts.
+    pub fn guard(&self) -> Option<crate::planner::guard::GuardSettings> {
+        (self.enabled && self.mode == SafetyMode::Predictive).then_some(
+            crate::planner::guard::GuardSettings {
+                horizon: self.horizon,
+                margin: self.stop_distance,
+                alarm_horizon: self.alarm_horizon,
+            },
+        )
+    }
+
+    /// The self-motion lookahead's settings (its horizon 0 when off).
+    pub fn lookahead(&self) -> crate::sim::lookahead::LookaheadSettings {
+        crate::sim::lookahead::LookaheadSettings {
+            horizon: self.lookahead,
+            step: 1.0,
+            period: 1.0,
+            trigger: 2.0 * self.stop_distance,
+            gain: 0.02,
+        }
+    }
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        positive(self.horizon, 1e3, "horizon")?;
+        range(self.lookahead, 0.0, 1e3, "lookahead")?;
+        positive(self.alarm_horizon, 1e4, "alarm_horizon")?;
+        range(self.stop_distance, 0.0, 100.0, "stop_distance")?;
+        range(self.slow_margin, 0.0, 100.0, "slow_margin")?;
+        range(self.slow_time, 0.0, 1e4, "slow_time")?;
+        positive(self.recovery_rate, 1e3, "recovery_rate")?;
+        if let Some(a) = self.max_joint_acceleration {
+            positive(a, 1e4, "max_joint_acceleration")?;
+        }
+        Ok(())
+    }
+}
+
+/// Planner and loop settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerSpec {
+    /// Control period Δt, s. Default 0.01.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// k_m, the largest null-space gain, in [0, 1000]. Default 0.1.
+    #[serde(default = "default_k_max")]
+    #[schemars(range(min = 0.0, max = MAX_K_MAX))]
+    pub k_max: f64,
+    /// λ, the pseudo-distance below which avoidance engages, in (0, 1e6]. Default 5.
+    #[serde(default = "default_lambda")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_LAMBDA))]
+    pub lambda: f64,
+    /// Obstacle prediction. Default `"exact"`.
+    #[serde(default)]
+    pub prediction: PredictionSpec,
+    /// Superquadric envelope of the true solids. Default `"enclosing"`.
+    #[serde(default)]
+    pub envelope: EnvelopeSpec,
+    /// Whether the null-space term is applied. Default true (false = the paper's "traditional" planning).
+    #[serde(default = "default_true")]
+    pub avoidance: bool,
+    /// The primary task.
+    #[serde(default)]
+    pub tracking: TrackingSpec,
+    /// Singularity handling.
+    #[serde(default)]
+    pub singularity: SingularitySpec,
+    /// Obstacles whose broad-phase lower bound exceeds this are not measured exactly: the reported
+    /// clearance is then that lower bound (≥ this value), m. Default 2.
+    #[serde(default = "default_clearance_range")]
+    pub clearance_range: f64,
+    /// Objective. Default `"barrier"` (the paper's: `"paper"`).
+    #[serde(default)]
+    pub objective: ObjectiveSpec,
+    /// Link coverage. Default `"continuous"` (the paper's: `"samples"`).
+    #[serde(default)]
+    pub coverage: CoverageSpec,
+    /// Task relaxation, halting, acceleration bounds.
+    #[serde(default)]
+    pub safety: SafetySpec,
+}
+
+fn default_dt() -> f64 {
+    0.01
+}
+fn default_k_max() -> f64 {
+    0.1
+}
+fn default_lambda() -> f64 {
+    5.0
+}
+fn default_true() -> bool {
+    true
+}
+fn default_clearance_range() -> f64 {
+    2.0
+}
+
+impl Default for PlannerSpec {
+    fn default() -> Self {
+        Self {
+            dt: default_dt(),
+            k_max: default_k_max(),
+            lambda: default_lambda(),
+            prediction: PredictionSpec::Exact,
+            envelope: EnvelopeSpec::Enclosing,
+            avoidance: true,
+            tracking: TrackingSpec::default(),
+            singularity: SingularitySpec::default(),
+            clearance_range: default_clearance_range(),
+            objective: ObjectiveSpec::default(),
+            coverage: CoverageSpec::default(),
+            safety: SafetySpec::default(),
+        }
+    }
+}
+
+impl PlannerSpec {
+    /// Checks every setting; paths relative to `planner`.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        range(self.dt, DT_RANGE_S.0, DT_RANGE_S.1, "dt")?;
+        range(self.k_max, 0.0, MAX_K_MAX, "k_max")?;
+        positive(self.lambda, MAX_LAMBDA, "lambda")?;
+        let t = &self.tracking;
+        for (v, f) in [
+            (t.position_gain, "position_gain"),
+            (t.rotation_gain, "rotation_gain"),
+        ] {
+            range(v, 0.0, 1e3, &format!("tracking.{f}"))?;
+            if v * self.dt > 1.0 {
+                return Err(ValidationError::new(
+                    format!("tracking.{f}"),
+                    format!(
+                        "gain × dt must be <= 1 for a stable explicit-Euler loop (dt = {} s)",
+                        self.dt
+                    ),
+                ));
+            }
+        }
+        positive(t.max_linear_speed, MAX_SPEED, "tracking.max_linear_speed")?;
+        positive(t.max_angular_speed, MAX_SPEED, "tracking.max_angular_speed")?;
+        range(
+            self.singularity.sigma_threshold,
+            0.0,
+            10.0,
+            "singularity.sigma_threshold",
+        )?;
+        range(
+            self.singularity.max_damping,
+            0.0,
+            10.0,
+            "singularity.max_damping",
+        )?;
+        range(self.clearance_range, 0.0, 1e4, "clearance_range")?;
+        self.safety.validate().map_err(|e| e.under("safety"))?;
+        Ok(())
+    }
+}
