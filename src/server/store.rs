@@ -336,10 +336,7 @@ impl Store {
         let speed = create.speed;
         self.write(move |conn| {
             let tx = conn.unchecked_transaction()?;
-            tx.execute(
-                "DELETE FROM inputs WHERE session = ?1",
-                params![id.to_string()],
-            )?;
+            forget_inputs(&tx, id)?;
             tx.execute(
                 "UPDATE sessions SET create_json = ?2, steps = 0, speed = ?3 WHERE id = ?1",
                 params![id.to_string(), json, speed],
@@ -354,10 +351,7 @@ impl Store {
     pub async fn delete(&self, id: Uuid) -> Result<(), StoreError> {
         self.write(move |conn| {
             let tx = conn.unchecked_transaction()?;
-            tx.execute(
-                "DELETE FROM inputs WHERE session = ?1",
-                params![id.to_string()],
-            )?;
+            forget_inputs(&tx, id)?;
             tx.execute(
                 "DELETE FROM sessions WHERE id = ?1",
                 params![id.to_string()],
@@ -436,6 +430,15 @@ fn parse_session(
         steps: 0,
         inputs,
     })
+}
+
+/// Deletes a session's input log (within the caller's transaction).
+fn forget_inputs(conn: &Connection, id: Uuid) -> Result<(), StoreError> {
+    conn.execute(
+        "DELETE FROM inputs WHERE session = ?1",
+        params![id.to_string()],
+    )?;
+    Ok(())
 }
 
 /// The connection, also after a panic while it was held (it stays usable).

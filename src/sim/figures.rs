@@ -139,6 +139,25 @@ pub struct TextBox {
     pub y1: f64,
 }
 
+impl TextBox {
+    /// The box of `content` at (x, y) with this anchor (`start`, `middle`, `end`) and font size
+    /// ([`svg_text::text_width_px`] estimates the width): an em above the baseline, a quarter below.
+    pub fn of(x: f64, y: f64, anchor: &str, size: f64, content: &str) -> Self {
+        let w = text_width_px(content, size);
+        let x0 = match anchor {
+            "middle" => x - w / 2.0,
+            "end" => x - w,
+            _ => x,
+        };
+        Self {
+            x0,
+            x1: x0 + w,
+            y0: y - size,
+            y1: y + 0.25 * size,
+        }
+    }
+}
+
 /// The SVG being written and the boxes of its text ([`svg_text::text_width_px`] estimates).
 struct Svg {
     o: String,
@@ -149,18 +168,7 @@ impl Svg {
     /// `<text>` at (x, y) with this anchor (`start`, `middle`, `end`) and font size; `extra` are
     /// further attributes. The box spans an em above the baseline and a quarter below.
     fn text(&mut self, x: f64, y: f64, anchor: &str, size: f64, extra: &str, content: &str) {
-        let w = text_width_px(content, size);
-        let x0 = match anchor {
-            "middle" => x - w / 2.0,
-            "end" => x - w,
-            _ => x,
-        };
-        self.boxes.push(TextBox {
-            x0,
-            x1: x0 + w,
-            y0: y - size,
-            y1: y + 0.25 * size,
-        });
+        self.boxes.push(TextBox::of(x, y, anchor, size, content));
         let anchor = if anchor == "start" {
             String::new()
         } else {

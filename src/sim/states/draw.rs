@@ -166,18 +166,7 @@ struct Doc {
 
 impl Doc {
     fn text(&mut self, x: f64, y: f64, anchor: &str, size: f64, class: &str, s: &str) {
-        let w = text_width_px(s, size);
-        let x0 = match anchor {
-            "middle" => x - w / 2.0,
-            "end" => x - w,
-            _ => x,
-        };
-        self.boxes.push(TextBox {
-            x0,
-            x1: x0 + w,
-            y0: y - size,
-            y1: y + 0.25 * size,
-        });
+        self.boxes.push(TextBox::of(x, y, anchor, size, s));
         let _ = writeln!(
             self.o,
             r#"<text class="{class}" x="{x:.1}" y="{y:.1}" text-anchor="{anchor}" font-size="{size}">{}</text>"#,
