@@ -506,6 +506,21 @@ fn with_base_motion<const N: usize>(
     }
 }
 
+/// What a [`Planner`] carries from one tick to the next: the guard's multipliers (Hildreth's warm
+/// start) with the pairs they belong to, and σ_min's last eigenvector and λ_min (its shifted
+/// power iteration starts there).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WarmStart {
+    /// The guard's stage 1 and stage 2 multipliers.
+    pub guard_multipliers: [Vec<f64>; 2],
+    /// The (obstacle, segment) pairs, then (usize::MAX, crossing rows), they were solved for.
+    pub guard_pairs: [Vec<(usize, usize)>; 2],
+    /// The last σ_min computation's eigenvector of (JJᵀ)⁻¹.
+    pub sigma_vector: [f64; 6],
+    /// Its λ_min = σ_min² (0: none yet).
+    pub sigma_lambda: f64,
+}
+
 /// The redundancy-resolution step, owning its reusable report.
 #[derive(Debug, Clone)]
 pub struct Planner<const N: usize> {
@@ -540,6 +555,26 @@ impl<const N: usize> Planner<N> {
     /// The report of the last step.
     pub fn report(&self) -> &StepReport<N> {
         &self.report
+    }
+
+    /// What the planner carries from one tick to the next, for a caller that stops and resumes
+    /// a run; everything else it holds is rebuilt by the next step.
+    pub fn warm_start(&self) -> WarmStart {
+        let (guard_multipliers, guard_pairs) = self.guard.warm_start();
+        WarmStart {
+            guard_multipliers,
+            guard_pairs,
+            sigma_vector: self.solver.vector,
+            sigma_lambda: self.solver.last_lambda,
+        }
+    }
+
+    /// Resumes from a [`Planner::warm_start`].
+    pub fn set_warm_start(&mut self, warm: WarmStart) {
+        self.guard
+            .set_warm_start((warm.guard_multipliers, warm.guard_pairs));
+        self.solver.vector = warm.sigma_vector;
+        self.solver.last_lambda = warm.sigma_lambda;
     }
 
     /// The frames of `arm` at `q`, computed into the report: the next step with the same arm and

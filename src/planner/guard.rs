@@ -185,6 +185,9 @@ pub struct Guard<const N: usize> {
     last_stage: usize,
 }
 
+/// Each stage's multipliers and the pairs they belong to ([`Guard::warm_start`]).
+pub(crate) type GuardWarmStart = ([Vec<f64>; 2], [Vec<(usize, usize)>; 2]);
+
 /// ε of stage 2's metric (module doc).
 const NULL_WEIGHT: f64 = 1e-3;
 /// 1/ρ of the soft rows.
@@ -418,6 +421,18 @@ impl<const N: usize> Guard<N> {
         self.pairs.pop();
         self.last_stage = stage;
         hildreth(&self.rows, &mut self.multipliers[stage])
+    }
+
+    /// What the guard carries to the next tick: each stage's multipliers (Hildreth's warm
+    /// start) and the pairs they were solved for.
+    pub(crate) fn warm_start(&self) -> GuardWarmStart {
+        (self.multipliers.clone(), self.keys.clone())
+    }
+
+    /// Resumes from a [`Guard::warm_start`].
+    pub(crate) fn set_warm_start(&mut self, (multipliers, pairs): GuardWarmStart) {
+        self.multipliers = multipliers;
+        self.keys = pairs;
     }
 
     /// Whether a clearance row (the first `count`) has a positive multiplier in the last solve.

@@ -142,6 +142,11 @@ impl Supervisor {
         self.alpha
     }
 
+    /// A supervisor resuming from the last α of another ([`Supervisor::task_scale`]).
+    pub fn resume(alpha: f64) -> Self {
+        Self { alpha }
+    }
+
     /// Forget the history (after a reset).
     pub fn reset(&mut self) {
         self.alpha = 1.0;

@@ -24,7 +24,8 @@ pub struct PlacedSolid {
 }
 
 /// The least clearance between one obstacle and the link capsules.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ObstacleClearance {
     /// Clearance, m (≤ 0 is contact; at or above the range, a broad-phase lower bound).
     pub distance: f64,

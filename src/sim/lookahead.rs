@@ -56,8 +56,9 @@ pub struct Ahead<'a> {
     pub reach: f64,
 }
 
-/// The lookahead's state across ticks.
-#[derive(Debug, Clone, Default)]
+/// The lookahead's state across ticks (serialised in a session snapshot).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Lookahead {
     /// n̂ at the last tick (zero before the first).
     direction: SVector<f64, 7>,
@@ -66,6 +67,7 @@ pub struct Lookahead {
     /// When the choice is made again, s.
     next_choice: f64,
     /// Rollout scratch: link anchors.
+    #[serde(skip)]
     anchors: Vec<Point3<f64>>,
 }
 

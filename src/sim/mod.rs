@@ -29,7 +29,7 @@ pub mod task;
 pub mod text;
 
 pub use frame::{ActivePoint, EeError, Frame, IdMap, JsonFields, Label, ObstacleId};
-pub use run::{PlannerPatch, SimError, Simulation};
+pub use run::{PlannerPatch, SimError, SimState, Simulation};
 pub use scenario::{Scenario, ValidationError, parse_scenario, scenario_schema_json};
 pub mod figures;
 pub mod output;

@@ -47,6 +47,17 @@ use crate::planner::guard::{Approach, GuardSettings, RateBox};
 use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
 use crate::planner::{Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity};
 
+mod snapshot;
+pub use snapshot::SimState;
+
+/// 1, or a part in 10⁹ more in the build with the `altered-numerics` feature (Cargo.toml): the
+/// stand-in for an upgrade that changes the numerics, in the store's upgrade test.
+const ALTERED: f64 = if cfg!(feature = "altered-numerics") {
+    1.0 + 1e-9
+} else {
+    1.0
+};
+
 /// Errors of the mutation methods.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
@@ -925,7 +936,7 @@ impl Simulation {
             b.arm_frame_velocity = (twist.linear + twist.angular.cross(&lever), twist.angular);
             b.pose_world_base = frames::predict_pose_exact(&b.pose_world_base, &twist, dt);
         }
-        self.q += qdot * dt;
+        self.q += qdot * (dt * ALTERED);
         std::mem::swap(&mut self.poses, &mut self.poses_next);
         let (target_next, _) =
             self.target_motion

@@ -1,0 +1,118 @@
+//! `Simulation::state` / `Simulation::resume`: a run stopped at any tick, written out as JSON and
+//! resumed continues bit for bit as the run itself does — on every shipped example (the guard,
+//! the lookahead, the supervisor, a free-floating base, the paper's method) — and a state that
+//! does not fit its scenario is refused, never a panic.
+
+use nullspace::sim::scenario::SamplingSpec;
+use nullspace::sim::{Scenario, SimState, Simulation, parse_scenario};
+
+fn scenarios() -> Vec<(String, Scenario)> {
+    let dir = format!("{}/api/examples", env!("CARGO_MANIFEST_DIR"));
+    let mut out = Vec::new();
+    for sub in ["", "/adversarial"] {
+        let mut paths: Vec<_> = std::fs::read_dir(format!("{dir}{sub}"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        paths.sort();
+        for p in paths {
+            let s = parse_scenario(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            out.push((p.file_name().unwrap().to_string_lossy().into_owned(), s));
+        }
+    }
+    assert!(out.len() >= 16, "the examples are missing");
+    let (name, mut paper) = out[1].clone();
+    paper.arm.key_points = SamplingSpec::Paper;
+    paper.planner.safety.enabled = false;
+    out.push((format!("{name} (paper method)"), paper));
+    out
+}
+
+/// The state through its JSON text, as the store keeps it.
+fn through_json(state: SimState) -> SimState {
+    let text = serde_json::to_string(&state).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn a_resumed_run_continues_bit_for_bit() {
+    for (name, scenario) in scenarios() {
+        let mut run = Simulation::new(&scenario).unwrap();
+        let total = run.total_steps();
+        // Three stops: at the start, in the approach, and where the obstacles are near (the
+        // guard's multipliers and the lookahead's choice are live).
+        for stop in [0, total / 3, total / 2] {
+            while run.steps_taken() < stop {
+                run.step();
+            }
+            let mut resumed = Simulation::resume(&scenario, through_json(run.state())).unwrap();
+            assert_eq!(resumed.steps_taken(), stop);
+            assert_eq!(resumed.frame().to_json(), run.frame().to_json(), "{name}");
+            let mut twin = run.clone();
+            for _ in 0..300.min(total - stop) {
+                let a = twin.step().to_json();
+                let b = resumed.step().to_json();
+                assert_eq!(
+                    a,
+                    b,
+                    "{name}: resumed at tick {stop}, differs at tick {}",
+                    twin.steps_taken()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_measured_joint_update_not_yet_taken_is_kept() {
+    let (_, scenario) = scenarios().remove(1);
+    let mut run = Simulation::new(&scenario).unwrap();
+    for _ in 0..50 {
+        run.step();
+    }
+    let mut q = run.joints();
+    q[2] += 0.01;
+    run.set_measured_joints(q).unwrap();
+    let mut resumed = Simulation::resume(&scenario, through_json(run.state())).unwrap();
+    assert_eq!(resumed.joints(), q);
+    assert_eq!(resumed.step().to_json(), run.step().to_json());
+}
+
+#[test]
+fn a_state_that_does_not_fit_its_scenario_is_refused() {
+    let all = scenarios();
+    let with_obstacles = all.iter().find(|(_, s)| !s.obstacles.is_empty()).unwrap();
+    let mut run = Simulation::new(&with_obstacles.1).unwrap();
+    run.step();
+    let mut fewer = with_obstacles.1.clone();
+    fewer.obstacles.pop();
+    let e = Simulation::resume(&fewer, run.state()).unwrap_err();
+    assert_eq!(e.path, "state");
+    assert!(e.message.contains("obstacle"), "{e}");
+
+    let floating = all
+        .iter()
+        .find(|(n, _)| n.starts_with("free-floating"))
+        .unwrap();
+    let fixed = all
+        .iter()
+        .find(|(n, _)| n.starts_with("paper-5-2"))
+        .unwrap();
+    let mut f = Simulation::new(&floating.1).unwrap();
+    f.step();
+    let mut fixed_scenario = fixed.1.clone();
+    fixed_scenario.obstacles = floating.1.obstacles.clone();
+    let e = Simulation::resume(&fixed_scenario, f.state()).unwrap_err();
+    assert!(e.message.contains("base"), "{e}");
+
+    // A state edited by hand: a link index past the five, a NaN joint.
+    let mut text: serde_json::Value = serde_json::to_value(run.state()).unwrap();
+    text["clearances"][0]["segment"] = 9.into();
+    let edited: SimState = serde_json::from_value(text).unwrap();
+    let e = Simulation::resume(&with_obstacles.1, edited).unwrap_err();
+    assert!(e.message.contains("links"), "{e}");
+    let mut text: serde_json::Value = serde_json::to_value(run.state()).unwrap();
+    text["q"][0] = serde_json::Value::Null;
+    assert!(serde_json::from_value::<SimState>(text).is_err());
+}
