@@ -210,9 +210,16 @@ async fn sessions_survive_sigkill_and_lockstep_rebuilds_bit_identical() {
             .iter()
             .any(|o| o["id"] == "extra")
     );
-    // The replay rebuilt the history too (same frames, same thinning).
+    // The history starts again at the snapshot the rebuild started from (docs/server.md): what
+    // it holds is what the session showed at those ticks, ending at the same frame.
     let (_, history_after) = call(&c, M::GET, format!("{p}/history"), None).await;
-    assert_eq!(history_after, history_before);
+    let (kept, all) = (
+        history_after["frames"].as_array().unwrap(),
+        history_before["frames"].as_array().unwrap(),
+    );
+    assert!(!kept.is_empty() && kept.len() <= all.len());
+    assert_eq!(kept[..], all[all.len() - kept.len()..]);
+    assert_eq!(history_after["steps"], history_before["steps"]);
     // And it goes on exactly as its twin did without a restart.
     let r = c
         .post(format!("{p}/step"))

@@ -121,12 +121,12 @@ async fn a_truncated_or_corrupted_file_is_refused_naming_it() {
         (
             "garbage in a middle page",
             Box::new(move |f| overwrite_page(f, pages / 2)),
-            "malformed",
+            "malformed|quick_check",
         ),
         (
             "garbage in the last page",
             Box::new(move |f| overwrite_page(f, pages - 1)),
-            "malformed",
+            "malformed|quick_check",
         ),
     ];
     for (what, damage, says) in cases {
@@ -137,7 +137,7 @@ async fn a_truncated_or_corrupted_file_is_refused_naming_it() {
             panic!("{what}: the server started");
         };
         assert!(
-            out.contains("nullspace.sqlite3") && out.contains(says),
+            out.contains("nullspace.sqlite3") && says.split('|').any(|s| out.contains(s)),
             "{what}: {out}"
         );
         // Refusing changed nothing: the file is as it was found, for whoever looks at it.
@@ -170,13 +170,20 @@ async fn a_damaged_row_is_quarantined_and_the_rest_served() {
             )
             .expect("damage a row");
         assert_eq!(n, 1);
+        // The graceful stop left a snapshot per session (holding its input): damage one, and
+        // give another a logged input after its snapshot that no longer parses.
         let n = conn
             .execute(
-                "UPDATE inputs SET input_json = '{\"kind\": \"no_such\"}' WHERE session = ?1",
+                "UPDATE snapshots SET state_json = '{\"scenario\": 1}' WHERE session = ?1",
                 [&ids[2]],
             )
-            .expect("damage an input");
+            .expect("damage a snapshot");
         assert_eq!(n, 1);
+        conn.execute(
+            "INSERT INTO inputs (session, tick, input_json) VALUES (?1, 0, '{\"kind\": \"no_such\"}')",
+            [&ids[3]],
+        )
+        .expect("damage an input");
     }
     let server = Binary::serve(&["--no-demo", "--data", path_arg(&dir)]);
     let server_lines = server.printed.clone();
@@ -184,15 +191,14 @@ async fn a_damaged_row_is_quarantined_and_the_rest_served() {
         server
             .printed
             .iter()
-            .any(|l| l.contains("warning: 2 stored session(s) could not be read and were left in")),
+            .any(|l| l.contains("warning: 3 stored session(s) could not be read and were left in")),
         "{:?}",
         server.printed
     );
     let client = TestServer::attach(server.addr, None);
     let mut served = session_ids(&client).await;
     served.sort();
-    let mut intact = vec![ids[0].clone(), ids[3].clone()];
-    intact.sort();
+    let intact = vec![ids[0].clone()];
     assert_eq!(served, intact);
     // Each intact session has its input back.
     for id in &intact {
@@ -209,12 +215,12 @@ async fn a_damaged_row_is_quarantined_and_the_rest_served() {
         .await
         .expect("text");
     assert!(
-        metrics.contains("nullspace_store_quarantined_sessions 2"),
+        metrics.contains("nullspace_store_quarantined_sessions 3"),
         "{metrics}"
     );
     server.stop();
     // The log (stdout) names each quarantined session and why.
-    for id in &ids[1..3] {
+    for id in &ids[1..] {
         assert!(
             server_said(&server_lines, id, "quarantined"),
             "{server_lines:?}"

@@ -24,6 +24,7 @@ pub mod guard;
 pub mod history;
 pub mod metrics;
 pub mod openapi;
+pub mod replay;
 pub mod request_log;
 pub mod routes;
 pub mod sessions;

@@ -25,7 +25,6 @@ use std::sync::atomic::{AtomicU32, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, RwLock};
 use std::time::Duration;
 
-use serde::{Deserialize, Serialize};
 use tokio::sync::{broadcast, mpsc, oneshot, watch};
 use tokio::time::{Instant, MissedTickBehavior};
 use uuid::Uuid;
@@ -33,16 +32,14 @@ use uuid::Uuid;
 use super::error::ApiError;
 use super::history::{History, SessionHistory};
 use super::metrics::METRICS;
-use super::store::{Store, StoreError, StoredSession};
+pub use super::replay::{Core, Input};
+use super::store::{BUILD, Store, StoreError, StoredSession};
 use super::types::{
     Action, CreateSession, Mode, ObstaclePatch, RunState, Session, SessionSummary, check_speed,
     check_steps,
 };
-use crate::frames::{Pose, Twist};
-use crate::sim::scenario::{
-    MAX_OBSTACLES, MAX_SPEED, MotionSpec, ObstacleSpec, PoseSpec, Scenario, TargetSpec, TwistSpec,
-};
-use crate::sim::{Frame, PlannerPatch, Simulation};
+use crate::sim::scenario::{ObstacleSpec, TargetSpec};
+use crate::sim::{Frame, PlannerPatch};
 
 /// Most ticks one realtime wake takes to catch up.
 pub const MAX_CATCH_UP: u64 = 10;
@@ -54,6 +51,9 @@ const EVENT_QUEUE: usize = 64;
 const YIELD_EVERY: u64 = 256;
 /// Realtime progress is written to the store this often while playing.
 const CHECKPOINT_EVERY: Duration = Duration::from_secs(2);
+/// A snapshot replaces the progress record this often (and always on pause, finish, shutdown):
+/// what a rebuild after a crash replays is at most this much of a session's ticks.
+const SNAPSHOT_EVERY: Duration = Duration::from_secs(10);
 
 /// Limits of the registry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,229 +70,6 @@ impl Default for Limits {
             max_sessions: 2000,
             max_subscribers: 256,
         }
-    }
-}
-
-/// A change a client makes to a session; what the store logs and a rebuild replays.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Input {
-    /// Add or replace an obstacle.
-    ObstaclePut {
-        /// The validated spec.
-        obstacle: ObstacleSpec,
-    },
-    /// New pose and/or twist (a twist estimated from poses is stored resolved).
-    ObstaclePatch {
-        /// Obstacle id.
-        id: String,
-        /// New pose.
-        pose: Option<PoseSpec>,
-        /// New twist.
-        twist: Option<TwistSpec>,
-        /// Session time of the pose, s.
-        t: f64,
-    },
-    /// Remove an obstacle.
-    ObstacleDelete {
-        /// Obstacle id.
-        id: String,
-    },
-    /// Replace the target.
-    Target {
-        /// The new target.
-        target: TargetSpec,
-    },
-    /// Planner settings.
-    Planner {
-        /// The patch.
-        planner: PlannerPatch,
-    },
-    /// Measured joints.
-    Joints {
-        /// Θ, rad.
-        q: [f64; 7],
-    },
-}
-
-/// The replayable state of a session: the simulation, its current configuration, and the last
-/// pose update per obstacle (for the pose-only twist estimate).
-#[derive(Debug, Clone)]
-pub struct Core {
-    /// The simulation.
-    pub sim: Simulation,
-    /// The scenario with every applied update.
-    pub scenario: Scenario,
-    last_pose: HashMap<String, (f64, Pose)>,
-}
-
-impl Core {
-    /// The current spec of obstacle `id` (with every applied update).
-    fn obstacle(&self, id: &str) -> Result<ObstacleSpec, ApiError> {
-        self.scenario
-            .obstacles
-            .iter()
-            .find(|o| o.id == id)
-            .cloned()
-            .ok_or(ApiError::Internal)
-    }
-
-    /// A core at t = 0 (the scenario must be valid; paths relative to it).
-    pub fn new(scenario: &Scenario) -> Result<Self, ApiError> {
-        let sim =
-            Simulation::new(scenario).map_err(|e| ApiError::from_validation(e, "scenario"))?;
-        Ok(Self {
-            sim,
-            scenario: scenario.clone(),
-            last_pose: HashMap::new(),
-        })
-    }
-
-    /// Resolves an obstacle patch at the current time: a pose without a twist estimates the
-    /// twist from the previous pose update, v = Δp/Δt and ω = log(R_new·R_oldᵀ)/Δt (keeps the
-    /// twist when there is none, or Δt ≤ 0). Field paths relative to the patch body.
-    pub fn resolve_patch(&self, id: &str, patch: ObstaclePatch) -> Result<Input, ApiError> {
-        if self.sim.obstacle_spec(id).is_none() {
-            return Err(ApiError::NotFound(format!("no obstacle with id {id:?}")));
-        }
-        let t = patch.t.unwrap_or_else(|| self.sim.time());
-        if !(t.is_finite() && (0.0..=1e9).contains(&t)) {
-            return Err(ApiError::invalid(
-                "t",
-                "must be a finite time in [0, 1e9] s",
-            ));
-        }
-        if let Some(p) = &patch.pose {
-            p.validate()
-                .map_err(|e| ApiError::from_validation(e, "pose"))?;
-        }
-        if let Some(tw) = &patch.twist {
-            tw.validate()
-                .map_err(|e| ApiError::from_validation(e, "twist"))?;
-        }
-        let mut twist = patch.twist;
-        if let (Some(pose), None) = (&patch.pose, twist)
-            && let Some((t0, p0)) = self.last_pose.get(id)
-            && t - t0 > 0.0
-        {
-            let p1 = pose.to_pose();
-            let dt = t - t0;
-            let v = (p1.translation.vector - p0.translation.vector) / dt;
-            let w = (p1.rotation * p0.rotation.inverse()).scaled_axis() / dt;
-            let est = TwistSpec::from_twist(&Twist::new(v, w));
-            est.validate().map_err(|_| {
-                ApiError::invalid(
-                    "pose",
-                    format!(
-                        "the twist estimated from the previous pose ({dt} s earlier) exceeds \
-                         ±{MAX_SPEED}; send a twist or a later t"
-                    ),
-                )
-            })?;
-            twist = Some(est);
-        }
-        Ok(Input::ObstaclePatch {
-            id: id.to_string(),
-            pose: patch.pose,
-            twist,
-            t,
-        })
-    }
-
-    /// Applies an input (validated by sim; paths relative to the input's value).
-    pub fn apply(&mut self, input: &Input) -> Result<(), ApiError> {
-        match input {
-            Input::ObstaclePut { obstacle } => {
-                let exists = self.sim.obstacle_spec(&obstacle.id).is_some();
-                if !exists && self.sim.obstacle_ids().count() >= MAX_OBSTACLES {
-                    return Err(ApiError::TooMany(format!(
-                        "at most {MAX_OBSTACLES} obstacles per session"
-                    )));
-                }
-                self.sim
-                    .upsert_obstacle(obstacle.clone())
-                    .map_err(|e| ApiError::from_sim(e, ""))?;
-                match self
-                    .scenario
-                    .obstacles
-                    .iter_mut()
-                    .find(|o| o.id == obstacle.id)
-                {
-                    Some(o) => *o = obstacle.clone(),
-                    None => self.scenario.obstacles.push(obstacle.clone()),
-                }
-                self.last_pose.remove(&obstacle.id);
-            }
-            Input::ObstaclePatch { id, pose, twist, t } => {
-                self.sim
-                    .patch_obstacle(id, *pose, *twist)
-                    .map_err(|e| ApiError::from_sim(e, ""))?;
-                if let Some(o) = self.scenario.obstacles.iter_mut().find(|o| &o.id == id) {
-                    if let Some(p) = pose {
-                        o.pose = Some(*p);
-                        if matches!(o.motion, MotionSpec::Waypoints { .. }) {
-                            o.motion = MotionSpec::Static;
-                        }
-                    }
-                    if let Some(tw) = twist {
-                        o.motion = MotionSpec::Twist {
-                            linear: tw.linear,
-                            angular: tw.angular,
-                        };
-                    }
-                }
-                if let Some(p) = pose {
-                    self.last_pose.insert(id.clone(), (*t, p.to_pose()));
-                }
-            }
-            Input::ObstacleDelete { id } => {
-                self.sim
-                    .remove_obstacle(id)
-                    .map_err(|e| ApiError::from_sim(e, ""))?;
-                self.scenario.obstacles.retain(|o| &o.id != id);
-                self.last_pose.remove(id);
-            }
-            Input::Target { target } => {
-                self.sim
-                    .set_target(target.clone())
-                    .map_err(|e| ApiError::from_sim(e, ""))?;
-                self.scenario.target = target.clone();
-            }
-            Input::Planner { planner } => {
-                self.sim
-                    .set_planner(*planner)
-                    .map_err(|e| ApiError::from_sim(e, ""))?;
-                let spec = *self.sim.planner_spec();
-                self.scenario.planner = spec;
-                if let Some(s) = planner.sampling {
-                    self.scenario.arm.key_points = s;
-                }
-            }
-            Input::Joints { q } => {
-                self.sim
-                    .set_measured_joints(*q)
-                    .map_err(|e| ApiError::from_sim(e, "q"))?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Key point names, in the Frame's order.
-    pub fn key_point_names(&self) -> Vec<String> {
-        self.sim
-            .key_point_names()
-            .iter()
-            .map(|l| l.to_string())
-            .collect()
-    }
-
-    /// Link segment names.
-    pub fn link_names(&self) -> Vec<String> {
-        self.sim
-            .link_names()
-            .iter()
-            .map(|l| l.to_string())
-            .collect()
     }
 }
 
@@ -621,6 +398,7 @@ impl Registry {
             last_alarm: false,
             clock: None,
             last_checkpoint: Instant::now(),
+            last_snapshot: None,
             history: History::default(),
         };
         self.write().insert(id, (seq, handle.clone()));
@@ -652,11 +430,20 @@ impl Registry {
             sessions: 0,
             quarantined: loaded.quarantined,
         };
-        for (i, s) in loaded.sessions.into_iter().enumerate() {
-            let core = match Core::new(&s.create.scenario) {
+        for (i, mut s) in loaded.sessions.into_iter().enumerate() {
+            let core = match s.snapshot.take() {
+                Some((snapshot, build)) => {
+                    if build != BUILD {
+                        tracing::info!(session = %s.id, written_by = %build, "restoring a snapshot of another build: its state exactly, the ticks after it by this build");
+                    }
+                    Core::resume(*snapshot)
+                }
+                None => Core::new(&s.create.scenario),
+            };
+            let core = match core {
                 Ok(c) => c,
                 Err(e) => {
-                    tracing::warn!(session = %s.id, error = %e, "stored session quarantined: its scenario is no longer valid; left in the store, not rebuilt");
+                    tracing::warn!(session = %s.id, error = %e, "stored session quarantined: its scenario or snapshot is no longer valid; left in the store, not rebuilt");
                     out.quarantined += 1;
                     continue;
                 }
@@ -727,6 +514,8 @@ struct SessionTask {
     last_alarm: bool,
     clock: Option<Clock>,
     last_checkpoint: Instant,
+    /// When the last snapshot was written (`None`: not by this task yet).
+    last_snapshot: Option<Instant>,
     history: History,
 }
 
@@ -767,6 +556,9 @@ impl SessionTask {
     }
 
     async fn replay(&mut self, stored: StoredSession) {
+        if self.core.sim.steps_taken() > 0 {
+            self.history.record(self.core.sim.frame()); // the snapshot's
+        }
         let last_tick = stored.inputs.iter().map(|(t, _)| *t).max().unwrap_or(0);
         let target = stored.steps.max(last_tick);
         for (tick, input) in &stored.inputs {
@@ -848,9 +640,9 @@ impl SessionTask {
             *interval = None;
             self.clock = None;
             self.set_state(RunState::Finished);
-            self.checkpoint();
+            self.checkpoint(true);
         } else if self.last_checkpoint.elapsed() >= CHECKPOINT_EVERY {
-            self.checkpoint();
+            self.checkpoint(false);
         }
         self.update_status();
     }
@@ -925,10 +717,18 @@ impl SessionTask {
         s.key_points = Arc::new(self.core.key_point_names());
     }
 
-    fn checkpoint(&mut self) {
-        self.last_checkpoint = Instant::now();
-        if let Some(store) = &self.store {
-            store.progress(self.id, self.core.sim.steps_taken(), self.speed);
+    /// Records progress: a snapshot when `force`d (pause, finish, shutdown) or due
+    /// ([`SNAPSHOT_EVERY`]), else the tick count and speed.
+    fn checkpoint(&mut self, force: bool) {
+        let now = Instant::now();
+        self.last_checkpoint = now;
+        let Some(store) = &self.store else { return };
+        let steps = self.core.sim.steps_taken();
+        if force || self.last_snapshot.is_none_or(|t| now - t >= SNAPSHOT_EVERY) {
+            self.last_snapshot = Some(now);
+            store.snapshot(self.id, steps, self.speed, self.core.snapshot());
+        } else {
+            store.progress(self.id, steps, self.speed);
         }
     }
 
@@ -980,7 +780,7 @@ impl SessionTask {
         if interval.is_some() {
             *interval = Some(self.start_clock());
         }
-        self.checkpoint();
+        self.checkpoint(false);
     }
 
     async fn handle(
@@ -1034,7 +834,7 @@ impl SessionTask {
                         if self.state == RunState::Playing {
                             self.set_state(RunState::Paused);
                         }
-                        self.checkpoint();
+                        self.checkpoint(true);
                     }
                     Action::Reset => {
                         if let Some(s) = speed {
@@ -1067,7 +867,7 @@ impl SessionTask {
                     }
                 }
                 if action != Action::Reset {
-                    self.checkpoint();
+                    self.checkpoint(false);
                 }
                 Reply::Session(Box::new(self.session()))
             }
@@ -1085,7 +885,7 @@ impl SessionTask {
                     }
                 }
                 self.publish();
-                self.checkpoint();
+                self.checkpoint(self.core.sim.done());
                 if self.core.sim.done() && self.state != RunState::Finished {
                     self.set_state(RunState::Finished);
                 }
@@ -1169,7 +969,7 @@ impl SessionTask {
             }
             Op::Shutdown => {
                 *interval = None;
-                self.checkpoint();
+                self.checkpoint(true);
                 Reply::Done
             }
         };

@@ -1,14 +1,22 @@
 //! Persistence: one SQLite file (`DIR/nullspace.sqlite3`, WAL) holding each session as its
-//! creation request plus the ordered log of the inputs applied to it, each with the tick at
-//! which it applied. A rebuild creates the simulation from the request, steps to each input's
-//! tick, applies it, and steps on to the last recorded tick — the same operations in the same
-//! order, so a lockstep session comes back bit-identical (serde_json's `float_roundtrip` keeps
-//! every f64 exact through the text).
+//! creation request, its latest **snapshot** (the whole state between two ticks:
+//! [`CoreSnapshot`]) and the ordered log of the inputs applied since, each with the tick at which
+//! it applied. A rebuild starts from the snapshot (or, before the first, from the request),
+//! steps to each input's tick, applies it, and steps on to the last recorded tick — the same
+//! operations in the same order, so a session comes back bit-identical (serde_json's
+//! `float_roundtrip` keeps every f64 exact through the text). What a snapshot holds is restored
+//! without stepping, so a build whose numerics differ restores it exactly; only the ticks after
+//! it are computed again, by the restoring build.
 //!
 //! ```text
 //! sessions(id TEXT PRIMARY KEY, seq INTEGER, create_json TEXT, steps INTEGER, speed REAL)
 //! inputs(rowid INTEGER PRIMARY KEY AUTOINCREMENT, session TEXT, tick INTEGER, input_json TEXT)
+//! snapshots(session TEXT PRIMARY KEY, tick INTEGER, through INTEGER, build TEXT, state_json TEXT)
 //! ```
+//!
+//! A snapshot is written on pause, shutdown and finish, and at most every few seconds otherwise
+//! (`sessions.rs`); in the same transaction the inputs it holds (rowid ≤ `through`) leave the
+//! log, so the file does not grow with a session's age.
 //!
 //! Inputs are written before they are acknowledged. Realtime progress (`steps`) is written on
 //! pause, step, reset, shutdown and every few seconds while playing, so after a SIGKILL a
@@ -27,11 +35,11 @@
 //!   (the error names the file and what SQLite found);
 //! - a store written in a newer format (`meta.format` above [`FORMAT`]).
 //!
-//! A session whose row or inputs no longer parse is **quarantined**: left in the file as it is,
+//! A session whose row, snapshot or inputs no longer parse is **quarantined**: left in the file as it is,
 //! not rebuilt, counted in [`Loaded::quarantined`] and logged, so nothing is served changed.
 //!
 //! ```text
-//! meta(key TEXT PRIMARY KEY, value TEXT)   -- format, written_by
+//! meta(key TEXT PRIMARY KEY, value TEXT)   -- format, written_by (the last build: [`BUILD`])
 //! ```
 
 use std::fs::File;
@@ -41,7 +49,7 @@ use std::sync::{Arc, Mutex, mpsc};
 use rusqlite::{Connection, ErrorCode, params};
 use uuid::Uuid;
 
-use super::sessions::Input;
+use super::replay::{CoreSnapshot, Input};
 use super::types::CreateSession;
 
 /// Errors of the store.
@@ -88,7 +96,19 @@ pub enum StoreError {
 }
 
 /// The store's format: raised whenever the tables or the stored documents change meaning.
-pub const FORMAT: i64 = 1;
+/// 2: snapshots. A format-1 store is read as it is (its sessions have no snapshot yet).
+pub const FORMAT: i64 = 2;
+
+/// This build, as stores record it: the version, and a feature that changes the numerics.
+pub const BUILD: &str = if cfg!(feature = "altered-numerics") {
+    concat!(
+        "nullspace ",
+        env!("CARGO_PKG_VERSION"),
+        " +altered-numerics"
+    )
+} else {
+    concat!("nullspace ", env!("CARGO_PKG_VERSION"))
+};
 
 /// What [`Store::load`] found.
 #[derive(Debug, Default)]
@@ -110,7 +130,9 @@ pub struct StoredSession {
     pub steps: u64,
     /// Speed factor when last recorded.
     pub speed: f64,
-    /// Inputs in the order applied, with their tick.
+    /// The latest snapshot, with the build that wrote it; `None` before the first.
+    pub snapshot: Option<(Box<CoreSnapshot>, String)>,
+    /// Inputs applied after the snapshot (all of them, without one), in order, with their tick.
     pub inputs: Vec<(u64, Input)>,
 }
 
@@ -244,6 +266,9 @@ impl Store {
                  rowid INTEGER PRIMARY KEY AUTOINCREMENT, session TEXT NOT NULL,
                  tick INTEGER NOT NULL, input_json TEXT NOT NULL);
              CREATE INDEX IF NOT EXISTS inputs_session ON inputs(session, rowid);
+             CREATE TABLE IF NOT EXISTS snapshots (
+                 session TEXT PRIMARY KEY, tick INTEGER NOT NULL, through INTEGER NOT NULL,
+                 build TEXT NOT NULL, state_json TEXT NOT NULL);
              CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);",
         )?;
         conn.execute(
@@ -268,8 +293,8 @@ impl Store {
             });
         }
         conn.execute(
-            "INSERT OR REPLACE INTO meta (key, value) VALUES ('written_by', ?1)",
-            params![env!("CARGO_PKG_VERSION")],
+            "INSERT OR REPLACE INTO meta (key, value) VALUES ('format', ?1), ('written_by', ?2)",
+            params![FORMAT.to_string(), BUILD],
         )?;
         Ok(())
     }
@@ -330,13 +355,44 @@ impl Store {
         });
     }
 
+    /// Queues a snapshot at tick `steps` (serialised on the writer thread, in order with the
+    /// other writes; failures logged): it replaces the last and takes the inputs applied so far
+    /// out of the log.
+    pub fn snapshot(&self, id: Uuid, steps: u64, speed: f64, snapshot: CoreSnapshot) {
+        self.write_later("snapshot", move |conn| {
+            let json = serde_json::to_string(&snapshot)?;
+            let id = id.to_string();
+            let tx = conn.unchecked_transaction()?;
+            let through: i64 = tx.query_row(
+                "SELECT COALESCE(MAX(rowid), 0) FROM inputs WHERE session = ?1",
+                params![id],
+                |r| r.get(0),
+            )?;
+            tx.execute(
+                "INSERT OR REPLACE INTO snapshots (session, tick, through, build, state_json)
+                 VALUES (?1, ?2, ?3, ?4, ?5)",
+                params![id, steps as i64, through, BUILD, json],
+            )?;
+            tx.execute(
+                "DELETE FROM inputs WHERE session = ?1 AND rowid <= ?2",
+                params![id, through],
+            )?;
+            tx.execute(
+                "UPDATE sessions SET steps = ?2, speed = ?3 WHERE id = ?1",
+                params![id, steps as i64, speed],
+            )?;
+            tx.commit()?;
+            Ok(())
+        });
+    }
+
     /// A reset: the session starts over from `create` with an empty log.
     pub async fn reset(&self, id: Uuid, create: &CreateSession) -> Result<(), StoreError> {
         let json = serde_json::to_string(create)?;
         let speed = create.speed;
         self.write(move |conn| {
             let tx = conn.unchecked_transaction()?;
-            forget_inputs(&tx, id)?;
+            forget_log(&tx, id)?;
             tx.execute(
                 "UPDATE sessions SET create_json = ?2, steps = 0, speed = ?3 WHERE id = ?1",
                 params![id.to_string(), json, speed],
@@ -351,7 +407,7 @@ impl Store {
     pub async fn delete(&self, id: Uuid) -> Result<(), StoreError> {
         self.write(move |conn| {
             let tx = conn.unchecked_transaction()?;
-            forget_inputs(&tx, id)?;
+            forget_log(&tx, id)?;
             tx.execute(
                 "DELETE FROM sessions WHERE id = ?1",
                 params![id.to_string()],
@@ -371,14 +427,23 @@ impl Store {
         let rows: Vec<(String, String, i64, f64)> = stmt
             .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))?
             .collect::<Result<_, _>>()?;
-        let mut inputs_stmt =
-            conn.prepare("SELECT tick, input_json FROM inputs WHERE session = ?1 ORDER BY rowid")?;
+        let mut snapshot_stmt =
+            conn.prepare("SELECT through, build, state_json FROM snapshots WHERE session = ?1")?;
+        let mut inputs_stmt = conn.prepare(
+            "SELECT tick, input_json FROM inputs WHERE session = ?1 AND rowid > ?2 ORDER BY rowid",
+        )?;
         let mut out = Loaded::default();
         for (id_text, create_json, steps, speed) in rows {
+            let snapshot: Option<(i64, String, String)> = snapshot_stmt
+                .query_map(params![id_text], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)))?
+                .next()
+                .transpose()?;
+            let through = snapshot.as_ref().map_or(0, |s| s.0);
             let logged: Vec<(i64, String)> = inputs_stmt
-                .query_map(params![id_text], |r| Ok((r.get(0)?, r.get(1)?)))?
+                .query_map(params![id_text, through], |r| Ok((r.get(0)?, r.get(1)?)))?
                 .collect::<Result<_, _>>()?;
-            match parse_session(&id_text, &create_json, &logged) {
+            let snapshot = snapshot.map(|(_, build, json)| (build, json));
+            match parse_session(&id_text, &create_json, snapshot, &logged) {
                 Ok(mut session) => {
                     session.steps = steps.max(0) as u64;
                     session.speed = speed;
@@ -404,16 +469,24 @@ impl Store {
     }
 }
 
-/// A stored session from its id, request and inputs (progress not yet filled in), or what does
-/// not parse.
+/// A stored session from its id, request, snapshot (build, JSON) and inputs (progress not yet
+/// filled in), or what does not parse.
 fn parse_session(
     id: &str,
     create_json: &str,
+    snapshot: Option<(String, String)>,
     logged: &[(i64, String)],
 ) -> Result<StoredSession, String> {
     let id = Uuid::parse_str(id).map_err(|e| format!("id: {e}"))?;
     let create = serde_json::from_str::<CreateSession>(create_json)
         .map_err(|e| format!("creation request: {e}"))?;
+    let snapshot = snapshot
+        .map(|(build, json)| {
+            serde_json::from_str::<CoreSnapshot>(&json)
+                .map(|s| (Box::new(s), build.clone()))
+                .map_err(|e| format!("snapshot (written by {build}): {e}"))
+        })
+        .transpose()?;
     let inputs = logged
         .iter()
         .enumerate()
@@ -428,16 +501,16 @@ fn parse_session(
         speed: create.speed,
         create,
         steps: 0,
+        snapshot,
         inputs,
     })
 }
 
-/// Deletes a session's input log (within the caller's transaction).
-fn forget_inputs(conn: &Connection, id: Uuid) -> Result<(), StoreError> {
-    conn.execute(
-        "DELETE FROM inputs WHERE session = ?1",
-        params![id.to_string()],
-    )?;
+/// Deletes a session's snapshot and input log (within the caller's transaction).
+fn forget_log(conn: &Connection, id: Uuid) -> Result<(), StoreError> {
+    let id = id.to_string();
+    conn.execute("DELETE FROM inputs WHERE session = ?1", params![id])?;
+    conn.execute("DELETE FROM snapshots WHERE session = ?1", params![id])?;
     Ok(())
 }
 
