@@ -187,9 +187,19 @@ impl Binary {
 
     /// As [`Binary::serve`]; a server that exits first answers its stdout and stderr.
     pub fn try_serve(args: &[&str]) -> Result<Self, String> {
+        Self::try_serve_binary(env!("CARGO_BIN_EXE_nullspace").as_ref(), args)
+    }
+
+    /// As [`Binary::serve`], with another build of the binary.
+    pub fn serve_binary(binary: &std::path::Path, args: &[&str]) -> Self {
+        Self::try_serve_binary(binary, args)
+            .unwrap_or_else(|out| panic!("the server exited: {out}"))
+    }
+
+    fn try_serve_binary(binary: &std::path::Path, args: &[&str]) -> Result<Self, String> {
         use std::io::{BufRead, BufReader, Read};
         use std::process::{Command, Stdio};
-        let mut child = Command::new(env!("CARGO_BIN_EXE_nullspace"))
+        let mut child = Command::new(binary)
             .arg("serve")
             .args(["--addr", "127.0.0.1:0"])
             .args(args)
