@@ -1,6 +1,7 @@
 //! The store as an operator meets its failures, through the real binary: a second server on the
-//! same directory, a truncated or corrupted file, a damaged row, a full disk; and the session
-//! limit under concurrent creates. Each case asserts how many sessions and inputs are kept.
+//! same directory, a truncated or corrupted file, a damaged row or snapshot, a full disk, a
+//! read-only file system; and the session limit under concurrent creates. Each case asserts how
+//! many sessions and inputs are kept.
 
 mod common;
 
@@ -382,4 +383,46 @@ async fn the_session_limit_holds_under_concurrent_creates() {
     );
     assert_eq!(session_ids(&server).await.len(), 10);
     server.stop().await;
+}
+
+#[tokio::test]
+async fn a_read_only_store_is_refused_and_kept_whole() {
+    let dir = temp_dir("readonly");
+    let Some(_mounted) = mount_tmpfs(&dir, "8m") else {
+        return;
+    };
+    let ids = four_sessions(&dir).await;
+    let file = dir.join("nullspace.sqlite3");
+    let stored = std::fs::read(&file).expect("read");
+    let remount = |how: &str| {
+        let ok = std::process::Command::new("mount")
+            .args(["-o", &format!("remount,{how}")])
+            .arg(&dir)
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(ok, "remount {how}");
+    };
+    remount("ro");
+    let Err(out) = Binary::try_serve(&["--no-demo", "--data", path_arg(&dir)]) else {
+        panic!("the server started on a read-only store");
+    };
+    assert!(
+        out.contains(path_arg(&dir)) && out.contains("Read-only file system"),
+        "{out}"
+    );
+    assert_eq!(std::fs::read(&file).expect("read"), stored);
+    // Writable again: all four sessions, each with its input.
+    remount("rw");
+    let server = Binary::serve(&["--no-demo", "--data", path_arg(&dir)]);
+    let client = TestServer::attach(server.addr, None);
+    let mut served = session_ids(&client).await;
+    served.sort();
+    let mut all = ids.clone();
+    all.sort();
+    assert_eq!(served, all);
+    for id in &ids {
+        let (_, s) = client.get(&format!("/api/v1/sessions/{id}")).await;
+        assert_eq!(s["scenario"]["obstacles"].as_array().map(Vec::len), Some(3));
+    }
+    server.stop();
 }

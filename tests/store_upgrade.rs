@@ -122,7 +122,10 @@ async fn an_altered_build_restores_the_stored_state_exactly() {
         assert_eq!(now["steps"], was["steps"], "{id}");
         assert_eq!(now["t"], was["t"], "{id}");
         assert_eq!(now["frame"], was["frame"], "{id}: the Frame changed");
-        assert_eq!(now["scenario"], was["scenario"], "{id}: the scenario changed");
+        assert_eq!(
+            now["scenario"], was["scenario"],
+            "{id}: the scenario changed"
+        );
         assert_eq!(now["state"], "paused", "{id}");
     }
     let next = step(&client, &stress, 10).await;

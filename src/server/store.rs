@@ -80,6 +80,14 @@ pub enum StoreError {
         /// What is wrong with it.
         what: String,
     },
+    /// The store cannot be written (a read-only file or file system, no permission).
+    #[error("{}: {why}; the store needs a file it can write (nothing was changed)", .path.display())]
+    Unwritable {
+        /// The file that cannot be written.
+        path: PathBuf,
+        /// What the OS or SQLite said.
+        why: String,
+    },
     /// The writer thread is gone (the store is shutting down).
     #[error("the store's writer has stopped")]
     Stopped,
@@ -163,7 +171,11 @@ impl Store {
             .create(true)
             .truncate(false)
             .write(true)
-            .open(&lock_path)?;
+            .open(&lock_path)
+            .map_err(|e| StoreError::Unwritable {
+                path: lock_path.clone(),
+                why: e.to_string(),
+            })?;
         match lock.try_lock() {
             Ok(()) => {}
             Err(std::fs::TryLockError::WouldBlock) => {
@@ -185,6 +197,12 @@ impl Store {
         let conn = Connection::open(&file)?;
         Self::prepare(&conn, &file).map_err(|e| match e {
             StoreError::Sqlite(e) if is_corruption(&e) => damaged(e.to_string()),
+            StoreError::Sqlite(e) if e.sqlite_error_code() == Some(ErrorCode::ReadOnly) => {
+                StoreError::Unwritable {
+                    path: file.clone(),
+                    why: e.to_string(),
+                }
+            }
             e => e,
         })?;
         let conn = Arc::new(Mutex::new(conn));
