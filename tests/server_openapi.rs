@@ -192,7 +192,13 @@ fn the_schema_states_the_limits_the_server_enforces() {
     );
     let duration = &s["Scenario"]["properties"]["duration"];
     assert_eq!(duration["exclusiveMinimum"], 0.0);
-    assert_eq!(duration["maximum"], 1e9);
+    assert_eq!(duration["maximum"], nullspace::sim::scenario::MAX_DURATION);
+    let t = &s["ObstaclePatch"]["properties"]["t"];
+    assert_eq!(t["minimum"].as_f64(), Some(0.0));
+    assert_eq!(
+        t["maximum"].as_f64(),
+        Some(nullspace::sim::scenario::MAX_DURATION)
+    );
     let id_len = format!("{{1,{}}}$", nullspace::sim::scenario::MAX_ID_LEN);
     let pattern = s["ObstacleSpec"]["properties"]["id"]["pattern"].as_str();
     assert!(pattern.is_some_and(|p| p.ends_with(&id_len)), "{pattern:?}");

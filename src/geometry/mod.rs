@@ -72,6 +72,8 @@ pub use solid::{Clearance, Solid};
 /// The clamp of the sum of S's terms (S + 1 never exceeds it; keeps S finite for every finite
 /// point), and of ∇S's components.
 pub const TERM_CAP: f64 = 1e300;
+/// The largest |dr/dz| of a truncated cone.
+pub const MAX_SLOPE: f64 = 1e3;
 /// S reported past a cone's apex (r(z) ≤ 0), with a zero gradient.
 pub const CONE_APEX_SENTINEL: f64 = 1e6;
 /// Largest exponent accepted (2m, 2n, 2p); beyond it a superquadric is a box to rounding.
@@ -506,7 +508,7 @@ impl Primitive {
                         return Err(GeometryError::NotFinite { field: f.into() });
                     }
                 }
-                if r_mid.abs() > MAX_SIZE || slope.abs() > 1e3 {
+                if r_mid.abs() > MAX_SIZE || slope.abs() > MAX_SLOPE {
                     return Err(GeometryError::Invalid {
                         field: "slope".into(),
                         reason: "r_mid must be within 1e4 m and |slope| <= 1e3".into(),

@@ -10,7 +10,8 @@ use super::error::ApiError;
 use super::types::ObstaclePatch;
 use crate::frames::{Pose, Twist};
 use crate::sim::scenario::{
-    MAX_OBSTACLES, MAX_SPEED, MotionSpec, ObstacleSpec, PoseSpec, Scenario, TargetSpec, TwistSpec,
+    MAX_DURATION, MAX_OBSTACLES, MAX_SPEED, MotionSpec, ObstacleSpec, PoseSpec, Scenario,
+    TargetSpec, TwistSpec,
 };
 use crate::sim::{PlannerPatch, SimState, Simulation};
 
@@ -115,7 +116,7 @@ impl Core {
             return Err(ApiError::NotFound(format!("no obstacle with id {id:?}")));
         }
         let t = patch.t.unwrap_or_else(|| self.sim.time());
-        if !(t.is_finite() && (0.0..=1e9).contains(&t)) {
+        if !(t.is_finite() && (0.0..=MAX_DURATION).contains(&t)) {
             return Err(ApiError::invalid(
                 "t",
                 "must be a finite time in [0, 1e9] s",

@@ -214,8 +214,9 @@ pub struct ObstaclePatch {
     /// A constant twist from now on.
     #[serde(default)]
     pub twist: Option<TwistSpec>,
-    /// Session time of the pose, s (default: the session's current time).
+    /// Session time of the pose, s, in [0, 1e9] (default: the session's current time).
     #[serde(default)]
+    #[schema(minimum = 0.0, maximum = 1e9)]
     pub t: Option<f64>,
 }
 

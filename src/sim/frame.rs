@@ -195,6 +195,35 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for IdMap<T> {
     }
 }
 
+/// A pose as a Frame reports it: a position and a unit quaternion, without the bounds a scenario's
+/// inputs must keep (a body moving on its twist may leave that region). Schema only.
+#[derive(schemars::JsonSchema)]
+#[allow(dead_code)]
+struct PoseOut {
+    /// Position, m.
+    position: [f64; 3],
+    /// Orientation, always as a unit quaternion.
+    orientation: QuaternionOut,
+}
+
+/// `{"quaternion": {w, x, y, z}}`: a unit quaternion. Schema only.
+#[derive(schemars::JsonSchema)]
+#[allow(dead_code)]
+struct QuaternionOut {
+    /// The unit quaternion.
+    quaternion: QuaternionSpec,
+}
+
+/// A twist as a Frame reports it, unbounded. Schema only.
+#[derive(schemars::JsonSchema)]
+#[allow(dead_code)]
+struct TwistOut {
+    /// Velocity, m/s.
+    linear: [f64; 3],
+    /// Angular velocity, rad/s.
+    angular: [f64; 3],
+}
+
 /// The active pair of the objective: the obstacle with the least d̂ and its closest key point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ActivePoint {
@@ -242,12 +271,15 @@ pub struct Frame {
     /// Per obstacle: the link segment of the least clearance.
     pub clearance_link: IdMap<Label>,
     /// End-effector pose.
+    #[schemars(with = "PoseOut")]
     pub ee: PoseSpec,
     /// Target pose.
+    #[schemars(with = "PoseOut")]
     pub target: PoseSpec,
     /// Tracking error norms.
     pub ee_error: EeError,
     /// Obstacle poses at t.
+    #[schemars(with = "IdMap<PoseOut>")]
     pub obstacles: IdMap<PoseSpec>,
     /// A contact, or one that no motion within the arm's limits can avoid any more (the predictive
     /// guard); with the supervisor, also d̂_min ≤ 0 or a halt.
@@ -317,9 +349,11 @@ impl TrackingRecord {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BaseFrame {
     /// Pose of the base centre-of-mass frame in the inertial frame at t.
+    #[schemars(with = "PoseOut")]
     pub pose: PoseSpec,
     /// Its twist over [t, t + Δt] (t₀ = base_map·Θ̇): `linear` the velocity of the base CoM, m/s,
     /// `angular` its angular velocity, rad/s, both in inertial axes.
+    #[schemars(with = "TwistOut")]
     pub twist: TwistSpec,
 }
 

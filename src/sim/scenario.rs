@@ -33,6 +33,8 @@ pub const MAX_MARGIN: f64 = 999.0;
 pub const MAX_WEIGHT: f64 = 1e6;
 /// Longest scenario, s.
 pub const MAX_DURATION: f64 = 1e9;
+/// The largest |Euler angle| accepted, rad.
+pub const MAX_EULER_ANGLE: f64 = 100.0;
 /// Smallest and largest control period, s.
 pub const DT_RANGE_S: (f64, f64) = (1e-5, 10.0);
 /// Most segments or waypoints in one scripted motion.
@@ -193,10 +195,10 @@ impl QuaternionSpec {
 pub enum Orientation {
     /// A unit quaternion.
     Quaternion(QuaternionSpec),
-    /// X-Y-Z Euler angles (α, β, γ): R = Rx(α)·Ry(β)·Rz(γ).
-    EulerXyz([f64; 3]),
-    /// Z-Y-X Euler angles (z, y, x): R = Rz(z)·Ry(y)·Rx(x).
-    EulerZyx([f64; 3]),
+    /// X-Y-Z Euler angles (α, β, γ): R = Rx(α)·Ry(β)·Rz(γ); each in [-100, 100] rad.
+    EulerXyz(#[schemars(inner(range(min = -MAX_EULER_ANGLE, max = MAX_EULER_ANGLE)))] [f64; 3]),
+    /// Z-Y-X Euler angles (z, y, x): R = Rz(z)·Ry(y)·Rx(x); each in [-100, 100] rad.
+    EulerZyx(#[schemars(inner(range(min = -MAX_EULER_ANGLE, max = MAX_EULER_ANGLE)))] [f64; 3]),
 }
 
 impl Default for Orientation {
@@ -314,11 +316,13 @@ impl PoseSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TwistSpec {
-    /// Velocity of the body origin, m/s. Default 0.
+    /// Velocity of the body origin, m/s, each component within ±1e3. Default 0.
     #[serde(default)]
+    #[schemars(inner(range(min = -MAX_SPEED, max = MAX_SPEED)))]
     pub linear: [f64; 3],
-    /// Angular velocity, rad/s. Default 0.
+    /// Angular velocity, rad/s, each component within ±1e3. Default 0.
     #[serde(default)]
+    #[schemars(inner(range(min = -MAX_SPEED, max = MAX_SPEED)))]
     pub angular: [f64; 3],
 }
 
@@ -411,6 +415,7 @@ impl SamplingSpec {
 pub struct ArmSpec {
     /// DH rows, base to tool (7 of them). Default: the paper's Table 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(length(min = 7, max = 7))]
     pub dh: Option<Vec<DhRowSpec>>,
     /// Key-point sampling. Default `{"per_segment": 3}`.
     #[serde(default)]
@@ -419,8 +424,9 @@ pub struct ArmSpec {
     /// exact clearance. Default 0 (the segments themselves).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub link_radii: Option<Vec<f64>>,
-    /// |θ̇ᵢ| limits, rad/s; Θ̇ is scaled uniformly to meet them. Default: none.
+    /// |θ̇ᵢ| limits, rad/s, each in (0, 1e3]; Θ̇ is scaled uniformly to meet them. Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(inner(range(min = 5e-324, max = MAX_SPEED)))] // > 0
     pub joint_rate_limits: Option<[f64; 7]>,
 }
 
@@ -568,6 +574,7 @@ pub struct MassPropertiesSpec {
     pub mount: Option<PoseSpec>,
     /// Links 1..7 in order (exactly 7). Default: the thin-tube links of the paper default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(length(min = 7, max = 7))]
     pub links: Option<Vec<LinkMassSpec>>,
 }
 
@@ -700,13 +707,16 @@ impl BaseSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TwistSegment {
-    /// Start time, s (the first segment starts at 0; strictly increasing).
+    /// Start time, s, in [0, 1e9] (the first segment starts at 0; strictly increasing).
+    #[schemars(range(min = 0.0, max = MAX_DURATION))]
     pub start: f64,
-    /// Velocity of the body origin from `start` on, m/s.
+    /// Velocity of the body origin from `start` on, m/s, each component within ±1e3.
     #[serde(default)]
+    #[schemars(inner(range(min = -MAX_SPEED, max = MAX_SPEED)))]
     pub linear: [f64; 3],
-    /// Angular velocity from `start` on, rad/s.
+    /// Angular velocity from `start` on, rad/s, each component within ±1e3.
     #[serde(default)]
+    #[schemars(inner(range(min = -MAX_SPEED, max = MAX_SPEED)))]
     pub angular: [f64; 3],
 }
 
@@ -714,7 +724,8 @@ pub struct TwistSegment {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
-    /// Time, s (strictly increasing).
+    /// Time, s, in [0, 1e9] (strictly increasing).
+    #[schemars(range(min = 0.0, max = MAX_DURATION))]
     pub t: f64,
     /// The pose at `t`.
     pub pose: PoseSpec,
@@ -730,11 +741,13 @@ pub enum MotionSpec {
     Static,
     /// A constant twist (the paper's case).
     Twist {
-        /// m/s, base frame.
+        /// m/s, base frame, each component within ±1e3.
         #[serde(default)]
+        #[schemars(inner(range(min = -MAX_SPEED, max = MAX_SPEED)))]
         linear: [f64; 3],
-        /// rad/s, base frame.
+        /// rad/s, base frame, each component within ±1e3.
         #[serde(default)]
+        #[schemars(inner(range(min = -MAX_SPEED, max = MAX_SPEED)))]
         angular: [f64; 3],
     },
     /// A piecewise-constant twist; the last segment lasts forever.
@@ -855,7 +868,7 @@ impl MotionSpec {
                 let mut last = f64::NEG_INFINITY;
                 for (i, s) in segments.iter().enumerate() {
                     let p = format!("segments[{i}]");
-                    range(s.start, 0.0, 1e9, &format!("{p}.start"))?;
+                    range(s.start, 0.0, MAX_DURATION, &format!("{p}.start"))?;
                     if i == 0 && s.start != 0.0 {
                         return Err(ValidationError::new(
                             format!("{p}.start"),
@@ -888,7 +901,7 @@ impl MotionSpec {
                 let mut last = f64::NEG_INFINITY;
                 for (i, w) in waypoints.iter().enumerate() {
                     let p = format!("waypoints[{i}]");
-                    range(w.t, 0.0, 1e9, &format!("{p}.t"))?;
+                    range(w.t, 0.0, MAX_DURATION, &format!("{p}.t"))?;
                     if w.t <= last {
                         return Err(ValidationError::new(
                             format!("{p}.t"),
@@ -1125,7 +1138,7 @@ fn positive(v: f64, hi: f64, path: &str) -> Result<(), ValidationError> {
 
 fn angles(a: &[f64; 3], path: &str) -> Result<(), ValidationError> {
     for (i, x) in a.iter().enumerate() {
-        bounded(*x, 100.0, &format!("{path}[{i}]"))?;
+        bounded(*x, MAX_EULER_ANGLE, &format!("{path}[{i}]"))?;
     }
     Ok(())
 }

@@ -270,8 +270,9 @@ impl SafetySpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlannerSpec {
-    /// Control period Δt, s. Default 0.01.
+    /// Control period Δt, s, in [1e-5, 10]. Default 0.01.
     #[serde(default = "default_dt")]
+    #[schemars(range(min = DT_RANGE_S.0, max = DT_RANGE_S.1))]
     pub dt: f64,
     /// k_m, the largest null-space gain, in [0, 1000]. Default 0.1.
     #[serde(default = "default_k_max")]

@@ -46,7 +46,8 @@ pub enum ShapeSpec {
     },
     /// The paper's cone [10]: r(z) = z + d, |z| ≤ c.
     ConePaper {
-        /// Radius at z = 0, m (d + c > 0: a positive radius somewhere).
+        /// Radius at z = 0, m, in [-1e4, 1e4] (d + c > 0: a positive radius somewhere).
+        #[schemars(range(min = -crate::geometry::MAX_SIZE, max = crate::geometry::MAX_SIZE))]
         d: f64,
         /// Half-height, m, in (0, 1e4].
         #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::geometry::MAX_SIZE))]
@@ -54,9 +55,12 @@ pub enum ShapeSpec {
     },
     /// r(z) = r_mid + slope·z, |z| ≤ half_height.
     TruncatedCone {
-        /// Radius at z = 0, m.
+        /// Radius at z = 0, m, in [-1e4, 1e4] (r_mid + |slope|·half_height > 0: a positive
+        /// radius somewhere).
+        #[schemars(range(min = -crate::geometry::MAX_SIZE, max = crate::geometry::MAX_SIZE))]
         r_mid: f64,
-        /// dr/dz (negative narrows toward +z).
+        /// dr/dz (negative narrows toward +z), in [-1e3, 1e3].
+        #[schemars(range(min = -crate::geometry::MAX_SLOPE, max = crate::geometry::MAX_SLOPE))]
         slope: f64,
         /// Half-height, m, in (0, 1e4].
         #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = crate::geometry::MAX_SIZE))]
@@ -227,7 +231,8 @@ impl ShapeSpec {
 pub struct PrimitiveSpec {
     /// The shape.
     pub shape: ShapeSpec,
-    /// Pose of the primitive in the body frame. Default identity.
+    /// Pose of the primitive in the body frame, its position within 1e4 m of the body origin
+    /// (Euclidean). Default identity.
     #[serde(default)]
     pub offset: PoseSpec,
 }

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# schemathesis over every operation of a live server: every check, the stateful phase (links
+# from api/openapi.json), the cross-field rules repaired by ci/schemathesis_hooks.py; 0 failures.
+# Usage: ci/schemathesis.sh VENV [SECONDS]   (the server binary must be built: cargo build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv=$1
+seconds=${2:-120}
+mkdir -p target/ci
+"$venv/bin/pip" install --quiet --disable-pip-version-check schemathesis==4.32.5
+port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+target/debug/nullspace serve --addr "127.0.0.1:$port" --no-persist --no-demo >target/ci/schemathesis-server.log 2>&1 &
+server=$!
+trap 'kill $server 2>/dev/null || true' EXIT
+for _ in $(seq 100); do
+  curl -fsS "http://127.0.0.1:$port/healthz" >/dev/null 2>&1 && break
+  sleep 0.1
+done
+# The WebSocket upgrade is not an HTTP operation schemathesis can call (tests/server_ws.rs).
+PYTHONPATH=. SCHEMATHESIS_HOOKS=ci.schemathesis_hooks "$venv/bin/schemathesis" run \
+  "http://127.0.0.1:$port/api/v1/openapi.json" \
+  --checks all --max-time "$seconds" --workers 2 --request-timeout 120 \
+  --exclude-path-regex '/stream$' | tee target/ci/schemathesis.txt | tail -n 25
+# At least 2,000 cases, whatever the host's speed.
+cases=$(sed -nE 's/^ *([0-9]+) generated.*/\1/p' target/ci/schemathesis.txt | tail -n 1)
+echo "schemathesis: ${cases:-0} cases"
+[ "${cases:-0}" -ge 2000 ] || { echo "schemathesis: fewer than 2,000 cases in ${seconds} s" >&2; exit 1; }

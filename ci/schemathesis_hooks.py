@@ -1,0 +1,100 @@
+"""Schemathesis hooks: the server's rules that relate two fields, which JSON Schema cannot state.
+
+Each rule is written in the field's description in api/openapi.json and enforced by the server
+with a 422 naming the field; a generated body that breaks one is *not* schema-valid in truth, so
+`map_body` repairs it (the least change that obeys the rule) before it is sent. Everything else
+the generator produces goes out as generated. Loaded with SCHEMATHESIS_HOOKS=ci.schemathesis_hooks
+(ci/schemathesis.sh).
+"""
+
+import math
+
+import schemathesis
+from schemathesis.generation import GenerationMode
+
+# The server's limits and defaults (src/sim/scenario.rs): ticks per run, planner.dt.
+MAX_STEPS = 1_000_000
+DEFAULT_DT = 0.01
+MAX_SIZE = 1e4
+
+
+def _repair(node):
+    if isinstance(node, list):
+        for item in node:
+            _repair(item)
+        return
+    if not isinstance(node, dict):
+        return
+    for value in node.values():
+        _repair(value)
+    # Piecewise twist: the first segment starts at 0, starts increase strictly.
+    segments = node.get("segments")
+    if isinstance(segments, list) and all(isinstance(s, dict) for s in segments):
+        for i, s in enumerate(segments):
+            s["start"] = float(i)
+    # Waypoints: times increase strictly.
+    waypoints = node.get("waypoints")
+    if isinstance(waypoints, list) and all(isinstance(w, dict) for w in waypoints):
+        for i, w in enumerate(waypoints):
+            w["t"] = float(i)
+    # A cone has a positive radius somewhere: d + c > 0, r_mid + |slope|·half_height > 0.
+    if node.get("type") == "cone_paper" and _num(node.get("d")) and _num(node.get("c")):
+        if node["d"] + node["c"] <= 0:
+            node["d"] = 1.0
+    if node.get("type") == "truncated_cone" and all(
+        _num(node.get(k)) for k in ("r_mid", "slope", "half_height")
+    ):
+        if node["r_mid"] + abs(node["slope"]) * node["half_height"] <= 0:
+            node["r_mid"] = 1.0
+    # A primitive's offset lies within 1e4 m of its body's origin (Euclidean).
+    offset = node.get("offset")
+    if isinstance(offset, dict) and isinstance(offset.get("position"), list):
+        p = offset["position"]
+        if len(p) == 3 and all(_num(x) for x in p):
+            norm = math.sqrt(sum(x * x for x in p))
+            if norm > MAX_SIZE:
+                offset["position"] = [x * (MAX_SIZE / norm) * 0.999 for x in p]
+    # A base's mass properties and initial pose are for a free-floating one only.
+    base = node.get("base")
+    if isinstance(base, dict) and base.get("mode") != "free_floating":
+        base.pop("mass_properties", None)
+        base.pop("initial_pose", None)
+    # A quaternion is normalised, so it must not be zero.
+    q = node.get("quaternion")
+    if isinstance(q, dict) and all(_num(q.get(k)) and q[k] == 0 for k in "wxyz"):
+        q["w"] = 1.0
+    # Obstacle ids are unique within a scenario.
+    obstacles = node.get("obstacles")
+    if isinstance(obstacles, list):
+        seen = set()
+        for i, o in enumerate(obstacles):
+            if isinstance(o, dict) and isinstance(o.get("id"), str):
+                if o["id"] in seen:
+                    o["id"] = f"{o['id'][:50]}-{i}"
+                seen.add(o["id"])
+    # A run is at most MAX_STEPS ticks of planner.dt; the tracking gains keep gain·dt <= 1.
+    planner = node.get("planner")
+    planner = planner if isinstance(planner, dict) else {}
+    dt = planner.get("dt") if _num(planner.get("dt")) and planner["dt"] > 0 else DEFAULT_DT
+    if _num(node.get("duration")) and node["duration"] / dt > MAX_STEPS:
+        node["duration"] = dt * 100
+    tracking = planner.get("tracking")
+    if isinstance(tracking, dict):
+        for key in ("position_gain", "rotation_gain"):
+            if _num(tracking.get(key)) and tracking[key] * dt > 1:
+                tracking[key] = 1 / dt
+
+
+def _num(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+@schemathesis.hook
+def map_case(context, case):
+    # Every phase (the coverage phase too) passes here. Only a case meant to be valid is
+    # repaired: a negative one must reach the server with its violation intact.
+    meta = case.meta
+    negative = meta is not None and meta.generation.mode == GenerationMode.NEGATIVE
+    if not negative and isinstance(case.body, (dict, list)):
+        _repair(case.body)
+    return case
