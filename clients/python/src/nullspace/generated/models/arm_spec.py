@@ -1,0 +1,189 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, Self, TypeVar, cast
+
+from attrs import define as _attrs_define
+
+from ..models.sampling_paper import SamplingPaper
+from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.dh_row_spec import DhRowSpec
+    from ..models.sampling_per_segment import SamplingPerSegment
+
+
+T = TypeVar("T", bound="ArmSpec")
+
+
+@_attrs_define
+class ArmSpec:
+    """The arm: a 7-joint DH chain with the paper's anchors (O S E1 E2 W T).
+
+    Attributes:
+        dh (list[DhRowSpec] | None | Unset): DH rows, base to tool (7 of them). Default: the paper's Table 1.
+        joint_rate_limits (list[float] | None | Unset): |θ̇ᵢ| limits, rad/s; Θ̇ is scaled uniformly to meet them.
+            Default: none.
+        key_points (SamplingPaper | SamplingPerSegment | Unset): Key-point sampling: `"paper"` (the ten points O S E1 E2
+            W T M0–M3) or `{"per_segment": n}`
+            (the six anchors plus n evenly spaced points on each of the five segments).
+
+            The default is `{"per_segment": 3}`: with the paper's ten points a sphere of radius 0.5 m can
+            slip between S and M1 (1.47 m apart) without any key point seeing it (`stress-crossing.json`).
+        link_radii (list[float] | None | Unset): Capsule radius of each of the 5 link segments (O-S, S-E1, E1-E2, E2-W,
+            W-T), m, for the
+            exact clearance. Default 0 (the segments themselves).
+    """
+
+    dh: list[DhRowSpec] | None | Unset = UNSET
+    joint_rate_limits: list[float] | None | Unset = UNSET
+    key_points: SamplingPaper | SamplingPerSegment | Unset = UNSET
+    link_radii: list[float] | None | Unset = UNSET
+
+    def to_dict(self) -> dict[str, Any]:
+        dh: list[dict[str, Any]] | None | Unset
+        if isinstance(self.dh, Unset):
+            dh = UNSET
+        elif isinstance(self.dh, list):
+            dh = []
+            for dh_type_0_item_data in self.dh:
+                dh_type_0_item = dh_type_0_item_data.to_dict()
+                dh.append(dh_type_0_item)
+
+        else:
+            dh = self.dh
+
+        joint_rate_limits: list[float] | None | Unset
+        if isinstance(self.joint_rate_limits, Unset):
+            joint_rate_limits = UNSET
+        elif isinstance(self.joint_rate_limits, list):
+            joint_rate_limits = self.joint_rate_limits
+
+        else:
+            joint_rate_limits = self.joint_rate_limits
+
+        key_points: dict[str, Any] | str | Unset
+        if isinstance(self.key_points, Unset):
+            key_points = UNSET
+        elif isinstance(self.key_points, SamplingPaper):
+            key_points = self.key_points.value
+        else:
+            key_points = self.key_points.to_dict()
+
+        link_radii: list[float] | None | Unset
+        if isinstance(self.link_radii, Unset):
+            link_radii = UNSET
+        elif isinstance(self.link_radii, list):
+            link_radii = self.link_radii
+
+        else:
+            link_radii = self.link_radii
+
+        field_dict: dict[str, Any] = {}
+
+        field_dict.update({})
+        if dh is not UNSET:
+            field_dict["dh"] = dh
+        if joint_rate_limits is not UNSET:
+            field_dict["joint_rate_limits"] = joint_rate_limits
+        if key_points is not UNSET:
+            field_dict["key_points"] = key_points
+        if link_radii is not UNSET:
+            field_dict["link_radii"] = link_radii
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.dh_row_spec import DhRowSpec
+        from ..models.sampling_per_segment import SamplingPerSegment
+
+        d = dict(src_dict)
+
+        def _parse_dh(data: object) -> list[DhRowSpec] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                dh_type_0 = []
+                _dh_type_0 = data
+                for dh_type_0_item_data in _dh_type_0:
+                    dh_type_0_item = DhRowSpec.from_dict(dh_type_0_item_data)
+
+                    dh_type_0.append(dh_type_0_item)
+
+                return dh_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[DhRowSpec] | None | Unset, data)
+
+        dh = _parse_dh(d.pop("dh", UNSET))
+
+        def _parse_joint_rate_limits(data: object) -> list[float] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                joint_rate_limits_type_0 = cast(list[float], data)
+
+                return joint_rate_limits_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[float] | None | Unset, data)
+
+        joint_rate_limits = _parse_joint_rate_limits(d.pop("joint_rate_limits", UNSET))
+
+        def _parse_key_points(
+            data: object,
+        ) -> SamplingPaper | SamplingPerSegment | Unset:
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                componentsschemas_sampling_spec_sampling_paper = SamplingPaper(data)
+
+                return componentsschemas_sampling_spec_sampling_paper
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            if not isinstance(data, dict):
+                raise TypeError()
+            componentsschemas_sampling_spec_sampling_per_segment = (
+                SamplingPerSegment.from_dict(data)
+            )
+
+            return componentsschemas_sampling_spec_sampling_per_segment
+
+        key_points = _parse_key_points(d.pop("key_points", UNSET))
+
+        def _parse_link_radii(data: object) -> list[float] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                link_radii_type_0 = cast(list[float], data)
+
+                return link_radii_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[float] | None | Unset, data)
+
+        link_radii = _parse_link_radii(d.pop("link_radii", UNSET))
+
+        arm_spec = cls(
+            dh=dh,
+            joint_rate_limits=joint_rate_limits,
+            key_points=key_points,
+            link_radii=link_radii,
+        )
+
+        return arm_spec

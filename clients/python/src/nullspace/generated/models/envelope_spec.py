@@ -1,0 +1,9 @@
+from enum import StrEnum
+
+
+class EnvelopeSpec(StrEnum):
+    ENCLOSING = "enclosing"
+    PAPER = "paper"
+
+    def __str__(self) -> str:
+        return str(self.value)

@@ -1,0 +1,188 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, Self, TypeVar, cast
+from uuid import UUID
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..models.mode import Mode
+from ..models.run_state import RunState
+from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.frame import Frame
+    from ..models.scenario import Scenario
+
+
+T = TypeVar("T", bound="Session")
+
+
+@_attrs_define
+class Session:
+    """A session: configuration, state and latest frame.
+
+    Attributes:
+        id (UUID): UUID v4.
+        key_points (list[str]): Key point names, in the order of `Frame.key_points`.
+        links (list[str]): Link segment names (O-S, S-E1, E1-E2, E2-W, W-T): `Frame.link_points` consecutive pairs.
+        mode (Mode): How a session advances.
+        name (str): The scenario's name ("demo" for the demo session).
+        scenario (Scenario): A whole simulation: the arm, its start, the target, the obstacles, the planner and the
+            duration.
+        speed (float): Speed factor.
+        state (RunState): Where a session is.
+        steps (int): Ticks taken.
+        subscribers (int): WebSocket subscribers now.
+        t (float): Session time of the next tick, s.
+        frame (Frame | None | Unset):
+    """
+
+    id: UUID
+    key_points: list[str]
+    links: list[str]
+    mode: Mode
+    name: str
+    scenario: Scenario
+    speed: float
+    state: RunState
+    steps: int
+    subscribers: int
+    t: float
+    frame: Frame | None | Unset = UNSET
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        from ..models.frame import Frame
+
+        id = str(self.id)
+
+        key_points = self.key_points
+
+        links = self.links
+
+        mode = self.mode.value
+
+        name = self.name
+
+        scenario = self.scenario.to_dict()
+
+        speed = self.speed
+
+        state = self.state.value
+
+        steps = self.steps
+
+        subscribers = self.subscribers
+
+        t = self.t
+
+        frame: dict[str, Any] | None | Unset
+        if isinstance(self.frame, Unset):
+            frame = UNSET
+        elif isinstance(self.frame, Frame):
+            frame = self.frame.to_dict()
+        else:
+            frame = self.frame
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "id": id,
+                "key_points": key_points,
+                "links": links,
+                "mode": mode,
+                "name": name,
+                "scenario": scenario,
+                "speed": speed,
+                "state": state,
+                "steps": steps,
+                "subscribers": subscribers,
+                "t": t,
+            }
+        )
+        if frame is not UNSET:
+            field_dict["frame"] = frame
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.frame import Frame
+        from ..models.scenario import Scenario
+
+        d = dict(src_dict)
+        id = UUID(d.pop("id"))
+
+        key_points = cast(list[str], d.pop("key_points"))
+
+        links = cast(list[str], d.pop("links"))
+
+        mode = Mode(d.pop("mode"))
+
+        name = d.pop("name")
+
+        scenario = Scenario.from_dict(d.pop("scenario"))
+
+        speed = d.pop("speed")
+
+        state = RunState(d.pop("state"))
+
+        steps = d.pop("steps")
+
+        subscribers = d.pop("subscribers")
+
+        t = d.pop("t")
+
+        def _parse_frame(data: object) -> Frame | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                frame_type_0 = Frame.from_dict(data)
+
+                return frame_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(Frame | None | Unset, data)
+
+        frame = _parse_frame(d.pop("frame", UNSET))
+
+        session = cls(
+            id=id,
+            key_points=key_points,
+            links=links,
+            mode=mode,
+            name=name,
+            scenario=scenario,
+            speed=speed,
+            state=state,
+            steps=steps,
+            subscribers=subscribers,
+            t=t,
+            frame=frame,
+        )
+
+        session.additional_properties = d
+        return session
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties
