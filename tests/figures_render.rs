@@ -5,7 +5,8 @@
 //! How "nothing outside" is checked without decoding PNGs: each strip beyond an edge (right,
 //! left, above, below) is rendered on its own, by moving the viewBox there, and must give the
 //! same bytes as an empty SVG of the strip's size — a fully transparent image — because the
-//! figure's white background covers only the image itself.
+//! figure's white background covers only the image itself. And inside: in the decoded PNG of
+//! each chart, the 4 px along the right edge, where the legend ends, are white.
 //!
 //! `states.svg` (the arm and the obstacles at chosen moments) is checked in its rendered pixels too:
 //! every view of every panel has the arm's dark strokes and each obstacle's outline colour inside
@@ -116,7 +117,24 @@ fn every_figure_of_a_compared_run_renders_within_its_image() {
             ("above", 0, -300, w, 300),
             ("below", 0, h, w, 300),
         ];
-        render(&svg, &work.join("whole.png"), name);
+        let whole = decode_png(&render(&svg, &work.join("whole.png"), name));
+        if name != "states.svg" {
+            // The legend's ink (and every other's) ends short of the right edge: the 4 px
+            // strip along it is background. (Before, "sphere, no avoidanc…" ran into it.)
+            let strip = (w as f64 - 4.0, 0.0, 4.0, h as f64);
+            let inked = whole.count(strip, |p| p != [255, 255, 255]);
+            assert_eq!(
+                inked, 0,
+                "{name}: {inked} pixels inked along the right edge"
+            );
+        }
+        // Both figures that report clearances say to which capsules (the example's radius 0).
+        if name == "clearance.svg" || name == "states.svg" {
+            assert!(
+                svg.contains("clearance to the link capsules of radius 0 m"),
+                "{name}: no capsule radius"
+            );
+        }
         for (edge, x, y, w, h) in strips {
             let moved = svg.replacen(
                 &root,

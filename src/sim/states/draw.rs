@@ -33,7 +33,7 @@ use nalgebra::{Point3, Vector3};
 use super::{ObstacleSolids, Reason, Snapshot, State};
 use crate::frames::Pose;
 use crate::geometry::Solid;
-use crate::sim::figures::{TextBox, escape};
+use crate::sim::figures::{TextBox, capsule_note, escape};
 use crate::sim::frame::ObstacleId;
 use crate::sim::svg_text::{text_width_px, truncate_to, wrap_to};
 
@@ -382,6 +382,8 @@ impl StatesFigure<'_> {
             "orthographic views at one scale; links drawn as their capsules (at least 3 px \
              wide), obstacles as the outlines of their true solids"
                 .to_string(),
+            // The clearances in the panel titles are to these capsules, as in clearance.svg.
+            capsule_note(&self.link_radii),
         ];
         if cropped {
             notes.push(format!(
@@ -855,6 +857,8 @@ mod tests {
                 assert_eq!(panel.matches(r#"class="ee-frame""#).count(), 2);
                 assert_eq!(panel.matches(r#"class="target-frame""#).count(), 2);
             }
+            // The panel titles' clearances are to the capsules, and the header says of which radius.
+            assert!(svg.contains("clearance to the link capsules of radius 0.1 m"));
             // Deterministic.
             assert_eq!(svg, figure_svg(&ids, &states, Some(&baseline)).0);
             assert!(!svg.contains("NaN") && !svg.contains("inf"));
