@@ -15,6 +15,8 @@ from collections.abc import AsyncIterator, Mapping, Sequence
 from contextlib import asynccontextmanager
 from typing import Any, TypeVar
 
+import httpx
+
 from .generated import AuthenticatedClient
 from .generated import Client as PlainClient
 from .generated.api.examples import get_example, list_examples
@@ -109,15 +111,13 @@ class Client:
     """
 
     def __init__(self, base_url: str = "http://127.0.0.1:8080", token: str | None = None, timeout: float = 30.0):
-        import httpx
-
         self.base_url = base_url.rstrip("/")
         self.token = token
-        limits = httpx.Timeout(timeout)
+        per_request = httpx.Timeout(timeout)
         if token is None:
-            self.api: PlainClient | AuthenticatedClient = PlainClient(base_url=self.base_url, timeout=limits)
+            self.api: PlainClient | AuthenticatedClient = PlainClient(base_url=self.base_url, timeout=per_request)
         else:
-            self.api = AuthenticatedClient(base_url=self.base_url, token=token, timeout=limits)
+            self.api = AuthenticatedClient(base_url=self.base_url, token=token, timeout=per_request)
 
     def _call(self, operation: Any, expected: type[M] | None, **kwargs: Any) -> M | None:
         """Calls a generated operation; answers its parsed body (an `expected`), or None for an
