@@ -46,9 +46,11 @@ from .orientation_euler_zyx import OrientationEulerZyx
 from .orientation_quaternion import OrientationQuaternion
 from .planner_patch import PlannerPatch
 from .planner_spec import PlannerSpec
+from .pose_out import PoseOut
 from .pose_spec import PoseSpec
 from .prediction_spec import PredictionSpec
 from .primitive_spec import PrimitiveSpec
+from .quaternion_out import QuaternionOut
 from .quaternion_spec import QuaternionSpec
 from .run_state import RunState
 from .safety_frame import SafetyFrame
@@ -78,6 +80,7 @@ from .summary_obstacles import SummaryObstacles
 from .target_spec import TargetSpec
 from .tracking_record import TrackingRecord
 from .tracking_spec import TrackingSpec
+from .twist_out import TwistOut
 from .twist_segment import TwistSegment
 from .twist_spec import TwistSpec
 from .waypoint import Waypoint
@@ -129,9 +132,11 @@ __all__ = (
     "OrientationQuaternion",
     "PlannerPatch",
     "PlannerSpec",
+    "PoseOut",
     "PoseSpec",
     "PredictionSpec",
     "PrimitiveSpec",
+    "QuaternionOut",
     "QuaternionSpec",
     "RunState",
     "SafetyFrame",
@@ -161,6 +166,7 @@ __all__ = (
     "TargetSpec",
     "TrackingRecord",
     "TrackingSpec",
+    "TwistOut",
     "TwistSegment",
     "TwistSpec",
     "Waypoint",

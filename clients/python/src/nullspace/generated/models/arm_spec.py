@@ -22,8 +22,8 @@ class ArmSpec:
 
     Attributes:
         dh (list[DhRowSpec] | None | Unset): DH rows, base to tool (7 of them). Default: the paper's Table 1.
-        joint_rate_limits (list[float] | None | Unset): |θ̇ᵢ| limits, rad/s; Θ̇ is scaled uniformly to meet them.
-            Default: none.
+        joint_rate_limits (list[float] | None | Unset): |θ̇ᵢ| limits, rad/s, each in (0, 1e3]; Θ̇ is scaled uniformly to
+            meet them. Default: none.
         key_points (SamplingPaper | SamplingPerSegment | Unset): Key-point sampling: `"paper"` (the ten points O S E1 E2
             W T M0–M3) or `{"per_segment": n}`
             (the six anchors plus n evenly spaced points on each of the five segments).

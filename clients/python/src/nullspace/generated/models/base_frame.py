@@ -7,8 +7,8 @@ from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
 if TYPE_CHECKING:
-    from ..models.pose_spec import PoseSpec
-    from ..models.twist_spec import TwistSpec
+    from ..models.pose_out import PoseOut
+    from ..models.twist_out import TwistOut
 
 
 T = TypeVar("T", bound="BaseFrame")
@@ -19,12 +19,13 @@ class BaseFrame:
     """A free-floating base in a Frame.
 
     Attributes:
-        pose (PoseSpec): A pose: position (m) and orientation, in the base frame unless said otherwise.
-        twist (TwistSpec): Linear (m/s) and angular (rad/s) velocity, both in the base frame.
+        pose (PoseOut): A pose as a Frame reports it: a position and a unit quaternion, without the bounds a scenario's
+            inputs must keep (a body moving on its twist may leave that region). Schema only.
+        twist (TwistOut): A twist as a Frame reports it, unbounded. Schema only.
     """
 
-    pose: PoseSpec
-    twist: TwistSpec
+    pose: PoseOut
+    twist: TwistOut
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -45,13 +46,13 @@ class BaseFrame:
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
-        from ..models.pose_spec import PoseSpec
-        from ..models.twist_spec import TwistSpec
+        from ..models.pose_out import PoseOut
+        from ..models.twist_out import TwistOut
 
         d = dict(src_dict)
-        pose = PoseSpec.from_dict(d.pop("pose"))
+        pose = PoseOut.from_dict(d.pop("pose"))
 
-        twist = TwistSpec.from_dict(d.pop("twist"))
+        twist = TwistOut.from_dict(d.pop("twist"))
 
         base_frame = cls(
             pose=pose,

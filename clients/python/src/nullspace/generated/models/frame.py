@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from ..models.frame_d_hat import FrameDHat
     from ..models.frame_d_hat_point import FrameDHatPoint
     from ..models.frame_obstacles import FrameObstacles
-    from ..models.pose_spec import PoseSpec
+    from ..models.pose_out import PoseOut
     from ..models.safety_frame import SafetyFrame
     from ..models.tracking_record import TrackingRecord
 
@@ -41,7 +41,8 @@ class Frame:
             d_hat (FrameDHat): d̂ per obstacle (against the predicted poses).
             d_hat_point (FrameDHatPoint): Per obstacle: the key point closest in the pseudo-distance sense.
             damping (float): Damping μ of the pseudo-inverse (0 = exact).
-            ee (PoseSpec): A pose: position (m) and orientation, in the base frame unless said otherwise.
+            ee (PoseOut): A pose as a Frame reports it: a position and a unit quaternion, without the bounds a scenario's
+                inputs must keep (a body moving on its twist may leave that region). Schema only.
             ee_error (EeError): Norms of the tracking error.
             k (float): The adaptive gain k [36].
             obstacles (FrameObstacles): Obstacle poses at t.
@@ -54,7 +55,9 @@ class Frame:
             sigma_min (float): σ_min of the tool Jacobian.
             step (int): Index of the control period (t = step·Δt).
             t (float): Time, s.
-            target (PoseSpec): A pose: position (m) and orientation, in the base frame unless said otherwise.
+            target (PoseOut): A pose as a Frame reports it: a position and a unit quaternion, without the bounds a
+                scenario's
+                inputs must keep (a body moving on its twist may leave that region). Schema only.
             active (ActivePoint | None | Unset): Active obstacle and key point; null without obstacles.
             alarm_reason (None | str | Unset): Why the alarm is raised, for operators; null without an alarm.
             base (BaseFrame | None | Unset): The free-floating base at t (inertial frame); null for a fixed base.
@@ -73,7 +76,7 @@ class Frame:
     d_hat: FrameDHat
     d_hat_point: FrameDHatPoint
     damping: float
-    ee: PoseSpec
+    ee: PoseOut
     ee_error: EeError
     k: float
     obstacles: FrameObstacles
@@ -84,7 +87,7 @@ class Frame:
     sigma_min: float
     step: int
     t: float
-    target: PoseSpec
+    target: PoseOut
     active: ActivePoint | None | Unset = UNSET
     alarm_reason: None | str | Unset = UNSET
     base: BaseFrame | None | Unset = UNSET
@@ -233,7 +236,7 @@ class Frame:
         from ..models.frame_d_hat import FrameDHat
         from ..models.frame_d_hat_point import FrameDHatPoint
         from ..models.frame_obstacles import FrameObstacles
-        from ..models.pose_spec import PoseSpec
+        from ..models.pose_out import PoseOut
         from ..models.safety_frame import SafetyFrame
         from ..models.tracking_record import TrackingRecord
 
@@ -250,7 +253,7 @@ class Frame:
 
         damping = d.pop("damping")
 
-        ee = PoseSpec.from_dict(d.pop("ee"))
+        ee = PoseOut.from_dict(d.pop("ee"))
 
         ee_error = EeError.from_dict(d.pop("ee_error"))
 
@@ -272,7 +275,7 @@ class Frame:
 
         t = d.pop("t")
 
-        target = PoseSpec.from_dict(d.pop("target"))
+        target = PoseOut.from_dict(d.pop("target"))
 
         def _parse_active(data: object) -> ActivePoint | None | Unset:
             if data is None:

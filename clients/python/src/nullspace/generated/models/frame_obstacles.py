@@ -7,7 +7,7 @@ from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
 if TYPE_CHECKING:
-    from ..models.pose_spec import PoseSpec
+    from ..models.pose_out import PoseOut
 
 
 T = TypeVar("T", bound="FrameObstacles")
@@ -17,7 +17,7 @@ T = TypeVar("T", bound="FrameObstacles")
 class FrameObstacles:
     """Obstacle poses at t."""
 
-    additional_properties: dict[str, PoseSpec] = _attrs_field(init=False, factory=dict)
+    additional_properties: dict[str, PoseOut] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
 
@@ -29,14 +29,14 @@ class FrameObstacles:
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
-        from ..models.pose_spec import PoseSpec
+        from ..models.pose_out import PoseOut
 
         d = dict(src_dict)
         frame_obstacles = cls()
 
         additional_properties = {}
         for prop_name, prop_dict in d.items():
-            additional_property = PoseSpec.from_dict(prop_dict)
+            additional_property = PoseOut.from_dict(prop_dict)
 
             additional_properties[prop_name] = additional_property
 
@@ -47,10 +47,10 @@ class FrameObstacles:
     def additional_keys(self) -> list[str]:
         return list(self.additional_properties.keys())
 
-    def __getitem__(self, key: str) -> PoseSpec:
+    def __getitem__(self, key: str) -> PoseOut:
         return self.additional_properties[key]
 
-    def __setitem__(self, key: str, value: PoseSpec) -> None:
+    def __setitem__(self, key: str, value: PoseOut) -> None:
         self.additional_properties[key] = value
 
     def __delitem__(self, key: str) -> None:

@@ -22,8 +22,8 @@ class MotionTwist:
 
     Attributes:
         type_ (Literal['twist']):
-        angular (list[float] | Unset): rad/s, base frame.
-        linear (list[float] | Unset): m/s, base frame.
+        angular (list[float] | Unset): rad/s, base frame, each component within ±1e3.
+        linear (list[float] | Unset): m/s, base frame, each component within ±1e3.
     """
 
     type_: Literal["twist"]

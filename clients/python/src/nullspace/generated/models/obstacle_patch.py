@@ -21,7 +21,7 @@ class ObstaclePatch:
 
     Attributes:
         pose (None | PoseSpec | Unset):
-        t (float | None | Unset): Session time of the pose, s (default: the session's current time).
+        t (float | None | Unset): Session time of the pose, s, in [0, 1e9] (default: the session's current time).
         twist (None | TwistSpec | Unset):
     """
 

@@ -10,7 +10,7 @@ T = TypeVar("T", bound="OrientationEulerXyz")
 
 @_attrs_define
 class OrientationEulerXyz:
-    """X-Y-Z Euler angles (α, β, γ): R = Rx(α)·Ry(β)·Rz(γ).
+    """X-Y-Z Euler angles (α, β, γ): R = Rx(α)·Ry(β)·Rz(γ); each in [-100, 100] rad.
 
     Attributes:
         euler_xyz (list[float]):

@@ -10,7 +10,7 @@ T = TypeVar("T", bound="OrientationEulerZyx")
 
 @_attrs_define
 class OrientationEulerZyx:
-    """Z-Y-X Euler angles (z, y, x): R = Rz(z)·Ry(y)·Rx(x).
+    """Z-Y-X Euler angles (z, y, x): R = Rz(z)·Ry(y)·Rx(x); each in [-100, 100] rad.
 
     Attributes:
         euler_zyx (list[float]):

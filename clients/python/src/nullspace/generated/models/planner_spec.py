@@ -34,7 +34,7 @@ class PlannerSpec:
 
             - `continuous`: Key points plus the minimum along every link segment.
             - `samples`: Key points only (the paper's).
-        dt (float | Unset): Control period Δt, s. Default 0.01. Default: 0.01.
+        dt (float | Unset): Control period Δt, s, in [1e-5, 10]. Default 0.01. Default: 0.01.
         envelope (EnvelopeSpec | Unset): Which superquadric stands for a true solid.
 
             - `enclosing`: Scaled to contain the true solid.

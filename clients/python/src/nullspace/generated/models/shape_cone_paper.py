@@ -20,7 +20,7 @@ class ShapeConePaper:
 
     Attributes:
         c (float): Half-height, m, in (0, 1e4].
-        d (float): Radius at z = 0, m (d + c > 0: a positive radius somewhere).
+        d (float): Radius at z = 0, m, in [-1e4, 1e4] (d + c > 0: a positive radius somewhere).
         type_ (Literal['cone_paper']):
     """
 

@@ -20,8 +20,9 @@ class ShapeTruncatedCone:
 
     Attributes:
         half_height (float): Half-height, m, in (0, 1e4].
-        r_mid (float): Radius at z = 0, m.
-        slope (float): dr/dz (negative narrows toward +z).
+        r_mid (float): Radius at z = 0, m, in [-1e4, 1e4] (r_mid + |slope|·half_height > 0: a positive
+            radius somewhere).
+        slope (float): dr/dz (negative narrows toward +z), in [-1e3, 1e3].
         type_ (Literal['truncated_cone']):
     """
 

@@ -15,9 +15,9 @@ class TwistSegment:
     """One time-stamped segment of a piecewise-constant twist.
 
     Attributes:
-        start (float): Start time, s (the first segment starts at 0; strictly increasing).
-        angular (list[float] | Unset): Angular velocity from `start` on, rad/s.
-        linear (list[float] | Unset): Velocity of the body origin from `start` on, m/s.
+        start (float): Start time, s, in [0, 1e9] (the first segment starts at 0; strictly increasing).
+        angular (list[float] | Unset): Angular velocity from `start` on, rad/s, each component within ±1e3.
+        linear (list[float] | Unset): Velocity of the body origin from `start` on, m/s, each component within ±1e3.
     """
 
     start: float

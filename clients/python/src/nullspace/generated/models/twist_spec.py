@@ -15,8 +15,8 @@ class TwistSpec:
     """Linear (m/s) and angular (rad/s) velocity, both in the base frame.
 
     Attributes:
-        angular (list[float] | Unset): Angular velocity, rad/s. Default 0.
-        linear (list[float] | Unset): Velocity of the body origin, m/s. Default 0.
+        angular (list[float] | Unset): Angular velocity, rad/s, each component within ±1e3. Default 0.
+        linear (list[float] | Unset): Velocity of the body origin, m/s, each component within ±1e3. Default 0.
     """
 
     angular: list[float] | Unset = UNSET

@@ -18,7 +18,7 @@ class Waypoint:
 
     Attributes:
         pose (PoseSpec): A pose: position (m) and orientation, in the base frame unless said otherwise.
-        t (float): Time, s (strictly increasing).
+        t (float): Time, s, in [0, 1e9] (strictly increasing).
     """
 
     pose: PoseSpec
