@@ -3,6 +3,33 @@
 
 use super::*;
 
+// The limits of the planner settings: validation and the schema both read these.
+
+/// Largest tracking gain, 1/s.
+pub const MAX_GAIN: f64 = 1e3;
+/// Largest σ threshold of the damped pseudo-inverse, m.
+pub const MAX_SIGMA_THRESHOLD: f64 = 10.0;
+/// Largest damping μ.
+pub const MAX_DAMPING: f64 = 10.0;
+/// Largest clearance range, m.
+pub const MAX_CLEARANCE_RANGE: f64 = 1e4;
+/// Largest guard horizon, s.
+pub const MAX_HORIZON: f64 = 1e3;
+/// Largest alarm horizon, s.
+pub const MAX_ALARM_HORIZON: f64 = 1e4;
+/// Largest lookahead, s.
+pub const MAX_LOOKAHEAD: f64 = 1e3;
+/// Largest stop distance, m.
+pub const MAX_STOP_DISTANCE: f64 = 100.0;
+/// Largest slow margin, m.
+pub const MAX_SLOW_MARGIN: f64 = 100.0;
+/// Largest slow time, s.
+pub const MAX_SLOW_TIME: f64 = 1e4;
+/// Largest recovery rate, 1/s.
+pub const MAX_RECOVERY_RATE: f64 = 1e3;
+/// Largest joint acceleration bound, rad/s².
+pub const MAX_JOINT_ACCELERATION: f64 = 1e4;
+
 /// How obstacles are predicted one Δt ahead (DESIGN §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -41,15 +68,19 @@ impl EnvelopeSpec {
 pub struct TrackingSpec {
     /// K on the position error, 1/s. Default 0.5.
     #[serde(default = "default_gain")]
+    #[schemars(range(min = 0.0, max = MAX_GAIN))]
     pub position_gain: f64,
     /// K on the rotation error (log map), 1/s. Default 0.5.
     #[serde(default = "default_gain")]
+    #[schemars(range(min = 0.0, max = MAX_GAIN))]
     pub rotation_gain: f64,
     /// Largest |v| of ẋₑ, m/s. Default 1.
     #[serde(default = "default_speed")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_SPEED))]
     pub max_linear_speed: f64,
     /// Largest |ω| of ẋₑ, rad/s. Default 1.
     #[serde(default = "default_speed")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_SPEED))]
     pub max_angular_speed: f64,
 }
 
@@ -77,9 +108,11 @@ impl Default for TrackingSpec {
 pub struct SingularitySpec {
     /// Below this σ_min of J damped least squares takes over, m. Default 0.02; 0 = exact everywhere.
     #[serde(default = "default_sigma")]
+    #[schemars(range(min = 0.0, max = MAX_SIGMA_THRESHOLD))]
     pub sigma_threshold: f64,
     /// Damping μ reached at σ_min = 0. Default 0.05.
     #[serde(default = "default_damping")]
+    #[schemars(range(min = 0.0, max = MAX_DAMPING))]
     pub max_damping: f64,
 }
 
@@ -147,30 +180,38 @@ pub struct SafetySpec {
     pub mode: SafetyMode,
     /// Predictive: the horizon T over which the clearance is predicted, s. Default 2.
     #[serde(default = "default_horizon")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_HORIZON))]
     pub horizon: f64,
     /// Predictive: how far ahead an unavoidable contact is announced, s. Default 10.
     #[serde(default = "default_alarm_horizon")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_ALARM_HORIZON))]
     pub alarm_horizon: f64,
     /// Predictive: how far ahead the self-motion is rolled out to take the null space's better
     /// side early (`sim::lookahead`), s; 0 = off. Default 40: the null space at the default rate
     /// limits needs tens of seconds to carry a link out of a trap.
     #[serde(default = "default_lookahead")]
+    #[schemars(range(min = 0.0, max = MAX_LOOKAHEAD))]
     pub lookahead: f64,
     /// The clearance kept (predictive), or at which the task halts while an obstacle still closes
     /// (supervisor), m. Default 0.05.
     #[serde(default = "default_stop_distance")]
+    #[schemars(range(min = 0.0, max = MAX_STOP_DISTANCE))]
     pub stop_distance: f64,
     /// Slowing starts this far beyond the stop distance, m. Default 0.25.
     #[serde(default = "default_slow_margin")]
+    #[schemars(range(min = 0.0, max = MAX_SLOW_MARGIN))]
     pub slow_margin: f64,
     /// ... and farther by closing speed × this, s. Default 8.
     #[serde(default = "default_slow_time")]
+    #[schemars(range(min = 0.0, max = MAX_SLOW_TIME))]
     pub slow_time: f64,
     /// How fast the task scale may rise again, 1/s. Default 0.25.
     #[serde(default = "default_recovery_rate")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_RECOVERY_RATE))]
     pub recovery_rate: f64,
     /// Bound on every joint acceleration, rad/s²; null = unbounded. Default 0.5.
     #[serde(default = "default_max_joint_acceleration")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_JOINT_ACCELERATION))]
     pub max_joint_acceleration: Option<f64>,
 }
 
@@ -252,15 +293,15 @@ impl SafetySpec {
     }
 
     fn validate(&self) -> Result<(), ValidationError> {
-        positive(self.horizon, 1e3, "horizon")?;
-        range(self.lookahead, 0.0, 1e3, "lookahead")?;
-        positive(self.alarm_horizon, 1e4, "alarm_horizon")?;
-        range(self.stop_distance, 0.0, 100.0, "stop_distance")?;
-        range(self.slow_margin, 0.0, 100.0, "slow_margin")?;
-        range(self.slow_time, 0.0, 1e4, "slow_time")?;
-        positive(self.recovery_rate, 1e3, "recovery_rate")?;
+        positive(self.horizon, MAX_HORIZON, "horizon")?;
+        range(self.lookahead, 0.0, MAX_LOOKAHEAD, "lookahead")?;
+        positive(self.alarm_horizon, MAX_ALARM_HORIZON, "alarm_horizon")?;
+        range(self.stop_distance, 0.0, MAX_STOP_DISTANCE, "stop_distance")?;
+        range(self.slow_margin, 0.0, MAX_SLOW_MARGIN, "slow_margin")?;
+        range(self.slow_time, 0.0, MAX_SLOW_TIME, "slow_time")?;
+        positive(self.recovery_rate, MAX_RECOVERY_RATE, "recovery_rate")?;
         if let Some(a) = self.max_joint_acceleration {
-            positive(a, 1e4, "max_joint_acceleration")?;
+            positive(a, MAX_JOINT_ACCELERATION, "max_joint_acceleration")?;
         }
         Ok(())
     }
@@ -300,6 +341,7 @@ pub struct PlannerSpec {
     /// Obstacles whose broad-phase lower bound exceeds this are not measured exactly: the reported
     /// clearance is then that lower bound (≥ this value), m. Default 2.
     #[serde(default = "default_clearance_range")]
+    #[schemars(range(min = 0.0, max = MAX_CLEARANCE_RANGE))]
     pub clearance_range: f64,
     /// Objective. Default `"barrier"` (the paper's: `"paper"`).
     #[serde(default)]
@@ -358,7 +400,7 @@ impl PlannerSpec {
             (t.position_gain, "position_gain"),
             (t.rotation_gain, "rotation_gain"),
         ] {
-            range(v, 0.0, 1e3, &format!("tracking.{f}"))?;
+            range(v, 0.0, MAX_GAIN, &format!("tracking.{f}"))?;
             if v * self.dt > 1.0 {
                 return Err(ValidationError::new(
                     format!("tracking.{f}"),
@@ -374,16 +416,16 @@ impl PlannerSpec {
         range(
             self.singularity.sigma_threshold,
             0.0,
-            10.0,
+            MAX_SIGMA_THRESHOLD,
             "singularity.sigma_threshold",
         )?;
         range(
             self.singularity.max_damping,
             0.0,
-            10.0,
+            MAX_DAMPING,
             "singularity.max_damping",
         )?;
-        range(self.clearance_range, 0.0, 1e4, "clearance_range")?;
+        range(self.clearance_range, 0.0, MAX_CLEARANCE_RANGE, "clearance_range")?;
         self.safety.validate().map_err(|e| e.under("safety"))?;
         Ok(())
     }
