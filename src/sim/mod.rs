@@ -16,6 +16,8 @@
 //!   (paper Figs. 11 and 14), orthographic views.
 //! - [`svg_text`]: text widths, wrapping and truncation for the figures (no font at hand).
 //! - [`output`]: `nullspace simulate` — a run written to a directory.
+//! - [`recording`]: MCAP recordings of Frames (ROS 2 JointState, Foxglove transforms and scene,
+//!   JSON channels) for `simulate --mcap` and the server's `recording.mcap`.
 
 pub mod clearance;
 pub mod frame;
@@ -33,6 +35,7 @@ pub use run::{PlannerPatch, SimError, Simulation};
 pub use scenario::{Scenario, ValidationError, parse_scenario, scenario_schema_json};
 pub mod figures;
 pub mod output;
+pub mod recording;
 pub mod states;
 pub mod svg_text;
 pub mod trace;
