@@ -46,6 +46,10 @@ enum Command {
         /// most 12). Default: the start, each obstacle's closest approach, the end.
         #[arg(long, value_name = "T1,T2,…", allow_negative_numbers = true)]
         states: Option<nullspace::sim::states::StateTimes>,
+        /// Also record the run as MCAP into FILE: joint states (ROS 2 CDR), transforms and a 3-D
+        /// scene (Foxglove), d̂, clearance, gain and safety (JSON); see docs/recordings.md.
+        #[arg(long, value_name = "FILE")]
+        mcap: Option<PathBuf>,
     },
     /// Print the JSON Schema of scenarios (what api/scenario.schema.json holds).
     Schema,
@@ -238,6 +242,7 @@ fn simulate(
     quiet: bool,
     arm_points: bool,
     states: Option<nullspace::sim::states::StateTimes>,
+    mcap: Option<&std::path::Path>,
 ) -> ExitCode {
     use std::io::IsTerminal;
     let text = match std::fs::read_to_string(file) {
@@ -264,7 +269,7 @@ fn simulate(
         progress: !quiet && std::io::stderr().is_terminal(),
         arm_points,
     };
-    match nullspace::sim::output::simulate_to_dir_with_states(&scenario, out, options, &states) {
+    match nullspace::sim::output::simulate_to_dir_with(&scenario, out, options, &states, mcap) {
         Ok(summary) => {
             if !quiet {
                 let s = &summary.run;
@@ -323,7 +328,16 @@ fn main() -> ExitCode {
             quiet,
             arm_points,
             states,
-        } => simulate(&file, &out, compare, quiet, arm_points, states),
+            mcap,
+        } => simulate(
+            &file,
+            &out,
+            compare,
+            quiet,
+            arm_points,
+            states,
+            mcap.as_deref(),
+        ),
         Command::Openapi => {
             print!("{}", nullspace::server::openapi::spec_json());
             ExitCode::SUCCESS

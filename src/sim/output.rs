@@ -4,7 +4,9 @@
 //! `trace_no_avoidance.csv` and `trace_no_avoidance.jsonl`, its summary is nested in
 //! `summary.json` as `no_avoidance`, and the figures draw it dashed. Each summary names its
 //! traces (`traces`, file names in DIR). `states.svg` draws the arm and the obstacles at typical
-//! moments ([`super::states`]); the run without avoidance is drawn at the same ticks.
+//! moments ([`super::states`]); the run without avoidance is drawn at the same ticks. With an
+//! MCAP path ([`simulate_to_dir_with`]) the run (not the one without avoidance) is also recorded
+//! there as it goes ([`super::recording`]).
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -14,7 +16,8 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::figures::{Recorder, run_figures};
-use super::frame::JsonFields;
+use super::frame::{JsonFields, Label};
+use super::recording::{McapRecorder, RecordingError, SceneDescription};
 use super::run::Simulation;
 use super::scenario::{Scenario, ValidationError};
 use super::states::{StateRecorder, StateTimes, StateTimesError, StatesFigure, scenario_solids};
@@ -29,6 +32,14 @@ pub enum SimulateError {
     /// The moments asked for `states.svg` are not in the run.
     #[error("--states: {0}")]
     States(StateTimesError),
+    /// The MCAP recording could not be written.
+    #[error("{path}: {source}")]
+    Recording {
+        /// The recording's file.
+        path: PathBuf,
+        /// The cause.
+        source: RecordingError,
+    },
     /// A file could not be written.
     #[error("{path}: {source}")]
     Io {
@@ -100,6 +111,13 @@ fn io_err(path: &Path) -> impl FnOnce(io::Error) -> SimulateError + '_ {
     }
 }
 
+fn recording_err(path: &Path) -> impl FnOnce(RecordingError) -> SimulateError + '_ {
+    move |source| SimulateError::Recording {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
 struct Progress {
     enabled: bool,
     last: u64,
@@ -153,8 +171,16 @@ pub fn run_to_end(
     ))
 }
 
-/// Runs `sim` to its end, writing its traces into `dir` as `files` say and keeping the states
-/// `states` asks for.
+/// What watches a run's Frames besides its traces.
+struct Taps<'a> {
+    /// The moments drawn in `states.svg`.
+    states: &'a mut StateRecorder,
+    /// The MCAP recording and its file, when asked for.
+    mcap: Option<(&'a Path, &'a mut McapRecorder<BufWriter<File>>)>,
+}
+
+/// Runs `sim` to its end, writing its traces into `dir` as `files` say and feeding every Frame
+/// to `taps`.
 fn run_with_traces(
     sim: &mut Simulation,
     avoidance: bool,
@@ -162,8 +188,9 @@ fn run_with_traces(
     files: &TraceFiles,
     options: RunOptions,
     label: &str,
-    states: &mut StateRecorder,
+    taps: Taps<'_>,
 ) -> Result<(Summary, Recorder), SimulateError> {
+    let Taps { states, mut mcap } = taps;
     let csv_path = dir.join(&files.csv);
     let jsonl_path = dir.join(&files.jsonl);
     let csv = BufWriter::new(File::create(&csv_path).map_err(io_err(&csv_path))?);
@@ -178,16 +205,31 @@ fn run_with_traces(
         enabled: options.progress,
         last: u64::MAX,
     };
+    // The recorder's error, kept whole (run_to_end's callback speaks io::Error).
+    let mut recording_error = None;
     let result = run_to_end(
         sim,
         avoidance,
         |f| {
             states.observe(f);
+            if let Some((path, rec)) = mcap.as_mut()
+                && let Err(source) = rec.write(f)
+            {
+                let message = source.to_string();
+                recording_error = Some(SimulateError::Recording {
+                    path: path.to_path_buf(),
+                    source,
+                });
+                return Err(io::Error::other(message));
+            }
             traces.push(f)
         },
         |done, total| bar.update(label, done, total),
-    )
-    .map_err(io_err(dir))?;
+    );
+    if let Some(e) = recording_error {
+        return Err(e);
+    }
+    let result = result.map_err(io_err(dir))?;
     traces.finish().map_err(io_err(dir))?;
     Ok(result)
 }
@@ -209,6 +251,18 @@ pub fn simulate_to_dir_with_states(
     options: RunOptions,
     states: &StateTimes,
 ) -> Result<SummaryFile, SimulateError> {
+    simulate_to_dir_with(scenario, dir, options, states, None)
+}
+
+/// [`simulate_to_dir_with_states`], also recording the run as MCAP into the file `mcap` (a path
+/// of its own, not in `dir`; its parent directory must exist).
+pub fn simulate_to_dir_with(
+    scenario: &Scenario,
+    dir: &Path,
+    options: RunOptions,
+    states: &StateTimes,
+    mcap: Option<&Path>,
+) -> Result<SummaryFile, SimulateError> {
     let mut sim = Simulation::new(scenario)?;
     states
         .check(scenario.duration)
@@ -217,9 +271,30 @@ pub fn simulate_to_dir_with_states(
     let traces = TraceFiles::named("");
     let avoidance = scenario.planner.avoidance;
     let mut kept = StateRecorder::new(states, sim.dt(), sim.total_steps());
-    let (run, recorder) = run_with_traces(
-        &mut sim, avoidance, dir, &traces, options, "simulate", &mut kept,
-    )?;
+    let mut recording = match mcap {
+        Some(path) => {
+            let file = BufWriter::new(File::create(path).map_err(io_err(path))?);
+            let names = |labels: &[Label]| labels.iter().map(|l| l.as_str().to_string()).collect();
+            let scene = SceneDescription::new(
+                scenario,
+                names(sim.key_point_names()),
+                names(sim.link_names()),
+            );
+            let rec = McapRecorder::new(file, scene).map_err(recording_err(path))?;
+            Some((path, rec))
+        }
+        None => None,
+    };
+    let taps = Taps {
+        states: &mut kept,
+        mcap: recording.as_mut().map(|(path, rec)| (*path, rec)),
+    };
+    let (run, recorder) =
+        run_with_traces(&mut sim, avoidance, dir, &traces, options, "simulate", taps)?;
+    if let Some((path, rec)) = recording {
+        let mut file = rec.finish().map_err(recording_err(path))?;
+        file.flush().map_err(io_err(path))?;
+    }
     let ids = kept.ids.clone();
     let states = kept.finish();
 
@@ -239,7 +314,10 @@ pub fn simulate_to_dir_with_states(
             &files,
             options,
             "no avoidance",
-            &mut at,
+            Taps {
+                states: &mut at,
+                mcap: None,
+            },
         )?;
         baseline = Some((s, r, files));
         baseline_states = Some(at.into_snapshots());
