@@ -25,10 +25,12 @@ from nullspace_client.api.sessions import (
     put_joints,
     put_target,
     session_history,
+    session_recording,
     step_session,
 )
 from nullspace_client.api.simulate import simulate
 from nullspace_client.api.stream import stream_session
+from nullspace_client.types import File
 from nullspace_client.models import (
     Action,
     BaseMode,
@@ -227,6 +229,8 @@ def main(base, token):
     history = call(session_history, SessionHistory, id=sid, client=client)
     steps = [f.step for f in history.frames]
     assert steps[-11:] == list(range(first, first + 11)) and history.stride == 1, steps
+    recording = call(session_recording, File, id=sid, client=client)
+    assert recording.payload.read(8) == b"\x89MCAP0\r\n"  # the MCAP magic (ci/mcap_check.py reads it all)
     listed = call(list_sessions, object, client=client)
     assert sid in [str(s.id) for s in listed.sessions]
 

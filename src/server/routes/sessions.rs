@@ -1,4 +1,5 @@
-//! `/sessions`: create, list, get, delete, control, step, target, planner, joints, history.
+//! `/sessions`: create, list, get, delete, control, step, target, planner, joints, history,
+//! recording.
 
 use axum::extract::{Path, State};
 use axum::http::{StatusCode, header};
@@ -15,6 +16,7 @@ use crate::server::types::{
     StepResponse, check_steps,
 };
 use crate::sim::PlannerPatch;
+use crate::sim::recording::{SceneDescription, recording_bytes};
 use crate::sim::scenario::TargetSpec;
 
 /// The routes of this module.
@@ -28,6 +30,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         .routes(routes!(patch_planner))
         .routes(routes!(put_joints))
         .routes(routes!(history))
+        .routes(routes!(recording))
 }
 
 fn session_reply(r: Reply) -> Result<Json<Session>, ApiError> {
@@ -286,4 +289,89 @@ pub async fn history(
         .await
         .map_err(|_| ApiError::Internal)?;
     Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
+}
+
+/// The session's kept frames as an MCAP recording.
+///
+/// What it holds is in docs/recordings.md: joint states in ROS 2's
+/// `sensor_msgs/msg/JointState` (CDR), transforms and a 3-D scene as Foxglove `FrameTransforms`
+/// and `SceneUpdate` (JSON), d̂, clearance, gain and safety as JSON channels with their JSON
+/// Schemas; one message per kept frame on each. **Bounded**: it holds the frames the history
+/// keeps (`GET /sessions/{id}/history`): every frame while the run is short; once more than
+/// 1024 were taken, at most 1024 evenly thinned from step 0 (spacing `stride`, a power of two),
+/// always ending with the current frame; none before the first tick (a valid recording with
+/// channels and no messages). The scene draws the obstacles as the session describes them now.
+#[utoipa::path(
+    get, path = "/sessions/{id}/recording.mcap", operation_id = "session_recording", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    responses(
+        (status = 200, description = "An MCAP file (LZ4-compressed chunks, indexed) of the kept frames",
+         content_type = "application/octet-stream", body = McapFile,
+         headers(("Content-Disposition" = String, description = "attachment; filename=\"<name>-<id>.mcap\""))),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn recording(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let h = state.registry().find(&id)?;
+    let Reply::Session(session) = h.call(Op::Get).await? else {
+        return Err(ApiError::Internal);
+    };
+    let Reply::History(history) = h.call(Op::History).await? else {
+        return Err(ApiError::Internal);
+    };
+    debug_assert!(history.frames.len() <= HISTORY_CAPACITY + 1);
+    let filename = format!("{}-{}.mcap", file_stem(&session.name), session.id);
+    // ~1000 frames of scene and transforms: built off the executor's threads.
+    let bytes = tokio::task::spawn_blocking(move || {
+        let scene = SceneDescription::new(&session.scenario, session.key_points, session.links);
+        recording_bytes(scene, &history.frames)
+    })
+    .await
+    .map_err(|_| ApiError::Internal)?
+    .map_err(|e| {
+        tracing::error!(session = %id, error = %e, "recording");
+        ApiError::Internal
+    })?;
+    Ok((
+        [
+            (header::CONTENT_TYPE, "application/octet-stream".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{filename}\""),
+            ),
+        ],
+        bytes,
+    )
+        .into_response())
+}
+
+/// The bytes of an MCAP file (the OpenAPI document's binary string).
+#[derive(utoipa::ToSchema)]
+#[schema(format = Binary)]
+#[allow(dead_code)] // a schema only: the route answers the bytes themselves
+pub struct McapFile(String);
+
+/// A session name as a file-name stem: `[A-Za-z0-9_.-]` kept, anything else `_`, at most 64.
+fn file_stem(name: &str) -> String {
+    let stem: String = name
+        .chars()
+        .take(64)
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if stem.is_empty() {
+        "session".into()
+    } else {
+        stem
+    }
 }
