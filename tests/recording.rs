@@ -197,6 +197,20 @@ fn simulate_mcap_records_every_frame_of_the_trace() {
     assert_eq!(o.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(stderr.contains("run.mcap"), "{stderr}");
+
+    // A write that fails (a full disk) is an error with the file and the cause.
+    let o = Command::new(env!("CARGO_BIN_EXE_nullspace"))
+        .args(["simulate", file.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .args(["--mcap", "/dev/full", "--quiet"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("/dev/full") && stderr.contains("No space left"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_file(&file);
     let _ = std::fs::remove_file(&mcap_path);

@@ -42,12 +42,25 @@ pub use scene::SceneDescription;
 /// Errors of a recording.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
-    /// The MCAP writer failed (an I/O error underneath, usually).
+    /// The output could not be written (the MCAP writer's I/O error, unwrapped so that its
+    /// cause — a full disk, a closed pipe — reaches the user).
+    #[error("{0}")]
+    Io(std::io::Error),
+    /// The MCAP writer refused something.
     #[error("mcap: {0}")]
-    Mcap(#[from] mcap::McapError),
+    Mcap(mcap::McapError),
     /// A message could not be serialised.
     #[error("json: {0}")]
     Json(#[from] serde_json::Error),
+}
+
+impl From<mcap::McapError> for RecordingError {
+    fn from(e: mcap::McapError) -> Self {
+        match e {
+            mcap::McapError::Io(e) => RecordingError::Io(e),
+            e => RecordingError::Mcap(e),
+        }
+    }
 }
 
 /// The recording's topics, in the order their channels are added.
@@ -304,22 +317,38 @@ mod tests {
         }
     }
 
+    /// The last message of `topic`, parsed.
+    fn last_json(bytes: &[u8], topic: &str) -> serde_json::Value {
+        let mut last = None;
+        for m in mcap::MessageStream::new(bytes).unwrap() {
+            let m = m.unwrap();
+            if m.channel.topic == topic {
+                last = Some(serde_json::from_slice(&m.data).unwrap());
+            }
+        }
+        last.unwrap()
+    }
+
+    #[test]
+    fn a_free_floating_base_is_the_base_transform() {
+        let (frames, bytes) = recorded("free-floating-5-2", 0.05);
+        let base = frames.last().unwrap().base.unwrap().pose;
+        let tf = last_json(&bytes, "/tf");
+        let t = &tf["transforms"][0];
+        assert_eq!(t["child_frame_id"], "base");
+        for (axis, want) in ["x", "y", "z"].iter().zip(base.position) {
+            let got = t["translation"][axis].as_f64().unwrap();
+            assert!((got - want).abs() <= 5e-7, "{axis}: {got} vs {want}");
+        }
+        // It has moved off the inertial origin (a fixed base's transform is the identity).
+        assert!(base.position.iter().any(|x| x.abs() > 1e-3), "{base:?}");
+    }
+
     #[test]
     fn the_scene_draws_both_obstacles_and_the_tf_tree_names_every_frame() {
         let (frames, bytes) = recorded("paper-5-2", 0.05);
         let last = frames.last().unwrap();
-        let mut scene = None;
-        let mut tf = None;
-        for m in mcap::MessageStream::new(&bytes).unwrap() {
-            let m = m.unwrap();
-            let v: Option<serde_json::Value> = serde_json::from_slice(&m.data).ok();
-            match m.channel.topic.as_str() {
-                "/scene" => scene = v,
-                "/tf" => tf = v,
-                _ => {}
-            }
-        }
-        let (scene, tf) = (scene.unwrap(), tf.unwrap());
+        let (scene, tf) = (last_json(&bytes, "/scene"), last_json(&bytes, "/tf"));
         let entities = scene["entities"].as_array().unwrap();
         let ids: Vec<&str> = entities.iter().map(|e| e["id"].as_str().unwrap()).collect();
         assert_eq!(
