@@ -353,8 +353,7 @@ pub async fn recording(
 /// The bytes of an MCAP file (the OpenAPI document's binary string).
 #[derive(utoipa::ToSchema)]
 #[schema(format = Binary)]
-#[allow(dead_code)] // a schema only: the route answers the bytes themselves
-pub struct McapFile(String);
+pub struct McapFile(pub String);
 
 /// A session name as a file-name stem: `[A-Za-z0-9_.-]` kept, anything else `_`, at most 64.
 fn file_stem(name: &str) -> String {

@@ -7,7 +7,7 @@
 //!                 └─ obstacle/<id>   each obstacle's body frame
 //! entities (all in world)
 //!   arm            a cylinder per link segment between consecutive link points (O S E1 E2 W T)
-//!                  and a sphere at each anchor: capsules of the link radius (drawn ≥ 3 cm)
+//!                  and a sphere at each anchor: capsules of the link radius (≥ 3 cm)
 //!   key_points     a sphere per key point, hue 120°·clamp(d̂/λ, 0, 1): red at d̂ ≤ 0, green ≥ λ
 //!   obstacle/<id>  its true solids: ball, ellipsoid → sphere; cylinder, (truncated) cone →
 //!                  cylinder with face scales; cuboid → cube; superquadric → its bounding box
