@@ -10,6 +10,7 @@ JointState deserialised from CDR, names q1…q7 and position/velocity equal to t
 Usage: mcap_check.py trace TRACE.jsonl FILE.mcap | mcap_check.py server URL TOKEN
 """
 
+import io
 import json
 import sys
 import urllib.request
@@ -38,8 +39,6 @@ def ns(t):
 
 def check(label, data, frames):
     """Checks one recording (bytes) against its frames (parsed JSON)."""
-    import io
-
     reader = make_reader(io.BytesIO(data))
     summary = reader.get_summary()
     assert summary is not None, f"{label}: no summary section"
