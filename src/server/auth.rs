@@ -84,12 +84,13 @@ fn unauthorized(message: &str, field: Option<&str>) -> ApiError {
     }
 }
 
-/// Whether the request is the stream's WebSocket upgrade: the one place `?token=` is accepted.
+/// Whether the request is a WebSocket upgrade (the stream's, rosbridge's): the one place
+/// `?token=` is accepted.
 fn is_stream_upgrade(req: &Request) -> bool {
-    let stream_route = req
-        .extensions()
-        .get::<MatchedPath>()
-        .is_some_and(|p| p.as_str().ends_with("/sessions/{id}/stream"));
+    let stream_route = req.extensions().get::<MatchedPath>().is_some_and(|p| {
+        let p = p.as_str();
+        p.ends_with("/sessions/{id}/stream") || p.ends_with("/rosbridge")
+    });
     stream_route && is_websocket_upgrade(req.headers())
 }
 

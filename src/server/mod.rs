@@ -25,6 +25,7 @@ pub mod history;
 pub mod metrics;
 pub mod openapi;
 pub mod replay;
+pub mod rosbridge;
 pub mod request_log;
 pub mod routes;
 pub mod sessions;
@@ -41,12 +42,10 @@ use std::time::Duration;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
-use axum::http::StatusCode;
 use axum::routing::get;
 use tokio::net::TcpListener;
 use tokio::sync::watch;
 use tower_http::sensitive_headers::SetSensitiveRequestHeadersLayer;
-use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 use utoipa_swagger_ui::SwaggerUi;
 
@@ -60,6 +59,23 @@ use types::{CreateSession, Mode, RunState, Session};
 pub const MAX_BODY_BYTES: usize = 4 << 20;
 /// Longest a plain HTTP request may take (a `/simulate` of 100000 ticks fits).
 pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(120);
+/// A request still unanswered after [`REQUEST_TIMEOUT`] is answered 503 with a JSON body saying
+/// so (a step request's ticks still complete in its session; WebSocket upgrades answer at once).
+async fn deadline(
+    req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    use axum::response::IntoResponse;
+    match tokio::time::timeout(REQUEST_TIMEOUT, next.run(req)).await {
+        Ok(response) => response,
+        Err(_) => error::ApiError::Unavailable(format!(
+            "no answer within {} s; a step request's ticks still complete in its session",
+            REQUEST_TIMEOUT.as_secs()
+        ))
+        .into_response(),
+    }
+}
+
 /// How long shutdown waits for open connections.
 pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(10);
 
@@ -293,10 +309,7 @@ pub fn app(state: AppState, local_addr: SocketAddr) -> Router {
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(MAX_BODY_BYTES))
-        .layer(TimeoutLayer::with_status_code(
-            StatusCode::SERVICE_UNAVAILABLE,
-            REQUEST_TIMEOUT,
-        ))
+        .layer(axum::middleware::from_fn(deadline))
         // Outermost last: sensitive headers are marked before the trace layer sees them; the
         // guard runs inside it, so refused requests are logged too.
         .layer(axum::middleware::from_fn_with_state(guard, guard::check))

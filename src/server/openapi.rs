@@ -165,6 +165,24 @@ pub fn spec() -> serde_json::Value {
     ) {
         *schema = serde_json::json!({"$ref": "#/components/schemas/ObstacleBody"});
     }
+    // Any operation may answer 503: the store cannot be written, or no answer within the deadline.
+    if let Some(paths) = value.pointer_mut("/paths").and_then(|p| p.as_object_mut()) {
+        for (path, item) in paths.iter_mut() {
+            if path.ends_with("/openapi.json") {
+                continue;
+            }
+            for op in item.as_object_mut().into_iter().flat_map(|o| o.values_mut()) {
+                if let Some(responses) = op.get_mut("responses").and_then(|r| r.as_object_mut()) {
+                    responses.entry("503").or_insert_with(|| {
+                        serde_json::json!({
+                            "description": "Unavailable: the session store cannot be written (nothing was changed), or no answer within 120 s (a step request's ticks still complete)",
+                            "content": {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorBody"}}}
+                        })
+                    });
+                }
+            }
+        }
+    }
     // Sim's schemas and utoipa's own parts (handler docs, server bodies) alike.
     crate::sim::schema::tidy(&mut value);
     value

@@ -22,6 +22,7 @@ pub fn api_router() -> OpenApiRouter<AppState> {
         .merge(simulate::router())
         .merge(examples::router())
         .routes(routes!(super::ws::stream))
+        .routes(routes!(super::rosbridge::rosbridge))
 }
 
 /// Runs an operation on a session (the one path for REST and WebSocket).
