@@ -90,6 +90,11 @@ struct ServeArgs {
     /// (scheme://host[:port]); repeatable. The server's own origin is always accepted.
     #[arg(long = "allow-origin", value_name = "URL")]
     allow_origin: Vec<server::guard::AllowedOrigin>,
+    /// Also speak the Foxglove WebSocket protocol on this address (loopback only; e.g.
+    /// 127.0.0.1:8765): one channel set per session, obstacle poses published back. Off by
+    /// default. It checks no Host, Origin or token: see docs/foxglove.md.
+    #[arg(long, value_name = "ADDR")]
+    foxglove: Option<std::net::SocketAddr>,
 }
 
 fn serve(args: ServeArgs) -> ExitCode {
@@ -106,6 +111,22 @@ fn serve(args: ServeArgs) -> ExitCode {
             args.addr
         );
         return ExitCode::from(2);
+    }
+    if let Some(addr) = args.foxglove {
+        if !cfg!(feature = "foxglove") {
+            eprintln!(
+                "error: --foxglove: this build has no Foxglove bridge (cargo feature `foxglove`)"
+            );
+            return ExitCode::from(2);
+        }
+        // The SDK's server checks no token, Host or Origin: keep it off the network.
+        if !addr.ip().is_loopback() {
+            eprintln!(
+                "error: --foxglove {addr} is not loopback: the Foxglove port has no token; \
+                 tunnel it (ssh -L) instead, see docs/foxglove.md"
+            );
+            return ExitCode::from(2);
+        }
     }
     if !args.no_demo && server::routes::examples::example_text(&args.demo).is_none() {
         let names: Vec<String> = server::routes::examples::example_list()
@@ -174,6 +195,19 @@ fn serve(args: ServeArgs) -> ExitCode {
                     );
                 }
                 Err(e) => tracing::error!(error = %e, example = %demo.example, "demo session"),
+            }
+        }
+        #[cfg(feature = "foxglove")]
+        if let Some(addr) = args.foxglove {
+            match server::foxglove::start(state.clone(), addr).await {
+                Ok(local) => {
+                    tracing::info!(addr = %local, "foxglove bridge listening");
+                    println!("foxglove bridge on ws://{local} (Foxglove: Open connection → Foxglove WebSocket)");
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(1);
+                }
             }
         }
         // Handlers first, then the announcement (a signal right after it must not be lost).

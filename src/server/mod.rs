@@ -13,6 +13,8 @@
 //! - [`guard`]: the Host and Origin checks (DNS rebinding, cross-site requests);
 //!   [`request_log`]: the request log without the token (docs/security.md).
 //! - [`static_files`]: `web/`, built into the binary.
+//! - [`foxglove`] (feature `foxglove`): the Foxglove WebSocket bridge on a port of its own
+//!   (docs/foxglove.md).
 //!
 //! [`app`] builds the whole router for the address it is served on (tests drive it on
 //! `127.0.0.1:0`); [`run`] serves it until the shutdown future resolves, then closes the streams
@@ -20,6 +22,8 @@
 
 pub mod auth;
 pub mod error;
+#[cfg(feature = "foxglove")]
+pub mod foxglove;
 pub mod guard;
 pub mod history;
 pub mod metrics;
