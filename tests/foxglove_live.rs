@@ -144,6 +144,20 @@ async fn a_foxglove_client_follows_and_moves_a_session() {
         json!([0.2, 3.9, 2.5])
     );
     assert_eq!(s["steps"], 2, "the client stepped twice");
+    // The client has gone: the bridge no longer holds the session's frames open. (Eventually: the
+    // SDK reports the disconnect on its own task; the bound only keeps a broken build from hanging.)
+    let mut subscribers = s["subscribers"].clone();
+    for _ in 0..600 {
+        if subscribers == 0 {
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        subscribers = api.get(&format!("/api/v1/sessions/{id}")).await.1["subscribers"].clone();
+    }
+    assert_eq!(
+        subscribers, 0,
+        "the bridge still subscribes after its client left"
+    );
 
     // Foxglove's offer is taken; an old client's is not (the SDK answers HTTP 400).
     for (offer, expect) in [
