@@ -29,7 +29,7 @@ from nullspace_client.api.sessions import (
     step_session,
 )
 from nullspace_client.api.simulate import simulate
-from nullspace_client.api.stream import stream_session
+from nullspace_client.api.stream import rosbridge, stream_session
 from nullspace_client.types import File
 from nullspace_client.models import (
     Action,
@@ -238,6 +238,10 @@ def main(base, token):
     response = stream_session.sync_detailed(id=sid, client=client)
     assert response.status_code == 400 and isinstance(response.parsed, ErrorBody), response.content
     CALLED.add("stream_session")
+    # So is the rosbridge route (docs/rosbridge.md; ci/rosbridge_check.py drives it with roslibpy).
+    response = rosbridge.sync_detailed(client=client)
+    assert response.status_code == 400 and isinstance(response.parsed, ErrorBody), response.content
+    CALLED.add("rosbridge")
     call(delete_session, None, id=sid, client=client)
     refused(get_session, 404, None, id=sid, client=client)
 

@@ -16,13 +16,14 @@ for _ in $(seq 100); do
   curl -fsS "http://127.0.0.1:$port/healthz" >/dev/null 2>&1 && break
   sleep 0.1
 done
-# The WebSocket upgrade is not an HTTP operation schemathesis can call (tests/server_ws.rs).
+# The WebSocket upgrades are not HTTP operations schemathesis can call (tests/server_ws.rs,
+# ci/rosbridge_check.sh).
 # A step request may take up to 100,000 ticks, and commands to its session wait for it (issue
 # #19): the response-time check allows 300 s, not its default of 10.
 PYTHONPATH=. SCHEMATHESIS_HOOKS=ci.schemathesis_hooks "$venv/bin/schemathesis" run \
   "http://127.0.0.1:$port/api/v1/openapi.json" \
   --checks all --max-time "$seconds" --workers 2 --request-timeout 300 --max-response-time 300 \
-  --exclude-path-regex '/stream$' | tee target/ci/schemathesis.txt | tail -n 25
+  --exclude-path-regex '/(stream|rosbridge)$' | tee target/ci/schemathesis.txt | tail -n 25
 # At least 2,000 cases, whatever the host's speed.
 cases=$(sed -nE 's/^ *([0-9]+) generated.*/\1/p' target/ci/schemathesis.txt | tail -n 1)
 echo "schemathesis: ${cases:-0} cases"

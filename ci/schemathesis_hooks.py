@@ -59,6 +59,14 @@ def _repair(node):
     if isinstance(base, dict) and base.get("mode") != "free_floating":
         base.pop("mass_properties", None)
         base.pop("initial_pose", None)
+    # An inertia tensor is symmetric, positive definite and meets the triangle inequality: a
+    # sphere's, of the size of its largest diagonal entry.
+    inertia = node.get("inertia")
+    if isinstance(inertia, list) and len(inertia) == 3 and all(
+        isinstance(r, list) and len(r) == 3 and all(_num(x) for x in r) for r in inertia
+    ):
+        v = min(max(max(abs(inertia[i][i]) for i in range(3)), 1e-3), 1e18)
+        node["inertia"] = [[v if i == j else 0.0 for j in range(3)] for i in range(3)]
     # A quaternion is normalised, so it must not be zero.
     q = node.get("quaternion")
     if isinstance(q, dict) and all(_num(q.get(k)) and q[k] == 0 for k in "wxyz"):

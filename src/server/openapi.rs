@@ -171,7 +171,11 @@ pub fn spec() -> serde_json::Value {
             if path.ends_with("/openapi.json") {
                 continue;
             }
-            for op in item.as_object_mut().into_iter().flat_map(|o| o.values_mut()) {
+            for op in item
+                .as_object_mut()
+                .into_iter()
+                .flat_map(|o| o.values_mut())
+            {
                 if let Some(responses) = op.get_mut("responses").and_then(|r| r.as_object_mut()) {
                     responses.entry("503").or_insert_with(|| {
                         serde_json::json!({

@@ -151,7 +151,9 @@ impl Kind {
 
     /// The session and kind of a topic name, or why it names none.
     fn parse(topic: &str) -> Result<(Uuid, Kind), String> {
-        let unknown = || format!("no topic {topic:?}: topics are /nullspace/<session id>/… (docs/rosbridge.md)");
+        let unknown = || {
+            format!("no topic {topic:?}: topics are /nullspace/<session id>/… (docs/rosbridge.md)")
+        };
         let rest = topic.strip_prefix("/nullspace/").ok_or_else(unknown)?;
         let (session, tail) = rest.split_once('/').ok_or_else(unknown)?;
         let session = Uuid::parse_str(session).map_err(|_| unknown())?;
@@ -292,7 +294,11 @@ impl Connection {
                 Some((session, frame)) = self.frames_rx.recv() => self.publish(session, &frame),
             };
             for v in out {
-                if sink.send(Message::Text(v.to_string().into())).await.is_err() {
+                if sink
+                    .send(Message::Text(v.to_string().into()))
+                    .await
+                    .is_err()
+                {
                     return;
                 }
             }
@@ -359,7 +365,9 @@ impl Connection {
         };
         if !self.subscriptions.contains_key(topic) && self.subscriptions.len() >= MAX_SUBSCRIPTIONS
         {
-            return Err(format!("at most {MAX_SUBSCRIPTIONS} subscriptions per connection"));
+            return Err(format!(
+                "at most {MAX_SUBSCRIPTIONS} subscriptions per connection"
+            ));
         }
         let handle = self
             .state
@@ -403,7 +411,8 @@ impl Connection {
             ));
         }
         check_type(msg, POSE_STAMPED, topic)?;
-        self.advertised.insert(topic.to_string(), POSE_STAMPED.into());
+        self.advertised
+            .insert(topic.to_string(), POSE_STAMPED.into());
         Ok(())
     }
 
@@ -411,7 +420,9 @@ impl Connection {
     async fn client_publish(&mut self, topic: &str, msg: &Value) -> Result<(), String> {
         let (session, kind) = Kind::parse(topic)?;
         let Kind::ObstaclePose(obstacle) = kind else {
-            return Err(format!("{topic} is published by the server, not by clients"));
+            return Err(format!(
+                "{topic} is published by the server, not by clients"
+            ));
         };
         let handle = self
             .state
@@ -455,7 +466,8 @@ impl Connection {
                 false,
             ),
         };
-        let mut v = json!({"op": "service_response", "service": service, "values": values, "result": ok});
+        let mut v =
+            json!({"op": "service_response", "service": service, "values": values, "result": ok});
         if let Some(id) = msg.get("id") {
             v["id"] = id.clone();
         }
@@ -587,7 +599,14 @@ mod tests {
     fn a_type_is_checked_in_either_spelling() {
         let t = "/nullspace/x/ee_pose";
         assert!(check_type(&json!({}), POSE_STAMPED, t).is_ok());
-        assert!(check_type(&json!({"type": "geometry_msgs/PoseStamped"}), POSE_STAMPED, t).is_ok());
+        assert!(
+            check_type(
+                &json!({"type": "geometry_msgs/PoseStamped"}),
+                POSE_STAMPED,
+                t
+            )
+            .is_ok()
+        );
         assert!(check_type(&json!({"type": POSE_STAMPED}), POSE_STAMPED, t).is_ok());
         let e = check_type(&json!({"type": JOINT_STATE}), POSE_STAMPED, t).unwrap_err();
         assert!(e.contains("not sensor_msgs/msg/JointState"), "{e}");
@@ -621,7 +640,10 @@ mod tests {
         assert_eq!(js["position"][0].as_f64().unwrap(), frame.q[0]);
         assert_eq!(js["header"]["stamp"], json!({"sec": 0, "nanosec": 0}));
         let ee = Kind::EePose.message(&frame).unwrap();
-        assert_eq!(ee["pose"]["position"]["x"].as_f64().unwrap(), frame.ee.position[0]);
+        assert_eq!(
+            ee["pose"]["position"]["x"].as_f64().unwrap(),
+            frame.ee.position[0]
+        );
         // No obstacles: no d̂_min, no obstacle messages.
         assert!(Kind::DMin.message(&frame).is_none());
         assert!(Kind::ObstacleDHat("x".into()).message(&frame).is_none());

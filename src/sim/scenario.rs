@@ -35,6 +35,8 @@ pub const MAX_WEIGHT: f64 = 1e6;
 pub const MAX_DURATION: f64 = 1e9;
 /// The largest |Euler angle| accepted, rad.
 pub const MAX_EULER_ANGLE: f64 = 100.0;
+/// The largest link capsule radius, m.
+pub const MAX_LINK_RADIUS: f64 = 10.0;
 /// Smallest and largest control period, s.
 pub const DT_RANGE_S: (f64, f64) = (1e-5, 10.0);
 /// Most segments or waypoints in one scripted motion.
@@ -362,17 +364,21 @@ impl TwistSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DhRowSpec {
-    /// Link length a, m.
+    /// Link length a, m, within ±1e4.
     #[serde(default)]
+    #[schemars(range(min = -MAX_SIZE, max = MAX_SIZE))]
     pub a: f64,
-    /// Link twist α, rad.
+    /// Link twist α, rad, within ±100.
     #[serde(default)]
+    #[schemars(range(min = -MAX_JOINT_ANGLE, max = MAX_JOINT_ANGLE))]
     pub alpha: f64,
-    /// Link offset d, m.
+    /// Link offset d, m, within ±1e4.
     #[serde(default)]
+    #[schemars(range(min = -MAX_SIZE, max = MAX_SIZE))]
     pub d: f64,
-    /// Joint angle offset, rad.
+    /// Joint angle offset, rad, within ±100.
     #[serde(default)]
+    #[schemars(range(min = -MAX_JOINT_ANGLE, max = MAX_JOINT_ANGLE))]
     pub offset: f64,
 }
 
@@ -421,8 +427,9 @@ pub struct ArmSpec {
     #[serde(default)]
     pub key_points: SamplingSpec,
     /// Capsule radius of each of the 5 link segments (O-S, S-E1, E1-E2, E2-W, W-T), m, for the
-    /// exact clearance. Default 0 (the segments themselves).
+    /// exact clearance, each in [0, 10]. Default 0 (the segments themselves).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(length(min = 5, max = 5), inner(range(min = 0.0, max = MAX_LINK_RADIUS)))]
     pub link_radii: Option<Vec<f64>>,
     /// |θ̇ᵢ| limits, rad/s, each in (0, 1e3]; Θ̇ is scaled uniformly to meet them. Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -513,7 +520,7 @@ impl ArmSpec {
                 ));
             }
             for (i, r) in radii.iter().enumerate() {
-                range(*r, 0.0, 10.0, &format!("link_radii[{i}]"))?;
+                range(*r, 0.0, MAX_LINK_RADIUS, &format!("link_radii[{i}]"))?;
             }
         }
         if let Some(limits) = &self.joint_rate_limits {
@@ -556,6 +563,16 @@ pub enum BaseMode {
     FreeFloating,
 }
 
+/// The schema of a row of an inertia tensor: three entries within ±[`MAX_INERTIA_KG_M2`].
+fn inertia_row_schema() -> serde_json::Value {
+    serde_json::json!({
+        "type": "array",
+        "items": {"type": "number", "minimum": -MAX_INERTIA_KG_M2, "maximum": MAX_INERTIA_KG_M2},
+        "minItems": 3,
+        "maxItems": 3
+    })
+}
+
 /// Largest mass accepted for a body, kg (a base scaled far beyond any spacecraft is still a test).
 pub const MAX_MASS_KG: f64 = 1e15;
 /// Largest |entry| accepted in an inertia tensor, kg·m².
@@ -582,10 +599,12 @@ pub struct MassPropertiesSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BaseBodySpec {
-    /// Mass, kg (> 0).
+    /// Mass, kg, in (0, 1e15].
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_MASS_KG))]
     pub mass: f64,
-    /// Inertia tensor about the CoM, base axes, kg·m² (rows; symmetric, positive definite,
-    /// triangle inequality).
+    /// Inertia tensor about the CoM, base axes, kg·m² (rows, entries within ±1e18; symmetric,
+    /// positive definite, triangle inequality).
+    #[schemars(extend("items" = inertia_row_schema()))]
     pub inertia: [[f64; 3]; 3],
 }
 
@@ -593,12 +612,15 @@ pub struct BaseBodySpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinkMassSpec {
-    /// Mass, kg (> 0).
+    /// Mass, kg, in (0, 1e15].
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = MAX_MASS_KG))]
     pub mass: f64,
-    /// Centre of mass in DH frame i, m.
+    /// Centre of mass in DH frame i, m, each coordinate within ±1e4.
+    #[schemars(inner(range(min = -MAX_SIZE, max = MAX_SIZE)))]
     pub com: [f64; 3],
-    /// Inertia tensor about the CoM, frame-i axes, kg·m² (rows; symmetric, positive definite,
-    /// triangle inequality).
+    /// Inertia tensor about the CoM, frame-i axes, kg·m² (rows, entries within ±1e18;
+    /// symmetric, positive definite, triangle inequality).
+    #[schemars(extend("items" = inertia_row_schema()))]
     pub inertia: [[f64; 3]; 3],
 }
 

@@ -425,7 +425,12 @@ impl PlannerSpec {
             MAX_DAMPING,
             "singularity.max_damping",
         )?;
-        range(self.clearance_range, 0.0, MAX_CLEARANCE_RANGE, "clearance_range")?;
+        range(
+            self.clearance_range,
+            0.0,
+            MAX_CLEARANCE_RANGE,
+            "clearance_range",
+        )?;
         self.safety.validate().map_err(|e| e.under("safety"))?;
         Ok(())
     }

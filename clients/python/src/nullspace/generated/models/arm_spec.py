@@ -32,7 +32,7 @@ class ArmSpec:
             slip between S and M1 (1.47 m apart) without any key point seeing it (`stress-crossing.json`).
         link_radii (list[float] | None | Unset): Capsule radius of each of the 5 link segments (O-S, S-E1, E1-E2, E2-W,
             W-T), m, for the
-            exact clearance. Default 0 (the segments themselves).
+            exact clearance, each in [0, 10]. Default 0 (the segments themselves).
     """
 
     dh: list[DhRowSpec] | None | Unset = UNSET

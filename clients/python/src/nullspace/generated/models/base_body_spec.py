@@ -13,9 +13,10 @@ class BaseBodySpec:
     """The base body: its frame is its centre-of-mass frame.
 
     Attributes:
-        inertia (list[list[float]]): Inertia tensor about the CoM, base axes, kg·m² (rows; symmetric, positive definite,
-            triangle inequality).
-        mass (float): Mass, kg (> 0).
+        inertia (list[list[float]]): Inertia tensor about the CoM, base axes, kg·m² (rows, entries within ±1e18;
+            symmetric,
+            positive definite, triangle inequality).
+        mass (float): Mass, kg, in (0, 1e15].
     """
 
     inertia: list[list[float]]

@@ -15,10 +15,10 @@ class DhRowSpec:
     """One standard DH row (m, rad).
 
     Attributes:
-        a (float | Unset): Link length a, m. Default: 0.0.
-        alpha (float | Unset): Link twist α, rad. Default: 0.0.
-        d (float | Unset): Link offset d, m. Default: 0.0.
-        offset (float | Unset): Joint angle offset, rad. Default: 0.0.
+        a (float | Unset): Link length a, m, within ±1e4. Default: 0.0.
+        alpha (float | Unset): Link twist α, rad, within ±100. Default: 0.0.
+        d (float | Unset): Link offset d, m, within ±1e4. Default: 0.0.
+        offset (float | Unset): Joint angle offset, rad, within ±100. Default: 0.0.
     """
 
     a: float | Unset = 0.0

@@ -13,11 +13,10 @@ class LinkMassSpec:
     """One link: rigidly attached to DH frame i.
 
     Attributes:
-        com (list[float]): Centre of mass in DH frame i, m.
-        inertia (list[list[float]]): Inertia tensor about the CoM, frame-i axes, kg·m² (rows; symmetric, positive
-            definite,
-            triangle inequality).
-        mass (float): Mass, kg (> 0).
+        com (list[float]): Centre of mass in DH frame i, m, each coordinate within ±1e4.
+        inertia (list[list[float]]): Inertia tensor about the CoM, frame-i axes, kg·m² (rows, entries within ±1e18;
+            symmetric, positive definite, triangle inequality).
+        mass (float): Mass, kg, in (0, 1e15].
     """
 
     com: list[float]
