@@ -631,8 +631,9 @@ mod tests {
 
     #[test]
     fn a_frame_becomes_ros_messages() {
-        let mut scenario = crate::sim::Scenario::default();
-        scenario.duration = 1.0;
+        let mut scenario =
+            crate::sim::parse_scenario(include_str!("../../api/examples/paper-5-2.json")).unwrap();
+        scenario.obstacles.clear();
         let mut sim = crate::sim::Simulation::new(&scenario).unwrap();
         let frame = sim.step().clone();
         let js = Kind::JointStates.message(&frame).unwrap();
