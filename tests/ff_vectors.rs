@@ -1,4 +1,5 @@
-//! The free-floating reference vectors (`../shared/vectors/ff_vectors_shared.json`): every output of
+//! The free-floating reference vectors (`../shared/vectors/ff_vectors_shared.json`, read from the
+//! repository's copy in tests/data/vectors/, which `.ci/run` checks against it): every output of
 //! `nullspace probe` within 1e-10 relative (floor 1, as `check_probe.py`), and the shipped default
 //! mass properties equal to the file's `meta.suggested_defaults`.
 
@@ -8,7 +9,7 @@ use serde_json::Value;
 
 const VECTORS: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/vectors/ff_vectors_shared.json"
+    "/tests/data/vectors/ff_vectors_shared.json"
 );
 const TOLERANCE: f64 = 1e-10;
 

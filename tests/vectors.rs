@@ -1,11 +1,12 @@
 //! The 40 shared reference vectors, checked through the probe (the same path as `nullspace probe`),
-//! with the tolerances of ../shared/vectors/README.md.
+//! with the tolerances of ../shared/vectors/README.md. The file is the repository's copy
+//! (tests/data/vectors/); `.ci/run` checks it is byte for byte the shared one when that exists.
 
 use serde_json::Value;
 
 const VECTORS: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/vectors/vectors_shared.json"
+    "/tests/data/vectors/vectors_shared.json"
 );
 
 fn flat(v: &Value, out: &mut Vec<f64>) {
@@ -31,7 +32,7 @@ fn rel_err(got: &Value, expected: &Value, floor: f64) -> f64 {
 #[test]
 fn all_shared_vectors_match() {
     let Ok(text) = std::fs::read_to_string(VECTORS) else {
-        panic!("{VECTORS} is missing: the shared/ folder must sit beside the checkout");
+        panic!("{VECTORS} is missing");
     };
     let vectors: Value = serde_json::from_str(&text).unwrap();
     let probe = nullspace::probe::probe(&text).expect("probe runs");
