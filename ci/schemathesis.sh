@@ -22,7 +22,7 @@ done
 # #19): the response-time check allows 300 s, not its default of 10.
 PYTHONPATH=. SCHEMATHESIS_HOOKS=ci.schemathesis_hooks "$venv/bin/schemathesis" run \
   "http://127.0.0.1:$port/api/v1/openapi.json" \
-  --checks all --max-time "$seconds" --workers 2 --request-timeout 300 --max-response-time 300 \
+  --checks all --max-time "$seconds" --workers 2 --seed 20261224 --request-timeout 300 --max-response-time 300 \
   --exclude-path-regex '/(stream|rosbridge)$' | tee target/ci/schemathesis.txt | tail -n 25
 # At least 2,000 cases, whatever the host's speed.
 cases=$(sed -nE 's/^ *([0-9]+) generated.*/\1/p' target/ci/schemathesis.txt | tail -n 1)

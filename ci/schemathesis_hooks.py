@@ -15,6 +15,7 @@ from schemathesis.generation import GenerationMode
 # The server's limits and defaults (src/sim/scenario.rs): ticks per run, planner.dt.
 MAX_STEPS = 1_000_000
 DEFAULT_DT = 0.01
+DEFAULT_GAIN = 0.5
 MAX_SIZE = 1e4
 
 
@@ -86,11 +87,16 @@ def _repair(node):
     dt = planner.get("dt") if _num(planner.get("dt")) and planner["dt"] > 0 else DEFAULT_DT
     if _num(node.get("duration")) and node["duration"] / dt > MAX_STEPS:
         node["duration"] = dt * 100
-    tracking = planner.get("tracking")
-    if isinstance(tracking, dict):
-        for key in ("position_gain", "rotation_gain"):
-            if _num(tracking.get(key)) and tracking[key] * dt > 1:
-                tracking[key] = 1 / dt
+    # (The gains default to DEFAULT_GAIN: a long dt alone can break the rule.)
+    if isinstance(node.get("planner"), dict):
+        tracking = planner.get("tracking")
+        if tracking is None and DEFAULT_GAIN * dt > 1:
+            tracking = planner["tracking"] = {}
+        if isinstance(tracking, dict):
+            for key in ("position_gain", "rotation_gain"):
+                gain = tracking.get(key, DEFAULT_GAIN)
+                if _num(gain) and gain * dt > 1:
+                    tracking[key] = 0.999 / dt
 
 
 def _num(v):
