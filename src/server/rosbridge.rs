@@ -33,7 +33,7 @@ use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use axum::extract::State;
-use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::response::Response;
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
@@ -46,6 +46,7 @@ use super::error::{ApiError, parse_json};
 use super::metrics::METRICS;
 use super::sessions::{Op, SessionHandle, SubscriberGuard};
 use super::types::ObstaclePatch;
+use super::ws::close_message;
 use crate::sim::Frame;
 use crate::sim::scenario::{Orientation, PoseSpec};
 
@@ -180,21 +181,14 @@ impl Kind {
         };
         let pose = |p: &PoseSpec| {
             let [x, y, z] = p.position;
+            // A Frame's poses are quaternions already; anything else is turned into one.
             let q = match p.orientation {
-                Orientation::Quaternion(q) => q,
-                o => {
-                    let c = o.to_quaternion().coords;
-                    crate::sim::scenario::QuaternionSpec {
-                        w: c.w,
-                        x: c.x,
-                        y: c.y,
-                        z: c.z,
-                    }
-                }
+                Orientation::Quaternion(q) => [q.x, q.y, q.z, q.w],
+                o => o.to_quaternion().coords.into(),
             };
             json!({"header": header("world"), "pose": {
                 "position": {"x": x, "y": y, "z": z},
-                "orientation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w}}})
+                "orientation": {"x": q[0], "y": q[1], "z": q[2], "w": q[3]}}})
         };
         Some(match self {
             Kind::JointStates => json!({
@@ -281,7 +275,7 @@ impl Connection {
             let out: Vec<Value> = tokio::select! {
                 biased;
                 _ = shutdown.changed() => {
-                    let _ = sink.send(close(1001, "server shutting down")).await;
+                    let _ = sink.send(close_message(1001, "server shutting down")).await;
                     break;
                 }
                 incoming = stream.next() => match incoming {
@@ -561,13 +555,6 @@ fn pose_of(msg: &Value) -> Result<PoseSpec, String> {
     pose.validate()
         .map_err(|e| format!("msg.pose.{}: {}", e.path, e.message))?;
     Ok(pose)
-}
-
-fn close(code: u16, reason: &'static str) -> Message {
-    Message::Close(Some(CloseFrame {
-        code,
-        reason: Utf8Bytes::from_static(reason),
-    }))
 }
 
 #[cfg(test)]

@@ -114,7 +114,7 @@ fn close_for_read_error(e: &axum::Error) -> (u16, &'static str) {
     }
 }
 
-fn close_message(code: u16, reason: &'static str) -> Message {
+pub(crate) fn close_message(code: u16, reason: &'static str) -> Message {
     Message::Close(Some(CloseFrame {
         code,
         reason: Utf8Bytes::from_static(reason),
