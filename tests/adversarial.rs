@@ -1,6 +1,6 @@
 //! Issue "Safety beyond the paper": adversarial scenarios (api/examples/adversarial/*.json) run with
 //! the defaults. Contact is never silent: every frame with an exact clearance (link radius 0.1 m)
-//! ≤ 0 carries the alarm (README, "What the defaults guarantee", 1). Whether each scenario is
+//! ≤ 0 carries the alarm (docs/guarantees.md, 1). Whether each scenario is
 //! avoided, and how, is held in tests/track_and_avoid.rs. The paper's method is run beside them
 //! for the record (`cargo test --test adversarial -- --nocapture` prints both).
 
