@@ -10,7 +10,7 @@ use nullspace::frames::Pose;
 use nullspace::geometry::{Envelope, ObstacleShape, Primitive};
 use nullspace::kinematics::Arm;
 use nullspace::kinematics::free_floating::FreeFloatingModel;
-use nullspace::planner::{Planner, PlannerSettings};
+use nullspace::planner::{Planner, PlannerSettings, StepInput};
 use nullspace::sim::run::moving_base;
 use std::hint::black_box;
 
@@ -125,15 +125,13 @@ fn free_floating_step(c: &mut Criterion) {
                     }
                     let moving = moving_base(&jac, pose, &pose_world_arm);
                     planner
-                        .step_moving_base(
-                            &arm,
-                            &q,
-                            &shapes,
-                            &poses_arm,
-                            &xdot_e,
+                        .step(
+                            &arm.posed(&q),
+                            &StepInput {
+                                moving: Some(&moving),
+                                ..StepInput::new(&shapes, &poses_arm, xdot_e)
+                            },
                             &settings,
-                            1.0,
-                            Some(&moving),
                         )
                         .qdot
                 })
@@ -146,11 +144,8 @@ fn free_floating_step(c: &mut Criterion) {
                 b.iter(|| {
                     planner
                         .step(
-                            &arm,
-                            black_box(&q),
-                            &shapes,
-                            &poses_world,
-                            &xdot_e,
+                            &arm.posed(black_box(&q)),
+                            &StepInput::new(&shapes, &poses_world, xdot_e),
                             &settings,
                         )
                         .qdot

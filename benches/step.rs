@@ -8,7 +8,7 @@ use fixtures::{Lcg, configurations, obstacles, paper_stack};
 use nalgebra::{Isometry3, SVector, Vector6};
 use nullspace::geometry::Primitive;
 use nullspace::kinematics::Arm;
-use nullspace::planner::{Planner, PlannerSettings};
+use nullspace::planner::{Planner, PlannerSettings, StepInput};
 use std::hint::black_box;
 
 fn bench_fk(c: &mut Criterion) {
@@ -43,7 +43,11 @@ fn bench_step(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("obstacles", n), &n, |b, _| {
             b.iter(|| {
                 i = (i + 1) & 255;
-                let r = planner.step(&arm, black_box(&qs[i]), &shapes, &poses, &xdot, &settings);
+                let r = planner.step(
+                    &arm.posed(black_box(&qs[i])),
+                    &StepInput::new(&shapes, &poses, xdot),
+                    &settings,
+                );
                 black_box(r.qdot);
             })
         });
@@ -63,7 +67,11 @@ fn bench_step(c: &mut Criterion) {
                 tick = tick.wrapping_add(1);
                 let phase = f64::from(tick % 10_000) * 1e-3;
                 let q = q0 + SVector::<f64, 7>::from_fn(|i, _| 0.3 * (phase + i as f64).sin());
-                let r = planner.step(&arm, black_box(&q), &shapes, &poses, &xdot, &settings);
+                let r = planner.step(
+                    &arm.posed(black_box(&q)),
+                    &StepInput::new(&shapes, &poses, xdot),
+                    &settings,
+                );
                 black_box(r.qdot);
             })
         });
@@ -90,8 +98,11 @@ fn bench_objective(c: &mut Criterion) {
             group.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
                 b.iter(|| {
                     i = (i + 1) & 255;
-                    let r =
-                        planner.step(&arm, black_box(&qs[i]), &shapes, &poses, &xdot, &settings);
+                    let r = planner.step(
+                        &arm.posed(black_box(&qs[i])),
+                        &StepInput::new(&shapes, &poses, xdot),
+                        &settings,
+                    );
                     black_box(r.qdot);
                 })
             });

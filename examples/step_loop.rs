@@ -8,7 +8,7 @@ mod fixtures;
 use fixtures::{Lcg, configurations, obstacles};
 use nalgebra::Vector6;
 use nullspace::kinematics::Arm;
-use nullspace::planner::{Planner, PlannerSettings};
+use nullspace::planner::{Planner, PlannerSettings, StepInput};
 
 fn main() {
     let args: Vec<usize> = std::env::args()
@@ -34,7 +34,11 @@ fn main() {
     let start = std::time::Instant::now();
     for i in 0..steps {
         sum += planner
-            .step(&arm, &qs[i & 255], &shapes, &poses, &xdot, &settings)
+            .step(
+                &arm.posed(&qs[i & 255]),
+                &StepInput::new(&shapes, &poses, xdot),
+                &settings,
+            )
             .qdot
             .sum();
     }

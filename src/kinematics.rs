@@ -154,6 +154,33 @@ pub struct Frames<const N: usize> {
     pub origins: [Vector3<f64>; N],
 }
 
+/// An arm at one configuration: Θ and its forward kinematics, made together by [`Arm::posed`]
+/// and read-only after, so the frames a computation borrows are always those of its Θ (the
+/// planner's step and guard take one; nothing is cached behind the caller's back).
+#[derive(Debug, Clone)]
+pub struct Posed<'a, const N: usize> {
+    arm: &'a Arm<N>,
+    q: SVector<f64, N>,
+    frames: Frames<N>,
+}
+
+impl<'a, const N: usize> Posed<'a, N> {
+    /// The arm.
+    pub fn arm(&self) -> &'a Arm<N> {
+        self.arm
+    }
+
+    /// Θ, rad.
+    pub fn q(&self) -> &SVector<f64, N> {
+        &self.q
+    }
+
+    /// The frames at Θ.
+    pub fn frames(&self) -> &Frames<N> {
+        &self.frames
+    }
+}
+
 impl<const N: usize> Frames<N> {
     /// z axis of frame i (0..=n) in the base frame.
     #[inline]
@@ -374,6 +401,15 @@ impl<const N: usize> Arm<N> {
     /// The key-point sampling.
     pub fn sampling(&self) -> KeyPointSampling {
         self.sampling
+    }
+
+    /// The arm at `q`: Θ with its forward kinematics, made together (see [`Posed`]).
+    pub fn posed(&self, q: &SVector<f64, N>) -> Posed<'_, N> {
+        Posed {
+            arm: self,
+            q: *q,
+            frames: self.frames(q),
+        }
     }
 
     /// Forward kinematics of every frame.

@@ -16,7 +16,7 @@
 //! - [`server`]: the planning server — REST, WebSocket, sessions, OpenAPI, persistence, metrics
 //!   (uses `sim`; nothing below it knows of HTTP).
 //! - [`probe`]: the `nullspace probe` contract (reference-vector cases in, every intermediate out).
-//! - [`probe_free_floating`]: the same for free-floating files (mass properties in; H_b, H_bm, J_g… out).
+//! - [`probe::free_floating`]: the same for free-floating files (mass properties in; H_b, H_bm, J_g… out).
 #![warn(missing_docs)]
 
 mod cpu;
@@ -25,6 +25,5 @@ pub mod geometry;
 pub mod kinematics;
 pub mod planner;
 pub mod probe;
-pub mod probe_free_floating;
 pub mod server;
 pub mod sim;

@@ -24,7 +24,7 @@
 //! Joint-rate limits scale Θ̇ uniformly, so its direction (and with it the ratio of primary to
 //! secondary task) is kept.
 //!
-//! A moving base (free-floating robot, [`Planner::step_moving_base`]): the tool Jacobian J is
+//! A moving base (free-floating robot, [`Planner::step`]): the tool Jacobian J is
 //! supplied (J_g in the arm's base axes, paper 3), and every point Jacobian used for ∇H gains the
 //! velocity the base motion induces at that point, with V, Ω (3×N) the arm frame's origin velocity
 //! and angular velocity per unit Θ̇, in its own axes:
@@ -46,7 +46,7 @@ use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 use crate::frames::Pose;
 use crate::geometry::ObstacleShape;
 use crate::geometry::wide::Batches;
-use crate::kinematics::{Arm, Frames, Jacobian};
+use crate::kinematics::{Arm, Frames, Jacobian, Posed};
 
 /// How the pseudo-inverse behaves near singularities.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -174,8 +174,6 @@ pub struct Active {
 /// Every intermediate of one step, reused between steps (no allocation once warmed up).
 #[derive(Debug, Clone)]
 pub struct StepReport<const N: usize> {
-    /// Frames of the arm at q.
-    pub frames: Frames<N>,
     /// Tool Jacobian at q.
     pub jacobian: Jacobian<N>,
     /// Key points in the base frame, in the arm's order.
@@ -215,10 +213,6 @@ pub struct StepReport<const N: usize> {
 impl<const N: usize> Default for StepReport<N> {
     fn default() -> Self {
         Self {
-            frames: Frames {
-                rotations: [nalgebra::Matrix3::identity(); N],
-                origins: [Vector3::zeros(); N],
-            },
             jacobian: Jacobian::<N>::zeros(),
             key_points: Vec::new(),
             d_tilde: Vec::new(),
@@ -477,7 +471,7 @@ impl Solver {
 const SIGMA_START: [f64; 6] = [0.5476, 0.4545, 0.3888, 0.3395, 0.3012, 0.2683];
 
 /// How the arm's base frame moves with the joints (a free-floating robot), for
-/// [`Planner::step_moving_base`]. Every quantity in the arm's base-frame axes.
+/// [`Planner::step`]. Every quantity in the arm's base-frame axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MovingBase<const N: usize> {
     /// The tool Jacobian to plan with instead of the fixed-base one: J_g (tool twist in the
@@ -521,13 +515,46 @@ pub struct WarmStart {
     pub sigma_lambda: f64,
 }
 
+/// What one [`Planner::step`] plans against besides the arm: the obstacles, the task, and how
+/// the base moves.
+#[derive(Debug, Clone, Copy)]
+pub struct StepInput<'a, const N: usize> {
+    /// The obstacles' shapes.
+    pub shapes: &'a [ObstacleShape],
+    /// Their poses in the arm's base frame (already predicted to the step's end); shapes and
+    /// poses pair up, extra entries of either are ignored.
+    pub poses_base_body: &'a [Pose],
+    /// The primary task: [v; ω] of the tool, base frame.
+    pub xdot_e: Vector6<f64>,
+    /// α ∈ [0, 1] applied to the primary task (1 = the paper's step; out of range is clamped,
+    /// not finite is 0).
+    pub task_scale: f64,
+    /// How the base frame moves with the joints (a free-floating robot); `None` for a fixed base.
+    pub moving: Option<&'a MovingBase<N>>,
+}
+
+impl<'a, const N: usize> StepInput<'a, N> {
+    /// The paper's step: the full task, a fixed base.
+    pub fn new(
+        shapes: &'a [ObstacleShape],
+        poses_base_body: &'a [Pose],
+        xdot_e: Vector6<f64>,
+    ) -> Self {
+        Self {
+            shapes,
+            poses_base_body,
+            xdot_e,
+            task_scale: 1.0,
+            moving: None,
+        }
+    }
+}
+
 /// The redundancy-resolution step, owning its reusable report.
 #[derive(Debug, Clone)]
 pub struct Planner<const N: usize> {
     report: StepReport<N>,
     solver: Solver,
-    /// (arm address, q) of frames computed by [`Planner::frames_at`] for the next step.
-    prepared: Option<(usize, SVector<f64, N>)>,
     batches: Batches,
     band_radii: coverage::BandRadii,
     guard: guard::Guard<N>,
@@ -538,7 +565,6 @@ impl<const N: usize> Default for Planner<N> {
         Self {
             report: StepReport::default(),
             solver: Solver::default(),
-            prepared: None,
             batches: Batches::default(),
             band_radii: coverage::BandRadii::default(),
             guard: guard::Guard::default(),
@@ -577,35 +603,15 @@ impl<const N: usize> Planner<N> {
         self.solver.last_lambda = warm.sigma_lambda;
     }
 
-    /// The frames of `arm` at `q`, computed into the report: the next step with the same arm and
-    /// q uses them instead of computing them again (for a caller that needs them before planning).
-    pub fn frames_at(&mut self, arm: &Arm<N>, q: &SVector<f64, N>) -> &Frames<N> {
-        arm.frames_into(q, &mut self.report.frames);
-        self.prepared = Some((std::ptr::from_ref(arm) as usize, *q));
-        &self.report.frames
-    }
-
     /// σ_min of the last step's J (0 if JJᵀ was singular to rounding; 0 before any step).
     /// Computed on the first call after a step, unless the step needed it to choose the damping.
     pub fn sigma_min(&mut self) -> f64 {
         self.solver.sigma_min()
     }
 
-    /// One step [34]: joint rates that realise `xdot_e` ([v; ω] of the tool, base frame) while the
-    /// null space moves the arm away from the obstacles at their (already predicted) poses.
-    pub fn step(
-        &mut self,
-        arm: &Arm<N>,
-        q: &SVector<f64, N>,
-        shapes: &[ObstacleShape],
-        poses_base_body: &[Pose],
-        xdot_e: &Vector6<f64>,
-        settings: &PlannerSettings<N>,
-    ) -> &StepReport<N> {
-        self.step_scaled(arm, q, shapes, poses_base_body, xdot_e, settings, 1.0)
-    }
-
-    /// [`Planner::step`] with the primary task scaled by α ∈ [0, 1] (task relaxation):
+    /// One step [34]: joint rates that realise the input's `xdot_e` ([v; ω] of the tool, base
+    /// frame) while the null space moves the arm away from the obstacles at their (already
+    /// predicted) poses, with the primary task scaled by α ∈ [0, 1] (task relaxation):
     ///
     /// ```text
     /// Θ̇ = α·J⁺ẋₑ + (I − α·J⁺J)·drive
@@ -614,60 +620,35 @@ impl<const N: usize> Planner<N> {
     /// α = 1 is the paper's step; as α falls the task gives way and the avoidance drive, no longer
     /// confined to the null space, moves even the points that the end-effector pose pins (W, T);
     /// α = 0 abandons the task and only evades.
-    #[allow(clippy::too_many_arguments)]
-    pub fn step_scaled(
+    ///
+    /// With a moving base (a free-floating robot) the step plans with `moving.jacobian` (J_g)
+    /// and adds the base motion to every point Jacobian of ∇H (module doc); the obstacles' poses
+    /// and `xdot_e` are then in the arm's *current* base frame.
+    pub fn step(
         &mut self,
-        arm: &Arm<N>,
-        q: &SVector<f64, N>,
-        shapes: &[ObstacleShape],
-        poses_base_body: &[Pose],
-        xdot_e: &Vector6<f64>,
+        at: &Posed<N>,
+        input: &StepInput<N>,
         settings: &PlannerSettings<N>,
-        task_scale: f64,
     ) -> &StepReport<N> {
-        self.step_moving_base(
-            arm,
-            q,
+        let StepInput {
             shapes,
             poses_base_body,
             xdot_e,
-            settings,
             task_scale,
-            None,
-        )
-    }
-
-    /// [`Planner::step_scaled`] for an arm whose base frame moves with the joints (a free-floating
-    /// robot): plans with `moving.jacobian` (J_g) and adds the base motion to every point
-    /// Jacobian of ∇H (module doc). `poses_base_body` and `xdot_e` are in the arm's *current*
-    /// base frame; `None` is exactly [`Planner::step_scaled`].
-    #[allow(clippy::too_many_arguments)]
-    pub fn step_moving_base(
-        &mut self,
-        arm: &Arm<N>,
-        q: &SVector<f64, N>,
-        shapes: &[ObstacleShape],
-        poses_base_body: &[Pose],
-        xdot_e: &Vector6<f64>,
-        settings: &PlannerSettings<N>,
-        task_scale: f64,
-        moving: Option<&MovingBase<N>>,
-    ) -> &StepReport<N> {
+            moving,
+        } = *input;
+        let (arm, frames) = (at.arm(), at.frames());
         let alpha = if task_scale.is_finite() {
             task_scale.clamp(0.0, 1.0)
         } else {
             0.0
         };
         let report = &mut self.report;
-        let arm_address = std::ptr::from_ref(arm) as usize;
-        if self.prepared.take() != Some((arm_address, *q)) {
-            arm.frames_into(q, &mut report.frames);
-        }
         match moving {
             Some(m) => report.jacobian = m.jacobian,
-            None => arm.jacobian_into(&report.frames, &mut report.jacobian),
+            None => arm.jacobian_into(frames, &mut report.jacobian),
         }
-        arm.key_point_positions(&report.frames, &mut report.key_points);
+        arm.key_point_positions(frames, &mut report.key_points);
         pseudo_distances(&mut self.batches, shapes, poses_base_body, report);
 
         report.grad_h = SVector::zeros();
@@ -677,7 +658,7 @@ impl<const N: usize> Planner<N> {
         report.k = 0.0;
         if settings.coverage == Coverage::Continuous && !shapes.is_empty() {
             refine_along_segments(
-                arm,
+                at,
                 shapes,
                 poses_base_body,
                 settings.lambda,
@@ -700,8 +681,7 @@ impl<const N: usize> Planner<N> {
                         d_hat: d_min,
                     });
                     pair_gradient(
-                        arm,
-                        &report.frames,
+                        at,
                         &pair,
                         &shapes[pair.obstacle],
                         &poses_base_body[pair.obstacle],
@@ -710,7 +690,7 @@ impl<const N: usize> Planner<N> {
                 }
                 None => objective_gradient_moving(
                     arm,
-                    &report.frames,
+                    frames,
                     &report.key_points[active.point],
                     active,
                     &shapes[active.obstacle],
@@ -723,7 +703,7 @@ impl<const N: usize> Planner<N> {
                 report.null_drive = match settings.objective {
                     Objective::Paper => report.grad_h * report.k,
                     Objective::Barrier => {
-                        barrier_drive(arm, shapes, poses_base_body, settings, report, moving)
+                        barrier_drive(at, shapes, poses_base_body, settings, report, moving)
                     }
                 };
             }
@@ -756,11 +736,11 @@ impl<const N: usize> Planner<N> {
     /// The predictive guard (module [`guard`]) applied to the last step: Θ̇ from the step's
     /// Θ̇ before rate limiting, kept inside `rate_box` and the approaches' velocity dampers, the
     /// null space first. Replaces the report's `qdot` (and `rate_scale`, now 1: the box holds the
-    /// limits joint by joint). `moving` as in [`Planner::step_moving_base`] (the same as the step's).
-    /// `bias` is added to that Θ̇ first: a null-space rate chosen ahead of time (zero for none).
+    /// limits joint by joint). `at` and `moving` are the step's. `bias` is added to that Θ̇
+    /// first: a null-space rate chosen ahead of time (zero for none).
     pub fn guard(
         &mut self,
-        arm: &Arm<N>,
+        at: &Posed<N>,
         approaches: &[guard::Approach],
         rate_box: &guard::RateBox<N>,
         settings: &guard::GuardSettings,
@@ -771,7 +751,7 @@ impl<const N: usize> Planner<N> {
         let reference = report.qdot_unlimited + bias;
         let solver = &self.solver;
         let jacobian = report.jacobian;
-        let frames = &report.frames;
+        let (arm, frames) = (at.arm(), at.frames());
         let point_term = |a: &guard::Approach, u: &Vector3<f64>| {
             let jp = arm.segment_point_jacobian(frames, a.segment, a.s);
             with_base_motion(jp.tr_mul(u), &a.point, u, moving)
@@ -790,18 +770,19 @@ impl<const N: usize> Planner<N> {
 /// the band (fills `report.pairs`); where it is below the key-point value it becomes the obstacle's
 /// d̂ (and the active pair moves onto the segment).
 fn refine_along_segments<const N: usize>(
-    arm: &Arm<N>,
+    at: &Posed<N>,
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],
     lambda: f64,
     band_radii: &mut coverage::BandRadii,
     report: &mut StepReport<N>,
 ) {
+    let arm = at.arm();
     let segments = arm.segment_count();
     let mut anchors = [Vector3::zeros(); 16];
     let count = arm.anchors().len().min(anchors.len());
     for (a, slot) in anchors.iter_mut().enumerate().take(count) {
-        *slot = arm.anchor_position(&report.frames, a);
+        *slot = arm.anchor_position(at.frames(), a);
     }
     // At most one pair per (obstacle, segment): reserving that once keeps later steps allocation-free.
     report.pairs.reserve(shapes.len() * segments);
@@ -877,13 +858,13 @@ fn nearest_key_point<const N: usize>(arm: &Arm<N>, seg: usize, s: f64) -> usize 
 
 /// ∇d̂ of a pair on a segment: (1/w)·J_p(s*)ᵀ·R·R_off·∇S(x*) (envelope theorem, module `coverage`).
 fn pair_gradient<const N: usize>(
-    arm: &Arm<N>,
-    frames: &Frames<N>,
+    at: &Posed<N>,
     pair: &Pair,
     shape: &ObstacleShape,
     pose_base_body: &Pose,
     moving: Option<&MovingBase<N>>,
 ) -> SVector<f64, N> {
+    let (arm, frames) = (at.arm(), at.frames());
     let rotation = pose_base_body.rotation.to_rotation_matrix();
     let a = arm.anchor_position(frames, pair.segment);
     let b = arm.anchor_position(frames, pair.segment + 1);
@@ -902,7 +883,7 @@ fn pair_gradient<const N: usize>(
 /// Σ k(d̂_p)·∇d̂_p over the pairs inside λ: with continuous coverage every (obstacle, segment) pair
 /// found, else every obstacle at its closest key point.
 fn barrier_drive<const N: usize>(
-    arm: &Arm<N>,
+    at: &Posed<N>,
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],
     settings: &PlannerSettings<N>,
@@ -915,8 +896,7 @@ fn barrier_drive<const N: usize>(
             let k = adaptive_gain(pair.d_hat, settings.k_max, settings.lambda);
             if k > 0.0 {
                 drive += pair_gradient(
-                    arm,
-                    &report.frames,
+                    at,
                     pair,
                     &shapes[pair.obstacle],
                     &poses_base_body[pair.obstacle],
@@ -940,8 +920,8 @@ fn barrier_drive<const N: usize>(
             primitive,
         };
         drive += objective_gradient_moving(
-            arm,
-            &report.frames,
+            at.arm(),
+            at.frames(),
             &report.key_points[point],
             active,
             &shapes[i],

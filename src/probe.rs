@@ -10,82 +10,15 @@ use nalgebra::{Isometry3, SVector, Vector3, Vector6};
 use serde_json::{Value, json};
 
 use crate::frames::{self, Pose, Twist};
-use crate::geometry::{Envelope, GeometryError, ObstacleShape, Primitive, prefix_field};
+use crate::geometry::{Envelope, ObstacleShape, Primitive, prefix_field};
 use crate::kinematics::{Arm, DhRow, KeyPointSampling, paper_anchors};
-use crate::planner::{Planner, PlannerSettings};
+use crate::planner::{Planner, PlannerSettings, StepInput};
 
-/// Errors reading a probe file; `field` is a JSON path.
-#[derive(Debug, thiserror::Error)]
-pub enum ProbeError {
-    /// The file is not JSON.
-    #[error("not JSON: {0}")]
-    Json(#[from] serde_json::Error),
-    /// A value is missing or of the wrong type.
-    #[error("{field}: {reason}")]
-    Field {
-        /// JSON path.
-        field: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A shape is invalid.
-    #[error("{0}")]
-    Geometry(#[from] GeometryError),
-    /// The arm is invalid.
-    #[error("{0}")]
-    Kinematics(#[from] crate::kinematics::KinematicsError),
-    /// The prediction hit the X-Y-Z Euler singularity.
-    #[error("{field}: {source}")]
-    Frame {
-        /// JSON path.
-        field: String,
-        /// The singularity.
-        source: crate::frames::FrameError,
-    },
-}
+pub mod free_floating;
+mod read;
 
-pub(crate) fn field_err(field: &str, reason: &str) -> ProbeError {
-    ProbeError::Field {
-        field: field.to_string(),
-        reason: reason.to_string(),
-    }
-}
-
-pub(crate) fn get<'a>(v: &'a Value, key: &str, path: &str) -> Result<&'a Value, ProbeError> {
-    v.get(key)
-        .ok_or_else(|| field_err(&format!("{path}.{key}"), "missing"))
-}
-
-pub(crate) fn number(v: &Value, path: &str) -> Result<f64, ProbeError> {
-    let x = v
-        .as_f64()
-        .ok_or_else(|| field_err(path, "must be a number"))?;
-    if !x.is_finite() {
-        return Err(field_err(path, "must be finite"));
-    }
-    Ok(x)
-}
-
-fn numbers(v: &Value, path: &str) -> Result<Vec<f64>, ProbeError> {
-    let arr = v
-        .as_array()
-        .ok_or_else(|| field_err(path, "must be an array"))?;
-    arr.iter()
-        .enumerate()
-        .map(|(i, x)| number(x, &format!("{path}[{i}]")))
-        .collect()
-}
-
-pub(crate) fn fixed<const K: usize>(v: &Value, path: &str) -> Result<[f64; K], ProbeError> {
-    let xs = numbers(v, path)?;
-    xs.try_into().map_err(|xs: Vec<f64>| {
-        field_err(path, &format!("must have {K} numbers, got {}", xs.len()))
-    })
-}
-
-fn num_at(v: &Value, key: &str, path: &str) -> Result<f64, ProbeError> {
-    number(get(v, key, path)?, &format!("{path}.{key}"))
-}
+pub use read::ProbeError;
+use read::{field_err, fixed, get, num_at};
 
 /// A primitive from the vectors' shape object (`type` and its parameters).
 fn shape(v: &Value, path: &str) -> Result<Primitive, ProbeError> {
@@ -254,10 +187,11 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
     }
 
     let mut planner = Planner::<7>::new();
-    planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
+    let at = arm.posed(&q);
+    planner.step(&at, &StepInput::new(&shapes, &poses, xdot), &settings);
     let sigma_min = planner.sigma_min();
     let report = planner.report().clone();
-    let frames_ = &report.frames;
+    let frames_ = at.frames();
 
     // Per obstacle × key point S (min over primitives) and its argmin, as the vectors lay them out.
     let mut s_table = Vec::new();
@@ -281,7 +215,11 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
         .collect();
 
     let mut planner_n2 = Planner::<7>::new();
-    let r2 = planner_n2.step(&arm_n2, &q, &shapes, &poses, &xdot, &settings);
+    let r2 = planner_n2.step(
+        &arm_n2.posed(&q),
+        &StepInput::new(&shapes, &poses, xdot),
+        &settings,
+    );
     let sampled = json!({
         "point_names": arm_n2.key_points().iter().map(|k| k.name.clone()).collect::<Vec<_>>(),
         "points": r2.key_points.iter().map(vec3).collect::<Vec<_>>(),
@@ -317,8 +255,8 @@ pub fn probe_case(meta: &Value, inputs: &Value, path: &str) -> Result<Value, Pro
 /// Evaluate every case of a probe file: `{"cases": [{"id", "outputs"}]}`.
 pub fn probe(text: &str) -> Result<Value, ProbeError> {
     let root: Value = serde_json::from_str(text)?;
-    if crate::probe_free_floating::is_free_floating(&root) {
-        return crate::probe_free_floating::probe_free_floating(&root);
+    if free_floating::is_free_floating(&root) {
+        return free_floating::probe_free_floating(&root);
     }
     let meta = get(&root, "meta", "")?;
     let cases = get(&root, "cases", "")?

@@ -7,7 +7,7 @@ use nullspace::frames::Pose;
 use nullspace::geometry::{Envelope, ObstacleShape, Primitive};
 use nullspace::kinematics::Arm;
 use nullspace::kinematics::free_floating::FreeFloatingModel;
-use nullspace::planner::{MovingBase, Planner, PlannerSettings};
+use nullspace::planner::{MovingBase, Planner, PlannerSettings, StepInput};
 use nullspace::sim::scenario::SafetyMode;
 use nullspace::sim::{Frame, Scenario, Simulation, parse_scenario};
 use serde_json::Value;
@@ -337,19 +337,21 @@ fn moving_base_gradient_matches_finite_differences() {
     let mut planner = Planner::new();
     let shapes = [shape];
     let grad = planner
-        .step_moving_base(
-            &arm,
-            &q,
-            &shapes,
-            &[obstacle],
-            &Vector6::zeros(),
+        .step(
+            &arm.posed(&q),
+            &StepInput {
+                moving: Some(&moving),
+                ..StepInput::new(&shapes, &[obstacle], Vector6::zeros())
+            },
             &settings,
-            1.0,
-            Some(&moving),
         )
         .grad_h;
     let fixed_grad = planner
-        .step(&arm, &q, &shapes, &[obstacle], &Vector6::zeros(), &settings)
+        .step(
+            &arm.posed(&q),
+            &StepInput::new(&shapes, &[obstacle], Vector6::zeros()),
+            &settings,
+        )
         .grad_h;
     let d_at = |planner: &mut Planner<7>, dq: &SVector<f64, 7>| -> f64 {
         // The arm frame after δΘ: origin moved by V·δΘ, turned by Ω·δΘ; the obstacle seen from it.
@@ -361,11 +363,8 @@ fn moving_base_gradient_matches_finite_differences() {
         let seen = frame.inverse() * obstacle;
         planner
             .step(
-                &arm,
-                &(q + dq),
-                &shapes,
-                &[seen],
-                &Vector6::zeros(),
+                &arm.posed(&(q + dq)),
+                &StepInput::new(&shapes, &[seen], Vector6::zeros()),
                 &settings,
             )
             .d_hat_min

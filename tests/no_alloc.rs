@@ -6,7 +6,7 @@ use std::cell::Cell;
 use nalgebra::{Isometry3, SVector, Vector6};
 use nullspace::geometry::{Envelope, ObstacleShape, Primitive};
 use nullspace::kinematics::{Arm, KeyPointSampling};
-use nullspace::planner::{Planner, PlannerSettings};
+use nullspace::planner::{Planner, PlannerSettings, StepInput};
 
 /// Counts allocations made by the thread under test only (the test harness allocates on its own threads).
 struct Counting;
@@ -83,13 +83,21 @@ fn the_step_allocates_nothing_after_warm_up() {
         };
         let xdot = Vector6::new(0.01, -0.01, 0.0, 0.0, 0.01, 0.0);
         let q0 = SVector::from([0.0, 1.15, 0.0, -1.47, 0.0, -0.87, 1.57]);
-        planner.step(&arm, &q0, &shapes, &poses, &xdot, &settings);
+        planner.step(
+            &arm.posed(&q0),
+            &StepInput::new(&shapes, &poses, xdot),
+            &settings,
+        );
         let before = allocations();
         COUNT_HERE.with(|c| c.set(true));
         let mut sum = 0.0;
         for k in 0..1000 {
             let q = q0 + SVector::from([1e-3 * k as f64; 7]);
-            let r = planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
+            let r = planner.step(
+                &arm.posed(&q),
+                &StepInput::new(&shapes, &poses, xdot),
+                &settings,
+            );
             sum += r.qdot.sum() + r.d_hat_min.unwrap_or(0.0);
         }
         COUNT_HERE.with(|c| c.set(false));

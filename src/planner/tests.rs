@@ -79,11 +79,8 @@ fn d_hat_min_at(
 ) -> (f64, Option<Active>) {
     let mut planner = Planner::new();
     let r = planner.step(
-        arm,
-        q,
-        shapes,
-        poses,
-        &Vector6::zeros(),
+        &arm.posed(q),
+        &StepInput::new(shapes, poses, Vector6::zeros()),
         &PlannerSettings::default(),
     );
     (r.d_hat_min.unwrap(), r.active)
@@ -106,7 +103,7 @@ proptest! {
         let (shapes, poses) = scene();
         let mut planner = Planner::new();
         let settings = PlannerSettings { avoidance: false, ..PlannerSettings::default() };
-        planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
+        planner.step(&arm.posed(&q), &StepInput::new(&shapes, &poses, xdot), &settings);
         prop_assume!(planner.sigma_min() > settings.singularity.sigma_threshold);
         let r = planner.report();
         prop_assert_eq!(r.k, 0.0);
@@ -123,7 +120,7 @@ proptest! {
         poses[1] = Isometry3::from_parts(Translation3::from(elbow + Vector3::new(0.0, 0.0, 0.9)), UnitQuaternion::identity());
         let mut planner = Planner::new();
         let settings = PlannerSettings::default();
-        planner.step(&arm, &q, &shapes, &poses, &xdot, &settings);
+        planner.step(&arm.posed(&q), &StepInput::new(&shapes, &poses, xdot), &settings);
         prop_assume!(planner.sigma_min() > settings.singularity.sigma_threshold);
         let r = planner.report();
         prop_assert!(r.k > 0.0);
@@ -136,7 +133,7 @@ proptest! {
         let arm = Arm::paper_with(sampling);
         let (shapes, poses) = scene();
         let mut planner = Planner::new();
-        let r = planner.step(&arm, &q, &shapes, &poses, &Vector6::zeros(), &PlannerSettings::default());
+        let r = planner.step(&arm.posed(&q), &StepInput::new(&shapes, &poses, Vector6::zeros()), &PlannerSettings::default());
         let (grad, active) = (r.grad_h, r.active);
         let h = 1e-6;
         for c in 0..7 {
@@ -164,8 +161,8 @@ proptest! {
         q2[0] += delta;
         let mut a = Planner::new();
         let mut b = Planner::new();
-        let ra = a.step(&arm, &q, &shapes, &poses, &Vector6::zeros(), &PlannerSettings::default());
-        let rb = b.step(&arm, &q2, &shapes, &turned, &Vector6::zeros(), &PlannerSettings::default());
+        let ra = a.step(&arm.posed(&q), &StepInput::new(&shapes, &poses, Vector6::zeros()), &PlannerSettings::default());
+        let rb = b.step(&arm.posed(&q2), &StepInput::new(&shapes, &turned, Vector6::zeros()), &PlannerSettings::default());
         for (x, y) in ra.d_hat.iter().zip(&rb.d_hat) {
             prop_assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{x} vs {y}");
         }
@@ -192,11 +189,8 @@ fn no_obstacles_gives_no_gain_and_no_distance() {
     let mut planner = Planner::new();
     let xdot = Vector6::new(0.01, 0.0, -0.02, 0.0, 0.01, 0.0);
     let r = planner.step(
-        &arm,
-        &SVector::from([0.1; 7]),
-        &[],
-        &[],
-        &xdot,
+        &arm.posed(&SVector::from([0.1; 7])),
+        &StepInput::new(&[], &[], xdot),
         &PlannerSettings::default(),
     );
     assert_eq!(r.k, 0.0);
@@ -214,14 +208,18 @@ fn joint_rate_limits_scale_uniformly() {
     let xdot = Vector6::new(0.5, -0.3, 0.2, 0.1, 0.0, 0.2);
     let q = SVector::from([0.3, 1.0, -0.2, -1.2, 0.4, -0.8, 1.0]);
     let free = planner
-        .step(&arm, &q, &[], &[], &xdot, &PlannerSettings::default())
+        .step(
+            &arm.posed(&q),
+            &StepInput::new(&[], &[], xdot),
+            &PlannerSettings::default(),
+        )
         .qdot;
     let limit = free.amax() / 4.0;
     let settings = PlannerSettings {
         joint_rate_limits: Some(SVector::from([limit; 7])),
         ..PlannerSettings::default()
     };
-    let r = planner.step(&arm, &q, &[], &[], &xdot, &settings);
+    let r = planner.step(&arm.posed(&q), &StepInput::new(&[], &[], xdot), &settings);
     assert_relative_eq!(r.rate_scale, 0.25, epsilon = 1e-12);
     assert_relative_eq!(r.qdot, free * 0.25, epsilon = 1e-14);
     assert!(r.qdot.amax() <= limit * (1.0 + 1e-12));
@@ -238,7 +236,11 @@ fn sigma_min_along_a_trajectory_matches_the_svd() {
         let t = f64::from(tick);
         let scale = if tick % 50 == 49 { 3.0 } else { 1.0 } * (1.0 - t / 400.0);
         let q = SVector::<f64, 7>::from_fn(|i, _| scale * (0.8 + 0.01 * t + i as f64).sin());
-        planner.step(&arm, &q, &[], &[], &Vector6::zeros(), &settings);
+        planner.step(
+            &arm.posed(&q),
+            &StepInput::new(&[], &[], Vector6::zeros()),
+            &settings,
+        );
         let svd_min = planner
             .report()
             .jacobian
@@ -277,11 +279,8 @@ fn near_a_singularity_damping_engages_and_rates_stay_finite() {
     // Shoulder and wrist aligned (q2 = q6 = 0) with the elbow straight: a singular stretch.
     for q in [[0.0; 7], [0.0, 1e-7, 0.0, 0.0, 0.0, 1e-7, 0.0]] {
         planner.step(
-            &arm,
-            &SVector::from(q),
-            &[],
-            &[],
-            &xdot,
+            &arm.posed(&SVector::from(q)),
+            &StepInput::new(&[], &[], xdot),
             &PlannerSettings::default(),
         );
         assert!(planner.sigma_min() < 0.02);
@@ -324,11 +323,8 @@ fn the_active_point_is_the_one_that_sees_the_obstacle() {
     );
     let mut planner = Planner::new();
     let r = planner.step(
-        &arm,
-        &q,
-        &[ball],
-        &[pose],
-        &Vector6::zeros(),
+        &arm.posed(&q),
+        &StepInput::new(&[ball], &[pose], Vector6::zeros()),
         &PlannerSettings::default(),
     );
     assert_eq!(

@@ -45,7 +45,9 @@ use crate::kinematics::free_floating::{FreeFloatingJacobians, FreeFloatingModel}
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
 use crate::planner::guard::{Approach, GuardSettings, RateBox};
 use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
-use crate::planner::{Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity};
+use crate::planner::{
+    Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity, StepInput,
+};
 
 mod snapshot;
 pub use snapshot::SimState;
@@ -599,8 +601,9 @@ impl Simulation {
         }
 
         // 2. Primary task from the current end-effector pose (in A; the target twist rotated into A).
-        // FK once: the planner's step below reuses these frames.
-        let fk = self.planner.frames_at(&self.arm, &self.q);
+        // FK once: the planner's step below reads these frames.
+        let at = self.arm.posed(&self.q);
+        let fk = at.frames();
         let pose_base_ee = frames::pose_from_parts(&fk.tool_position(), &fk.tool_rotation());
         let twist_world_target = self.target_motion.twist_at(t);
         let twist_target = if fixed {
@@ -704,16 +707,12 @@ impl Simulation {
 
         // 4. Plan, with the task scaled by the supervisor; or the predictive guard on the plan.
         let moving = floating.as_ref().map(|f| &f.2);
-        self.planner.step_moving_base(
-            &self.arm,
-            &self.q,
-            &self.shapes,
-            &self.poses_next_arm,
-            &xdot_e,
-            &self.settings,
-            assessment.task_scale,
+        let input = StepInput {
+            task_scale: assessment.task_scale,
             moving,
-        );
+            ..StepInput::new(&self.shapes, &self.poses_next_arm, xdot_e)
+        };
+        self.planner.step(&at, &input, &self.settings);
         let guarded = self.guard.map(|g| {
             self.approaches.clear();
             for (i, o) in self.obstacles.iter().enumerate() {
@@ -762,9 +761,9 @@ impl Simulation {
                 &self.planner_spec.safety.lookahead(),
             );
             let reference = self.planner.report().qdot_unlimited;
-            let outcome =
-                self.planner
-                    .guard(&self.arm, &self.approaches, &rate_box, &g, moving, &bias);
+            let outcome = self
+                .planner
+                .guard(&at, &self.approaches, &rate_box, &g, moving, &bias);
             (outcome, reference)
         });
         let sigma_min = self.planner.sigma_min();

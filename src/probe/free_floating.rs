@@ -17,10 +17,10 @@
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 
+use super::read::{ProbeError, field_err, fixed, get, number};
 use crate::frames::{self, Pose};
 use crate::kinematics::free_floating::{FreeFloatingError, FreeFloatingModel, RigidBodyInertia};
 use crate::kinematics::{Arm, DhRow, KeyPointSampling, frame_origin_anchors};
-use crate::probe::{ProbeError, field_err, fixed, get, number};
 
 /// Joints of the probe's arm (the vectors' DH table has 7 rows).
 const N: usize = 7;
