@@ -174,24 +174,194 @@ components:
         type: {const: frame}
         frame: {$ref: 'openapi.json#/components/schemas/Frame'}
         missed: {type: integer, minimum: 0, description: Frames dropped for this subscriber since its last frame.}
+    # BEGIN generated from server::events (UPDATE_ASYNCAPI=1 cargo test --test server_openapi)
+    AlarmDetail:
+      description: '`alarm_raised`, `alarm_cleared`: the tick where the alarm changed.'
+      properties:
+        active:
+          default: null
+          description: The frame's active pair (null without obstacles).
+          oneOf:
+          - $ref: openapi.json#/components/schemas/ActivePoint
+          - type: 'null'
+        d_min:
+          description: The frame's least clearance, m (null without obstacles).
+          format: double
+          type:
+          - number
+          - 'null'
+        step:
+          description: The frame's step.
+          format: uint64
+          minimum: 0
+          type: integer
+      required:
+      - step
+      title: AlarmDetail
+      type: object
     EventMessage:
+      description: '`{"type": "event", "event": …, "t": …, "detail": …}`.'
+      oneOf:
+      - description: The alarm (clearance below the envelope) went on, at this tick.
+        properties:
+          detail:
+            $ref: '#/components/schemas/AlarmDetail'
+          event:
+            const: alarm_raised
+            type: string
+        required:
+        - event
+        - detail
+        title: AlarmRaisedEvent
+        type: object
+      - description: The alarm went off, at this tick.
+        properties:
+          detail:
+            $ref: '#/components/schemas/AlarmDetail'
+          event:
+            const: alarm_cleared
+            type: string
+        required:
+        - event
+        - detail
+        title: AlarmClearedEvent
+        type: object
+      - description: Played, paused, finished, reset, or a new speed.
+        properties:
+          detail:
+            $ref: '#/components/schemas/StateChangedDetail'
+          event:
+            const: state_changed
+            type: string
+        required:
+        - event
+        - detail
+        title: StateChangedEvent
+        type: object
+      - description: The session was deleted; the socket closes after this event (1000).
+        properties:
+          detail:
+            $ref: '#/components/schemas/SessionDeletedDetail'
+          event:
+            const: session_deleted
+            type: string
+        required:
+        - event
+        - detail
+        title: SessionDeletedEvent
+        type: object
+      - description: 'Planner settings changed: the patch as sent.'
+        properties:
+          detail:
+            $ref: openapi.json#/components/schemas/PlannerPatch
+          event:
+            const: settings_changed
+            type: string
+        required:
+        - event
+        - detail
+        title: SettingsChangedEvent
+        type: object
+      - description: An obstacle was added, replaced, patched or removed.
+        properties:
+          detail:
+            $ref: '#/components/schemas/ObstaclesChangedDetail'
+          event:
+            const: obstacles_changed
+            type: string
+        required:
+        - event
+        - detail
+        title: ObstaclesChangedEvent
+        type: object
+      - description: The target was replaced.
+        properties:
+          detail:
+            $ref: '#/components/schemas/TargetChangedDetail'
+          event:
+            const: target_changed
+            type: string
+        required:
+        - event
+        - detail
+        title: TargetChangedEvent
+        type: object
+      properties:
+        t:
+          description: Session time, s.
+          format: double
+          type: number
+        type:
+          const: event
+          description: Always `event`.
+      required:
+      - type
+      - t
       title: EventMessage
       type: object
-      required: [type, event, t, detail]
+    ObstacleChange:
+      description: What happened to an obstacle.
+      oneOf:
+      - const: added
+        description: PUT of a new id.
+        type: string
+      - const: replaced
+        description: PUT of an existing id.
+        type: string
+      - const: patched
+        description: PATCH.
+        type: string
+      - const: removed
+        description: DELETE.
+        type: string
+      title: ObstacleChange
+    ObstaclesChangedDetail:
+      description: '`obstacles_changed`.'
       properties:
-        type: {const: event}
-        event:
-          title: EventKind
+        change:
+          $ref: '#/components/schemas/ObstacleChange'
+          description: What happened to it.
+        id:
+          description: The obstacle's id.
           type: string
-          enum: [alarm_raised, alarm_cleared, state_changed, session_deleted, settings_changed, obstacles_changed, target_changed]
-        t: {type: number, description: Session time, s.}
-        detail:
-          title: EventDetail
-          type: object
-          description: |
-            alarm_*: {step, d_min, active}; state_changed: {state, speed, reset?};
-            obstacles_changed: {id, change: added|replaced|patched|removed};
-            settings_changed: the PlannerPatch; session_deleted: {id}; target_changed: {}.
+      required:
+      - id
+      - change
+      title: ObstaclesChangedDetail
+      type: object
+    SessionDeletedDetail:
+      description: '`session_deleted`.'
+      properties:
+        id:
+          description: The session's id.
+          type: string
+      required:
+      - id
+      title: SessionDeletedDetail
+      type: object
+    StateChangedDetail:
+      description: '`state_changed`.'
+      properties:
+        reset:
+          description: Present (true) only when the session was reset to t = 0.
+          type: boolean
+        speed:
+          description: The speed factor now.
+          format: double
+          type: number
+        state:
+          $ref: openapi.json#/components/schemas/RunState
+          description: The state now.
+      required:
+      - state
+      - speed
+      title: StateChangedDetail
+      type: object
+    TargetChangedDetail:
+      description: '`target_changed`: no detail (`{}`); the session has the new target.'
+      title: TargetChangedDetail
+      type: object
+    # END generated from server::events
     LaggedMessage:
       title: LaggedMessage
       type: object

@@ -384,6 +384,68 @@ async fn session_limit_is_a_429() {
     srv.stop().await;
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn concurrent_creates_at_the_limit_pass_it_exactly() {
+    // The limit's check and the insert are one critical section: of 40 creates racing for 5
+    // places exactly 5 are made, the rest are the same 429 a create over the limit gets.
+    const LIMIT: usize = 5;
+    let srv = std::sync::Arc::new(
+        TestServer::start(Config {
+            limits: Limits {
+                max_sessions: LIMIT,
+                max_subscribers: 256,
+            },
+            ..Config::default()
+        })
+        .await,
+    );
+    let barrier = std::sync::Arc::new(tokio::sync::Barrier::new(40));
+    let tasks: Vec<_> = (0..40)
+        .map(|_| {
+            let (srv, barrier) = (srv.clone(), barrier.clone());
+            tokio::spawn(async move {
+                barrier.wait().await;
+                srv.post(
+                    "/api/v1/sessions",
+                    &json!({"scenario": scenario(), "mode": "lockstep"}),
+                )
+                .await
+            })
+        })
+        .collect();
+    let mut created = 0;
+    for t in tasks {
+        let (st, b) = t.await.unwrap();
+        if st == 201 {
+            created += 1;
+        } else {
+            assert_error(st, &b, 429, "too_many");
+            assert_eq!(b["error"]["message"], format!("at most {LIMIT} sessions"));
+        }
+    }
+    assert_eq!(created, LIMIT);
+    let (_, list) = srv.get("/api/v1/sessions").await;
+    let ids: Vec<String> = list["sessions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["id"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(ids.len(), LIMIT);
+    // A deletion gives its place back, once.
+    let (st, _) = srv.delete(&format!("/api/v1/sessions/{}", ids[0])).await;
+    assert_eq!(st, 204);
+    let body = json!({"scenario": scenario(), "mode": "lockstep"});
+    assert_eq!(srv.post("/api/v1/sessions", &body).await.0, 201);
+    let (st, b) = srv.post("/api/v1/sessions", &body).await;
+    assert_error(st, &b, 429, "too_many");
+    std::sync::Arc::try_unwrap(srv)
+        .ok()
+        .expect("no clone left")
+        .stop()
+        .await;
+}
+
 #[tokio::test]
 async fn auth_on_and_off() {
     let srv = TestServer::start(Config {

@@ -1,7 +1,8 @@
 //! The committed API documents against the code.
 
+use nullspace::server::events::{asyncapi_schemas, event_kinds};
+use nullspace::server::messages::{CLIENT_MESSAGE_TYPES, SERVER_MESSAGE_TYPES};
 use nullspace::server::openapi;
-use nullspace::server::types::{CLIENT_MESSAGE_TYPES, EVENT_KINDS, SERVER_MESSAGE_TYPES};
 use nullspace::sim::{scenario_schema_json, schema};
 use serde_json::Value;
 
@@ -60,22 +61,60 @@ fn asyncapi_lists_every_message_type() {
             &doc["components"]["schemas"][name.trim_start_matches("#/components/schemas/")];
         assert_eq!(payload["properties"]["type"]["const"].as_str(), Some(*t));
     }
-    let events: Vec<_> =
-        doc["components"]["schemas"]["EventMessage"]["properties"]["event"]["enum"]
-            .as_sequence()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap().to_string())
-            .collect();
-    for e in EVENT_KINDS {
-        assert!(events.iter().any(|x| x == e), "asyncapi lacks event {e}");
+    // The event payload is generated from `server::events::Event` (checked below): every
+    // kind the enum has is one of the EventMessage's variants in the document.
+    let schema = serde_json::to_value(&doc["components"]["schemas"]["EventMessage"]).unwrap();
+    let text = schema.to_string();
+    let kinds = event_kinds();
+    assert_eq!(kinds.len(), 7, "{kinds:?}");
+    for e in kinds {
+        assert!(
+            text.contains(&format!("\"const\":\"{e}\"")),
+            "asyncapi lacks event {e}"
+        );
+    }
+}
+
+const ASYNCAPI_BEGIN: &str = "    # BEGIN generated from server::events (UPDATE_ASYNCAPI=1 cargo test --test server_openapi)\n";
+const ASYNCAPI_END: &str = "    # END generated from server::events\n";
+
+/// The generated event schemas as the YAML lines `components/schemas` holds them (indent 4).
+fn generated_event_schemas() -> String {
+    let yaml = serde_yaml::to_string(&asyncapi_schemas()).unwrap();
+    yaml.lines().map(|l| format!("    {l}\n")).collect()
+}
+
+#[test]
+fn committed_asyncapi_event_schemas_are_the_generated_ones() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/api/asyncapi.yaml");
+    let committed = std::fs::read_to_string(path).unwrap();
+    let begin = committed.find(ASYNCAPI_BEGIN).expect("the BEGIN marker") + ASYNCAPI_BEGIN.len();
+    let end = committed.find(ASYNCAPI_END).expect("the END marker");
+    let generated = generated_event_schemas();
+    let fresh = format!("{}{generated}{}", &committed[..begin], &committed[end..]);
+    if std::env::var_os("UPDATE_ASYNCAPI").is_some() {
+        std::fs::write(path, &fresh).unwrap();
+    }
+    let committed = std::fs::read_to_string(path).unwrap();
+    assert!(
+        committed == fresh,
+        "api/asyncapi.yaml's event schemas differ from server::events; update them with \
+         UPDATE_ASYNCAPI=1 cargo test --test server_openapi"
+    );
+    // The document is still one YAML document with the generated schemas in it.
+    let doc: serde_yaml::Value = serde_yaml::from_str(&committed).expect("valid YAML");
+    for name in asyncapi_schemas().keys() {
+        assert!(
+            doc["components"]["schemas"].get(name.as_str()).is_some(),
+            "{name} not under components/schemas"
+        );
     }
 }
 
 #[test]
 fn every_client_message_type_parses() {
     // CLIENT_MESSAGE_TYPES is the list of ClientMessage tags: each parses with its fields.
-    use nullspace::server::types::ClientMessage;
+    use nullspace::server::messages::ClientMessage;
     let samples = [
         r#"{"type":"subscribe","every":2}"#,
         r#"{"type":"play"}"#,

@@ -562,7 +562,7 @@ fn asyncapi_messages_and_payloads_are_named() {
         );
     }
     // The client messages are as strict as the server: no field besides those listed.
-    for t in nullspace::server::types::CLIENT_MESSAGE_TYPES {
+    for t in nullspace::server::messages::CLIENT_MESSAGE_TYPES {
         let name = messages.get(t).unwrap()["payload"]["$ref"]
             .as_str()
             .unwrap();

@@ -3,8 +3,14 @@
 //! `/healthz` and `/metrics`. The contract is docs/api.md.
 //!
 //! - [`error`]: the one [`ApiError`](error::ApiError) and the JSON extractor naming fields.
-//! - [`types`]: request and response bodies, WebSocket messages.
-//! - [`sessions`]: the registry and one task per session owning its `Simulation`.
+//! - [`types`]: request and response bodies; [`messages`]: the WebSocket's own messages;
+//!   [`events`]: the typed events of the stream and their JSON Schemas (api/asyncapi.yaml).
+//! - [`command`]: the one vocabulary of what a client asks of a session ([`command::Update`]
+//!   for REST, WebSocket, the bridges and the store's input log alike).
+//! - [`replay`]: a session's replayable core (updates resolved and applied; snapshots);
+//!   [`twist`]: the twist estimated from two poses.
+//! - [`sessions`]: the registry (with the atomic session limit), one task per session owning
+//!   its `Simulation`, its handle, the realtime clock.
 //! - [`routes`]: one module per resource, each with its `router()`.
 //! - [`ws`]: the stream (send task + receive task).
 //! - [`openapi`]: the OpenAPI 3.1 document.
@@ -21,11 +27,14 @@
 //! and records every session's progress.
 
 pub mod auth;
+pub mod command;
 pub mod error;
+pub mod events;
 #[cfg(feature = "foxglove")]
 pub mod foxglove;
 pub mod guard;
 pub mod history;
+pub mod messages;
 pub mod metrics;
 pub mod openapi;
 pub mod replay;
@@ -35,6 +44,7 @@ pub mod routes;
 pub mod sessions;
 pub mod static_files;
 pub mod store;
+pub mod twist;
 pub mod types;
 pub mod ws;
 
@@ -261,13 +271,13 @@ pub const DEMO_HOLD: Duration = Duration::from_secs(5);
 /// task, so a session still replaying from the store answers once it is rebuilt).
 async fn play_from_anywhere(h: &sessions::SessionHandle, speed: f64) -> Result<(), ApiError> {
     if h.session().await?.state == RunState::Finished {
-        h.call(sessions::Op::Control {
+        h.call(command::Op::Control {
             action: types::Action::Reset,
             speed: None,
         })
         .await?;
     }
-    h.call(sessions::Op::Control {
+    h.call(command::Op::Control {
         action: types::Action::Play,
         speed: Some(speed),
     })

@@ -1,61 +1,20 @@
-//! What a session is between two ticks, and the one path every change takes: an [`Input`]
-//! applied by [`Core::apply`], live and on rebuild from the store alike, so the two cannot
-//! diverge; and the [`CoreSnapshot`] a rebuild starts from instead of the creation request.
+//! What a session is between two ticks, and the one path every change takes: an [`Update`]
+//! resolved by [`Core::resolve`] and applied by [`Core::apply`], live and on rebuild from the
+//! store alike, so the two cannot diverge; and the [`CoreSnapshot`] a rebuild starts from
+//! instead of the creation request.
 
 use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::command::Update;
 use super::error::ApiError;
-use super::types::ObstaclePatch;
-use crate::frames::{Pose, Twist};
+use super::twist;
+use crate::frames::Pose;
 use crate::sim::scenario::{
-    MAX_DURATION, MAX_OBSTACLES, MAX_SPEED, MotionSpec, ObstacleSpec, PoseSpec, Scenario,
-    TargetSpec, TwistSpec,
+    MAX_DURATION, MAX_OBSTACLES, MAX_SPEED, MotionSpec, ObstacleSpec, Scenario, TwistSpec,
 };
-use crate::sim::{PlannerPatch, SimState, Simulation};
-
-/// A change a client makes to a session; what the store logs and a rebuild replays.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Input {
-    /// Add or replace an obstacle.
-    ObstaclePut {
-        /// The validated spec.
-        obstacle: ObstacleSpec,
-    },
-    /// New pose and/or twist (a twist estimated from poses is stored resolved).
-    ObstaclePatch {
-        /// Obstacle id.
-        id: String,
-        /// New pose.
-        pose: Option<PoseSpec>,
-        /// New twist.
-        twist: Option<TwistSpec>,
-        /// Session time of the pose, s.
-        t: f64,
-    },
-    /// Remove an obstacle.
-    ObstacleDelete {
-        /// Obstacle id.
-        id: String,
-    },
-    /// Replace the target.
-    Target {
-        /// The new target.
-        target: TargetSpec,
-    },
-    /// Planner settings.
-    Planner {
-        /// The patch.
-        planner: PlannerPatch,
-    },
-    /// Measured joints.
-    Joints {
-        /// Θ, rad.
-        q: [f64; 7],
-    },
-}
+use crate::sim::{SimState, Simulation};
 
 /// A [`Core`] between two ticks: the scenario with every update applied, the simulation's state
 /// and the pose updates the next twist estimate starts from.
@@ -108,61 +67,68 @@ impl Core {
         })
     }
 
-    /// Resolves an obstacle patch at the current time: a pose without a twist estimates the
-    /// twist from the previous pose update, v = Δp/Δt and ω = log(R_new·R_oldᵀ)/Δt (keeps the
-    /// twist when there is none, or Δt ≤ 0). Field paths relative to the patch body.
-    pub fn resolve_patch(&self, id: &str, patch: ObstaclePatch) -> Result<Input, ApiError> {
-        if self.sim.obstacle_spec(id).is_none() {
+    /// Resolves an update at the current time into what is logged and applied: an obstacle's
+    /// spec validated (field paths relative to it); a patch of a known obstacle with its `t`
+    /// (default now) and, for a pose without a twist, the twist estimated from the previous pose
+    /// update ([`twist::estimate`]; the twist is kept when there is none, or Δt ≤ 0). Field paths
+    /// relative to the patch body. The others pass as they are (sim validates them in `apply`).
+    pub fn resolve(&self, update: Update) -> Result<Update, ApiError> {
+        let Update::ObstaclePatch { id, pose, twist, t } = update else {
+            if let Update::ObstaclePut { obstacle } = &update {
+                obstacle
+                    .validate()
+                    .map_err(|e| ApiError::from_validation(e, ""))?;
+            }
+            return Ok(update);
+        };
+        if self.sim.obstacle_spec(&id).is_none() {
             return Err(ApiError::NotFound(format!("no obstacle with id {id:?}")));
         }
-        let t = patch.t.unwrap_or_else(|| self.sim.time());
+        let t = t.unwrap_or_else(|| self.sim.time());
         if !(t.is_finite() && (0.0..=MAX_DURATION).contains(&t)) {
             return Err(ApiError::invalid(
                 "t",
                 "must be a finite time in [0, 1e9] s",
             ));
         }
-        if let Some(p) = &patch.pose {
+        if let Some(p) = &pose {
             p.validate()
                 .map_err(|e| ApiError::from_validation(e, "pose"))?;
         }
-        if let Some(tw) = &patch.twist {
+        if let Some(tw) = &twist {
             tw.validate()
                 .map_err(|e| ApiError::from_validation(e, "twist"))?;
         }
-        let mut twist = patch.twist;
-        if let (Some(pose), None) = (&patch.pose, twist)
-            && let Some((t0, p0)) = self.last_pose.get(id)
-            && t - t0 > 0.0
+        let mut twist = twist;
+        if let (Some(p1), None) = (&pose, twist)
+            && let Some((t0, p0)) = self.last_pose.get(&id)
+            && let Some(est) = twist::estimate(*t0, p0, t, &p1.to_pose())
         {
-            let p1 = pose.to_pose();
-            let dt = t - t0;
-            let v = (p1.translation.vector - p0.translation.vector) / dt;
-            let w = (p1.rotation * p0.rotation.inverse()).scaled_axis() / dt;
-            let est = TwistSpec::from_twist(&Twist::new(v, w));
+            let est = TwistSpec::from_twist(&est);
             est.validate().map_err(|_| {
                 ApiError::invalid(
                     "pose",
                     format!(
-                        "the twist estimated from the previous pose ({dt} s earlier) exceeds \
-                         ±{MAX_SPEED}; send a twist or a later t"
+                        "the twist estimated from the previous pose ({} s earlier) exceeds \
+                         ±{MAX_SPEED}; send a twist or a later t",
+                        t - t0
                     ),
                 )
             })?;
             twist = Some(est);
         }
-        Ok(Input::ObstaclePatch {
-            id: id.to_string(),
-            pose: patch.pose,
+        Ok(Update::ObstaclePatch {
+            id,
+            pose,
             twist,
-            t,
+            t: Some(t),
         })
     }
 
-    /// Applies an input (validated by sim; paths relative to the input's value).
-    pub fn apply(&mut self, input: &Input) -> Result<(), ApiError> {
-        match input {
-            Input::ObstaclePut { obstacle } => {
+    /// Applies a resolved update (validated by sim; paths relative to the update's value).
+    pub fn apply(&mut self, update: &Update) -> Result<(), ApiError> {
+        match update {
+            Update::ObstaclePut { obstacle } => {
                 let exists = self.sim.obstacle_spec(&obstacle.id).is_some();
                 if !exists && self.sim.obstacle_ids().count() >= MAX_OBSTACLES {
                     return Err(ApiError::TooMany(format!(
@@ -183,7 +149,7 @@ impl Core {
                 }
                 self.last_pose.remove(&obstacle.id);
             }
-            Input::ObstaclePatch { id, pose, twist, t } => {
+            Update::ObstaclePatch { id, pose, twist, t } => {
                 self.sim
                     .patch_obstacle(id, *pose, *twist)
                     .map_err(|e| ApiError::from_sim(e, ""))?;
@@ -202,23 +168,24 @@ impl Core {
                     }
                 }
                 if let Some(p) = pose {
-                    self.last_pose.insert(id.clone(), (*t, p.to_pose()));
+                    let t = t.unwrap_or_else(|| self.sim.time());
+                    self.last_pose.insert(id.clone(), (t, p.to_pose()));
                 }
             }
-            Input::ObstacleDelete { id } => {
+            Update::ObstacleDelete { id } => {
                 self.sim
                     .remove_obstacle(id)
                     .map_err(|e| ApiError::from_sim(e, ""))?;
                 self.scenario.obstacles.retain(|o| &o.id != id);
                 self.last_pose.remove(id);
             }
-            Input::Target { target } => {
+            Update::Target { target } => {
                 self.sim
                     .set_target(target.clone())
                     .map_err(|e| ApiError::from_sim(e, ""))?;
                 self.scenario.target = target.clone();
             }
-            Input::Planner { planner } => {
+            Update::Planner { planner } => {
                 self.sim
                     .set_planner(*planner)
                     .map_err(|e| ApiError::from_sim(e, ""))?;
@@ -228,7 +195,7 @@ impl Core {
                     self.scenario.arm.key_points = s;
                 }
             }
-            Input::Joints { q } => {
+            Update::Joints { q } => {
                 self.sim
                     .set_measured_joints(*q)
                     .map_err(|e| ApiError::from_sim(e, "q"))?;

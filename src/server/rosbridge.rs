@@ -42,9 +42,10 @@ use tokio::time::Instant;
 use uuid::Uuid;
 
 use super::AppState;
+use super::command::Update;
 use super::error::{ApiError, parse_json};
 use super::metrics::METRICS;
-use super::sessions::{Op, SessionHandle, SubscriberGuard};
+use super::sessions::{SessionHandle, SubscriberGuard};
 use super::types::ObstaclePatch;
 use super::ws::close_message;
 use crate::sim::Frame;
@@ -430,7 +431,7 @@ impl Connection {
             t: None,
         };
         handle
-            .call(Op::PatchObstacle(obstacle, patch))
+            .call(Update::patch(obstacle, patch))
             .await
             .map(|_| ())
             .map_err(|e| {

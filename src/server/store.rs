@@ -49,7 +49,9 @@ use std::sync::{Arc, Mutex, mpsc};
 use rusqlite::{Connection, ErrorCode, params};
 use uuid::Uuid;
 
-use super::replay::{CoreSnapshot, Input};
+use super::command::Update;
+use super::error::ApiError;
+use super::replay::CoreSnapshot;
 use super::types::CreateSession;
 
 /// Errors of the store.
@@ -103,6 +105,13 @@ pub enum StoreError {
     },
 }
 
+/// The answer to a request the store could not record: nothing was changed (503).
+pub fn store_unavailable(e: &StoreError) -> ApiError {
+    ApiError::Unavailable(format!(
+        "the session store cannot be written ({e}); nothing was changed"
+    ))
+}
+
 /// The store's format: raised whenever the tables or the stored documents change meaning.
 /// 2: snapshots. A format-1 store is read as it is (its sessions have no snapshot yet).
 pub const FORMAT: i64 = 2;
@@ -141,7 +150,7 @@ pub struct StoredSession {
     /// The latest snapshot, with the build that wrote it; `None` before the first.
     pub snapshot: Option<(Box<CoreSnapshot>, String)>,
     /// Inputs applied after the snapshot (all of them, without one), in order, with their tick.
-    pub inputs: Vec<(u64, Input)>,
+    pub inputs: Vec<(u64, Update)>,
 }
 
 /// A write, run on the writer thread.
@@ -341,7 +350,7 @@ impl Store {
     }
 
     /// Appends an input to apply at `tick`; answers its row, for [`Store::retract`].
-    pub async fn append(&self, id: Uuid, tick: u64, input: &Input) -> Result<i64, StoreError> {
+    pub async fn append(&self, id: Uuid, tick: u64, input: &Update) -> Result<i64, StoreError> {
         let json = serde_json::to_string(input)?;
         self.write(move |conn| {
             conn.execute(
@@ -509,7 +518,7 @@ fn parse_session(
         .iter()
         .enumerate()
         .map(|(i, (tick, json))| {
-            serde_json::from_str::<Input>(json)
+            serde_json::from_str::<Update>(json)
                 .map(|input| ((*tick).max(0) as u64, input))
                 .map_err(|e| format!("input {i}: {e}"))
         })

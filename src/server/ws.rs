@@ -26,11 +26,12 @@ use futures_util::{SinkExt, StreamExt};
 use tokio::sync::{broadcast, mpsc};
 
 use super::AppState;
+use super::command::{Op, Update, obstacle_from_value};
 use super::error::{ApiError, parse_json};
+use super::messages::{ClientMessage, ErrorMessage, HelloMessage};
 use super::metrics::METRICS;
-use super::routes::{obstacle_from_value, session_op};
-use super::sessions::{Op, SessionHandle};
-use super::types::{ClientMessage, ErrorMessage, HelloMessage, ObstaclePatch, check_steps};
+use super::sessions::SessionHandle;
+use super::types::{Action, check_steps};
 
 /// Most replies queued for one connection.
 const REPLY_QUEUE: usize = 16;
@@ -165,10 +166,9 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                     }
                 },
                 event = events.recv() => match event {
-                    Ok(text) => {
-                        let deleted = text.contains("\"event\":\"session_deleted\"");
-                        if sink.send(Message::Text(text.as_ref().into())).await.is_err() { break; }
-                        if deleted {
+                    Ok(event) => {
+                        if sink.send(Message::Text(event.json.as_ref().into())).await.is_err() { break; }
+                        if event.last {
                             let _ = sink.send(close_message(1000, "session deleted")).await;
                             break;
                         }
@@ -186,8 +186,8 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                 changed = frames.changed() => {
                     if changed.is_err() {
                         // The session stopped: deliver a pending session_deleted, then close.
-                        while let Ok(text) = events.try_recv() {
-                            let _ = sink.send(Message::Text(text.as_ref().into())).await;
+                        while let Ok(event) = events.try_recv() {
+                            let _ = sink.send(Message::Text(event.json.as_ref().into())).await;
                         }
                         let _ = sink.send(close_message(1000, "session ended")).await;
                         break;
@@ -286,35 +286,27 @@ pub fn parse_client_message(text: &[u8]) -> Result<ClientRequest, ApiError> {
             }
             return Ok(ClientRequest::Subscribe(k));
         }
-        ClientMessage::Play => Op::Control {
-            action: super::types::Action::Play,
-            speed: None,
-        },
-        ClientMessage::Pause => Op::Control {
-            action: super::types::Action::Pause,
-            speed: None,
-        },
-        ClientMessage::Reset => Op::Control {
-            action: super::types::Action::Reset,
-            speed: None,
-        },
+        ClientMessage::Play => control(Action::Play),
+        ClientMessage::Pause => control(Action::Pause),
+        ClientMessage::Reset => control(Action::Reset),
         ClientMessage::Speed { speed } => Op::Speed(speed),
         ClientMessage::Step { steps } => {
             check_steps(steps, "steps")?;
             Op::Step(steps)
         }
-        ClientMessage::ObstaclePut { id, obstacle } => {
-            Op::PutObstacle(obstacle_from_value(&id, obstacle).map_err(|e| prefix(e, "obstacle"))?)
-        }
-        ClientMessage::ObstaclePatch { id, pose, twist, t } => {
-            Op::PatchObstacle(id, ObstaclePatch { pose, twist, t })
-        }
-        ClientMessage::ObstacleDelete { id } => Op::DeleteObstacle(id),
-        ClientMessage::Target { target } => Op::Target(target),
-        ClientMessage::Planner { planner } => Op::Planner(planner),
-        ClientMessage::Joints { q } => Op::Joints(q),
+        ClientMessage::ObstaclePut { id, obstacle } => Op::Update(Update::ObstaclePut {
+            obstacle: obstacle_from_value(&id, obstacle).map_err(|e| prefix(e, "obstacle"))?,
+        }),
+        ClientMessage::Update(update) => Op::Update(update),
     };
     Ok(ClientRequest::Op(op))
+}
+
+fn control(action: Action) -> Op {
+    Op::Control {
+        action,
+        speed: None,
+    }
 }
 
 /// Carries out one parsed client message.
@@ -331,12 +323,11 @@ async fn client_request(
         ClientRequest::Op(op) => op,
     };
     let field = match &op {
-        Op::PutObstacle(_) => "obstacle",
-        Op::Target(_) => "target",
-        Op::Planner(_) => "planner",
+        Op::Update(update) => update.field(),
         _ => "",
     };
-    session_op(handle, op)
+    handle
+        .call(op)
         .await
         .map(|_| ())
         .map_err(|e| prefix(e, field))

@@ -10,7 +10,7 @@
 //!                                SubscriberGuard (the session publishes only while it has one),
 //!                                the last unsubscribe drops it
 //! Foxglove client ──publish /sessions/{id}/obstacles/{oid}/pose──▶ parse ──▶ queue (64)
-//!                  ──▶ one task, in order: Op::PatchObstacle, as PATCH …/obstacles/{oid}
+//!                  ──▶ one task, in order: Update::ObstaclePatch, as PATCH …/obstacles/{oid}
 //!                  ◀── status message on any refusal
 //! ```
 //!
@@ -34,7 +34,8 @@ use tokio::sync::{Notify, mpsc, oneshot};
 use uuid::Uuid;
 
 use super::AppState;
-use super::sessions::{Op, SessionHandle, SubscriberGuard};
+use super::command::Update;
+use super::sessions::{SessionHandle, SubscriberGuard};
 use super::types::ObstaclePatch;
 use crate::sim::Frame;
 use channels::SessionChannels;
@@ -213,7 +214,7 @@ async fn apply_inputs(state: AppState, mut inputs: mpsc::Receiver<Published>) {
             continue;
         };
         match handle
-            .call(Op::PatchObstacle(p.obstacle.clone(), p.patch))
+            .call(Update::patch(p.obstacle.clone(), p.patch))
             .await
         {
             Ok(_) => {

@@ -5,10 +5,9 @@ use axum::http::StatusCode;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::obstacle_from_value;
 use crate::server::AppState;
+use crate::server::command::{Reply, Update, obstacle_from_value};
 use crate::server::error::{ApiError, ErrorBody, Json};
-use crate::server::sessions::{Op, Reply};
 use crate::server::types::{ObstaclePatch, ObstacleResponse};
 use crate::sim::scenario::ObstacleSpec;
 
@@ -52,7 +51,7 @@ pub async fn put(
 ) -> Result<(StatusCode, Json<ObstacleResponse>), ApiError> {
     let h = state.registry().find(&id)?;
     let spec = obstacle_from_value(&oid, body)?;
-    let (created, body) = obstacle_reply(h.call(Op::PutObstacle(spec)).await?)?;
+    let (created, body) = obstacle_reply(h.call(Update::ObstaclePut { obstacle: spec }).await?)?;
     Ok((
         if created {
             StatusCode::CREATED
@@ -84,7 +83,7 @@ pub async fn patch(
     Json(patch): Json<ObstaclePatch>,
 ) -> Result<Json<ObstacleResponse>, ApiError> {
     let h = state.registry().find(&id)?;
-    obstacle_reply(h.call(Op::PatchObstacle(oid, patch)).await?).map(|r| r.1)
+    obstacle_reply(h.call(Update::patch(oid, patch)).await?).map(|r| r.1)
 }
 
 /// Removes an obstacle.
@@ -103,6 +102,6 @@ pub async fn delete(
     Path((id, oid)): Path<(String, String)>,
 ) -> Result<StatusCode, ApiError> {
     let h = state.registry().find(&id)?;
-    h.call(Op::DeleteObstacle(oid)).await?;
+    h.call(Update::ObstacleDelete { id: oid }).await?;
     Ok(StatusCode::NO_CONTENT)
 }

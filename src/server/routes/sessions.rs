@@ -8,9 +8,9 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::server::AppState;
+use crate::server::command::{Op, Reply, Update};
 use crate::server::error::{ApiError, ErrorBody, Json};
 use crate::server::history::{HISTORY_CAPACITY, SessionHistory};
-use crate::server::sessions::{Op, Reply};
 use crate::server::types::{
     ControlRequest, CreateSession, Empty, JointsRequest, Session, SessionList, StepRequest,
     StepResponse, check_steps,
@@ -212,7 +212,7 @@ pub async fn put_target(
     Json(target): Json<TargetSpec>,
 ) -> Result<Json<Session>, ApiError> {
     let h = state.registry().find(&id)?;
-    session_reply(h.call(Op::Target(target)).await?)
+    session_reply(h.call(Update::Target { target }).await?)
 }
 
 /// Changes planner settings (k_max, lambda, sampling, envelope, avoidance).
@@ -235,7 +235,7 @@ pub async fn patch_planner(
     Json(patch): Json<PlannerPatch>,
 ) -> Result<Json<Session>, ApiError> {
     let h = state.registry().find(&id)?;
-    session_reply(h.call(Op::Planner(patch)).await?)
+    session_reply(h.call(Update::Planner { planner: patch }).await?)
 }
 
 /// Measured joint angles, used instead of the integrated ones from the next tick.
@@ -258,7 +258,7 @@ pub async fn put_joints(
     Json(req): Json<JointsRequest>,
 ) -> Result<(StatusCode, Json<Empty>), ApiError> {
     let h = state.registry().find(&id)?;
-    h.call(Op::Joints(req.q)).await?;
+    h.call(Update::Joints { q: req.q }).await?;
     Ok((StatusCode::ACCEPTED, Json(Empty {})))
 }
 

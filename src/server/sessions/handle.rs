@@ -1,0 +1,152 @@
+//! A handle on a live session: the command queue into its task, its frame `watch` and event
+//! `broadcast`, and the status the task shares for listings without a round trip.
+
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
+
+use tokio::sync::{broadcast, mpsc, oneshot, watch};
+use uuid::Uuid;
+
+use crate::server::command::{Op, Reply};
+use crate::server::error::ApiError;
+use crate::server::types::{Mode, RunState, Session, SessionSummary};
+
+/// The newest frame of a session, serialised once for every subscriber.
+#[derive(Debug, Clone)]
+pub struct Published {
+    /// The frame's step.
+    pub step: u64,
+    /// The Frame as JSON.
+    pub json: Arc<str>,
+}
+
+/// An event message, serialised once for every subscriber.
+#[derive(Debug, Clone)]
+pub struct SentEvent {
+    /// The `event` message as JSON.
+    pub json: Arc<str>,
+    /// Whether it is `session_deleted`, the last a session sends.
+    pub last: bool,
+}
+
+/// One request to a session task and where its answer goes.
+pub(super) struct Cmd {
+    pub(super) op: Op,
+    pub(super) reply: oneshot::Sender<Result<Reply, ApiError>>,
+}
+
+/// What the task reports of itself for [`SessionHandle::summary`].
+#[derive(Debug, Clone)]
+pub(super) struct Status {
+    pub(super) state: RunState,
+    pub(super) speed: f64,
+    pub(super) t: f64,
+    pub(super) steps: u64,
+    pub(super) key_points: Arc<Vec<String>>,
+    pub(super) links: Arc<Vec<String>>,
+}
+
+/// What the task and its handle share. The status mutex is taken for a copy and released at
+/// once (no `.await` inside), which a `std::sync::Mutex` does best.
+#[derive(Debug)]
+pub(super) struct Shared {
+    pub(super) status: Mutex<Status>,
+    pub(super) subscribers: AtomicU32,
+}
+
+impl Shared {
+    pub(super) fn status(&self) -> Status {
+        self.lock().clone()
+    }
+
+    pub(super) fn lock(&self) -> std::sync::MutexGuard<'_, Status> {
+        self.status.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// A handle on a live session.
+#[derive(Debug)]
+pub struct SessionHandle {
+    /// Its id.
+    pub id: Uuid,
+    /// Its name.
+    pub name: String,
+    /// Its mode.
+    pub mode: Mode,
+    pub(super) cmd: mpsc::Sender<Cmd>,
+    pub(super) frames: watch::Receiver<Option<Published>>,
+    pub(super) events: broadcast::Sender<SentEvent>,
+    pub(super) shared: Arc<Shared>,
+}
+
+impl SessionHandle {
+    /// Asks the task; 503 if it has stopped.
+    pub async fn call(&self, op: impl Into<Op>) -> Result<Reply, ApiError> {
+        let (tx, rx) = oneshot::channel();
+        self.cmd
+            .send(Cmd {
+                op: op.into(),
+                reply: tx,
+            })
+            .await
+            .map_err(|_| ApiError::Unavailable("the session has stopped".into()))?;
+        rx.await
+            .map_err(|_| ApiError::Unavailable("the session has stopped".into()))?
+    }
+
+    /// The session as it is (from its task).
+    pub async fn session(&self) -> Result<Session, ApiError> {
+        match self.call(Op::Get).await? {
+            Reply::Session(s) => Ok(*s),
+            _ => Err(ApiError::Internal),
+        }
+    }
+
+    /// The summary (without asking the task).
+    pub fn summary(&self) -> SessionSummary {
+        let s = self.shared.status();
+        SessionSummary {
+            id: self.id,
+            name: self.name.clone(),
+            mode: self.mode,
+            state: s.state,
+            speed: s.speed,
+            t: s.t,
+            steps: s.steps,
+            subscribers: self.shared.subscribers.load(Ordering::Relaxed),
+            key_points: s.key_points.to_vec(),
+            links: s.links.to_vec(),
+        }
+    }
+
+    /// A new frame receiver (newest-frame semantics).
+    pub fn frames(&self) -> watch::Receiver<Option<Published>> {
+        self.frames.clone()
+    }
+
+    /// A new event receiver.
+    pub fn events(&self) -> broadcast::Receiver<SentEvent> {
+        self.events.subscribe()
+    }
+
+    /// Counts a subscriber in, up to `max`; `None` when full. The guard counts it out.
+    pub fn add_subscriber(self: &Arc<Self>, max: u32) -> Option<SubscriberGuard> {
+        self.shared
+            .subscribers
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
+                (n < max).then_some(n + 1)
+            })
+            .ok()
+            .map(|_| SubscriberGuard(self.shared.clone()))
+    }
+}
+
+/// Counts one subscriber while alive.
+#[derive(Debug)]
+pub struct SubscriberGuard(Arc<Shared>);
+
+impl Drop for SubscriberGuard {
+    fn drop(&mut self) {
+        self.0.subscribers.fetch_sub(1, Ordering::AcqRel);
+    }
+}

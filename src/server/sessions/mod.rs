@@ -1,0 +1,34 @@
+//! The live sessions: the [`Registry`] and one tokio task per session, which owns its
+//! simulation.
+//!
+//! ```text
+//! handlers ──Cmd (bounded mpsc, 64)──▶ session task ──watch<Published>──▶ subscribers (newest frame)
+//!          ◀──────── oneshot reply ───┘            └──broadcast<SentEvent> (64)──▶ subscribers
+//! ```
+//!
+//! - [`registry`]: create (under the atomic session limit), look up, list, delete, rebuild
+//!   from the store, shut down.
+//! - [`handle`]: what a handler holds of a session: its command queue, frames, events, status.
+//! - [`actor`]: the session's task: commands, realtime ticks, frames, events, history, store.
+//! - [`clock`]: the realtime clock as pure arithmetic (ticks due at a wall time).
+//!
+//! Frames go out through a `tokio::sync::watch`: it holds only the newest frame, so a slow
+//! subscriber can never grow a queue; it counts what it missed from the frame's `step`. A frame
+//! is serialised once per tick, and only while someone is subscribed.
+//!
+//! Realtime ticking: a `tokio::time::interval` of period max(Δt/speed, 1 ms) with
+//! `MissedTickBehavior::Skip` wakes the task; each wake takes every tick due by the wall clock
+//! (`floor(elapsed·speed/Δt)`), at most [`MAX_CATCH_UP`] at once. A backlog beyond that is
+//! dropped: session time then falls behind the wall clock instead of bursting.
+//!
+//! Every tick (live or replayed from the store) also goes into the task's history, the
+//! thinned frames `GET /sessions/{id}/history` answers; a reset clears it.
+
+mod actor;
+pub mod clock;
+pub mod handle;
+pub mod registry;
+
+pub use clock::MAX_CATCH_UP;
+pub use handle::{Published, SentEvent, SessionHandle, SubscriberGuard};
+pub use registry::{Limits, Registry, Restored};
