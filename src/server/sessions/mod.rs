@@ -9,7 +9,8 @@
 //! - [`registry`]: create (under the atomic session limit), look up, list, delete, rebuild
 //!   from the store, shut down.
 //! - [`handle`]: what a handler holds of a session: its command queue, frames, events, status.
-//! - [`actor`]: the session's task: commands, realtime ticks, frames, events, history, store.
+//! - `actor`: the session's task: realtime ticks, frames, events, history, the store's
+//!   records and the rebuild from them; `actor/ops.rs`: how it answers each `Op`.
 //! - [`clock`]: the realtime clock as pure arithmetic (ticks due at a wall time).
 //!
 //! Frames go out through a `tokio::sync::watch`: it holds only the newest frame, so a slow
