@@ -277,25 +277,9 @@ pub fn pseudo_distances<const N: usize>(
     };
 }
 
-/// ∇H at the active triple: (1/w)·J_p(k*)ᵀ·Rᵢ·R_off·∇S.
+/// ∇H at the active triple: (1/w)·J_p(k*)ᵀ·Rᵢ·R_off·∇S, with a moving base's term (module
+/// doc) when there is one.
 pub fn objective_gradient<const N: usize>(
-    arm: &Arm<N>,
-    frames: &Frames<N>,
-    key_point: &Vector3<f64>,
-    active: Active,
-    shape: &ObstacleShape,
-    pose_base_body: &Pose,
-) -> SVector<f64, N> {
-    let rotation = pose_base_body.rotation.to_rotation_matrix();
-    let r = rotation.matrix();
-    let p_body = r.tr_mul(&(key_point - pose_base_body.translation.vector));
-    let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight();
-    let jp = arm.key_point_jacobian(frames, active.point);
-    jp.tr_mul(&grad_base)
-}
-
-/// [`objective_gradient`] with the moving base's term (module doc).
-fn objective_gradient_moving<const N: usize>(
     arm: &Arm<N>,
     frames: &Frames<N>,
     key_point: &Vector3<f64>,
@@ -304,13 +288,12 @@ fn objective_gradient_moving<const N: usize>(
     pose_base_body: &Pose,
     moving: Option<&MovingBase<N>>,
 ) -> SVector<f64, N> {
-    let grad = objective_gradient(arm, frames, key_point, active, shape, pose_base_body);
-    let Some(m) = moving else { return grad };
     let rotation = pose_base_body.rotation.to_rotation_matrix();
     let r = rotation.matrix();
     let p_body = r.tr_mul(&(key_point - pose_base_body.translation.vector));
     let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight();
-    with_base_motion(grad, key_point, &grad_base, Some(m))
+    let jp = arm.key_point_jacobian(frames, active.point);
+    with_base_motion(jp.tr_mul(&grad_base), key_point, &grad_base, moving)
 }
 
 /// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹, rebuilt in place every step ([`Solver::build`]), with σ_min of J on
@@ -688,7 +671,7 @@ impl<const N: usize> Planner<N> {
                         moving,
                     )
                 }
-                None => objective_gradient_moving(
+                None => objective_gradient(
                     arm,
                     frames,
                     &report.key_points[active.point],
@@ -919,7 +902,7 @@ fn barrier_drive<const N: usize>(
             point,
             primitive,
         };
-        drive += objective_gradient_moving(
+        drive += objective_gradient(
             at.arm(),
             at.frames(),
             &report.key_points[point],

@@ -18,7 +18,7 @@ pub mod free_floating;
 mod read;
 
 pub use read::ProbeError;
-use read::{field_err, fixed, get, num_at};
+use read::{each_case, field_err, fixed, get, num_at};
 
 /// A primitive from the vectors' shape object (`type` and its parameters).
 fn shape(v: &Value, path: &str) -> Result<Primitive, ProbeError> {
@@ -259,15 +259,5 @@ pub fn probe(text: &str) -> Result<Value, ProbeError> {
         return free_floating::probe_free_floating(&root);
     }
     let meta = get(&root, "meta", "")?;
-    let cases = get(&root, "cases", "")?
-        .as_array()
-        .ok_or_else(|| field_err("cases", "must be an array"))?;
-    let mut out = Vec::with_capacity(cases.len());
-    for (i, case) in cases.iter().enumerate() {
-        let path = format!("cases[{i}]");
-        let id = get(case, "id", &path)?.clone();
-        let outputs = probe_case(meta, get(case, "inputs", &path)?, &format!("{path}.inputs"))?;
-        out.push(json!({"id": id, "outputs": outputs}));
-    }
-    Ok(json!({"cases": out}))
+    each_case(&root, |inputs, path| probe_case(meta, inputs, path))
 }

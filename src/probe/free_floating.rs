@@ -17,7 +17,7 @@
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 
-use super::read::{ProbeError, field_err, fixed, get, number};
+use super::read::{ProbeError, each_case, field_err, fixed, get, number};
 use crate::frames::{self, Pose};
 use crate::kinematics::free_floating::{FreeFloatingError, FreeFloatingModel, RigidBodyInertia};
 use crate::kinematics::{Arm, DhRow, KeyPointSampling, frame_origin_anchors};
@@ -233,16 +233,5 @@ pub fn probe_free_floating_case(
 /// Evaluate every case of a free-floating probe file: `{"cases": [{"id", "outputs"}]}`.
 pub fn probe_free_floating(root: &Value) -> Result<Value, ProbeError> {
     let arm = arm_from_meta(get(root, "meta", "")?)?;
-    let cases = get(root, "cases", "")?
-        .as_array()
-        .ok_or_else(|| field_err("cases", "must be an array"))?;
-    let mut out = Vec::with_capacity(cases.len());
-    for (i, case) in cases.iter().enumerate() {
-        let path = format!("cases[{i}]");
-        let id = get(case, "id", &path)?.clone();
-        let outputs =
-            probe_free_floating_case(&arm, get(case, "inputs", &path)?, &format!("{path}.inputs"))?;
-        out.push(json!({"id": id, "outputs": outputs}));
-    }
-    Ok(json!({"cases": out}))
+    each_case(root, |inputs, path| probe_free_floating_case(&arm, inputs, path))
 }

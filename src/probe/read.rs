@@ -1,6 +1,6 @@
 //! Reading a probe file's JSON: values by path, each error naming the field.
 
-use serde_json::Value;
+use serde_json::{Value, json};
 
 use crate::geometry::GeometryError;
 
@@ -75,4 +75,22 @@ pub(super) fn fixed<const K: usize>(v: &Value, path: &str) -> Result<[f64; K], P
 
 pub(super) fn num_at(v: &Value, key: &str, path: &str) -> Result<f64, ProbeError> {
     number(get(v, key, path)?, &format!("{path}.{key}"))
+}
+
+/// `{"cases": [{"id", "outputs"}]}`: `case` evaluated on each case's `inputs` (given their path).
+pub(super) fn each_case(
+    root: &Value,
+    mut case: impl FnMut(&Value, &str) -> Result<Value, ProbeError>,
+) -> Result<Value, ProbeError> {
+    let cases = get(root, "cases", "")?
+        .as_array()
+        .ok_or_else(|| field_err("cases", "must be an array"))?;
+    let mut out = Vec::with_capacity(cases.len());
+    for (i, c) in cases.iter().enumerate() {
+        let path = format!("cases[{i}]");
+        let id = get(c, "id", &path)?.clone();
+        let outputs = case(get(c, "inputs", &path)?, &format!("{path}.inputs"))?;
+        out.push(json!({"id": id, "outputs": outputs}));
+    }
+    Ok(json!({"cases": out}))
 }
