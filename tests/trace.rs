@@ -5,7 +5,7 @@
 use std::io::{self, Write};
 use std::sync::Arc;
 
-use nullspace::sim::frame::{ActivePoint, BaseFrame, IdMap, SafetyFrame, SafetyStateName};
+use nullspace::sim::frame::{ActivePoint, BaseFrame, IdMap, Refill, SafetyFrame, SafetyStateName};
 use nullspace::sim::scenario::{Orientation, PoseSpec, QuaternionSpec, TwistSpec};
 use nullspace::sim::text::{Digits, Text};
 use nullspace::sim::trace::{CsvTrace, JsonlTrace, TraceWriter};
@@ -123,13 +123,13 @@ fn frame_json_is_serde_jsons_to_the_byte() {
 }
 
 #[test]
-fn copy_from_makes_an_equal_frame_whatever_it_held() {
+fn refill_makes_an_equal_frame_whatever_it_held() {
     let mut all = assorted_frames();
     all.push(odd_frame());
     // Forwards and backwards: maps grow and shrink, optional parts appear and vanish.
     let mut copy = Frame::default();
     for f in all.iter().chain(all.iter().rev()) {
-        copy.copy_from(f);
+        copy.refill(f);
         assert_eq!(copy.to_json(), f.to_json());
         assert!(copy == *f || f.q.iter().any(|x| x.is_nan()));
     }

@@ -9,8 +9,8 @@
 //! of two with S / stride ≤ [`HISTORY_CAPACITY`]: between 512 and 1024 frames once it is long,
 //! every frame while it is short. The newest frame is always the simulation's current one, which
 //! [`History::frames_with`] appends when the thinning did not keep it, so a replay ends where the
-//! run is. Dropped frames go to a spare pool and are refilled with [`Frame::copy_from`], so a
-//! warmed-up history allocates nothing per tick.
+//! run is. Dropped frames go to a spare pool and are refilled in place
+//! ([`Refill`](crate::sim::frame::Refill)), so a warmed-up history allocates nothing per tick.
 //!
 //! Memory (measured, docs/server.md): ≈ 1.9 KiB per kept Frame with 2 obstacles and 21 key
 //! points, ≈ 2 MiB for a full history (the spares refill what thinning freed, so kept + spare
@@ -20,6 +20,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::sim::frame::Refill;
 use crate::sim::text::{Digits, Text};
 use crate::sim::{Frame, JsonFields};
 
@@ -64,7 +65,7 @@ impl History {
         }
         let kept = match self.spare.pop() {
             Some(mut f) => {
-                f.copy_from(frame);
+                f.refill(frame);
                 f
             }
             None => frame.clone(),

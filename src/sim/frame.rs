@@ -15,7 +15,7 @@ use super::text::{Digits, Text, push_json_str};
 macro_rules! shared_name {
     ($(#[$m:meta])* $name:ident) => {
         $(#[$m])*
-        #[derive(Debug, Clone, Eq, PartialOrd, Ord)]
+        #[derive(Debug, Clone, Default, Eq, PartialOrd, Ord)]
         pub struct $name(pub Arc<str>);
 
         /// The text's hash (as equality is the text's).
@@ -224,104 +224,229 @@ struct TwistOut {
     angular: [f64; 3],
 }
 
-/// The active pair of the objective: the obstacle with the least d̂ and its closest key point.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-pub struct ActivePoint {
-    /// Obstacle id.
-    pub obstacle: ObstacleId,
-    /// Key point name.
-    pub key_point: Label,
+/// Copying a value into one of its kind, keeping the allocations and shared names of the
+/// destination (what `clone_from` would do if derived field by field): a warmed-up copy of a
+/// Frame allocates nothing and touches no reference count, so Frames can be handed to another
+/// thread cheaply.
+pub trait Refill {
+    /// Makes `self` equal to `src`.
+    fn refill(&mut self, src: &Self);
 }
 
-/// Norms of the tracking error.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-pub struct EeError {
-    /// |p_target − p_ee|, m.
-    pub position: f64,
-    /// |log(R_target·R_eeᵀ)|, rad.
-    pub rotation: f64,
+macro_rules! refill_by_copy {
+    ($($t:ty),* $(,)?) => {
+        $(impl Refill for $t {
+            #[inline]
+            fn refill(&mut self, src: &Self) {
+                *self = *src;
+            }
+        })*
+    };
 }
 
-/// One control period. `q`, `ee`, `obstacles` and `clearance` are the state at time `t`; `qdot`,
-/// `d_hat`, `d_min`, `active` and `k` are the planner's decision at `t`, taken against the
-/// obstacles predicted to `t + Δt` (DESIGN §2, paper 26–29). No field is ever NaN.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-pub struct Frame {
-    /// Time, s.
-    pub t: f64,
-    /// Index of the control period (t = step·Δt).
-    pub step: u64,
-    /// Θ, rad.
-    pub q: [f64; 7],
-    /// Θ̇, rad/s.
-    pub qdot: [f64; 7],
-    /// d̂ per obstacle (against the predicted poses).
-    pub d_hat: IdMap<f64>,
-    /// d̂_min; null without obstacles.
-    pub d_min: Option<f64>,
-    /// Active obstacle and key point; null without obstacles.
-    pub active: Option<ActivePoint>,
-    /// The adaptive gain k [36].
-    pub k: f64,
-    /// Exact clearance per obstacle between the link capsules and the true solids, m (values at or
-    /// above `planner.clearance_range` are broad-phase lower bounds).
-    pub clearance: IdMap<f64>,
-    /// Per obstacle: the key point closest in the pseudo-distance sense.
-    pub d_hat_point: IdMap<Label>,
-    /// Per obstacle: the link segment of the least clearance.
-    pub clearance_link: IdMap<Label>,
-    /// End-effector pose.
-    #[schemars(with = "PoseOut")]
-    pub ee: PoseSpec,
-    /// Target pose.
-    #[schemars(with = "PoseOut")]
-    pub target: PoseSpec,
-    /// Tracking error norms.
-    pub ee_error: EeError,
-    /// Obstacle poses at t.
-    #[schemars(with = "IdMap<PoseOut>")]
-    pub obstacles: IdMap<PoseSpec>,
-    /// A contact, or one that no motion within the arm's limits can avoid any more (the predictive
-    /// guard); with the supervisor, also d̂_min ≤ 0 or a halt.
-    pub alarm: bool,
-    /// Why the alarm is raised, for operators; null without an alarm.
-    #[serde(default)]
-    pub alarm_reason: Option<String>,
-    /// How well the task has been kept so far.
-    #[serde(default)]
-    pub tracking: TrackingRecord,
-    /// σ_min of the tool Jacobian.
-    pub sigma_min: f64,
-    /// Damping μ of the pseudo-inverse (0 = exact).
-    pub damping: f64,
-    /// Factor (≤ 1) applied to Θ̇ for the joint-rate limits.
-    pub rate_scale: f64,
-    /// Key points at Θ (base frame, m), in the order of the names in `Session.key_points`.
-    #[serde(default)]
-    pub key_points: Vec<[f64; 3]>,
-    /// The anchors O S E1 E2 W T at Θ (base frame, m): link segments are consecutive pairs.
-    #[serde(default)]
-    pub link_points: Vec<[f64; 3]>,
-    /// What the safety supervisor decided this tick.
-    pub safety: SafetyFrame,
-    /// The free-floating base at t (inertial frame); null for a fixed base.
-    #[serde(default)]
-    pub base: Option<BaseFrame>,
+refill_by_copy!(
+    f64,
+    u64,
+    bool,
+    [f64; 7],
+    PoseSpec,
+    TwistSpec,
+    SafetyStateName
+);
+
+impl Refill for ObstacleId {
+    fn refill(&mut self, src: &Self) {
+        self.assign(src);
+    }
 }
 
-/// The tracking record of a run so far: how far and how long the end-effector was off its target.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-pub struct TrackingRecord {
-    /// The largest position error so far, m.
-    pub max_error: f64,
-    /// Time with the position error above 1 cm so far, s.
-    pub time_off_task: f64,
-    /// The longest completed excursion: from the error passing 1 cm to its return to within
-    /// 1 mm, s; null while none has completed.
-    pub time_to_recover: Option<f64>,
-    /// When the excursion under way began (the error passed 1 cm and has not yet come back to
-    /// 1 mm), s; null when on task.
-    pub off_task_since: Option<f64>,
+impl Refill for Label {
+    fn refill(&mut self, src: &Self) {
+        self.assign(src);
+    }
+}
+
+impl Refill for String {
+    fn refill(&mut self, src: &Self) {
+        self.clone_from(src);
+    }
+}
+
+impl<T: Clone> Refill for Vec<T> {
+    fn refill(&mut self, src: &Self) {
+        self.clone_from(src);
+    }
+}
+
+impl<T: Refill + Clone> Refill for Option<T> {
+    fn refill(&mut self, src: &Self) {
+        match (self.as_mut(), src) {
+            (Some(to), Some(from)) => to.refill(from),
+            _ => self.clone_from(src),
+        }
+    }
+}
+
+impl<T: Refill + Clone> Refill for IdMap<T> {
+    fn refill(&mut self, src: &Self) {
+        IdMap::refill(self, src.iter(), |to, from| to.refill(from), Clone::clone);
+    }
+}
+
+/// A struct of the Frame, written once: the definition, and from the same field list its
+/// [`Refill`], its `Default` (a field's `= value`, else the type's default) and its JSON writer
+/// ([`WriteJson`]: every key a constant piece, in field order, as serde's derive writes them —
+/// a test compares the bytes; no field of these structs is renamed for serde).
+macro_rules! frame_struct {
+    ($(#[$sm:meta])* pub struct $name:ident {
+        $(#[$m0:meta])* pub $f0:ident: $t0:ty $(= $d0:expr)?,
+        $($(#[$m:meta])* pub $f:ident: $t:ty $(= $d:expr)?,)*
+    }) => {
+        $(#[$sm])*
+        pub struct $name {
+            $(#[$m0])* pub $f0: $t0,
+            $($(#[$m])* pub $f: $t,)*
+        }
+
+        impl Refill for $name {
+            fn refill(&mut self, src: &Self) {
+                Refill::refill(&mut self.$f0, &src.$f0);
+                $(Refill::refill(&mut self.$f, &src.$f);)*
+            }
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self {
+                    $f0: frame_struct!(@default $($d0)?),
+                    $($f: frame_struct!(@default $($d)?),)*
+                }
+            }
+        }
+
+        impl WriteJson for $name {
+            #[inline]
+            fn write_json(&self, j: &mut Json<'_>) {
+                j.raw(concat!("{\"", stringify!($f0), "\":").as_bytes());
+                self.$f0.write_json(j);
+                $(if j.keeps(stringify!($f)) {
+                    j.raw(concat!(",\"", stringify!($f), "\":").as_bytes());
+                    self.$f.write_json(j);
+                })*
+                j.raw(b"}");
+            }
+        }
+    };
+    (@default) => { Default::default() };
+    (@default $d:expr) => { $d };
+}
+
+frame_struct! {
+    /// The active pair of the objective: the obstacle with the least d̂ and its closest key point.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+    pub struct ActivePoint {
+        /// Obstacle id.
+        pub obstacle: ObstacleId,
+        /// Key point name.
+        pub key_point: Label,
+    }
+}
+
+frame_struct! {
+    /// Norms of the tracking error.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+    pub struct EeError {
+        /// |p_target − p_ee|, m.
+        pub position: f64,
+        /// |log(R_target·R_eeᵀ)|, rad.
+        pub rotation: f64,
+    }
+}
+
+frame_struct! {
+    /// One control period. `q`, `ee`, `obstacles` and `clearance` are the state at time `t`; `qdot`,
+    /// `d_hat`, `d_min`, `active` and `k` are the planner's decision at `t`, taken against the
+    /// obstacles predicted to `t + Δt` (DESIGN §2, paper 26–29). No field is ever NaN.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+    pub struct Frame {
+        /// Time, s.
+        pub t: f64,
+        /// Index of the control period (t = step·Δt).
+        pub step: u64,
+        /// Θ, rad.
+        pub q: [f64; 7],
+        /// Θ̇, rad/s.
+        pub qdot: [f64; 7],
+        /// d̂ per obstacle (against the predicted poses).
+        pub d_hat: IdMap<f64>,
+        /// d̂_min; null without obstacles.
+        pub d_min: Option<f64>,
+        /// Active obstacle and key point; null without obstacles.
+        pub active: Option<ActivePoint>,
+        /// The adaptive gain k [36].
+        pub k: f64,
+        /// Exact clearance per obstacle between the link capsules and the true solids, m (values at or
+        /// above `planner.clearance_range` are broad-phase lower bounds).
+        pub clearance: IdMap<f64>,
+        /// Per obstacle: the key point closest in the pseudo-distance sense.
+        pub d_hat_point: IdMap<Label>,
+        /// Per obstacle: the link segment of the least clearance.
+        pub clearance_link: IdMap<Label>,
+        /// End-effector pose.
+        #[schemars(with = "PoseOut")]
+        pub ee: PoseSpec,
+        /// Target pose.
+        #[schemars(with = "PoseOut")]
+        pub target: PoseSpec,
+        /// Tracking error norms.
+        pub ee_error: EeError,
+        /// Obstacle poses at t.
+        #[schemars(with = "IdMap<PoseOut>")]
+        pub obstacles: IdMap<PoseSpec>,
+        /// A contact, or one that no motion within the arm's limits can avoid any more (the predictive
+        /// guard); with the supervisor, also d̂_min ≤ 0 or a halt.
+        pub alarm: bool,
+        /// Why the alarm is raised, for operators; null without an alarm.
+        #[serde(default)]
+        pub alarm_reason: Option<String>,
+        /// How well the task has been kept so far.
+        #[serde(default)]
+        pub tracking: TrackingRecord,
+        /// σ_min of the tool Jacobian.
+        pub sigma_min: f64,
+        /// Damping μ of the pseudo-inverse (0 = exact).
+        pub damping: f64,
+        /// Factor (≤ 1) applied to Θ̇ for the joint-rate limits.
+        pub rate_scale: f64 = 1.0,
+        /// Key points at Θ (base frame, m), in the order of the names in `Session.key_points`.
+        #[serde(default)]
+        pub key_points: Vec<[f64; 3]>,
+        /// The anchors O S E1 E2 W T at Θ (base frame, m): link segments are consecutive pairs.
+        #[serde(default)]
+        pub link_points: Vec<[f64; 3]>,
+        /// What the safety supervisor decided this tick.
+        pub safety: SafetyFrame,
+        /// The free-floating base at t (inertial frame); null for a fixed base.
+        #[serde(default)]
+        pub base: Option<BaseFrame>,
+    }
+}
+
+frame_struct! {
+    /// The tracking record of a run so far: how far and how long the end-effector was off its target.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+    pub struct TrackingRecord {
+        /// The largest position error so far, m.
+        pub max_error: f64,
+        /// Time with the position error above 1 cm so far, s.
+        pub time_off_task: f64,
+        /// The longest completed excursion: from the error passing 1 cm to its return to within
+        /// 1 mm, s; null while none has completed.
+        pub time_to_recover: Option<f64>,
+        /// When the excursion under way began (the error passed 1 cm and has not yet come back to
+        /// 1 mm), s; null when on task.
+        pub off_task_since: Option<f64>,
+    }
 }
 
 /// A position error above this is off task, m.
@@ -345,36 +470,40 @@ impl TrackingRecord {
     }
 }
 
-/// A free-floating base in a Frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-pub struct BaseFrame {
-    /// Pose of the base centre-of-mass frame in the inertial frame at t.
-    #[schemars(with = "PoseOut")]
-    pub pose: PoseSpec,
-    /// Its twist over [t, t + Δt] (t₀ = base_map·Θ̇): `linear` the velocity of the base CoM, m/s,
-    /// `angular` its angular velocity, rad/s, both in inertial axes.
-    #[schemars(with = "TwistOut")]
-    pub twist: TwistSpec,
+frame_struct! {
+    /// A free-floating base in a Frame.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+    pub struct BaseFrame {
+        /// Pose of the base centre-of-mass frame in the inertial frame at t.
+        #[schemars(with = "PoseOut")]
+        pub pose: PoseSpec,
+        /// Its twist over [t, t + Δt] (t₀ = base_map·Θ̇): `linear` the velocity of the base CoM, m/s,
+        /// `angular` its angular velocity, rad/s, both in inertial axes.
+        #[schemars(with = "TwistOut")]
+        pub twist: TwistSpec,
+    }
 }
 
-/// The supervisor's state in a Frame: `ok`, `avoiding`, `decelerating`, `halted` or `collision`,
-/// the task scale α, and the threat that set it.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-pub struct SafetyFrame {
-    /// `ok` | `avoiding` | `decelerating` | `halted` | `collision`.
-    pub state: SafetyStateName,
-    /// α applied to the primary task (1 = full).
-    pub task_scale: f64,
-    /// The limiting threat's obstacle; null when nothing is near.
-    pub obstacle: Option<ObstacleId>,
-    /// The link segment it is closest to.
-    pub link: Option<Label>,
-    /// Its clearance, m.
-    pub clearance: Option<f64>,
-    /// How fast it closes in, m/s (> 0 approaching).
-    pub closing_speed: Option<f64>,
-    /// A sentence for operators (null when `ok`).
-    pub reason: Option<String>,
+frame_struct! {
+    /// The supervisor's state in a Frame: `ok`, `avoiding`, `decelerating`, `halted` or `collision`,
+    /// the task scale α, and the threat that set it.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+    pub struct SafetyFrame {
+        /// `ok` | `avoiding` | `decelerating` | `halted` | `collision`.
+        pub state: SafetyStateName,
+        /// α applied to the primary task (1 = full).
+        pub task_scale: f64,
+        /// The limiting threat's obstacle; null when nothing is near.
+        pub obstacle: Option<ObstacleId>,
+        /// The link segment it is closest to.
+        pub link: Option<Label>,
+        /// Its clearance, m.
+        pub clearance: Option<f64>,
+        /// How fast it closes in, m/s (> 0 approaching).
+        pub closing_speed: Option<f64>,
+        /// A sentence for operators (null when `ok`).
+        pub reason: Option<String>,
+    }
 }
 
 /// The safety supervisor's state, as it reads in JSON.
@@ -460,38 +589,6 @@ impl SafetyFrame {
     }
 }
 
-impl Default for Frame {
-    fn default() -> Self {
-        Self {
-            t: 0.0,
-            step: 0,
-            q: [0.0; 7],
-            qdot: [0.0; 7],
-            d_hat: IdMap::default(),
-            d_min: None,
-            active: None,
-            k: 0.0,
-            clearance: IdMap::default(),
-            d_hat_point: IdMap::default(),
-            clearance_link: IdMap::default(),
-            ee: PoseSpec::default(),
-            target: PoseSpec::default(),
-            ee_error: EeError::default(),
-            obstacles: IdMap::default(),
-            alarm: false,
-            alarm_reason: None,
-            tracking: TrackingRecord::default(),
-            sigma_min: 0.0,
-            damping: 0.0,
-            rate_scale: 1.0,
-            key_points: Vec::new(),
-            link_points: Vec::new(),
-            safety: SafetyFrame::default(),
-            base: None,
-        }
-    }
-}
-
 /// Which fields a Frame's JSON carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum JsonFields {
@@ -506,257 +603,19 @@ pub enum JsonFields {
 
 impl Frame {
     /// Appends the Frame as one line of JSON (no newline): with [`JsonFields::All`] the same
-    /// bytes as `serde_json::to_writer(out, self)`, written directly — a Frame carries ~140
-    /// numbers and this is the trace's and the WebSocket's hot path; without the arm points the
-    /// same bytes less those two members. `digits` remembers the numbers written (keep one per
-    /// trace: numbers repeated within and across ticks are then copied).
-    ///
-    /// Every struct is destructured in full: a field added to a Frame does not compile until it
-    /// is written here (and a test compares the bytes with serde_json's).
+    /// bytes as `serde_json::to_writer(out, self)`, written directly from the field list (a
+    /// Frame carries ~140 numbers and this is the trace's and the WebSocket's hot path); without
+    /// the arm points the same bytes less those two members. `digits` remembers the numbers
+    /// written (keep one per trace: numbers repeated within and across ticks are then copied).
     pub fn write_json(&self, out: &mut Text, digits: &mut Digits, fields: JsonFields) {
-        let Frame {
-            t,
-            step,
-            q,
-            qdot,
-            d_hat,
-            d_min,
-            active,
-            k,
-            clearance,
-            d_hat_point,
-            clearance_link,
-            ee,
-            target,
-            ee_error,
-            obstacles,
-            alarm,
-            alarm_reason,
-            tracking,
-            sigma_min,
-            damping,
-            rate_scale,
-            key_points,
-            link_points,
-            safety,
-            base,
-        } = self;
-        let mut j = Json { out, digits };
-        j.raw(b"{\"t\":");
-        j.num(*t);
-        j.raw(b",\"step\":");
-        j.raw(itoa::Buffer::new().format(*step).as_bytes());
-        j.raw(b",\"q\":");
-        j.nums(q);
-        j.raw(b",\"qdot\":");
-        j.nums(qdot);
-        j.raw(b",\"d_hat\":");
-        j.map(d_hat, |j, v| j.num(*v));
-        j.raw(b",\"d_min\":");
-        j.opt_num(*d_min);
-        j.raw(b",\"active\":");
-        match active {
-            Some(ActivePoint {
-                obstacle,
-                key_point,
-            }) => {
-                j.raw(b"{\"obstacle\":");
-                j.str(obstacle.as_str());
-                j.raw(b",\"key_point\":");
-                j.str(key_point.as_str());
-                j.raw(b"}");
-            }
-            None => j.raw(b"null"),
-        }
-        j.raw(b",\"k\":");
-        j.num(*k);
-        j.raw(b",\"clearance\":");
-        j.map(clearance, |j, v| j.num(*v));
-        j.raw(b",\"d_hat_point\":");
-        j.map(d_hat_point, |j, v| j.str(v.as_str()));
-        j.raw(b",\"clearance_link\":");
-        j.map(clearance_link, |j, v| j.str(v.as_str()));
-        j.raw(b",\"ee\":");
-        j.pose(ee);
-        j.raw(b",\"target\":");
-        j.pose(target);
-        let EeError { position, rotation } = ee_error;
-        j.raw(b",\"ee_error\":{\"position\":");
-        j.num(*position);
-        j.raw(b",\"rotation\":");
-        j.num(*rotation);
-        j.raw(b"},\"obstacles\":");
-        j.map(obstacles, |j, p| j.pose(p));
-        j.raw(if *alarm {
-            b",\"alarm\":true,\"alarm_reason\":"
-        } else {
-            b",\"alarm\":false,\"alarm_reason\":"
-        });
-        j.opt_str(alarm_reason.as_deref());
-        let TrackingRecord {
-            max_error,
-            time_off_task,
-            time_to_recover,
-            off_task_since,
-        } = tracking;
-        j.raw(b",\"tracking\":{\"max_error\":");
-        j.num(*max_error);
-        j.raw(b",\"time_off_task\":");
-        j.num(*time_off_task);
-        j.raw(b",\"time_to_recover\":");
-        j.opt_num(*time_to_recover);
-        j.raw(b",\"off_task_since\":");
-        j.opt_num(*off_task_since);
-        j.raw(b"},\"sigma_min\":");
-        j.num(*sigma_min);
-        j.raw(b",\"damping\":");
-        j.num(*damping);
-        j.raw(b",\"rate_scale\":");
-        j.num(*rate_scale);
-        if fields == JsonFields::All {
-            j.raw(b",\"key_points\":");
-            j.points(key_points);
-            j.raw(b",\"link_points\":");
-            j.points(link_points);
-        }
-        let SafetyFrame {
-            state,
-            task_scale,
-            obstacle,
-            link,
-            clearance,
-            closing_speed,
-            reason,
-        } = safety;
-        j.raw(b",\"safety\":{\"state\":");
-        j.raw(match state {
-            SafetyStateName::Ok => b"\"ok\"",
-            SafetyStateName::Avoiding => b"\"avoiding\"",
-            SafetyStateName::Decelerating => b"\"decelerating\"",
-            SafetyStateName::Halted => b"\"halted\"",
-            SafetyStateName::Collision => b"\"collision\"",
-        });
-        j.raw(b",\"task_scale\":");
-        j.num(*task_scale);
-        j.raw(b",\"obstacle\":");
-        j.opt_str(obstacle.as_ref().map(ObstacleId::as_str));
-        j.raw(b",\"link\":");
-        j.opt_str(link.as_ref().map(Label::as_str));
-        j.raw(b",\"clearance\":");
-        j.opt_num(*clearance);
-        j.raw(b",\"closing_speed\":");
-        j.opt_num(*closing_speed);
-        j.raw(b",\"reason\":");
-        j.opt_str(reason.as_deref());
-        j.raw(b"},\"base\":");
-        match base {
-            Some(BaseFrame {
-                pose,
-                twist: TwistSpec { linear, angular },
-            }) => {
-                j.raw(b"{\"pose\":");
-                j.pose(pose);
-                j.raw(b",\"twist\":{\"linear\":");
-                j.nums(linear);
-                j.raw(b",\"angular\":");
-                j.nums(angular);
-                j.raw(b"}}");
-            }
-            None => j.raw(b"null"),
-        }
-        j.raw(b"}");
-    }
-
-    /// Makes this a copy of `src`, keeping its allocations and shared names (what `clone_from`
-    /// would do if derived field by field): a warmed-up copy allocates nothing and touches no
-    /// reference count, so Frames can be handed to another thread cheaply.
-    pub fn copy_from(&mut self, src: &Frame) {
-        let Frame {
-            t,
-            step,
-            q,
-            qdot,
-            d_hat,
-            d_min,
-            active,
-            k,
-            clearance,
-            d_hat_point,
-            clearance_link,
-            ee,
-            target,
-            ee_error,
-            obstacles,
-            alarm,
-            alarm_reason,
-            tracking,
-            sigma_min,
-            damping,
-            rate_scale,
-            key_points,
-            link_points,
-            safety,
-            base,
-        } = self;
-        fn copy_values<T: Copy>(to: &mut IdMap<T>, from: &IdMap<T>) {
-            to.refill(from.iter().map(|(id, v)| (id, *v)), |t, v| *t = v, |v| v);
-        }
-        fn copy_labels(to: &mut IdMap<Label>, from: &IdMap<Label>) {
-            to.refill(from.iter(), |t, v| t.assign(v), Clone::clone);
-        }
-        fn copy_name<N: Clone>(to: &mut Option<N>, from: &Option<N>, assign: fn(&mut N, &N)) {
-            match (to.as_mut(), from) {
-                (Some(t), Some(f)) => assign(t, f),
-                _ => to.clone_from(from),
-            }
-        }
-        *t = src.t;
-        *step = src.step;
-        *q = src.q;
-        *qdot = src.qdot;
-        copy_values(d_hat, &src.d_hat);
-        *d_min = src.d_min;
-        match (active.as_mut(), &src.active) {
-            (Some(a), Some(b)) => {
-                a.obstacle.assign(&b.obstacle);
-                a.key_point.assign(&b.key_point);
-            }
-            _ => active.clone_from(&src.active),
-        }
-        *k = src.k;
-        copy_values(clearance, &src.clearance);
-        copy_labels(d_hat_point, &src.d_hat_point);
-        copy_labels(clearance_link, &src.clearance_link);
-        *ee = src.ee;
-        *target = src.target;
-        *ee_error = src.ee_error;
-        copy_values(obstacles, &src.obstacles);
-        *alarm = src.alarm;
-        alarm_reason.clone_from(&src.alarm_reason);
-        *tracking = src.tracking;
-        *sigma_min = src.sigma_min;
-        *damping = src.damping;
-        *rate_scale = src.rate_scale;
-        key_points.clone_from(&src.key_points);
-        link_points.clone_from(&src.link_points);
-        let SafetyFrame {
-            state,
-            task_scale,
-            obstacle,
-            link,
-            clearance,
-            closing_speed,
-            reason,
-        } = safety;
-        let from = &src.safety;
-        *state = from.state;
-        *task_scale = from.task_scale;
-        copy_name(obstacle, &from.obstacle, ObstacleId::assign);
-        copy_name(link, &from.link, Label::assign);
-        *clearance = from.clearance;
-        *closing_speed = from.closing_speed;
-        reason.clone_from(&from.reason);
-        *base = src.base;
+        WriteJson::write_json(
+            self,
+            &mut Json {
+                out,
+                digits,
+                fields,
+            },
+        );
     }
 
     /// The Frame as JSON text (see [`Frame::write_json`]).
@@ -768,10 +627,17 @@ impl Frame {
     }
 }
 
-/// The JSON emitter of [`Frame::write_json`].
-struct Json<'a> {
+/// The JSON text of a Frame's parts, written by [`Frame::write_json`].
+pub(crate) trait WriteJson {
+    /// Appends the value's JSON.
+    fn write_json(&self, j: &mut Json<'_>);
+}
+
+/// Where [`WriteJson`] writes: the line, the numbers' memory, and which fields a Frame keeps.
+pub(crate) struct Json<'a> {
     out: &'a mut Text,
     digits: &'a mut Digits,
+    fields: JsonFields,
 }
 
 impl Json<'_> {
@@ -780,93 +646,164 @@ impl Json<'_> {
         self.out.raw(bytes);
     }
 
+    /// Whether the field of this name is written (constant-folded for every other name).
+    #[inline(always)]
+    fn keeps(&self, field: &str) -> bool {
+        self.fields == JsonFields::All || !matches!(field, "key_points" | "link_points")
+    }
+}
+
+impl WriteJson for f64 {
     #[inline]
-    fn num(&mut self, x: f64) {
-        self.digits.push(self.out, x);
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.digits.push(j.out, *self);
     }
+}
 
-    fn opt_num(&mut self, x: Option<f64>) {
-        match x {
-            Some(x) => self.num(x),
-            None => self.raw(b"null"),
+impl WriteJson for u64 {
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.raw(itoa::Buffer::new().format(*self).as_bytes());
+    }
+}
+
+impl WriteJson for bool {
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.raw(if *self { b"true" } else { b"false" });
+    }
+}
+
+impl WriteJson for str {
+    fn write_json(&self, j: &mut Json<'_>) {
+        push_json_str(j.out, self);
+    }
+}
+
+impl WriteJson for String {
+    fn write_json(&self, j: &mut Json<'_>) {
+        self.as_str().write_json(j);
+    }
+}
+
+impl WriteJson for ObstacleId {
+    fn write_json(&self, j: &mut Json<'_>) {
+        self.as_str().write_json(j);
+    }
+}
+
+impl WriteJson for Label {
+    fn write_json(&self, j: &mut Json<'_>) {
+        self.as_str().write_json(j);
+    }
+}
+
+impl<T: WriteJson> WriteJson for Option<T> {
+    #[inline]
+    fn write_json(&self, j: &mut Json<'_>) {
+        match self {
+            Some(v) => v.write_json(j),
+            None => j.raw(b"null"),
         }
     }
+}
 
-    fn str(&mut self, s: &str) {
-        push_json_str(self.out, s);
+impl<T: WriteJson, const K: usize> WriteJson for [T; K] {
+    #[inline]
+    fn write_json(&self, j: &mut Json<'_>) {
+        self.as_slice().write_json(j);
     }
+}
 
-    fn opt_str(&mut self, s: Option<&str>) {
-        match s {
-            Some(s) => self.str(s),
-            None => self.raw(b"null"),
-        }
-    }
-
-    fn nums(&mut self, xs: &[f64]) {
-        self.out.byte(b'[');
-        for (i, x) in xs.iter().enumerate() {
+impl<T: WriteJson> WriteJson for [T] {
+    #[inline]
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.out.byte(b'[');
+        for (i, x) in self.iter().enumerate() {
             if i > 0 {
-                self.out.byte(b',');
+                j.out.byte(b',');
             }
-            self.num(*x);
+            x.write_json(j);
         }
-        self.out.byte(b']');
+        j.out.byte(b']');
     }
+}
 
-    fn points(&mut self, ps: &[[f64; 3]]) {
-        self.out.byte(b'[');
-        for (i, p) in ps.iter().enumerate() {
+impl<T: WriteJson> WriteJson for Vec<T> {
+    #[inline]
+    fn write_json(&self, j: &mut Json<'_>) {
+        self.as_slice().write_json(j);
+    }
+}
+
+impl<T: WriteJson> WriteJson for IdMap<T> {
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.out.byte(b'{');
+        for (i, (id, v)) in self.0.iter().enumerate() {
             if i > 0 {
-                self.out.byte(b',');
+                j.out.byte(b',');
             }
-            self.nums(p);
+            id.write_json(j);
+            j.out.byte(b':');
+            v.write_json(j);
         }
-        self.out.byte(b']');
+        j.out.byte(b'}');
     }
+}
 
-    fn map<T>(&mut self, m: &IdMap<T>, mut value: impl FnMut(&mut Self, &T)) {
-        self.out.byte(b'{');
-        for (i, (id, v)) in m.0.iter().enumerate() {
-            if i > 0 {
-                self.out.byte(b',');
-            }
-            self.str(id.as_str());
-            self.out.byte(b':');
-            value(self, v);
-        }
-        self.out.byte(b'}');
+impl WriteJson for SafetyStateName {
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.raw(match self {
+            SafetyStateName::Ok => b"\"ok\"",
+            SafetyStateName::Avoiding => b"\"avoiding\"",
+            SafetyStateName::Decelerating => b"\"decelerating\"",
+            SafetyStateName::Halted => b"\"halted\"",
+            SafetyStateName::Collision => b"\"collision\"",
+        });
     }
+}
 
-    fn pose(&mut self, p: &PoseSpec) {
+/// A scenario's pose type as serde writes it (its orientation externally tagged).
+impl WriteJson for PoseSpec {
+    fn write_json(&self, j: &mut Json<'_>) {
         let PoseSpec {
             position,
             orientation,
-        } = p;
-        self.raw(b"{\"position\":");
-        self.nums(position);
+        } = self;
+        j.raw(b"{\"position\":");
+        position.write_json(j);
         match orientation {
             Orientation::Quaternion(QuaternionSpec { w, x, y, z }) => {
-                self.raw(b",\"orientation\":{\"quaternion\":{\"w\":");
-                self.num(*w);
-                self.raw(b",\"x\":");
-                self.num(*x);
-                self.raw(b",\"y\":");
-                self.num(*y);
-                self.raw(b",\"z\":");
-                self.num(*z);
-                self.raw(b"}}}");
+                j.raw(b",\"orientation\":{\"quaternion\":{\"w\":");
+                w.write_json(j);
+                j.raw(b",\"x\":");
+                x.write_json(j);
+                j.raw(b",\"y\":");
+                y.write_json(j);
+                j.raw(b",\"z\":");
+                z.write_json(j);
+                j.raw(b"}}}");
             }
             Orientation::EulerXyz(a) => {
-                self.raw(b",\"orientation\":{\"euler_xyz\":");
-                self.nums(a);
-                self.raw(b"}}");
+                j.raw(b",\"orientation\":{\"euler_xyz\":");
+                a.write_json(j);
+                j.raw(b"}}");
             }
             Orientation::EulerZyx(a) => {
-                self.raw(b",\"orientation\":{\"euler_zyx\":");
-                self.nums(a);
-                self.raw(b"}}");
+                j.raw(b",\"orientation\":{\"euler_zyx\":");
+                a.write_json(j);
+                j.raw(b"}}");
             }
         }
+    }
+}
+
+/// A scenario's twist type as serde writes it.
+impl WriteJson for TwistSpec {
+    fn write_json(&self, j: &mut Json<'_>) {
+        let TwistSpec { linear, angular } = self;
+        j.raw(b"{\"linear\":");
+        linear.write_json(j);
+        j.raw(b",\"angular\":");
+        angular.write_json(j);
+        j.raw(b"}");
     }
 }

@@ -20,7 +20,7 @@ use std::thread::JoinHandle;
 
 use serde::Serialize;
 
-use super::frame::{EeError, Frame, IdMap, JsonFields, Label, ObstacleId, TrackingRecord};
+use super::frame::{EeError, Frame, IdMap, JsonFields, Label, ObstacleId, Refill, TrackingRecord};
 use super::scenario::{Orientation, QuaternionSpec};
 use super::text::{Digits, Text};
 
@@ -292,8 +292,8 @@ impl Formatter {
 /// thread. Formatting a Frame's numbers (~60 in the default JSON line, ~140 with the arm
 /// points) costs more than planning it, so two cores share the work: the loop writes the JSON
 /// lines and CSV rows of the first Frames of each batch of [`BATCH`] and hands copies of the
-/// others ([`Frame::copy_from`]: no allocation once warmed up) to the worker, which writes
-/// theirs, then the batch to the files, and sends it back for reuse. The loop's share adapts:
+/// others (refilled in place, [`Refill`]: no allocation once warmed up) to the worker, which
+/// writes theirs, then the batch to the files, and sends it back for reuse. The loop's share adapts:
 /// it grows while the loop finds no batch given back (it would wait for the worker) and shrinks
 /// while it does, so neither core idles whatever the machine.
 /// The first I/O error is returned by the next [`push`](Self::push) or by
@@ -419,7 +419,7 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
                 w.head_len += 1;
             }
             _ => match w.frames.get_mut(w.len) {
-                Some(slot) => slot.copy_from(f),
+                Some(slot) => slot.refill(f),
                 None => {
                     // Slots below `head_len` are placeholders until a later batch fills them.
                     while w.frames.len() < w.len {
