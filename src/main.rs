@@ -154,8 +154,23 @@ fn serve(args: ServeArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    runtime.block_on(async move {
+    // The sessions' planning runs on a runtime of its own, one worker per core: the HTTP and
+    // WebSocket side keeps its workers whatever the sessions compute.
+    let planning = match tokio::runtime::Builder::new_multi_thread()
+        .thread_name("nullspace-plan")
+        .enable_all()
+        .build()
+    {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: tokio runtime: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let planning_handle = planning.handle().clone();
+    let code = runtime.block_on(async move {
         let config = server::Config {
+            planning: Some(planning_handle),
             token,
             data_dir: (!args.no_persist).then_some(args.data.clone()),
             limits: Default::default(),
@@ -228,7 +243,10 @@ fn serve(args: ServeArgs) -> ExitCode {
                 ExitCode::from(1)
             }
         }
-    })
+    });
+    // The sessions stored their progress during the shutdown; what is left is idle.
+    planning.shutdown_timeout(std::time::Duration::from_secs(5));
+    code
 }
 
 /// A realtime speed for clap: a number the server's own check accepts.

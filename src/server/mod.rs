@@ -106,6 +106,9 @@ pub struct Config {
     pub allow_hosts: Vec<AllowedHost>,
     /// Web origins accepted besides the server's own (`--allow-origin`); default none.
     pub allow_origins: Vec<AllowedOrigin>,
+    /// The runtime the sessions plan on; `None`: the server's own (tests). `serve` gives them
+    /// one of their own so that planning never delays an HTTP or WebSocket answer.
+    pub planning: Option<tokio::runtime::Handle>,
 }
 
 struct Inner {
@@ -127,7 +130,10 @@ impl AppState {
             Some(dir) => Some(Arc::new(Store::open(dir)?)),
             None => None,
         };
-        let registry = Registry::new(store, config.limits);
+        let mut registry = Registry::new(store, config.limits);
+        if let Some(planning) = config.planning {
+            registry = registry.with_planning(planning);
+        }
         let (shutdown, _) = watch::channel(false);
         let state = Self(Arc::new(Inner {
             registry,

@@ -58,6 +58,8 @@ struct Map {
 pub struct Registry {
     map: RwLock<Map>,
     store: Option<Arc<Store>>,
+    /// Where the session tasks (the planning) run; `None`: the caller's runtime.
+    planning: Option<tokio::runtime::Handle>,
     limits: Limits,
     seq: AtomicU64,
 }
@@ -86,9 +88,17 @@ impl Registry {
         Self {
             map: RwLock::new(Map::default()),
             store,
+            planning: None,
             limits,
             seq: AtomicU64::new(seq),
         }
+    }
+
+    /// Runs the session tasks, and so every tick's planning, on `planning` (a runtime of their
+    /// own, so that no amount of planning delays the HTTP and WebSocket side).
+    pub fn with_planning(mut self, planning: tokio::runtime::Handle) -> Self {
+        self.planning = Some(planning);
+        self
     }
 
     /// The limits.
@@ -226,7 +236,11 @@ impl Registry {
             frames_tx,
         );
         self.insert(seq, handle.clone(), reservation);
-        tokio::spawn(task.run(cmd_rx, replay));
+        let task = task.run(cmd_rx, replay);
+        match &self.planning {
+            Some(planning) => drop(planning.spawn(task)),
+            None => drop(tokio::spawn(task)),
+        }
         handle
     }
 
