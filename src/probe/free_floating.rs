@@ -233,5 +233,7 @@ pub fn probe_free_floating_case(
 /// Evaluate every case of a free-floating probe file: `{"cases": [{"id", "outputs"}]}`.
 pub fn probe_free_floating(root: &Value) -> Result<Value, ProbeError> {
     let arm = arm_from_meta(get(root, "meta", "")?)?;
-    each_case(root, |inputs, path| probe_free_floating_case(&arm, inputs, path))
+    each_case(root, |inputs, path| {
+        probe_free_floating_case(&arm, inputs, path)
+    })
 }
