@@ -144,25 +144,17 @@ fn serve(args: ServeArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let runtime = match tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-    {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: tokio runtime: {e}");
-            return ExitCode::from(1);
-        }
-    };
     // The sessions' planning runs on a runtime of its own, one worker per core: the HTTP and
     // WebSocket side keeps its workers whatever the sessions compute.
-    let planning = match tokio::runtime::Builder::new_multi_thread()
-        .thread_name("nullspace-plan")
-        .enable_all()
-        .build()
-    {
-        Ok(r) => r,
-        Err(e) => {
+    let runtimes = ["nullspace-io", "nullspace-plan"].map(|name| {
+        tokio::runtime::Builder::new_multi_thread()
+            .thread_name(name)
+            .enable_all()
+            .build()
+    });
+    let [runtime, planning] = match runtimes {
+        [Ok(io), Ok(planning)] => [io, planning],
+        [Err(e), _] | [_, Err(e)] => {
             eprintln!("error: tokio runtime: {e}");
             return ExitCode::from(1);
         }
