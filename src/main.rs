@@ -94,6 +94,10 @@ struct ServeArgs {
     /// (scheme://host[:port]); repeatable. The server's own origin is always accepted.
     #[arg(long = "allow-origin", value_name = "URL")]
     allow_origin: Vec<server::guard::AllowedOrigin>,
+    /// Connections one client address may hold open at once; the next is closed at accept.
+    #[arg(long, value_name = "N", default_value_t = server::MAX_CONNECTIONS_PER_CLIENT,
+          value_parser = clap::value_parser!(usize))]
+    max_connections_per_client: usize,
     /// Also speak the Foxglove WebSocket protocol on this address (loopback only; e.g.
     /// 127.0.0.1:8765): one channel set per session, obstacle poses published back. Off by
     /// default. It checks no Host, Origin or token: see docs/foxglove.md.
@@ -168,6 +172,7 @@ fn serve(args: ServeArgs) -> ExitCode {
             limits: Default::default(),
             allow_hosts: args.allow_host,
             allow_origins: args.allow_origin,
+            max_connections_per_client: Some(args.max_connections_per_client),
         };
         let state = match server::AppState::new(config) {
             Ok(s) => s,

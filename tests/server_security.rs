@@ -454,3 +454,73 @@ async fn the_token_never_reaches_the_trace_log() {
         assert!(!log.contains(&form), "{form:?} in the log:\n{log}");
     }
 }
+
+/// Reads until the server closes the connection (or `limit` passes); whether it closed.
+async fn closed_within(stream: &mut tokio::net::TcpStream, limit: Duration) -> bool {
+    let mut buf = [0u8; 1024];
+    let deadline = tokio::time::Instant::now() + limit;
+    loop {
+        match tokio::time::timeout_at(deadline, stream.read(&mut buf)).await {
+            Err(_) => return false,
+            Ok(Ok(0)) | Ok(Err(_)) => return true,
+            Ok(Ok(_)) => {}
+        }
+    }
+}
+
+#[tokio::test]
+async fn a_client_that_never_finishes_its_headers_is_closed() {
+    let srv = TestServer::start(Config::default()).await;
+    let mut slow = tokio::net::TcpStream::connect(srv.addr).await.unwrap();
+    slow.write_all(format!("GET /healthz HTTP/1.1\r\nHost: {}\r\n", srv.addr).as_bytes())
+        .await
+        .unwrap();
+    let started = std::time::Instant::now();
+    let limit = nullspace::server::listen::HEADER_READ_TIMEOUT + Duration::from_secs(5);
+    assert!(
+        closed_within(&mut slow, limit).await,
+        "still open after {limit:?}"
+    );
+    assert!(started.elapsed() >= nullspace::server::listen::HEADER_READ_TIMEOUT / 2);
+    // Meanwhile and after, others are answered.
+    let ok = srv.client.get(srv.url("/healthz")).send().await.unwrap();
+    assert_eq!(ok.status(), 200);
+    srv.stop().await;
+}
+
+#[tokio::test]
+async fn one_address_holds_at_most_its_connections() {
+    let srv = TestServer::start(Config {
+        max_connections_per_client: Some(3),
+        ..Config::default()
+    })
+    .await;
+    let mut held = Vec::new();
+    for _ in 0..3 {
+        held.push(tokio::net::TcpStream::connect(srv.addr).await.unwrap());
+    }
+    // The fourth is accepted by the kernel and closed by the server at once.
+    let mut fourth = tokio::net::TcpStream::connect(srv.addr).await.unwrap();
+    assert!(closed_within(&mut fourth, Duration::from_secs(5)).await);
+    let metrics = metrics_over(&mut held[0], srv.addr).await;
+    assert!(
+        metrics.contains("nullspace_connections_refused_total"),
+        "{metrics}"
+    );
+    // A place given back is taken again.
+    drop(held.pop());
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let mut again = tokio::net::TcpStream::connect(srv.addr).await.unwrap();
+    assert!(!closed_within(&mut again, Duration::from_millis(500)).await);
+    drop((held, again));
+    srv.stop().await;
+}
+
+/// `GET /metrics` over an open connection (the client's pool would open another).
+async fn metrics_over(stream: &mut tokio::net::TcpStream, addr: SocketAddr) -> String {
+    let request = format!("GET /metrics HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
+    stream.write_all(request.as_bytes()).await.unwrap();
+    let mut text = String::new();
+    stream.read_to_string(&mut text).await.unwrap();
+    text
+}

@@ -5,7 +5,8 @@
 //!
 //! Series: `nullspace_sessions`, `nullspace_ws_clients`, `nullspace_store_quarantined_sessions`
 //! (gauges); `nullspace_ticks_total`,
-//! `nullspace_frames_sent_total`, `nullspace_frames_dropped_total` (counters);
+//! `nullspace_frames_sent_total`, `nullspace_frames_dropped_total`,
+//! `nullspace_connections_refused_total` (counters);
 //! `nullspace_step_seconds` (CPU time of one `Simulation::step`) and
 //! `nullspace_tick_lateness_seconds` (wall time past a realtime tick's schedule), histograms.
 
@@ -83,6 +84,8 @@ pub struct Metrics {
     pub frames_sent: AtomicU64,
     /// Frames a subscriber never got because a newer one replaced them.
     pub frames_dropped: AtomicU64,
+    /// Connections closed at accept: their client address had as many open as it may.
+    pub connections_refused: AtomicU64,
     /// CPU time of one step, s.
     pub step_seconds: Histogram,
     /// Lateness of realtime ticks, s.
@@ -97,6 +100,7 @@ pub static METRICS: Metrics = Metrics {
     ticks: AtomicU64::new(0),
     frames_sent: AtomicU64::new(0),
     frames_dropped: AtomicU64::new(0),
+    connections_refused: AtomicU64::new(0),
     step_seconds: Histogram::new(),
     tick_lateness_seconds: Histogram::new(),
 };
@@ -141,6 +145,12 @@ pub fn render() -> String {
             "counter",
             "Frames replaced by a newer one before a slow subscriber took them.",
             m.frames_dropped.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_connections_refused_total",
+            "counter",
+            "Connections closed at accept because their client address had as many open as it may.",
+            m.connections_refused.load(Ordering::Relaxed) as f64,
         ),
     ] {
         let _ = writeln!(

@@ -34,6 +34,7 @@ pub mod events;
 pub mod foxglove;
 pub mod guard;
 pub mod history;
+pub mod listen;
 pub mod messages;
 pub mod metrics;
 pub mod openapi;
@@ -109,10 +110,18 @@ pub struct Config {
     /// The runtime the sessions plan on; `None`: the server's own (tests). `serve` gives them
     /// one of their own so that planning never delays an HTTP or WebSocket answer.
     pub planning: Option<tokio::runtime::Handle>,
+    /// Connections one client address may hold open at once (`--max-connections-per-client`);
+    /// `None`: [`MAX_CONNECTIONS_PER_CLIENT`].
+    pub max_connections_per_client: Option<usize>,
 }
+
+/// The default of [`Config::max_connections_per_client`]: a ground station's sessions and
+/// streams fit many times over; a client opening connections without end does not.
+pub const MAX_CONNECTIONS_PER_CLIENT: usize = 1024;
 
 struct Inner {
     registry: Registry,
+    max_connections_per_client: usize,
     token: Option<String>,
     allow_hosts: Vec<AllowedHost>,
     allow_origins: Vec<AllowedOrigin>,
@@ -137,6 +146,9 @@ impl AppState {
         let (shutdown, _) = watch::channel(false);
         let state = Self(Arc::new(Inner {
             registry,
+            max_connections_per_client: config
+                .max_connections_per_client
+                .unwrap_or(MAX_CONNECTIONS_PER_CLIENT),
             token: config.token,
             allow_hosts: config.allow_hosts,
             allow_origins: config.allow_origins,
@@ -351,23 +363,22 @@ pub async fn run(
     let signal = state.0.shutdown.clone();
     let local_addr = listener.local_addr()?;
     let (done_tx, done_rx) = tokio::sync::oneshot::channel::<()>();
-    // TCP_NODELAY: a frame or a small update must not wait ~40 ms for Nagle + delayed ACK.
-    let listener = axum::serve::ListenerExt::tap_io(listener, |tcp| {
-        if let Err(e) = tcp.set_nodelay(true) {
-            tracing::debug!(error = %e, "set_nodelay");
-        }
-    });
-    let server =
-        axum::serve(listener, app(state.clone(), local_addr)).with_graceful_shutdown(async move {
+    let max_per_client = state.0.max_connections_per_client;
+    let server = listen::serve(
+        listener,
+        app(state.clone(), local_addr),
+        max_per_client,
+        async move {
             shutdown.await;
             tracing::info!("shutting down");
             let _ = signal.send(true);
             let _ = done_tx.send(());
-        });
-    let server = tokio::spawn(async move { server.await });
+        },
+    );
+    let server = tokio::spawn(server);
     // Bound the wait for open connections once shutdown has begun.
     let result = tokio::select! {
-        r = server => r.unwrap_or_else(|e| Err(std::io::Error::other(e))),
+        r = server => r.map_err(std::io::Error::other),
         _ = async {
             let _ = done_rx.await;
             tokio::time::sleep(SHUTDOWN_GRACE).await;
