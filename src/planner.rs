@@ -254,7 +254,7 @@ pub fn adaptive_gain(d_hat_min: f64, k_max: f64, lambda: f64) -> f64 {
 }
 
 /// Pseudo-distances of every obstacle at the key points `report.key_points` (base frame): fills `report.d_tilde`, `d_hat`, `closest`, `d_hat_min` and `active`.
-pub fn pseudo_distances<const N: usize>(
+pub(crate) fn pseudo_distances<const N: usize>(
     batches: &mut Batches,
     shapes: &[ObstacleShape],
     poses_base_body: &[Pose],

@@ -3,8 +3,7 @@
 //! solid, every kernel agrees with the scalar to the bit, and the paper's envelope keeps its
 //! sentinel.
 
-use super::batch::{PointsSoa, min_value_at_points};
-use super::wide::Batches;
+use super::wide::{Batches, point_major_everywhere};
 use super::*;
 use nalgebra::{Translation3, UnitQuaternion};
 use proptest::prelude::*;
@@ -205,9 +204,7 @@ fn the_paper_envelope_keeps_the_sentinel_past_the_apex_in_every_kernel() {
             assert_eq!(s, CONE_APEX_SENTINEL, "{prim:?}, {t} m past the apex");
             assert_eq!(paper.gradient_body(j, &p), Vector3::zeros());
             // The kernels, one point at a time at the body's pose (identity).
-            let mut soa = PointsSoa::default();
-            soa.fill(&[p]);
-            let m = min_value_at_points(&paper, &Matrix3::identity(), &Vector3::zeros(), &soa);
+            let m = point_major_everywhere(&paper, &Isometry3::identity(), &[p]).unwrap();
             assert_eq!(m.value, CONE_APEX_SENTINEL);
             let batched = [paper.clone(), paper.clone(), paper.clone()];
             let poses = [Isometry3::identity(); 3];
@@ -244,7 +241,6 @@ fn every_kernel_agrees_with_the_scalar_around_the_apex_to_the_bit() {
             .collect();
         let mut batches = Batches::default();
         let (mut d_tilde, mut d_hat, mut closest) = (Vec::new(), Vec::new(), Vec::new());
-        let mut soa = PointsSoa::default();
         for (prim, pose) in cones() {
             let [apex, out, e1, e2] = apex_frame(&prim, &pose);
             for i in -3..=3 {
@@ -264,8 +260,8 @@ fn every_kernel_agrees_with_the_scalar_around_the_apex_to_the_bit() {
                             );
                             let (want, primitive) =
                                 shape.value(&inverse_transform(&r, &c, &p.coords));
-                            soa.fill(&[p.coords]);
-                            let m = min_value_at_points(&shape, &r, &c, &soa);
+                            let m = point_major_everywhere(&shape, pose_base_body, &[p.coords])
+                                .unwrap();
                             assert_eq!(
                                 (m.value.to_bits(), m.primitive),
                                 (want.to_bits(), primitive),

@@ -59,9 +59,9 @@
 //! An obstacle [11] is a rigid body of primitives at fixed poses in its body frame; its S is the
 //! minimum over its primitives.
 
-pub mod batch;
+mod lane;
 pub mod solid;
-pub mod wide;
+pub(crate) mod wide;
 
 use std::sync::Arc;
 
@@ -811,13 +811,6 @@ pub(crate) fn pseudo_distance(s: f64, margin: f64, weight: f64) -> (f64, f64) {
 #[inline(always)]
 pub(crate) fn ball_value(q: f64, inv_r: f64) -> f64 {
     (q * (inv_r * inv_r)).min(TERM_CAP) - 1.0
-}
-
-/// |p − c|² as [`ball_value`] takes it.
-#[inline(always)]
-pub(crate) fn squared_distance(p: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
-    let d = p - c;
-    d.z.mul_add(d.z, d.y.mul_add(d.y, d.x * d.x))
 }
 
 /// Rᵀ(p − c): the point `p` in the frame at (R, c). Every kernel evaluates it in this order, with

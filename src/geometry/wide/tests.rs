@@ -1,6 +1,8 @@
 use super::*;
-use crate::geometry::{Envelope, Primitive, TERM_CAP, inverse_transform};
+use crate::cpu::Isa;
+use crate::geometry::{Envelope, Primitive, TERM_CAP};
 use nalgebra::{Translation3, UnitQuaternion};
+use proptest::prelude::*;
 
 /// What [`Batches::pseudo_distances`] gives.
 #[derive(Debug, Default, PartialEq)]
@@ -31,30 +33,78 @@ impl Output {
     }
 }
 
-/// The portable kernel's (min S, code) of `batch` are the AVX2 and the AVX-512 kernels' (those
-/// that the processor runs), to the bit.
-fn assert_kernels_agree(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) {
-    let portable = batch_min_kernel(batch, poses, points);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if crate::cpu::has_avx2() {
-            // SAFETY: the processor has AVX2 and FMA (checked just above).
-            assert_eq!(portable, unsafe { batch_min_avx2(batch, poses, points) });
-        }
-        if crate::cpu::has_avx512() {
-            #[target_feature(enable = "avx512f,fma")]
-            fn wide(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) -> [Wide; 2] {
-                let mut coded = Vec::new();
-                CodedPoint::fill(points, &mut coded);
-                let (best, code) = avx512::batch_min(batch, poses, &coded);
-                [avx512::store(best), avx512::store(code)]
+impl Output {
+    /// [`Output::of`] on every instruction set the processor runs, which must agree to the
+    /// bit; the portable one's.
+    fn everywhere(
+        batches: &mut Batches,
+        shapes: &[ObstacleShape],
+        poses: &[Isometry3<f64>],
+        points: &[Vector3<f64>],
+    ) -> Output {
+        let mut first: Option<Output> = None;
+        for isa in Isa::supported() {
+            let mut rows = Output::default();
+            rows.best = batches.pseudo_distances_on(
+                isa,
+                shapes,
+                poses,
+                points,
+                &mut rows.d_tilde,
+                &mut rows.d_hat,
+                &mut rows.closest,
+            );
+            match &first {
+                Some(want) => assert!(rows.same_bits(want), "{} against portable", isa.name()),
+                None => first = Some(rows),
             }
-            // SAFETY: the processor has AVX-512F and FMA (checked just above).
-            assert_eq!([portable.0, portable.1], unsafe {
-                wide(batch, poses, points)
-            });
+        }
+        first.expect("portable is always supported")
+    }
+
+    /// Equal to the bit (NaN and signed zeros told apart).
+    fn same_bits(&self, other: &Output) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        bits(&self.d_tilde) == bits(&other.d_tilde)
+            && bits(&self.d_hat) == bits(&other.d_hat)
+            && self.closest == other.closest
+            && self.best == other.best
+    }
+}
+
+/// The (min S, code) of `batch` on every instruction set the processor runs, to the bit.
+fn assert_kernels_agree(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vector3<f64>]) {
+    struct BatchMin<'a>(&'a Batch, &'a [Isometry3<f64>], &'a [CodedPoint]);
+    impl Simd for BatchMin<'_> {
+        type Output = [u64; 2 * WIDTH];
+        #[inline(always)]
+        fn run<L: Lane>(self) -> [u64; 2 * WIDTH] {
+            let (value, code) = kernel::batch_min::<L>(self.0, self.1, self.2);
+            let (value, code) = (value.store(), code.store());
+            std::array::from_fn(|k| if k < WIDTH { value[k] } else { code[k - WIDTH] }.to_bits())
         }
     }
+    let mut coded = Vec::new();
+    CodedPoint::fill(points, &mut coded);
+    let portable = lane::run(Isa::Portable, BatchMin(batch, poses, &coded));
+    for isa in Isa::supported() {
+        let got = lane::run(isa, BatchMin(batch, poses, &coded));
+        assert_eq!(got, portable, "{} against portable", isa.name());
+    }
+}
+
+/// min S of one obstacle alone by the point-major kernel (on every instruction set, which
+/// agree), checked against the scalar S (but for balls, equal to rounding only).
+fn alone(shape: &ObstacleShape, pose: &Isometry3<f64>, points: &[Vector3<f64>]) -> MinValue {
+    let m = point_major_everywhere(shape, pose, points).expect("a batch structure");
+    if shape.ball().is_none() && !points.is_empty() {
+        let want = scalar_min(shape, pose, points);
+        assert_eq!(
+            (m.value.to_bits(), m.point, m.primitive),
+            (want.value.to_bits(), want.point, want.primitive)
+        );
+    }
+    m
 }
 
 /// A cylinder with a truncated cone stacked off its axis, the cone tilted by `tilt` about x
@@ -82,7 +132,7 @@ fn shapes() -> Vec<ObstacleShape> {
             2 => single(Primitive::Cuboid {
                 half_extents: [0.3, 0.2, 0.1 + 0.01 * i as f64],
             }),
-            // Non-integer exponents: always the point-major kernel.
+            // Non-integer exponents: `powf` lane by lane.
             _ => single(Primitive::Superquadric {
                 semi_axes: [0.2, 0.3, 0.4],
                 half_exponents: [1.5, 1.0, 2.0],
@@ -111,19 +161,17 @@ fn batches_agree_with_the_point_major_kernel_to_the_bit() {
                 Vector3::new((k * 0.7).sin(), (k * 1.3).cos(), 0.1 * k)
             })
             .collect();
-        let mut soa = PointsSoa::default();
-        soa.fill(&points);
         for count in [shapes.len(), 2, 12] {
             let got = Output::of(&mut batches, &shapes[..count], &poses[..count], &points);
+            assert!(got.same_bits(&Output::everywhere(
+                &mut batches,
+                &shapes[..count],
+                &poses[..count],
+                &points
+            )));
             let mut want = Output::default();
             for (i, shape) in shapes[..count].iter().enumerate() {
-                let rotation = poses[i].rotation.to_rotation_matrix();
-                let m = min_value_at_points(
-                    shape,
-                    rotation.matrix(),
-                    &poses[i].translation.vector,
-                    &soa,
-                );
+                let m = alone(shape, &poses[i], &points);
                 let (d_tilde, d_hat) = shape.pseudo_distance(m.value);
                 want.d_tilde.push(d_tilde);
                 want.d_hat.push(d_hat);
@@ -142,42 +190,13 @@ fn batches_agree_with_the_point_major_kernel_to_the_bit() {
                 })
                 .map(|(i, _)| i);
             assert_eq!(got, want, "{count} obstacles, {n} points");
-            // Every kernel this processor runs (the dispatch above takes AVX-512 where it
-            // can), and the portable rows: the batched ones cleared, then written again
-            // (with points: without, every row is +∞ before any kernel runs).
             for batch in &batches.batches {
                 assert_kernels_agree(batch, &poses[..count], &points);
             }
-            if points.is_empty() {
-                continue;
-            }
-            let mut again = Output {
-                d_tilde: got.d_tilde.clone(),
-                d_hat: got.d_hat.clone(),
-                closest: got.closest.clone(),
-                best: None,
-            };
-            let mut rows = Rows {
-                d_tilde: &mut again.d_tilde,
-                d_hat: &mut again.d_hat,
-                closest: &mut again.closest,
-                least: Least::new(),
-            };
-            for &i in &batches.single {
-                rows.least.offer(rows.d_hat[i], i);
-            }
-            for batch in &batches.batches {
-                for &i in &batch.obstacles {
-                    (rows.d_tilde[i], rows.d_hat[i], rows.closest[i]) = (0.0, 0.0, (9, 9));
-                }
-            }
-            batches_portable(&batches.batches, &poses[..count], &points, &mut rows);
-            again.best = rows.least.index();
-            assert_eq!(again, got, "portable rows, {count} obstacles, {n} points");
         }
     }
     // Every batched structure was used: spheres, stacks with a rotated and with a translated
-    // cone, cuboids (6, 6, 5, 6); the 6 non-integer superquadrics went one by one.
+    // cone, cuboids, non-integer superquadrics (6, 6, 6, 6, 5).
     Output::of(&mut batches, &shapes, &poses, &[]);
     let placements: Vec<Vec<Placement>> = batches
         .batches
@@ -191,14 +210,15 @@ fn batches_agree_with_the_point_major_kernel_to_the_bit() {
             vec![Origin],
             vec![Origin, Posed],
             vec![Origin],
+            vec![Origin],
             vec![Origin, Translated]
         ]
     );
-    assert_eq!(batches.single.len(), 6);
+    assert_eq!(batches.single.len(), 0);
 }
 
-/// The AVX-512 general and point-major kernels skip a cone where its bound shows it cannot
-/// win: around the cones (on the axis, at the surface, past the apex where r(z) ≤ 0, far
+/// The general and point-major kernels skip a cone where its bound shows it cannot win (on
+/// the instruction sets with a reciprocal estimate): around the cones (on the axis, at the surface, past the apex where r(z) ≤ 0, far
 /// out), batched and one by one, every result is the portable kernel's and the scalar S's,
 /// to the bit, and both primitives win somewhere.
 #[test]
@@ -229,20 +249,12 @@ fn cones_are_skipped_only_where_they_cannot_win() {
     }
     let points: Vec<Vector3<f64>> = points.iter().map(|p| p.coords).collect();
     let mut batches = Batches::default();
-    let mut soa = PointsSoa::default();
     let mut winners = [0usize; 2];
     for set in points.chunks(10) {
-        soa.fill(set);
         for count in [shapes.len(), 1] {
-            let got = Output::of(&mut batches, &shapes[..count], &poses[..count], set);
+            let got = Output::everywhere(&mut batches, &shapes[..count], &poses[..count], set);
             for (i, shape) in shapes[..count].iter().enumerate() {
-                let rotation = poses[i].rotation.to_rotation_matrix();
-                let m = min_value_at_points(
-                    shape,
-                    rotation.matrix(),
-                    &poses[i].translation.vector,
-                    &soa,
-                );
+                let m = alone(shape, &poses[i], set);
                 assert_eq!(got.d_tilde[i], shape.pseudo_distance(m.value).0);
                 assert_eq!(got.closest[i], (m.point, m.primitive));
                 winners[m.primitive] += 1;
@@ -258,15 +270,19 @@ fn cones_are_skipped_only_where_they_cannot_win() {
 /// The cone's bound without the division is below S in every lane (−∞ allowed where a
 /// term is tiny) and within 2⁻¹¹ of it where it applies: on the axis, at tiny and huge
 /// scales, past the apex, with either slope, with and without the apex cap.
-#[cfg(target_arch = "x86_64")]
 #[test]
 fn the_cone_bound_is_below_its_value_and_close_to_it() {
-    if !crate::cpu::has_avx512() {
-        return;
+    struct Check;
+    impl Simd for Check {
+        type Output = ();
+        #[inline(always)]
+        fn run<L: Lane>(self) {
+            check::<L>()
+        }
     }
-    #[target_feature(enable = "avx512f,fma")]
-    fn check() {
-        use super::avx512::{ConeTerms, load, store};
+    fn check<L: Lane>() {
+        use super::kernel::ConeTerms;
+        let load = L::load;
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut uniform = move || {
             state = state
@@ -311,7 +327,11 @@ fn the_cone_bound_is_below_its_value_and_close_to_it() {
                 load(&lanes[9]),
             ];
             let terms = ConeTerms::new(&local, &params);
-            let (exact, bound) = (store(terms.exact()), store(terms.lower_bound()));
+            // Instruction sets without a reciprocal estimate always divide.
+            let Some(bound) = terms.lower_bound() else {
+                return;
+            };
+            let (exact, bound) = (terms.exact().store(), bound.store());
             for l in 0..WIDTH {
                 let (s, b) = (exact[l], bound[l]);
                 assert!(b <= s, "bound {b:e} above S {s:e}, lane {lanes:?} {l}");
@@ -326,8 +346,9 @@ fn the_cone_bound_is_below_its_value_and_close_to_it() {
         // The bound applies to most lanes (not on the axis nor at the two tiny scales).
         assert!(bounded > unbounded, "{bounded} {unbounded}");
     }
-    // SAFETY: the processor has AVX-512F and FMA (checked above).
-    unsafe { check() }
+    for isa in Isa::supported() {
+        lane::run(isa, Check);
+    }
 }
 
 #[test]
@@ -498,7 +519,8 @@ fn far_points_are_clamped_alike_in_every_kernel() {
         ] {
             let point = direction * scale;
             for count in [shapes.len(), 1] {
-                let got = Output::of(&mut batches, &shapes[..count], &poses[..count], &[point]);
+                let got =
+                    Output::everywhere(&mut batches, &shapes[..count], &poses[..count], &[point]);
                 for (i, shape) in shapes[..count].iter().enumerate() {
                     let r = poses[i].rotation.to_rotation_matrix();
                     let t = poses[i].translation.vector;
@@ -576,8 +598,6 @@ fn a_new_shape_in_the_same_place_rebuilds_the_packing() {
     let mut shapes = shapes();
     let poses = vec![Isometry3::translation(0.0, 0.0, 2.0); shapes.len()];
     let points = [Vector3::zeros()];
-    let mut soa = PointsSoa::default();
-    soa.fill(&points);
     let mut batches = Batches::default();
     let before = Output::of(&mut batches, &shapes, &poses, &points).d_tilde[0];
     shapes[0] = ObstacleShape::single(Primitive::Sphere { radius: 1.5 }, 0.1, 1.0, Envelope::Paper)
@@ -586,4 +606,140 @@ fn a_new_shape_in_the_same_place_rebuilds_the_packing() {
     assert!(after < before);
     // (0, 0, 2) from the centre, radius 1.5: S = (2/1.5)² − 1, less the margin.
     assert!((after - (4.0 / 2.25 - 1.0 - 0.1)).abs() < 1e-15);
+}
+
+/// One obstacle alone, point-major: every instruction set gives the scalar S at
+/// `inverse_transform` of each point to the bit, with its point and primitive, for 1 to 13
+/// points (full and padded lane groups), with a non-integer superquadric among the primitives.
+#[test]
+fn the_point_major_kernel_agrees_with_the_scalar_path_to_the_bit() {
+    let [cylinder, cone] = crate::geometry::tests::cylinder_and_cone(0.3, 0.1);
+    let superquadric = (
+        Primitive::Superquadric {
+            semi_axes: [0.2, 0.3, 0.1],
+            half_exponents: [1.5, 1.25, 3.0],
+        },
+        Isometry3::translation(0.3, 0.0, 0.0),
+    );
+    let shape = ObstacleShape::new(
+        &[cylinder, cone, superquadric],
+        0.1,
+        1.0,
+        Envelope::Enclosing,
+    )
+    .unwrap();
+    let pose = Isometry3::from_parts(
+        Translation3::new(0.2, -0.1, 0.4),
+        UnitQuaternion::from_euler_angles(0.3, -0.2, 0.9),
+    );
+    for n in 1..=13 {
+        let points: Vec<Vector3<f64>> = (0..n)
+            .map(|k| {
+                let k = k as f64;
+                Vector3::new((k * 0.7).sin(), (k * 1.3).cos(), 0.1 * k)
+            })
+            .collect();
+        // `alone` checks the scalar's bits.
+        alone(&shape, &pose, &points);
+    }
+    let none = point_major_everywhere(&shape, &pose, &[]).unwrap();
+    assert_eq!(none.value, f64::INFINITY);
+}
+
+/// A primitive drawn from the kinds the kernels tell apart, for [`proptest`].
+fn arbitrary_primitive() -> impl Strategy<Value = Primitive> {
+    let size = 0.05..1.0f64;
+    prop_oneof![
+        size.clone().prop_map(|radius| Primitive::Sphere { radius }),
+        [size.clone(), size.clone(), size.clone()]
+            .prop_map(|semi_axes| Primitive::Ellipsoid { semi_axes }),
+        (size.clone(), size.clone()).prop_map(|(radius, half_height)| Primitive::Cylinder {
+            radius,
+            half_height
+        }),
+        [size.clone(), size.clone(), size.clone()]
+            .prop_map(|half_extents| Primitive::Cuboid { half_extents }),
+        (
+            [size.clone(), size.clone(), size.clone()],
+            [1.0..4.0f64, 1.0..4.0, 1.0..4.0],
+            any::<bool>()
+        )
+            .prop_map(|(semi_axes, m, integer)| Primitive::Superquadric {
+                semi_axes,
+                half_exponents: if integer { m.map(f64::round) } else { m },
+            }),
+        (size.clone(), -0.9..0.9f64, size).prop_map(|(half_height, slope, r_mid)| {
+            Primitive::TruncatedCone {
+                r_mid,
+                slope,
+                half_height,
+            }
+        }),
+    ]
+}
+
+fn arbitrary_pose(reach: f64) -> impl Strategy<Value = Isometry3<f64>> {
+    (
+        [-reach..reach, -reach..reach, -reach..reach],
+        [-3.2..3.2f64, -3.2..3.2, -3.2..3.2],
+        0u8..3,
+    )
+        .prop_map(|(t, a, kind)| match kind {
+            0 => Isometry3::identity(),
+            1 => Isometry3::translation(t[0], t[1], t[2]),
+            _ => Isometry3::from_parts(
+                Translation3::new(t[0], t[1], t[2]),
+                UnitQuaternion::from_euler_angles(a[0], a[1], a[2]),
+            ),
+        })
+}
+
+/// An obstacle of one to three primitives at random poses in its body.
+fn arbitrary_shape() -> impl Strategy<Value = ObstacleShape> {
+    (
+        proptest::collection::vec((arbitrary_primitive(), arbitrary_pose(0.5)), 1..4),
+        any::<bool>(),
+        prop_oneof![Just(1.0), 0.5..2.0f64],
+    )
+        .prop_map(|(primitives, paper, weight)| {
+            let envelope = if paper {
+                Envelope::Paper
+            } else {
+                Envelope::Enclosing
+            };
+            ObstacleShape::new(&primitives, 0.1, weight, envelope).unwrap()
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// For random obstacles (every kind, placement and envelope), poses and points, the
+    /// portable, AVX2 and AVX-512 kernels (those the processor runs) give the same bits,
+    /// batched and alone, and alone the scalar S's (but for balls, from the squared distance).
+    #[test]
+    fn every_instruction_set_gives_the_same_bits(
+        base in arbitrary_shape(),
+        copies in 1usize..11,
+        others in proptest::collection::vec(arbitrary_shape(), 0..4),
+        poses in proptest::collection::vec(arbitrary_pose(2.0), 14),
+        points in proptest::collection::vec([-3.0..3.0f64, -3.0..3.0, -3.0..3.0], 0..20),
+    ) {
+        // Copies of one shape fill batches of its structure; the others mostly go alone.
+        let mut shapes = vec![base; copies];
+        shapes.extend(others);
+        let points: Vec<Vector3<f64>> = points.into_iter().map(Vector3::from).collect();
+        let mut batches = Batches::default();
+        let got = Output::everywhere(&mut batches, &shapes, &poses, &points);
+        for batch in &batches.batches {
+            assert_kernels_agree(batch, &poses, &points);
+        }
+        for (i, shape) in shapes.iter().enumerate() {
+            let m = alone(shape, &poses[i], &points);
+            if !points.is_empty() {
+                prop_assert_eq!(got.closest[i], (m.point, m.primitive));
+                prop_assert_eq!(got.d_tilde[i].to_bits(), shape.pseudo_distance(m.value).0.to_bits());
+            }
+        }
+    }
 }

@@ -1,0 +1,501 @@
+//! min S over points: the one body of [`super`]'s kernels, generic over the [`Lane`]s and
+//! compiled for each instruction set ([`crate::geometry::lane::run`]). Batched (a lane per
+//! obstacle, each point broadcast) and point-major (one obstacle, a lane per point).
+//!
+//! Each function is the scalar definition of [`crate::geometry`] lane-wise, the same operations
+//! in the same order, so every instance gives the scalar's bits: Rᵀ(p − c) as
+//! [`crate::geometry::inverse_transform`], the terms as [`crate::geometry::power`] (t² = |t|²
+//! exactly), the sums from the first term (the scalar's 0 + t₀ is t₀ exactly), the clamp as
+//! [`crate::geometry::clamped`], a cone as [`crate::geometry::cone_sum`] and
+//! [`crate::geometry::cone_value`], a ball as [`crate::geometry::ball_value`] of
+//! the squared distance fma(d_z, d_z, fma(d_y, d_y, d_x·d_x)), the matrix as nalgebra's
+//! `UnitQuaternion::to_rotation_matrix`.
+//!
+//! Specialised instances of the same body: the single superquadrics of the paper (exponents
+//! (2, 2, 2), (2, 2, 8), (8, 8, 8)) and the paper's cylinder + cone stack, with their structure as
+//! constants.
+
+use super::{
+    Batch, CONE_PARAMS, CodedPoint, GENERAL, Isometry3, Kind, PRIMITIVE_CODES, Placement,
+    SlotLanes, Vector3,
+};
+use crate::geometry::lane::{Lane, WIDTH, Wide};
+use crate::geometry::{CONE_APEX_SENTINEL, TERM_CAP, power};
+
+/// `load` of every lane array.
+#[inline(always)]
+fn loads<L: Lane, const K: usize>(w: &[Wide; K]) -> [L; K] {
+    std::array::from_fn(|k| L::load(&w[k]))
+}
+
+/// a − b per coordinate.
+#[inline(always)]
+fn sub3<L: Lane>(a: &[L; 3], b: &[L; 3]) -> [L; 3] {
+    [a[0].sub(b[0]), a[1].sub(b[1]), a[2].sub(b[2])]
+}
+
+/// The point in every lane.
+#[inline(always)]
+fn broadcast<L: Lane>(p: &Vector3<f64>) -> [L; 3] {
+    [L::splat(p.x), L::splat(p.y), L::splat(p.z)]
+}
+
+/// nalgebra's `UnitQuaternion::to_rotation_matrix` of (i, j, k, w), lane-wise; entry (i, j) at
+/// 3i + j.
+#[inline(always)]
+fn rotation<L: Lane>(q: &[L; 4]) -> [L; 9] {
+    let [i, j, k, w] = *q;
+    let two = L::splat(2.0);
+    let (ww, ii, jj, kk) = (w.mul(w), i.mul(i), j.mul(j), k.mul(k));
+    let (ij, wk, wj) = (i.mul(j).mul(two), w.mul(k).mul(two), w.mul(j).mul(two));
+    let (ik, jk, wi) = (i.mul(k).mul(two), j.mul(k).mul(two), w.mul(i).mul(two));
+    [
+        ww.add(ii).sub(jj).sub(kk),
+        ij.sub(wk),
+        wj.add(ik),
+        wk.add(ij),
+        ww.sub(ii).add(jj).sub(kk),
+        jk.sub(wi),
+        ik.sub(wj),
+        wi.add(jk),
+        ww.sub(ii).sub(jj).add(kk),
+    ]
+}
+
+/// Rᵀ(x − t), R's entry (i, j) at 3i + j: [`crate::geometry::inverse_transform`] lane-wise.
+#[inline(always)]
+fn transform<L: Lane>(r: &[L; 9], t: &[L; 3], x: &[L; 3]) -> [L; 3] {
+    let [dx, dy, dz] = sub3(x, t);
+    std::array::from_fn(|a| r[6 + a].mul_add(dz, r[3 + a].mul_add(dy, r[a].mul(dx))))
+}
+
+/// [`crate::geometry::clamped`] lane-wise: min(sum, cap) − 1 (a NaN sum gives the cap).
+#[inline(always)]
+fn clamped<L: Lane>(sum: L) -> L {
+    sum.min(L::splat(TERM_CAP)).sub(L::splat(1.0))
+}
+
+/// |t|^e for t = u·inv_h: [`power`] lane-wise; e ∈ {2, 4, 6, 8}, or [`GENERAL`] with the
+/// exponent per lane in `e_lanes`.
+#[inline(always)]
+fn term<L: Lane>(u: L, inv_h: L, e: u8, e_lanes: L) -> L {
+    let t = u.mul(inv_h);
+    let a2 = t.mul(t);
+    match e {
+        2 => a2,
+        4 => a2.mul(a2),
+        6 => a2.mul(a2).mul(a2),
+        8 => {
+            let a4 = a2.mul(a2);
+            a4.mul(a4)
+        }
+        _ => t.zip_map(e_lanes, |t, e| power(t.abs(), e)),
+    }
+}
+
+/// S of a superquadric: its terms summed in order, then clamped.
+#[inline(always)]
+fn superquadric<L: Lane>(local: &[L; 3], lanes: &SlotLanes, e: [u8; 3]) -> L {
+    let p = &lanes.params;
+    let exponent = |a: usize| {
+        if e[a] == GENERAL {
+            L::load(&p[3 + a])
+        } else {
+            L::splat(0.0)
+        }
+    };
+    let s = term(local[0], L::load(&p[0]), e[0], exponent(0));
+    let s = s.add(term(local[1], L::load(&p[1]), e[1], exponent(1)));
+    clamped(s.add(term(local[2], L::load(&p[2]), e[2], exponent(2))))
+}
+
+/// The cone form up to its division: S = min(min(radial / r² + axial, cap), TERM_CAP) − 1
+/// where r(z) > 0, min(sentinel, min(cap, TERM_CAP) − 1) elsewhere:
+/// [`crate::geometry::cone_sum`] and [`crate::geometry::cone_value`] lane-wise.
+pub(super) struct ConeTerms<L: Lane> {
+    radial: L,
+    r2: L,
+    axial: L,
+    /// The apex cap's sum (never NaN).
+    cap: L,
+    positive: L::Mask,
+    /// Not r(z) > 0 (past the apex, or r NaN).
+    past: L::Mask,
+}
+
+impl<L: Lane> ConeTerms<L> {
+    #[inline(always)]
+    pub(super) fn new(local: &[L; 3], params: &[L; CONE_PARAMS]) -> Self {
+        let [
+            r_mid,
+            slope,
+            radial_scale,
+            inv_c,
+            cap_z,
+            cap_inv_r2,
+            cap_offset,
+        ] = *params;
+        let [x, y, z] = *local;
+        let r = radial_scale.mul(r_mid.add(slope.mul(z)));
+        let radial = x.mul(x).add(y.mul(y));
+        let dz = z.sub(cap_z);
+        Self {
+            radial,
+            r2: r.mul(r),
+            axial: term(z, inv_c, 8, L::splat(0.0)),
+            cap: radial.add(dz.mul(dz)).mul(cap_inv_r2).add(cap_offset),
+            positive: r.gt(L::splat(0.0)),
+            past: r.not_gt(L::splat(0.0)),
+        }
+    }
+
+    /// S from the radial ratio `ratio` (radial / r² or less). The minimum takes the cap's sum
+    /// second: it is the result where either is NaN, as `f64::min` returns the number (only the
+    /// cone's sum can be NaN).
+    #[inline(always)]
+    fn value(&self, ratio: L) -> L {
+        let value = clamped(ratio.add(self.axial).min(self.cap));
+        let past = L::splat(CONE_APEX_SENTINEL).min(clamped(self.cap));
+        L::select(self.positive, value, past)
+    }
+
+    /// S, as the scalar form computes it.
+    #[inline(always)]
+    pub(super) fn exact(&self) -> L {
+        self.value(self.radial.div(self.r2))
+    }
+
+    /// A lower bound of [`exact`](Self::exact) lane by lane without the division, where the
+    /// lanes have a reciprocal estimate: the ratio from it, lowered by 2⁻¹² (more than the
+    /// estimate's error and its three roundings together), is below the rounded quotient; the
+    /// steps after it round monotonically, so S from it is below S (the minimum with the cap
+    /// too). Past the apex it is S itself; where a term is below 1e-250 (subnormal products
+    /// lose the relative bound), −∞.
+    #[inline(always)]
+    pub(super) fn lower_bound(&self) -> Option<L> {
+        let recip = self.r2.recip_estimate()?;
+        let tiny = L::splat(1e-250);
+        let normal = L::and(self.radial.ge(tiny), self.r2.ge(tiny));
+        let ratio = self.radial.mul(recip).mul(L::splat(1.0 - 1.0 / 4096.0));
+        let keep = L::or(normal, self.past);
+        Some(L::select(
+            keep,
+            self.value(ratio),
+            L::splat(f64::NEG_INFINITY),
+        ))
+    }
+
+    /// Whether S could be below `least` in some lane (always, without a bound).
+    #[inline(always)]
+    fn may_win(&self, least: L) -> bool {
+        match self.lower_bound() {
+            Some(bound) => L::any(bound.not_ge(least)),
+            None => true,
+        }
+    }
+}
+
+/// [`crate::geometry::ball_value`] lane-wise.
+#[inline(always)]
+fn ball_value<L: Lane>(q: L, inv_r: L) -> L {
+    q.mul(inv_r.mul(inv_r))
+        .min(L::splat(TERM_CAP))
+        .sub(L::splat(1.0))
+}
+
+/// |p − c|² as [`crate::geometry::ball_value`] takes it, lane-wise.
+#[inline(always)]
+fn squared_distance<L: Lane>(p: &[L; 3], c: &[L; 3]) -> L {
+    let [dx, dy, dz] = sub3(p, c);
+    dz.mul_add(dz, dy.mul_add(dy, dx.mul(dx)))
+}
+
+/// (best, code) ← (here, here_code) in the lanes where here < best (ties keep the earlier).
+#[inline(always)]
+fn keep_least<L: Lane>(best: &mut L, code: &mut L, here: L, here_code: L) {
+    let better = here.lt(*best);
+    *best = L::select(better, here, *best);
+    *code = L::select(better, here_code, *code);
+}
+
+/// encode(point, 0) for the eight points of chunk `index` of the point-major kernels.
+#[inline(always)]
+fn chunk_codes<L: Lane>(index: usize) -> L {
+    let lane_points = L::load(&std::array::from_fn(|l| l as f64));
+    let first = L::splat((index * WIDTH) as f64);
+    first.add(lane_points).mul(L::splat(PRIMITIVE_CODES))
+}
+
+/// Across lanes: the least value, ties to the least code (first point, then primitive).
+#[inline(always)]
+fn least_across_lanes<L: Lane>(best: L, best_code: L) -> (f64, f64) {
+    let (value, code) = (best.store(), best_code.store());
+    let mut out = (value[0], code[0]);
+    for l in 1..WIDTH {
+        if value[l] < out.0 || (value[l] == out.0 && code[l] < out.1) {
+            out = (value[l], code[l]);
+        }
+    }
+    out
+}
+
+/// The batch's quaternions (i, j, k, w) and translations, lane-wise.
+#[inline(always)]
+fn gather_poses<L: Lane>(batch: &Batch, poses: &[Isometry3<f64>]) -> ([L; 4], [L; 3]) {
+    // Where the quaternion's and the translation's f64s sit in a pose.
+    let first = &poses[0];
+    let start = first as *const Isometry3<f64> as usize;
+    let q_at = (first.rotation.coords.as_ptr() as usize - start) / 8;
+    let c_at = (first.translation.vector.as_ptr() as usize - start) / 8;
+    let base = poses.as_ptr().cast::<f64>();
+    // SAFETY: every obstacle index is below `poses.len()` (the batch was packed for these
+    // shapes, paired with as many poses), so every address is inside the slice.
+    let at = |k: usize| unsafe { L::gather(base.add(k), &batch.strided) };
+    (
+        [at(q_at), at(q_at + 1), at(q_at + 2), at(q_at + 3)],
+        [at(c_at), at(c_at + 1), at(c_at + 2)],
+    )
+}
+
+/// (min S, code) of a batch, one obstacle per lane, every point broadcast.
+#[inline(always)]
+pub(super) fn batch_min<L: Lane>(
+    batch: &Batch,
+    poses: &[Isometry3<f64>],
+    points: &[CodedPoint],
+) -> (L, L) {
+    let (q, c) = gather_poses::<L>(batch, poses);
+    if batch.ball {
+        return ball(&c, &batch.slots[0].1, points);
+    }
+    let r = rotation(&q);
+    match batch.slots.as_slice() {
+        [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
+            Kind::Superquadric([2, 2, 2]) => single::<L, 2, 2, 2>(&r, &c, lanes, points),
+            Kind::Superquadric([2, 2, 8]) => single::<L, 2, 2, 8>(&r, &c, lanes, points),
+            Kind::Superquadric([8, 8, 8]) => single::<L, 8, 8, 8>(&r, &c, lanes, points),
+            _ => general(batch, &r, &c, points),
+        },
+        [(base, base_lanes), (top, top_lanes)] if super::is_cylinder_cone(base, top) => {
+            cylinder_cone(&r, &c, base_lanes, top_lanes, points)
+        }
+        _ => general(batch, &r, &c, points),
+    }
+}
+
+/// (min S, code) of the batch's one obstacle (every lane holds it) at its pose, eight points to
+/// a lane group: `chunks` are the points, lane-wise, the last one padded by repeating its last
+/// point.
+#[inline(always)]
+pub(super) fn point_major<L: Lane>(
+    batch: &Batch,
+    poses: &[Isometry3<f64>],
+    chunks: &[[Wide; 3]],
+) -> (f64, f64) {
+    // One obstacle: its pose broadcast (no gather).
+    let pose = &poses[batch.obstacles[0]];
+    let c = broadcast(&pose.translation.vector);
+    if batch.ball {
+        return ball_point_major(&c, batch.slots[0].1.params[0][0], chunks);
+    }
+    let q = pose.rotation.coords;
+    let r = rotation(&[
+        L::splat(q[0]),
+        L::splat(q[1]),
+        L::splat(q[2]),
+        L::splat(q[3]),
+    ]);
+    match batch.slots.as_slice() {
+        [(base, base_lanes), (top, top_lanes)] if super::is_cylinder_cone(base, top) => {
+            cylinder_cone_point_major(&r, &c, base_lanes, top_lanes, chunks)
+        }
+        _ => general_point_major(batch, &r, &c, chunks),
+    }
+}
+
+/// (min S, code) for balls ([`Batch::ball`]): the least squared distance, then its S.
+#[inline(always)]
+fn ball<L: Lane>(c: &[L; 3], lanes: &SlotLanes, points: &[CodedPoint]) -> (L, L) {
+    let mut best = L::splat(f64::INFINITY);
+    let mut best_code = L::splat(0.0);
+    for p in points {
+        let q = squared_distance(&broadcast(&p.at), c);
+        keep_least(&mut best, &mut best_code, q, L::splat(p.codes[0]));
+    }
+    (ball_value(best, L::load(&lanes.params[0])), best_code)
+}
+
+/// [`ball`] of one ball, its points in the lanes.
+#[inline(always)]
+fn ball_point_major<L: Lane>(c: &[L; 3], inv_r: f64, chunks: &[[Wide; 3]]) -> (f64, f64) {
+    let mut best = L::splat(f64::INFINITY);
+    let mut best_code = L::splat(0.0);
+    for (index, chunk) in chunks.iter().enumerate() {
+        let q = squared_distance(&loads(chunk), c);
+        keep_least(&mut best, &mut best_code, q, chunk_codes(index));
+    }
+    let (q, code) = least_across_lanes(best, best_code);
+    (crate::geometry::ball_value(q, inv_r), code)
+}
+
+/// (min S, code of its point and primitive) for one superquadric at the body origin.
+#[inline(always)]
+fn single<L: Lane, const E0: u8, const E1: u8, const E2: u8>(
+    r: &[L; 9],
+    c: &[L; 3],
+    lanes: &SlotLanes,
+    points: &[CodedPoint],
+) -> (L, L) {
+    let mut best = L::splat(f64::INFINITY);
+    let mut best_code = L::splat(0.0);
+    for p in points {
+        let local = transform(r, c, &broadcast(&p.at));
+        let s = superquadric(&local, lanes, [E0, E1, E2]);
+        keep_least(&mut best, &mut best_code, s, L::splat(p.codes[0]));
+    }
+    (best, best_code)
+}
+
+/// min over the batch's primitives of S at `body` (body frame, lane-wise), with the code of
+/// the winner; `point_code` is encode(point, 0) per lane. The result is kept where it is below
+/// `best`, the least so far: a cone whose bound is not below it in any lane is not evaluated
+/// (it could not be kept).
+#[inline(always)]
+fn slots_min<L: Lane>(batch: &Batch, body: &[L; 3], point_code: L, best: L) -> (L, L) {
+    let mut here = L::splat(f64::INFINITY);
+    let mut here_code = L::splat(0.0);
+    for (slot_index, (slot, lanes)) in batch.slots.iter().enumerate() {
+        let local = match slot.placement {
+            Placement::Origin => *body,
+            Placement::Translated => sub3(body, &loads(&lanes.translation)),
+            Placement::Posed => {
+                transform(&loads(&lanes.rotation), &loads(&lanes.translation), body)
+            }
+        };
+        let s = match slot.kind {
+            Kind::Superquadric(e) => superquadric(&local, lanes, e),
+            Kind::Cone => {
+                let terms = ConeTerms::new(&local, &loads(&lanes.params));
+                if !terms.may_win(here.min(best)) {
+                    continue;
+                }
+                terms.exact()
+            }
+        };
+        let code = point_code.add(L::splat(slot_index as f64));
+        keep_least(&mut here, &mut here_code, s, code);
+    }
+    (here, here_code)
+}
+
+/// The constants of a cylinder (exponents 2, 2, 8) at the body origin with a cone offset along
+/// it (translated, unrotated).
+struct Stack<'a, L: Lane> {
+    base: &'a SlotLanes,
+    cone_params: [L; CONE_PARAMS],
+    offset: [L; 3],
+}
+
+impl<'a, L: Lane> Stack<'a, L> {
+    #[inline(always)]
+    fn load(base: &'a SlotLanes, top: &SlotLanes) -> Self {
+        Self {
+            base,
+            cone_params: loads(&top.params),
+            offset: loads(&top.translation),
+        }
+    }
+
+    /// (best, code) ← the stack's S at `body` where less: primitive 0, then 1 where strictly
+    /// better (the same winner as the least over the primitives first: ties to the first
+    /// primitive, then to the first point). With `SKIP_CONE`, the cone only where it may win.
+    #[inline(always)]
+    fn keep_least<const SKIP_CONE: bool>(
+        &self,
+        body: &[L; 3],
+        [code0, code1]: [L; 2],
+        best: &mut L,
+        code: &mut L,
+    ) {
+        let s0 = superquadric(body, self.base, [2, 2, 8]);
+        keep_least(best, code, s0, code0);
+        let terms = ConeTerms::new(&sub3(body, &self.offset), &self.cone_params);
+        if !SKIP_CONE || terms.may_win(*best) {
+            keep_least(best, code, terms.exact(), code1);
+        }
+    }
+}
+
+/// (min S, code) for a batch of cylinder + cone [`Stack`]s: [`general`] with the structure
+/// fixed. The cone is always divided here: skipping it where it cannot win mispredicts across
+/// eight obstacles.
+#[inline(always)]
+fn cylinder_cone<L: Lane>(
+    r: &[L; 9],
+    c: &[L; 3],
+    base: &SlotLanes,
+    top: &SlotLanes,
+    points: &[CodedPoint],
+) -> (L, L) {
+    let stack = Stack::load(base, top);
+    let mut best = L::splat(f64::INFINITY);
+    let mut best_code = L::splat(0.0);
+    for p in points {
+        let body = transform(r, c, &broadcast(&p.at));
+        let codes = [L::splat(p.codes[0]), L::splat(p.codes[1])];
+        stack.keep_least::<false>(&body, codes, &mut best, &mut best_code);
+    }
+    (best, best_code)
+}
+
+/// [`point_major`] for one cylinder + cone [`Stack`], the cone skipped where it cannot win.
+#[inline(always)]
+fn cylinder_cone_point_major<L: Lane>(
+    r: &[L; 9],
+    c: &[L; 3],
+    base: &SlotLanes,
+    top: &SlotLanes,
+    chunks: &[[Wide; 3]],
+) -> (f64, f64) {
+    let stack = Stack::load(base, top);
+    let mut best = L::splat(f64::INFINITY);
+    let mut code = L::splat(0.0);
+    for (index, chunk) in chunks.iter().enumerate() {
+        let body = transform(r, c, &loads(chunk));
+        let code0 = chunk_codes::<L>(index);
+        let codes = [code0, code0.add(L::splat(1.0))];
+        stack.keep_least::<true>(&body, codes, &mut best, &mut code);
+    }
+    least_across_lanes(best, code)
+}
+
+/// (min S, code) for any batch, one obstacle per lane.
+#[inline(always)]
+fn general<L: Lane>(batch: &Batch, r: &[L; 9], c: &[L; 3], points: &[CodedPoint]) -> (L, L) {
+    let mut best = L::splat(f64::INFINITY);
+    let mut best_code = L::splat(0.0);
+    for p in points {
+        let body = transform(r, c, &broadcast(&p.at));
+        let (here, here_code) = slots_min(batch, &body, L::splat(p.codes[0]), best);
+        keep_least(&mut best, &mut best_code, here, here_code);
+    }
+    (best, best_code)
+}
+
+/// (min S, code) of any one obstacle, its points in the lanes.
+#[inline(always)]
+fn general_point_major<L: Lane>(
+    batch: &Batch,
+    r: &[L; 9],
+    c: &[L; 3],
+    chunks: &[[Wide; 3]],
+) -> (f64, f64) {
+    let mut best = L::splat(f64::INFINITY);
+    let mut best_code = L::splat(0.0);
+    for (index, chunk) in chunks.iter().enumerate() {
+        let body = transform(r, c, &loads(chunk));
+        let (here, here_code) = slots_min(batch, &body, chunk_codes(index), best);
+        keep_least(&mut best, &mut best_code, here, here_code);
+    }
+    least_across_lanes(best, best_code)
+}
