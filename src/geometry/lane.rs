@@ -52,6 +52,8 @@ pub(crate) unsafe trait Lane: Copy {
     fn lt(self, b: Self) -> Self::Mask;
     /// self > b (false where either is NaN).
     fn gt(self, b: Self) -> Self::Mask;
+    /// self = b (false where either is NaN).
+    fn eq(self, b: Self) -> Self::Mask;
     /// self ≥ b (false where either is NaN).
     fn ge(self, b: Self) -> Self::Mask;
     /// Not self ≥ b (true where either is NaN).
@@ -179,13 +181,21 @@ unsafe impl Lane for Portable {
         self.test(b, |x, y| x > y)
     }
     #[inline(always)]
+    fn eq(self, b: Self) -> Self::Mask {
+        self.test(b, |x, y| x == y)
+    }
+    #[inline(always)]
     fn ge(self, b: Self) -> Self::Mask {
         self.test(b, |x, y| x >= y)
     }
+    // The negation is the point: true where either is NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     #[inline(always)]
     fn not_ge(self, b: Self) -> Self::Mask {
         self.test(b, |x, y| !(x >= y))
     }
+    // The negation is the point: true where either is NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     #[inline(always)]
     fn not_gt(self, b: Self) -> Self::Mask {
         self.test(b, |x, y| !(x > y))

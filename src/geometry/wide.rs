@@ -99,6 +99,8 @@ struct Batch {
     slots: Vec<(Slot, SlotLanes)>,
     /// Obstacle index per lane; lanes past `count` repeat the last one (their results are dropped).
     obstacles: [usize; WIDTH],
+    /// The obstacle indices as f64 (exact), for the least d̂ lane-wise.
+    index: Wide,
     /// The obstacles' indices counted in f64s of the poses (for the gather of their poses).
     strided: [i64; WIDTH],
     count: usize,
@@ -125,6 +127,8 @@ pub struct Batches {
     chunks: Vec<[Wide; 3]>,
     /// The points with their codes, for the batches.
     coded: Vec<CodedPoint>,
+    /// The instruction set to run on instead of [`crate::cpu::isa`] (the tests compare them).
+    isa: Option<crate::cpu::Isa>,
 }
 
 /// The output rows of [`Batches::pseudo_distances`], and the least d̂ written.
@@ -138,10 +142,21 @@ struct Rows<'a> {
 impl Rows<'_> {
     #[inline(always)]
     fn set(&mut self, i: usize, (d_tilde, d_hat): (f64, f64), m: MinValue) {
-        self.d_tilde[i] = d_tilde;
-        self.d_hat[i] = d_hat;
-        self.closest[i] = (m.point, m.primitive);
+        self.write(i, (d_tilde, d_hat), m);
         self.least.offer(d_hat, i);
+    }
+
+    /// Row `i`, without offering it to `least`.
+    #[inline(always)]
+    fn write(&mut self, i: usize, (d_tilde, d_hat): (f64, f64), m: MinValue) {
+        debug_assert!(i < self.d_tilde.len() && i < self.d_hat.len() && i < self.closest.len());
+        // SAFETY: every index written is an obstacle's, below the count the rows are sized to
+        // (`pseudo_distances` resizes them; the batches were packed from those shapes).
+        unsafe {
+            *self.d_tilde.get_unchecked_mut(i) = d_tilde;
+            *self.d_hat.get_unchecked_mut(i) = d_hat;
+            *self.closest.get_unchecked_mut(i) = (m.point, m.primitive);
+        }
     }
 }
 
@@ -189,30 +204,6 @@ impl Batches {
         d_hat: &mut Vec<f64>,
         closest: &mut Vec<(usize, usize)>,
     ) -> Option<usize> {
-        let isa = crate::cpu::isa();
-        self.pseudo_distances_on(
-            isa,
-            shapes,
-            poses_base_body,
-            points,
-            d_tilde,
-            d_hat,
-            closest,
-        )
-    }
-
-    /// [`Batches::pseudo_distances`] on the instruction set `isa`.
-    #[allow(clippy::too_many_arguments)]
-    fn pseudo_distances_on(
-        &mut self,
-        isa: crate::cpu::Isa,
-        shapes: &[ObstacleShape],
-        poses_base_body: &[Isometry3<f64>],
-        points: &[Vector3<f64>],
-        d_tilde: &mut Vec<f64>,
-        d_hat: &mut Vec<f64>,
-        closest: &mut Vec<(usize, usize)>,
-    ) -> Option<usize> {
         let n = shapes.len().min(poses_base_body.len());
         let (shapes, poses_base_body) = (&shapes[..n], &poses_base_body[..n]);
         self.sync(shapes);
@@ -239,7 +230,7 @@ impl Batches {
             CodedPoint::fill(points, &mut self.coded);
         }
         lane::run(
-            isa,
+            self.isa.unwrap_or_else(crate::cpu::isa),
             Evaluate {
                 batches: self,
                 shapes,
@@ -332,16 +323,31 @@ impl Simd for Evaluate<'_, '_> {
             };
             rows.set(i, shapes[i].pseudo_distance(m.value), m);
         }
+        // The least d̂ and its obstacle lane-wise, as `Least::offer` (lanes past a batch's
+        // count repeat its last obstacle, so they change nothing).
+        let mut least = L::splat(f64::INFINITY);
+        let mut least_index = L::splat(f64::INFINITY);
         for batch in &batches.batches {
             let (value, code) = kernel::batch_min::<L>(batch, poses, &batches.coded);
             // d̃ and d̂ of every lane: `pseudo_distance` (x / 1 = x exactly).
             let d_tilde = value.sub(L::load(&batch.margin));
             let d_hat = d_tilde.div(L::load(&batch.weight));
+            let index = L::load(&batch.index);
+            let tied = L::and(d_hat.eq(least), index.lt(least_index));
+            let better = L::or(d_hat.lt(least), tied);
+            least = L::select(better, d_hat, least);
+            least_index = L::select(better, index, least_index);
             let (value, code) = (value.store(), code.store());
             let (d_tilde, d_hat) = (d_tilde.store(), d_hat.store());
             for lane in 0..batch.count {
                 let m = decode(value[lane], code[lane]);
-                rows.set(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
+                rows.write(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
+            }
+        }
+        let (least, least_index) = (least.store(), least_index.store());
+        for lane in 0..WIDTH {
+            if least_index[lane] < f64::INFINITY {
+                rows.least.offer(least[lane], least_index[lane] as usize);
             }
         }
     }
@@ -472,6 +478,7 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
     Batch {
         slots,
         strided: obstacles.map(|i| (i * pose_len) as i64),
+        index: obstacles.map(|i| i as f64),
         obstacles,
         count: members.len(),
         margin: obstacles.map(|i| shapes[i].margin()),

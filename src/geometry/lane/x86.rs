@@ -123,6 +123,10 @@ unsafe impl Lane for Avx2 {
         cmp256!(self, b, _CMP_GT_OQ)
     }
     #[inline(always)]
+    fn eq(self, b: Self) -> Self::Mask {
+        cmp256!(self, b, _CMP_EQ_OQ)
+    }
+    #[inline(always)]
     fn ge(self, b: Self) -> Self::Mask {
         cmp256!(self, b, _CMP_GE_OQ)
     }
@@ -224,6 +228,11 @@ unsafe impl Lane for Avx512 {
     fn gt(self, b: Self) -> Self::Mask {
         // SAFETY: the module's docs.
         unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn eq(self, b: Self) -> Self::Mask {
+        // SAFETY: the module's docs.
+        unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, b.0) }
     }
     #[inline(always)]
     fn ge(self, b: Self) -> Self::Mask {

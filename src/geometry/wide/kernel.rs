@@ -15,6 +15,9 @@
 //! (2, 2, 2), (2, 2, 8), (8, 8, 8)) and the paper's cylinder + cone stack, with their structure as
 //! constants.
 
+// Lane loops index arrays in step; iterators would take closures (see `loads`).
+#![allow(clippy::needless_range_loop)]
+
 use super::{
     Batch, CONE_PARAMS, CodedPoint, GENERAL, Isometry3, Kind, PRIMITIVE_CODES, Placement,
     SlotLanes, Vector3,
@@ -22,10 +25,16 @@ use super::{
 use crate::geometry::lane::{Lane, WIDTH, Wide};
 use crate::geometry::{CONE_APEX_SENTINEL, TERM_CAP, power};
 
-/// `load` of every lane array.
+/// `load` of every lane array. Lane operations are never called through closures here: a
+/// closure is compiled without the instruction set's target features, so its intrinsics would
+/// be left as calls.
 #[inline(always)]
 fn loads<L: Lane, const K: usize>(w: &[Wide; K]) -> [L; K] {
-    std::array::from_fn(|k| L::load(&w[k]))
+    let mut out = [L::splat(0.0); K];
+    for k in 0..K {
+        out[k] = L::load(&w[k]);
+    }
+    out
 }
 
 /// a − b per coordinate.
@@ -66,7 +75,11 @@ fn rotation<L: Lane>(q: &[L; 4]) -> [L; 9] {
 #[inline(always)]
 fn transform<L: Lane>(r: &[L; 9], t: &[L; 3], x: &[L; 3]) -> [L; 3] {
     let [dx, dy, dz] = sub3(x, t);
-    std::array::from_fn(|a| r[6 + a].mul_add(dz, r[3 + a].mul_add(dy, r[a].mul(dx))))
+    [
+        r[6].mul_add(dz, r[3].mul_add(dy, r[0].mul(dx))),
+        r[7].mul_add(dz, r[4].mul_add(dy, r[1].mul(dx))),
+        r[8].mul_add(dz, r[5].mul_add(dy, r[2].mul(dx))),
+    ]
 }
 
 /// [`crate::geometry::clamped`] lane-wise: min(sum, cap) − 1 (a NaN sum gives the cap).
@@ -97,16 +110,19 @@ fn term<L: Lane>(u: L, inv_h: L, e: u8, e_lanes: L) -> L {
 #[inline(always)]
 fn superquadric<L: Lane>(local: &[L; 3], lanes: &SlotLanes, e: [u8; 3]) -> L {
     let p = &lanes.params;
-    let exponent = |a: usize| {
-        if e[a] == GENERAL {
-            L::load(&p[3 + a])
-        } else {
-            L::splat(0.0)
-        }
-    };
-    let s = term(local[0], L::load(&p[0]), e[0], exponent(0));
-    let s = s.add(term(local[1], L::load(&p[1]), e[1], exponent(1)));
-    clamped(s.add(term(local[2], L::load(&p[2]), e[2], exponent(2))))
+    let s = term(local[0], L::load(&p[0]), e[0], exponent(lanes, e, 0));
+    let s = s.add(term(local[1], L::load(&p[1]), e[1], exponent(lanes, e, 1)));
+    clamped(s.add(term(local[2], L::load(&p[2]), e[2], exponent(lanes, e, 2))))
+}
+
+/// The exponent of axis `a` per lane where it is [`GENERAL`] (else unused).
+#[inline(always)]
+fn exponent<L: Lane>(lanes: &SlotLanes, e: [u8; 3], a: usize) -> L {
+    if e[a] == GENERAL {
+        L::load(&lanes.params[3 + a])
+    } else {
+        L::splat(0.0)
+    }
 }
 
 /// The cone form up to its division: S = min(min(radial / r² + axial, cap), TERM_CAP) − 1
@@ -248,13 +264,18 @@ fn gather_poses<L: Lane>(batch: &Batch, poses: &[Isometry3<f64>]) -> ([L; 4], [L
     let q_at = (first.rotation.coords.as_ptr() as usize - start) / 8;
     let c_at = (first.translation.vector.as_ptr() as usize - start) / 8;
     let base = poses.as_ptr().cast::<f64>();
-    // SAFETY: every obstacle index is below `poses.len()` (the batch was packed for these
-    // shapes, paired with as many poses), so every address is inside the slice.
-    let at = |k: usize| unsafe { L::gather(base.add(k), &batch.strided) };
-    (
-        [at(q_at), at(q_at + 1), at(q_at + 2), at(q_at + 3)],
-        [at(c_at), at(c_at + 1), at(c_at + 2)],
-    )
+    let mut q = [L::splat(0.0); 4];
+    let mut c = [L::splat(0.0); 3];
+    for k in 0..4 {
+        // SAFETY: every obstacle index is below `poses.len()` (the batch was packed for these
+        // shapes, paired with as many poses), so every address is inside the slice.
+        q[k] = unsafe { L::gather(base.add(q_at + k), &batch.strided) };
+    }
+    for k in 0..3 {
+        // SAFETY: as above.
+        c[k] = unsafe { L::gather(base.add(c_at + k), &batch.strided) };
+    }
+    (q, c)
 }
 
 /// (min S, code) of a batch, one obstacle per lane, every point broadcast.

@@ -1,3 +1,6 @@
+// Lane loops index several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use super::*;
 use crate::cpu::Isa;
 use crate::geometry::{Envelope, Primitive, TERM_CAP};
@@ -44,16 +47,9 @@ impl Output {
     ) -> Output {
         let mut first: Option<Output> = None;
         for isa in Isa::supported() {
-            let mut rows = Output::default();
-            rows.best = batches.pseudo_distances_on(
-                isa,
-                shapes,
-                poses,
-                points,
-                &mut rows.d_tilde,
-                &mut rows.d_hat,
-                &mut rows.closest,
-            );
+            batches.isa = Some(isa);
+            let rows = Output::of(batches, shapes, poses, points);
+            batches.isa = None;
             match &first {
                 Some(want) => assert!(rows.same_bits(want), "{} against portable", isa.name()),
                 None => first = Some(rows),
