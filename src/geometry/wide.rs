@@ -229,13 +229,26 @@ impl Batches {
         if !self.batches.is_empty() {
             CodedPoint::fill(points, &mut self.coded);
         }
+        // Two operations, each compiled as a function of its own per instruction set (one
+        // function holding both kernels measured slower).
+        let isa = self.isa.unwrap_or_else(crate::cpu::isa);
+        let poses = poses_base_body;
+        let this = &*self;
         lane::run(
-            self.isa.unwrap_or_else(crate::cpu::isa),
-            Evaluate {
-                batches: self,
+            isa,
+            Singles {
+                batches: this,
                 shapes,
-                poses: poses_base_body,
+                poses,
                 points,
+                rows: &mut rows,
+            },
+        );
+        lane::run(
+            isa,
+            Batched {
+                batches: this,
+                poses,
                 rows: &mut rows,
             },
         );
@@ -291,8 +304,8 @@ impl Batches {
     }
 }
 
-/// The work of [`Batches::pseudo_distances`] once the points are packed, for [`lane::run`].
-struct Evaluate<'a, 'r> {
+/// The obstacles evaluated one at a time, for [`lane::run`].
+struct Singles<'a, 'r> {
     batches: &'a Batches,
     shapes: &'a [ObstacleShape],
     poses: &'a [Isometry3<f64>],
@@ -300,12 +313,12 @@ struct Evaluate<'a, 'r> {
     rows: &'a mut Rows<'r>,
 }
 
-impl Simd for Evaluate<'_, '_> {
+impl Simd for Singles<'_, '_> {
     type Output = ();
 
     #[inline(always)]
     fn run<L: Lane>(self) {
-        let Evaluate {
+        let Singles {
             batches,
             shapes,
             poses,
@@ -322,6 +335,29 @@ impl Simd for Evaluate<'_, '_> {
                 None => scalar_min(&shapes[i], &poses[i], points),
             };
             rows.set(i, shapes[i].pseudo_distance(m.value), m);
+        }
+    }
+}
+
+/// The batches' rows, for [`lane::run`].
+struct Batched<'a, 'r> {
+    batches: &'a Batches,
+    poses: &'a [Isometry3<f64>],
+    rows: &'a mut Rows<'r>,
+}
+
+impl Simd for Batched<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<L: Lane>(self) {
+        let Batched {
+            batches,
+            poses,
+            rows,
+        } = self;
+        if batches.batches.is_empty() {
+            return;
         }
         // The least d̂ and its obstacle lane-wise, as `Least::offer` (lanes past a batch's
         // count repeat its last obstacle, so they change nothing).
