@@ -417,13 +417,23 @@ fn scalar_min(shape: &ObstacleShape, pose: &Isometry3<f64>, points: &[Vector3<f6
 
 /// The points, [`WIDTH`] per chunk, lane-wise, in `chunks` (the last chunk padded with the last
 /// point, which can never win: ties go to the first index).
+// The lane loop indexes three arrays in step.
+#[allow(clippy::needless_range_loop)]
 fn fill_chunks(points: &[Vector3<f64>], chunks: &mut Vec<[Wide; 3]>) {
-    chunks.clear();
-    let Some(last) = points.last() else { return };
-    chunks.extend(points.chunks(WIDTH).map(|group| {
-        let at = |l: usize| group.get(l).unwrap_or(last);
-        [0, 1, 2].map(|a| std::array::from_fn(|l| at(l)[a]))
-    }));
+    let Some(last) = points.last() else {
+        chunks.clear();
+        return;
+    };
+    // Written in place, lane by lane (every entry of every chunk is overwritten).
+    chunks.resize(points.len().div_ceil(WIDTH), [[0.0; WIDTH]; 3]);
+    for (k, chunk) in chunks.iter_mut().enumerate() {
+        for l in 0..WIDTH {
+            let p = points.get(k * WIDTH + l).unwrap_or(last);
+            chunk[0][l] = p.x;
+            chunk[1][l] = p.y;
+            chunk[2][l] = p.z;
+        }
+    }
 }
 
 /// The batch structure of a shape, `None` if it has more primitives than a code holds.
