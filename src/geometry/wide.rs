@@ -229,8 +229,8 @@ impl Batches {
         if !self.batches.is_empty() {
             CodedPoint::fill(points, &mut self.coded);
         }
-        // Two operations, each compiled as a function of its own per instruction set (one
-        // function holding both kernels measured slower).
+        // Two operations, so that each kernel is compiled as a function of its own per
+        // instruction set rather than both in one.
         let isa = self.isa.unwrap_or_else(crate::cpu::isa);
         let poses = poses_base_body;
         let this = &*self;
