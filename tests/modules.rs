@@ -1,5 +1,6 @@
-//! The module tree of `src/server` has no import circles: with `mod.rs` (the server itself, which
-//! wires everything) on top, no module reaches itself through the modules it names
+//! No import circles: among the crate's top-level modules (the math core below the simulation,
+//! the simulation below the server), and within `src/server`, where with `mod.rs` (the server
+//! itself, which wires everything) on top, no module reaches itself through the modules it names
 //! (`super::x`, `crate::server::x`). Lower layers (error, types, command, events, replay, store,
 //! sessions) therefore never depend on upper ones (routes, ws, the bridges).
 
@@ -82,13 +83,52 @@ fn names(rest: &str) -> Vec<String> {
     }
 }
 
-#[test]
-fn no_module_of_the_server_reaches_itself() {
-    let g = graph();
-    assert!(
-        g.contains_key("sessions") && g.contains_key("store"),
-        "{g:?}"
-    );
+/// The top-level modules of the crate each module (its file and folder) names as `crate::x`.
+fn crate_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let modules: Vec<String> = std::fs::read_dir(&src)
+        .unwrap()
+        .filter_map(|e| {
+            let path = e.unwrap().path();
+            let name = path.file_name()?.to_str()?;
+            match name.strip_suffix(".rs") {
+                Some(stem) => Some(stem.to_string()),
+                None => path.join("mod.rs").exists().then(|| name.to_string()),
+            }
+        })
+        .filter(|m| m != "lib" && m != "main")
+        .collect();
+    let mut out = BTreeMap::new();
+    for module in &modules {
+        let mut files = vec![src.join(format!("{module}.rs")), src.join(module)];
+        let mut deps = BTreeSet::new();
+        while let Some(path) = files.pop() {
+            if path.is_dir() {
+                for e in std::fs::read_dir(&path).unwrap() {
+                    files.push(e.unwrap().path());
+                }
+                continue;
+            }
+            let Ok(text) = std::fs::read_to_string(&path) else {
+                continue;
+            };
+            for line in text.lines().filter(|l| !l.trim_start().starts_with("//")) {
+                for (i, _) in line.match_indices("crate::") {
+                    for name in names(&line[i + "crate::".len()..]) {
+                        if &name != module && modules.contains(&name) {
+                            deps.insert(name);
+                        }
+                    }
+                }
+            }
+        }
+        out.insert(module.clone(), deps);
+    }
+    out
+}
+
+/// Panics naming the first import circle of `g`.
+fn assert_no_circle(g: &BTreeMap<String, BTreeSet<String>>) {
     // Depth-first search for a cycle, reporting it whole.
     fn visit(
         g: &BTreeMap<String, BTreeSet<String>>,
@@ -111,8 +151,35 @@ fn no_module_of_the_server_reaches_itself() {
     }
     let mut done = BTreeSet::new();
     for node in g.keys() {
-        visit(&g, node, &mut Vec::new(), &mut done);
+        visit(g, node, &mut Vec::new(), &mut done);
     }
+}
+
+#[test]
+fn no_module_of_the_crate_reaches_itself() {
+    let g = crate_graph();
+    assert!(
+        g["server"].contains("sim") && g["sim"].contains("planner"),
+        "{g:?}"
+    );
+    assert_no_circle(&g);
+    // The math core knows nothing of the simulation or the server.
+    for core in ["kinematics", "geometry", "planner", "frames"] {
+        assert!(
+            !g[core].contains("sim") && !g[core].contains("server"),
+            "{core}: {g:?}"
+        );
+    }
+}
+
+#[test]
+fn no_module_of_the_server_reaches_itself() {
+    let g = graph();
+    assert!(
+        g.contains_key("sessions") && g.contains_key("store"),
+        "{g:?}"
+    );
+    assert_no_circle(&g);
     // The two circles of #16, named: gone.
     assert!(!g["ws"].contains("routes"), "ws uses routes");
     assert!(!g["store"].contains("sessions"), "store uses sessions");
