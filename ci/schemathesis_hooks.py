@@ -17,6 +17,13 @@ MAX_STEPS = 1_000_000
 DEFAULT_DT = 0.01
 DEFAULT_GAIN = 0.5
 MAX_SIZE = 1e4
+# Ticks of one generated step request. A request still unanswered after REQUEST_TIMEOUT (120 s,
+# src/server/mod.rs) is a documented 503, and a generated session can be heavy enough (1,000
+# obstacles of 64 primitives: tens of ms a tick in the dev build) that 100,000 ticks take far
+# longer; schemathesis counts any 5xx as a failure. Until a long step is cancellable and reports
+# progress (issue #19), the fuzz asks for at most this many in the cases meant to be valid; the
+# 100,000 bound still meets the negative cases unrepaired.
+FUZZ_MAX_STEP_TICKS = 1_000
 
 
 def _repair(node):
@@ -111,4 +118,7 @@ def map_case(context, case):
     negative = meta is not None and meta.generation.mode == GenerationMode.NEGATIVE
     if not negative and isinstance(case.body, (dict, list)):
         _repair(case.body)
+        steps = case.body.get("steps") if isinstance(case.body, dict) else None
+        if case.path.endswith("/step") and _num(steps) and steps > FUZZ_MAX_STEP_TICKS:
+            case.body["steps"] = FUZZ_MAX_STEP_TICKS
     return case
