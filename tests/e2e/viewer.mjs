@@ -261,7 +261,12 @@ try {
   // Looking back on a live session: one frame back views it while frames keep coming; live again.
   const n0 = await ns('__nullspace.frames');
   await page.click('#tl-back');
-  await page.waitForFunction((n) => window.__nullspace.timeline.mode === 'replay' && window.__nullspace.frames > n + 5, n0, { timeout: 5000 });
+  // Frames reach the timeline and the view on animation frames, which a loaded host delays: wait
+  // (bounded) until the timeline has recorded past the frame shown.
+  await page.waitForFunction((n) => {
+    const ns = window.__nullspace;
+    return ns.timeline.mode === 'replay' && ns.frames > n + 5 && ns.timeline.lastT > ns.shown.t;
+  }, n0, { timeout: 10000 });
   const look = await ns('({shown: __nullspace.shown.t, newest: __nullspace.timeline.lastT})');
   check(look.shown < look.newest, `a live session can be looked back on (viewing ${look.shown} s, newest recorded ${look.newest} s)`);
   await page.click('#tl-live');
