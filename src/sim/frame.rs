@@ -751,13 +751,10 @@ impl<T: WriteJson> WriteJson for IdMap<T> {
 
 impl WriteJson for SafetyStateName {
     fn write_json(&self, j: &mut Json<'_>) {
-        j.raw(match self {
-            SafetyStateName::Ok => b"\"ok\"",
-            SafetyStateName::Avoiding => b"\"avoiding\"",
-            SafetyStateName::Decelerating => b"\"decelerating\"",
-            SafetyStateName::Halted => b"\"halted\"",
-            SafetyStateName::Collision => b"\"collision\"",
-        });
+        // The names need no escaping.
+        j.out.byte(b'"');
+        j.raw(self.as_str().as_bytes());
+        j.out.byte(b'"');
     }
 }
 
