@@ -65,7 +65,7 @@ fn bench_tick(c: &mut Criterion) {
                     if sim.done() {
                         sim = Simulation::new(&s).expect("valid");
                     }
-                    black_box(sim.step().qdot);
+                    black_box(sim.step().qdot[0]);
                 })
             });
         }

@@ -308,6 +308,30 @@ pub fn frame_origin_anchors(n: usize) -> Vec<Anchor> {
         .collect()
 }
 
+/// Anchors that follow a DH chain's links: `O` (the base origin), then for every row i whose
+/// frame origin moves away from the last (dᵢ ≠ 0 or aᵢ ≠ 0) the origin `oᵢ`, preceded by the
+/// bend `eᵢ` = o_{i−1} + dᵢ·z_{i−1} when the link has both an offset and a length (the link runs
+/// along z_{i−1} by dᵢ, then along xᵢ by aᵢ). Coincident origins (dᵢ = aᵢ = 0: the axes of a
+/// spherical wrist) add no anchor, so no link segment has zero length. For the paper's arm these
+/// are the points of [`paper_anchors`] (o₁ = o₂ = S, o₄ = E₂), under other names.
+pub fn dh_anchors(rows: &[DhRow]) -> Vec<Anchor> {
+    let a = |name: String, frame, z_offset| Anchor {
+        name,
+        frame,
+        z_offset,
+    };
+    let mut anchors = vec![a("O".into(), 0, 0.0)];
+    for (i, row) in rows.iter().enumerate() {
+        if row.d != 0.0 && row.a != 0.0 {
+            anchors.push(a(format!("e{}", i + 1), i, row.d));
+        }
+        if row.d != 0.0 || row.a != 0.0 {
+            anchors.push(a(format!("o{}", i + 1), i + 1, 0.0));
+        }
+    }
+    anchors
+}
+
 impl<const N: usize> Arm<N> {
     /// An arm from its DH rows, anchors (the skeleton the key points lie on, in order from base to
     /// tool) and key-point sampling. Checks every number and index.
@@ -607,6 +631,40 @@ mod tests {
 
     fn deg(v: [f64; 7]) -> SVector<f64, 7> {
         SVector::from(v.map(f64::to_radians))
+    }
+
+    /// The DH table's anchors are the paper's points for the paper's arm, and follow a link
+    /// with both d and a through its bend.
+    #[test]
+    fn dh_anchors_follow_the_links() {
+        let paper = Arm::paper();
+        let general = Arm::<7>::new(
+            Arm::PAPER_DH,
+            dh_anchors(&Arm::PAPER_DH),
+            KeyPointSampling::Paper,
+        )
+        .unwrap();
+        let names: Vec<_> = general.anchors().iter().map(|a| a.name.as_str()).collect();
+        assert_eq!(names, ["O", "o1", "o3", "o4", "o5", "o7"]);
+        let frames = paper.frames(&deg([10.0, 50.0, -20.0, -80.0, 30.0, -40.0, 70.0]));
+        for i in 0..6 {
+            assert_relative_eq!(
+                paper.anchor_position(&frames, i),
+                general.anchor_position(&frames, i),
+                epsilon = 1e-12
+            );
+        }
+        let row = |a, d| DhRow {
+            a,
+            alpha: 0.5,
+            d,
+            offset: 0.0,
+        };
+        let rows = [row(0.0, 0.3), row(0.4, 0.2), row(0.0, 0.0), row(0.5, 0.0)];
+        let names: Vec<_> = dh_anchors(&rows).into_iter().map(|a| a.name).collect();
+        assert_eq!(names, ["O", "o1", "e2", "o2", "o4"]);
+        let bend = &dh_anchors(&rows)[2];
+        assert_eq!((bend.frame, bend.z_offset), (1, 0.2));
     }
 
     #[test]

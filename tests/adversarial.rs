@@ -115,7 +115,7 @@ fn no_silent_collision_on_any_adversarial_scenario() {
 /// The largest change of any joint rate between consecutive ticks over a run, rad/s.
 fn largest_rate_jump(s: &Scenario) -> (f64, f64) {
     let mut sim = Simulation::new(s).unwrap();
-    let mut previous: Option<[f64; 7]> = None;
+    let mut previous: Option<Vec<f64>> = None;
     let mut worst = (0.0, 0.0);
     while !sim.done() {
         let f = sim.step();
@@ -130,7 +130,7 @@ fn largest_rate_jump(s: &Scenario) -> (f64, f64) {
                 worst = (jump, f.t);
             }
         }
-        previous = Some(f.qdot);
+        previous = Some(f.qdot.clone());
     }
     worst
 }

@@ -84,8 +84,8 @@ fn ee_moves_by_j_g_times_qdot_over_one_tick() {
         if tick % 500 != 0 {
             continue;
         }
-        let q = SVector::from(f0.q);
-        let qdot = SVector::from(f0.qdot);
+        let q = SVector::from_column_slice(&f0.q);
+        let qdot = SVector::from_column_slice(&f0.qdot);
         let jac = model.jacobians(&arm, &pose(&f0), &q).unwrap();
         let moved = Vector3::from(f1.ee.position) - Vector3::from(f0.ee.position);
         let by_j_g = (jac.j_g * qdot).fixed_rows::<3>(0) * dt;
@@ -129,9 +129,9 @@ fn momentum_stays_zero_and_the_system_com_stays_put_over_320_s() {
     let mut com_drift = 0.0f64;
     for f in &frames {
         let b = f.base.unwrap();
-        let cfg = model.configuration(&arm, &b.pose.to_pose(), &SVector::from(f.q));
+        let cfg = model.configuration(&arm, &b.pose.to_pose(), &SVector::from_column_slice(&f.q));
         let t0 = Vector6::from_iterator(b.twist.linear.into_iter().chain(b.twist.angular));
-        let h = model.momentum(&cfg, &t0, &SVector::from(f.qdot));
+        let h = model.momentum(&cfg, &t0, &SVector::from_column_slice(&f.qdot));
         if h.max_body_linear > 0.0 {
             worst_p = worst_p.max(h.linear.norm() / h.max_body_linear);
         }
@@ -139,7 +139,7 @@ fn momentum_stays_zero_and_the_system_com_stays_put_over_320_s() {
             worst_l = worst_l.max(h.angular_about_base_com.norm() / h.max_body_angular);
         }
         let com = model
-            .jacobians(&arm, &b.pose.to_pose(), &SVector::from(f.q))
+            .jacobians(&arm, &b.pose.to_pose(), &SVector::from_column_slice(&f.q))
             .unwrap()
             .position_world_system_com;
         let c0 = *com0.get_or_insert(com);
@@ -242,7 +242,15 @@ fn bad_mass_properties_name_their_field() {
                 v["base"]["mass_properties"] = serde_json::json!({"links": vec![link.clone(); 6]})
             }),
             "base.mass_properties.links",
-            "7 links",
+            "(7), got 6",
+        ),
+        (
+            edited(|v| {
+                v["arm"] = serde_json::json!({"dh": vec![serde_json::json!({"d": 1.0}); 8]});
+                v["initial_joints"] = serde_json::json!(vec![0.0; 8]);
+            }),
+            "base.mass_properties.links",
+            "required for an arm of 8 joints",
         ),
         (
             edited(|v| {

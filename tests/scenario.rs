@@ -138,16 +138,42 @@ fn ids_must_be_unique_and_plain() {
 }
 
 #[test]
-fn only_seven_joint_chains_are_simulated() {
-    let e =
-        err(&edited(
-            |v| v["arm"] = serde_json::json!({"dh": vec![serde_json::json!({"d": 1.0}); 8]}),
-        ));
-    assert_eq!(e.path, "arm.dh");
+fn chains_of_six_to_twelve_joints_are_simulated_and_every_list_must_fit() {
+    let rows = |n: usize| vec![serde_json::json!({"d": 1.0, "alpha": 1.0}); n];
+    for n in [5, 13] {
+        let e = err(&edited(|v| {
+            v["arm"] = serde_json::json!({"dh": rows(n)});
+            v["initial_joints"] = serde_json::json!(vec![0.0; n]);
+        }));
+        assert_eq!(e.path, "arm.dh", "{n} rows");
+        assert!(e.message.contains("6 to 12"), "{}", e.message);
+    }
+    // An 8-joint chain with the 7 angles of the paper's: the count is named.
+    let e = err(&edited(|v| v["arm"] = serde_json::json!({"dh": rows(8)})));
+    assert_eq!(e.path, "initial_joints");
+    assert!(e.message.contains("(8), got 7"), "{}", e.message);
+    let e = err(&edited(|v| {
+        v["arm"] = serde_json::json!({"dh": rows(8), "joint_rate_limits": vec![1.0; 7]});
+        v["initial_joints"] = serde_json::json!(vec![0.0; 8]);
+    }));
+    assert_eq!(e.path, "arm.joint_rate_limits");
+    // Eight rows of d = 1: nine anchors (O, o1…o8), eight link segments.
+    let e = err(&edited(|v| {
+        v["arm"] = serde_json::json!({"dh": rows(8), "link_radii": vec![0.1; 5]});
+        v["initial_joints"] = serde_json::json!(vec![0.0; 8]);
+    }));
+    assert_eq!(e.path, "arm.link_radii");
+    assert!(e.message.contains("O-o1, o1-o2"), "{}", e.message);
     let e = err(&edited(|v| {
         v["arm"] = serde_json::json!({"link_radii": [0.1, 0.1]})
     }));
     assert_eq!(e.path, "arm.link_radii");
+    let ok = edited(|v| {
+        v["arm"] = serde_json::json!({"dh": rows(8), "link_radii": vec![0.1; 8]});
+        v["initial_joints"] = serde_json::json!(vec![0.1; 8]);
+    });
+    let s = nullspace::sim::parse_scenario(&ok).expect("an 8-joint arm");
+    s.validate().expect("valid");
 }
 
 #[test]

@@ -208,10 +208,13 @@ fn mutations_are_validated_and_take_effect_at_the_next_tick() {
     let elbow = {
         let f = sim.step();
         assert!(!f.alarm);
-        f.q
+        f.q.clone()
     };
     let _ = elbow;
-    let frames = sim.arm().frames(&nalgebra::SVector::from(sim.joints()));
+    let frames = sim
+        .arm::<7>()
+        .unwrap()
+        .frames(&nalgebra::SVector::from_column_slice(&sim.joints()));
     let e1 = frames.origin(3);
     sim.upsert_obstacle(ball("probe", [e1.x, e1.y, e1.z]))
         .unwrap();
@@ -268,7 +271,7 @@ fn mutations_are_validated_and_take_effect_at_the_next_tick() {
         })
         .is_err()
     );
-    assert!(sim.set_measured_joints([f64::NAN; 7]).is_err());
+    assert!(sim.set_measured_joints(&[f64::NAN; 7]).is_err());
 
     sim.remove_obstacle("probe").unwrap();
     assert!(sim.step().clearance.get("probe").is_none());
@@ -280,12 +283,12 @@ fn mutations_are_validated_and_take_effect_at_the_next_tick() {
         ..PlannerPatch::default()
     })
     .unwrap();
-    assert_eq!(sim.arm().key_points().len(), 10);
+    assert_eq!(sim.arm::<7>().unwrap().key_points().len(), 10);
     assert_eq!(sim.step().k, 0.0);
 
     // Measured joints replace the integrated ones at the next tick.
     let q = [0.1, 0.2, 0.3, -0.4, 0.5, -0.6, 0.7];
-    sim.set_measured_joints(q).unwrap();
+    sim.set_measured_joints(&q).unwrap();
     assert_eq!(sim.step().q, q);
 }
 

@@ -73,7 +73,7 @@ fn a_measured_joint_update_not_yet_taken_is_kept() {
     }
     let mut q = run.joints();
     q[2] += 0.01;
-    run.set_measured_joints(q).unwrap();
+    run.set_measured_joints(&q).unwrap();
     let mut resumed = Simulation::resume(&scenario, through_json(run.state())).unwrap();
     assert_eq!(resumed.joints(), q);
     assert_eq!(resumed.step().to_json(), run.step().to_json());

@@ -52,7 +52,7 @@ fn odd_frame() -> Frame {
     Frame {
         t: 1e21,
         step: u64::MAX,
-        q: [0.1, -2.5e-7, f64::NAN, 3.0, f64::INFINITY, -1.0, 0.0],
+        q: vec![0.1, -2.5e-7, f64::NAN, 3.0, f64::INFINITY, -1.0, 0.0],
         d_hat: IdMap(vec![
             (id("a\"b"), 1.0),
             (id("tab\there"), f64::NEG_INFINITY),

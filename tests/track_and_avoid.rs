@@ -262,7 +262,7 @@ fn reversals(s: &Scenario) -> Run {
             }
             change_prev = Some(change);
         }
-        qdot_prev = Some(f.qdot);
+        qdot_prev = Some(std::array::from_fn(|j| f.qdot[j]));
     }
     run
 }
@@ -423,7 +423,7 @@ macro_rules! adversarial_tests {
             for name in &files {
                 let s = adversarial(name);
                 assert_eq!(s.arm.link_radii(), [0.1; 5], "{name}: link radii");
-                assert_eq!(s.arm.joint_rate_limits, Some([0.1; 7]), "{name}: joint-rate limits");
+                assert_eq!(s.arm.joint_rate_limits, Some(vec![0.1; 7]), "{name}: joint-rate limits");
                 assert_eq!(s.planner.dt, 0.01, "{name}: dt");
                 assert!(s.duration <= 150.0, "{name}: {} s", s.duration);
                 assert!(

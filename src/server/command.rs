@@ -61,8 +61,8 @@ pub enum Update {
     },
     /// Measured joints.
     Joints {
-        /// Θ, rad.
-        q: [f64; 7],
+        /// Θ, rad, one per joint.
+        q: Vec<f64>,
     },
 }
 

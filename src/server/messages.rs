@@ -93,7 +93,7 @@ pub struct ClientMessageFields {
     t: Option<f64>,
     target: Option<TargetSpec>,
     planner: Option<PlannerPatch>,
-    q: Option<[f64; 7]>,
+    q: Option<Vec<f64>>,
 }
 
 impl strict::Tagged for ClientMessage {

@@ -197,7 +197,7 @@ impl Core {
             }
             Update::Joints { q } => {
                 self.sim
-                    .set_measured_joints(*q)
+                    .set_measured_joints(q)
                     .map_err(|e| ApiError::from_sim(e, "q"))?;
             }
         }

@@ -11,7 +11,7 @@
 //! Topics, for session S (its UUID) and obstacle O:
 //!
 //! ```text
-//! /nullspace/S/joint_states         sensor_msgs/msg/JointState   q1…q7: Θ, Θ̇
+//! /nullspace/S/joint_states         sensor_msgs/msg/JointState   q1…qn: Θ, Θ̇
 //! /nullspace/S/ee_pose              geometry_msgs/msg/PoseStamped
 //! /nullspace/S/target_pose          geometry_msgs/msg/PoseStamped
 //! /nullspace/S/d_min                std_msgs/msg/Float64         (none without obstacles)
@@ -49,6 +49,7 @@ use super::sessions::{SessionHandle, SubscriberGuard};
 use super::types::ObstaclePatch;
 use super::ws::close_message;
 use crate::sim::Frame;
+use crate::sim::joints::JointNames;
 use crate::sim::scenario::{Orientation, PoseSpec};
 
 /// Largest client message, bytes.
@@ -194,7 +195,7 @@ impl Kind {
         Some(match self {
             Kind::JointStates => json!({
                 "header": header("base"),
-                "name": ["q1", "q2", "q3", "q4", "q5", "q6", "q7"],
+                "name": JointNames { prefix: "q", count: frame.q.len() },
                 "position": frame.q,
                 "velocity": frame.qdot,
                 "effort": [],

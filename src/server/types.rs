@@ -8,7 +8,9 @@ use utoipa::ToSchema;
 use uuid::Uuid;
 
 use super::error::ApiError;
-use crate::sim::scenario::{MAX_JOINT_ANGLE, ObstacleSpec, PoseSpec, TwistSpec};
+use crate::sim::scenario::{
+    MAX_JOINT_ANGLE, MAX_JOINTS, MIN_JOINTS, ObstacleSpec, PoseSpec, TwistSpec,
+};
 use crate::sim::trace::Summary;
 use crate::sim::{Frame, Scenario};
 
@@ -221,15 +223,17 @@ pub struct ObstaclePatch {
 }
 
 /// `PUT /sessions/{id}/joints`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointsRequest {
-    /// Measured Θ, rad, used from the next tick; each within ±100.
+    /// Measured Θ, rad, one per joint of the session's arm, used from the next tick; each
+    /// within ±100.
     #[schema(schema_with = joint_angles)]
-    pub q: [f64; 7],
+    pub q: Vec<f64>,
 }
 
-/// Seven joint angles, each within ±[`MAX_JOINT_ANGLE`] rad (what the server checks).
+/// One angle per joint (6 to 12), each within ±[`MAX_JOINT_ANGLE`] rad (what the server checks;
+/// the count must be the session's arm's).
 fn joint_angles() -> utoipa::openapi::schema::Array {
     use utoipa::openapi::schema::{ArrayBuilder, KnownFormat, ObjectBuilder, SchemaFormat, Type};
     let angle = ObjectBuilder::new()
@@ -239,10 +243,11 @@ fn joint_angles() -> utoipa::openapi::schema::Array {
         .maximum(Some(MAX_JOINT_ANGLE));
     ArrayBuilder::new()
         .items(angle)
-        .min_items(Some(7))
-        .max_items(Some(7))
+        .min_items(Some(MIN_JOINTS))
+        .max_items(Some(MAX_JOINTS))
         .description(Some(
-            "Measured Θ, rad, used from the next tick; each within ±100.",
+            "Measured Θ, rad, one per joint of the session's arm, used from the next tick; \
+             each within ±100.",
         ))
         .build()
 }

@@ -48,7 +48,7 @@ pub struct ObstacleClearance {
 /// ties the earlier pair tried keeps it.
 pub fn clearance_obstacle(
     anchors: &[Point3<f64>],
-    radii: &[f64; 5],
+    radii: &[f64],
     solids: &[PlacedSolid],
     pose_base_body: &Pose,
     range: f64,
@@ -113,7 +113,7 @@ pub fn clearance_obstacle(
 pub fn approaches_obstacle(
     obstacle: usize,
     anchors: &[Point3<f64>],
-    radii: &[f64; 5],
+    radii: &[f64],
     solids: &[PlacedSolid],
     pose_base_body: &Pose,
     (twist, holds_for): (&Twist, f64),

@@ -449,7 +449,7 @@ pub struct Recorder {
     /// Time, s.
     pub t: Vec<f64>,
     /// Θ̇ per tick, rad/s.
-    pub qdot: Vec<[f64; 7]>,
+    pub qdot: Vec<Vec<f64>>,
     /// Obstacle ids (from the first Frame).
     pub ids: Vec<String>,
     /// d̂ per obstacle per kept tick.
@@ -491,7 +491,7 @@ impl Recorder {
             self.clearance = vec![Vec::new(); self.ids.len()];
         }
         self.t.push(f.t);
-        self.qdot.push(f.qdot);
+        self.qdot.push(f.qdot.clone());
         for (i, id) in self.ids.iter().enumerate() {
             self.d_hat[i].push(f.d_hat.get(id).copied().unwrap_or(f64::NAN));
             self.clearance[i].push(f.clearance.get(id).copied().unwrap_or(f64::NAN));
@@ -522,7 +522,7 @@ fn series(
 
 /// What the clearance figure measures: the distance to the link capsules of these radii (m, the
 /// segments O-S … W-T).
-pub fn capsule_note(link_radii: &[f64; 5]) -> String {
+pub fn capsule_note(link_radii: &[f64]) -> String {
     let r = link_radii[0];
     if link_radii.iter().all(|x| *x == r) {
         let what = if r == 0.0 {
@@ -548,7 +548,7 @@ pub fn run_figures(
     baseline: Option<&Recorder>,
     lambda: f64,
     title: &str,
-    link_radii: &[f64; 5],
+    link_radii: &[f64],
 ) -> Vec<(String, String)> {
     run_charts(run, baseline, lambda, title, link_radii)
         .into_iter()
@@ -562,14 +562,14 @@ pub fn run_charts(
     baseline: Option<&Recorder>,
     lambda: f64,
     title: &str,
-    link_radii: &[f64; 5],
+    link_radii: &[f64],
 ) -> Vec<(String, Chart)> {
     let mut out = Vec::new();
     let joint_chart = |r: &Recorder, what: &str| Chart {
         title: format!("{title}: joint rates ({what})"),
         x_label: "t (s)".into(),
         y_label: "joint rate (deg/s)".into(),
-        series: (0..7)
+        series: (0..r.qdot.first().map_or(0, Vec::len))
             .map(|j| {
                 series(
                     format!("θ̇{}", j + 1),
@@ -791,7 +791,7 @@ mod tests {
         // d̂ of an obstacle far away (10⁶, as past a paper cone's apex) beside one near λ.
         let mut run = Recorder::new(4, 100);
         run.t = vec![0.0, 1.0, 2.0, 3.0];
-        run.qdot = vec![[0.0; 7]; 4];
+        run.qdot = vec![vec![0.0; 7]; 4];
         run.ids = vec!["far".into()];
         run.d_hat = vec![vec![3.0, 1e6, 2.0e6, 0.5]];
         run.clearance = vec![vec![1.0; 4]];
@@ -819,7 +819,7 @@ mod tests {
     fn recorder(ids: &[String]) -> Recorder {
         let mut r = Recorder::new(4, 100);
         r.t = vec![0.0, 1.0, 2.0, 3.0];
-        r.qdot = vec![[0.01; 7]; 4];
+        r.qdot = vec![vec![0.01; 7]; 4];
         r.ids = ids.to_vec();
         r.d_hat = vec![vec![3.0, 1e6, 2.0, -0.5]; ids.len()];
         r.clearance = vec![vec![1.0, 0.5, -0.01, 0.2]; ids.len()];

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::scenario::{Orientation, PoseSpec, QuaternionSpec, TwistSpec};
+use super::scenario::{MAX_JOINTS, MIN_JOINTS, Orientation, PoseSpec, QuaternionSpec, TwistSpec};
 use super::text::{Digits, Text, push_json_str};
 
 macro_rules! shared_name {
@@ -244,15 +244,7 @@ macro_rules! refill_by_copy {
     };
 }
 
-refill_by_copy!(
-    f64,
-    u64,
-    bool,
-    [f64; 7],
-    PoseSpec,
-    TwistSpec,
-    SafetyStateName
-);
+refill_by_copy!(f64, u64, bool, PoseSpec, TwistSpec, SafetyStateName);
 
 impl Refill for ObstacleId {
     fn refill(&mut self, src: &Self) {
@@ -373,10 +365,12 @@ frame_struct! {
         pub t: f64,
         /// Index of the control period (t = step·Δt).
         pub step: u64,
-        /// Θ, rad.
-        pub q: [f64; 7],
-        /// Θ̇, rad/s.
-        pub qdot: [f64; 7],
+        /// Θ, rad, one per joint.
+        #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
+        pub q: Vec<f64>,
+        /// Θ̇, rad/s, one per joint.
+        #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
+        pub qdot: Vec<f64>,
         /// d̂ per obstacle (against the predicted poses).
         pub d_hat: IdMap<f64>,
         /// d̂_min; null without obstacles.

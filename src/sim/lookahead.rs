@@ -4,7 +4,9 @@
 //! obstacles closing on one link from three sides: their pushes cancel in the null space, and by
 //! the time a row is due the way out is closed).
 //!
-//! With a redundancy of one (N = 7, a 6-D task) the self-motion is one curve through Θ. Every
+//! With a redundancy of one (N = 7, a 6-D task) the self-motion is one curve through Θ; with more
+//! (N > 7) the rollout follows the one through n̂, the last direction carried on, and with none
+//! (N = 6) there is no self-motion and the lookahead stays out. Every
 //! `period`, when some obstacle could come close within the `horizon`, the arm's future is rolled
 //! out along it with the end-effector held, at σ = 0, +σ_max and −σ_max, against the obstacles
 //! moving on with today's twists (for as long as they are known to hold, then standing):
@@ -60,8 +62,8 @@ pub struct Ahead<'a> {
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Lookahead {
-    /// n̂ at the last tick (zero before the first).
-    direction: SVector<f64, 7>,
+    /// n̂ at the last tick, one entry per joint (empty or zero before the first).
+    direction: Vec<f64>,
     /// The side taken: −1, 0 or +1.
     side: f64,
     /// When the choice is made again, s.
@@ -84,24 +86,25 @@ impl Lookahead {
     /// The null-space rate to add to this tick's plan at Θ = `q` with J = `jacobian` (zero when
     /// staying is safe). `obstacles` is asked for only when the choice is due.
     #[allow(clippy::too_many_arguments)]
-    pub fn bias<'a>(
+    pub fn bias<'a, const N: usize>(
         &mut self,
         t: f64,
-        arm: &Arm<7>,
-        (q, jacobian): (&SVector<f64, 7>, &SMatrix<f64, 6, 7>),
-        radii: &[f64; 5],
-        rate_limits: Option<&SVector<f64, 7>>,
+        arm: &Arm<N>,
+        (q, jacobian): (&SVector<f64, N>, &SMatrix<f64, 6, N>),
+        radii: &[f64],
+        rate_limits: Option<&SVector<f64, N>>,
         obstacles: impl FnOnce() -> Vec<Ahead<'a>>,
         settings: &LookaheadSettings,
-    ) -> SVector<f64, 7> {
+    ) -> SVector<f64, N> {
         let due = t >= self.next_choice;
         if settings.horizon <= 0.0 || !due && self.side == 0.0 {
             return SVector::zeros();
         }
-        let Some(n) = null_direction(*jacobian, &self.direction) else {
+        let Some(n) = null_direction(*jacobian, &self.direction()) else {
             return SVector::zeros();
         };
-        self.direction = n;
+        self.direction.clear();
+        self.direction.extend_from_slice(n.as_slice());
         if due {
             self.next_choice = t + settings.period;
             self.side = self.choose(arm, q, radii, rate_limits, &obstacles(), settings);
@@ -109,12 +112,21 @@ impl Lookahead {
         n * (self.side * self_motion_speed(&n, rate_limits))
     }
 
-    fn choose(
+    /// n̂ at the last tick (zero when none fits N).
+    fn direction<const N: usize>(&self) -> SVector<f64, N> {
+        if self.direction.len() == N {
+            SVector::from_column_slice(&self.direction)
+        } else {
+            SVector::zeros()
+        }
+    }
+
+    fn choose<const N: usize>(
         &mut self,
-        arm: &Arm<7>,
-        q: &SVector<f64, 7>,
-        radii: &[f64; 5],
-        rate_limits: Option<&SVector<f64, 7>>,
+        arm: &Arm<N>,
+        q: &SVector<f64, N>,
+        radii: &[f64],
+        rate_limits: Option<&SVector<f64, N>>,
         obstacles: &[Ahead<'_>],
         settings: &LookaheadSettings,
     ) -> f64 {
@@ -150,11 +162,11 @@ impl Lookahead {
     /// The least clearance over the horizon with the arm held at `q`. An obstacle whose clearance
     /// now, less its travel since, is not below the least so far is skipped (exact: the clearance
     /// changes no faster than the obstacle's points move).
-    fn rollout_still(
+    fn rollout_still<const N: usize>(
         &mut self,
-        arm: &Arm<7>,
-        q: &SVector<f64, 7>,
-        radii: &[f64; 5],
+        arm: &Arm<N>,
+        q: &SVector<f64, N>,
+        radii: &[f64],
         obstacles: &[&Ahead<'_>],
         settings: &LookaheadSettings,
     ) -> f64 {
@@ -178,18 +190,18 @@ impl Lookahead {
 
     /// The least clearance along the self-motion at σ = side·σ_max from `q`.
     #[allow(clippy::too_many_arguments)]
-    fn rollout(
+    fn rollout<const N: usize>(
         &mut self,
-        arm: &Arm<7>,
-        q: &SVector<f64, 7>,
-        radii: &[f64; 5],
-        rate_limits: Option<&SVector<f64, 7>>,
+        arm: &Arm<N>,
+        q: &SVector<f64, N>,
+        radii: &[f64],
+        rate_limits: Option<&SVector<f64, N>>,
         obstacles: &[&Ahead<'_>],
         side: f64,
         settings: &LookaheadSettings,
     ) -> f64 {
         let mut q = *q;
-        let mut n = self.direction;
+        let mut n = self.direction();
         let mut least = f64::INFINITY;
         for k in 0..=steps(settings) {
             let tau = k as f64 * settings.step;
@@ -210,7 +222,7 @@ impl Lookahead {
     }
 
     /// The link anchors at `q` into the scratch; the frames.
-    fn place(&mut self, arm: &Arm<7>, q: &SVector<f64, 7>) -> Frames<7> {
+    fn place<const N: usize>(&mut self, arm: &Arm<N>, q: &SVector<f64, N>) -> Frames<N> {
         let frames = arm.frames(q);
         self.anchors.clear();
         self.anchors.extend(
@@ -220,7 +232,7 @@ impl Lookahead {
     }
 
     /// The clearance of `o`, `moving` seconds on, to the placed links (exact below `range`).
-    fn clearance(&self, radii: &[f64; 5], o: &Ahead<'_>, moving: f64, range: f64) -> f64 {
+    fn clearance(&self, radii: &[f64], o: &Ahead<'_>, moving: f64, range: f64) -> f64 {
         let pose = frames::predict_pose_exact(&o.pose, &o.twist, moving);
         clearance_obstacle(&self.anchors, radii, o.solids, &pose, range, (0, 0)).distance
     }
@@ -238,7 +250,10 @@ fn steps(settings: &LookaheadSettings) -> usize {
 }
 
 /// σ_max: 0.8 of the largest self-motion speed within the rate limits (1 rad/s without limits).
-fn self_motion_speed(n: &SVector<f64, 7>, rate_limits: Option<&SVector<f64, 7>>) -> f64 {
+fn self_motion_speed<const N: usize>(
+    n: &SVector<f64, N>,
+    rate_limits: Option<&SVector<f64, N>>,
+) -> f64 {
     let limit = rate_limits.map_or(1.0, |v| {
         v.iter()
             .zip(n.iter())
@@ -250,15 +265,18 @@ fn self_motion_speed(n: &SVector<f64, 7>, rate_limits: Option<&SVector<f64, 7>>)
 
 /// n̂ ∈ ker J, unit, on the side of `previous` (or of the joint axis most in the null space when
 /// there is none yet); `None` at a singularity (JJᵀ not positive definite).
-fn null_direction(j: SMatrix<f64, 6, 7>, previous: &SVector<f64, 7>) -> Option<SVector<f64, 7>> {
+fn null_direction<const N: usize>(
+    j: SMatrix<f64, 6, N>,
+    previous: &SVector<f64, N>,
+) -> Option<SVector<f64, N>> {
     let chol = (j * j.transpose()).cholesky()?;
-    let project = |v: &SVector<f64, 7>| v - j.transpose() * chol.solve(&(j * v));
+    let project = |v: &SVector<f64, N>| v - j.transpose() * chol.solve(&(j * v));
     let n = if previous.norm_squared() > 0.0 {
         project(previous)
     } else {
-        (0..7)
+        (0..N)
             .map(|i| {
-                project(&SVector::<f64, 7>::from_fn(|r, _| {
+                project(&SVector::<f64, N>::from_fn(|r, _| {
                     f64::from(u8::from(r == i))
                 }))
             })

@@ -7,6 +7,7 @@
 //! - [`run`]: [`Simulation`] — predict, plan, measure clearance, publish a [`Frame`], integrate
 //!   Θ with explicit Euler.
 //! - [`frame`]: the Frame of DESIGN §3.
+//! - [`joints`]: the run-time joint count (6 to 12) to the core's compile-time one.
 //! - [`trace`]: CSV and JSON Lines traces, the run summary.
 //! - [`strict`]: serde adapter that takes structs from JSON objects only, at every depth.
 //! - [`schema`]: the emitted JSON Schemas as client generators need them (enums, titles, docs).
@@ -21,6 +22,7 @@
 
 pub mod clearance;
 pub mod frame;
+pub mod joints;
 pub mod lookahead;
 pub mod motion;
 pub mod run;

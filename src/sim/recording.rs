@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! topic          schema (encoding)                            message encoding
-//! /joint_states  sensor_msgs/msg/JointState (ros2msg)         cdr    names q1…q7, Θ, Θ̇, no effort
+//! /joint_states  sensor_msgs/msg/JointState (ros2msg)         cdr    names q1…qn, Θ, Θ̇, no effort
 //! /tf            foxglove.FrameTransforms (jsonschema)        json   world → base, link/*, ee, target, obstacle/*
 //! /scene         foxglove.SceneUpdate (jsonschema)            json   arm capsules, key points by d̂, obstacles
 //! /d_hat         nullspace.DHat (jsonschema)                  json
@@ -37,6 +37,7 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::frame::Frame;
+use super::joints::joint_names;
 pub use scene::SceneDescription;
 
 /// Errors of a recording.
@@ -74,9 +75,6 @@ pub const TOPICS: [&str; 7] = [
     "/safety",
 ];
 
-/// The joint names of `/joint_states` (the trace's `q1…q7`).
-pub const JOINT_NAMES: [&str; 7] = ["q1", "q2", "q3", "q4", "q5", "q6", "q7"];
-
 /// The `frame_id` of `/joint_states` headers.
 pub const JOINT_STATE_FRAME: &str = "base";
 
@@ -100,6 +98,8 @@ pub struct McapRecorder<W: Write + Seek> {
     sequence: u32,
     /// Obstacle ids of the last scene (to delete those that go).
     obstacles: Vec<String>,
+    /// `q1`…`qn`, for the arm of the Frames written.
+    joint_names: Vec<String>,
     json: Vec<u8>,
 }
 
@@ -194,6 +194,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             scene,
             sequence: 0,
             obstacles: Vec::new(),
+            joint_names: Vec::new(),
             json: Vec::new(),
         })
     }
@@ -228,7 +229,11 @@ impl<W: Write + Seek> McapRecorder<W> {
         let ns = frame_ns(f.t);
         let ts = foxglove::Timestamp::from_ns(ns);
         let c = self.channels;
-        let joints = cdr::joint_state(ns, JOINT_STATE_FRAME, &JOINT_NAMES, &f.q, &f.qdot, &[]);
+        if self.joint_names.len() != f.q.len() {
+            self.joint_names = joint_names(f.q.len());
+        }
+        let names = &self.joint_names;
+        let joints = cdr::joint_state(ns, JOINT_STATE_FRAME, names, &f.q, &f.qdot, &[]);
         self.put(c.joint_states, ns, &joints)?;
         let tf = self.scene.transforms(f, ts);
         self.put_json(c.tf, ns, &tf)?;

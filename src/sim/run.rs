@@ -34,9 +34,9 @@ use super::frame::{
 use super::lookahead::{Ahead, Lookahead};
 use super::motion::Motion;
 use super::scenario::{
-    ArmSpec, CoverageSpec, EnvelopeSpec, LINK_NAMES, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObjectiveSpec,
+    ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObjectiveSpec,
     ObstacleSpec, PlannerSpec, PoseSpec, PredictionSpec, SamplingSpec, Scenario, TargetSpec,
-    TwistSpec, ValidationError,
+    TwistSpec, ValidationError, joint_count,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
@@ -49,7 +49,9 @@ use crate::planner::{
     Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity, StepInput,
 };
 
+mod simulation;
 mod snapshot;
+pub use simulation::Simulation;
 pub use snapshot::SimState;
 
 /// 1, or a part in 10⁹ more in the build with the `altered-numerics` feature (Cargo.toml): the
@@ -120,8 +122,8 @@ struct ObstacleState {
 
 /// The state of a free-floating base.
 #[derive(Debug, Clone)]
-struct FloatingBase {
-    model: FreeFloatingModel<7>,
+struct FloatingBase<const N: usize> {
+    model: FreeFloatingModel<N>,
     /// ᵂT_B: the base CoM frame in the inertial frame.
     pose_world_base: Pose,
     /// Velocity of the arm frame's origin and its angular velocity at the last tick (W axes),
@@ -129,21 +131,22 @@ struct FloatingBase {
     arm_frame_velocity: (Vector3<f64>, Vector3<f64>),
 }
 
-/// A running simulation: owns the arm, the obstacles, the target, the planner and its last Frame.
+/// A running simulation of an N-joint arm: owns the arm, the obstacles, the target, the planner
+/// and its last Frame ([`Simulation`] holds one of any joint count).
 #[derive(Debug, Clone)]
-pub struct Simulation {
+pub struct Run<const N: usize> {
     name: String,
     arm_spec: ArmSpec,
     sampling: SamplingSpec,
-    arm: Arm<7>,
+    arm: Arm<N>,
     key_point_labels: Vec<Label>,
-    link_labels: [Label; 5],
-    link_radii: [f64; 5],
+    link_labels: Vec<Label>,
+    link_radii: Vec<f64>,
     planner_spec: PlannerSpec,
-    settings: PlannerSettings<7>,
-    planner: Planner<7>,
-    q: SVector<f64, 7>,
-    measured: Option<SVector<f64, 7>>,
+    settings: PlannerSettings<N>,
+    planner: Planner<N>,
+    q: SVector<f64, N>,
+    measured: Option<SVector<f64, N>>,
     step: u64,
     total_steps: u64,
     target_motion: Motion,
@@ -158,11 +161,11 @@ pub struct Simulation {
     safety: SafetySettings,
     supervisor: Supervisor,
     /// Θ̇ of the last tick (acceleration bound, closing speeds).
-    qdot_prev: SVector<f64, 7>,
+    qdot_prev: SVector<f64, N>,
     clearances: Vec<ObstacleClearance>,
     threats: Vec<Threat>,
     /// The free-floating base; `None` for a fixed one.
-    floating: Option<FloatingBase>,
+    floating: Option<FloatingBase<N>>,
     /// Obstacle poses at t and t + Δt in the arm's base frame (= `poses`, `poses_next` when fixed).
     poses_arm: Vec<Pose>,
     poses_next_arm: Vec<Pose>,
@@ -177,7 +180,7 @@ pub struct Simulation {
     lookahead: Lookahead,
 }
 
-fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
+fn planner_settings<const N: usize>(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<N> {
     PlannerSettings {
         k_max: spec.k_max,
         lambda: spec.lambda,
@@ -189,7 +192,10 @@ fn planner_settings(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<7> {
                 max_damping: spec.singularity.max_damping,
             }
         },
-        joint_rate_limits: arm.joint_rate_limits.map(SVector::from),
+        joint_rate_limits: arm
+            .joint_rate_limits
+            .as_deref()
+            .map(SVector::from_column_slice),
         avoidance: spec.avoidance,
         objective: match spec.objective {
             ObjectiveSpec::Barrier => Objective::Barrier,
@@ -209,10 +215,9 @@ fn body_pose(pose: &Option<PoseSpec>, motion: &Motion, t: f64) -> Pose {
         .unwrap_or_else(Isometry3::identity)
 }
 
-impl Simulation {
-    /// Validates `scenario` and builds the simulation at t = 0.
-    pub fn new(scenario: &Scenario) -> Result<Self, ValidationError> {
-        scenario.validate()?;
+impl<const N: usize> Run<N> {
+    /// Builds the simulation of a validated `scenario` of an N-joint arm at t = 0.
+    pub(super) fn new(scenario: &Scenario) -> Result<Self, ValidationError> {
         let sampling = scenario.arm.key_points;
         let arm = scenario.arm.build(sampling).map_err(|e| e.under(""))?;
         let dt = scenario.planner.dt;
@@ -221,7 +226,7 @@ impl Simulation {
         let target_pose = body_pose(&scenario.target.pose, &target_motion, 0.0);
         let floating = scenario
             .base
-            .free_floating()
+            .free_floating::<N>()
             .map_err(|e| e.under("base"))?
             .map(|(model, pose_world_base)| FloatingBase {
                 model,
@@ -238,12 +243,17 @@ impl Simulation {
                 .map(|k| Label::from(k.name.as_str()))
                 .collect(),
             arm,
-            link_labels: LINK_NAMES.map(Label::from),
+            link_labels: scenario
+                .arm
+                .link_names()
+                .iter()
+                .map(|n| Label::from(n.as_str()))
+                .collect(),
             link_radii: scenario.arm.link_radii(),
             planner_spec: scenario.planner,
             settings: planner_settings(&scenario.planner, &scenario.arm),
             planner: Planner::new(),
-            q: SVector::from(scenario.initial_joints),
+            q: SVector::from_column_slice(&scenario.initial_joints),
             measured: None,
             step: 0,
             total_steps,
@@ -323,12 +333,12 @@ impl Simulation {
     }
 
     /// Θ that the next tick starts from, rad.
-    pub fn joints(&self) -> [f64; 7] {
-        self.measured.unwrap_or(self.q).into()
+    pub fn joints(&self) -> Vec<f64> {
+        self.measured.unwrap_or(self.q).as_slice().to_vec()
     }
 
     /// The arm (with its current key-point sampling).
-    pub fn arm(&self) -> &Arm<7> {
+    pub fn arm(&self) -> &Arm<N> {
         &self.arm
     }
 
@@ -355,8 +365,8 @@ impl Simulation {
         &self.key_point_labels
     }
 
-    /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T).
-    pub fn link_names(&self) -> &[Label; 5] {
+    /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T for the paper's anchors).
+    pub fn link_names(&self) -> &[Label] {
         &self.link_labels
     }
 
@@ -384,7 +394,7 @@ impl Simulation {
     }
 
     /// The free-floating model (mass properties); `None` for a fixed base.
-    pub fn free_floating_model(&self) -> Option<&FreeFloatingModel<7>> {
+    pub fn free_floating_model(&self) -> Option<&FreeFloatingModel<N>> {
         self.floating.as_ref().map(|b| &b.model)
     }
 
@@ -551,7 +561,8 @@ impl Simulation {
     }
 
     /// Uses these measured joint angles (rad) instead of the integrated ones at the next tick.
-    pub fn set_measured_joints(&mut self, q: [f64; 7]) -> Result<(), SimError> {
+    pub fn set_measured_joints(&mut self, q: &[f64]) -> Result<(), SimError> {
+        joint_count(q.len(), N, "")?;
         for (i, x) in q.iter().enumerate() {
             if !x.is_finite() || x.abs() > MAX_JOINT_ANGLE {
                 return Err(ValidationError::new(
@@ -561,7 +572,7 @@ impl Simulation {
                 .into());
             }
         }
-        self.measured = Some(SVector::from(q));
+        self.measured = Some(SVector::from_column_slice(q));
         Ok(())
     }
 
@@ -782,8 +793,10 @@ impl Simulation {
         let f = &mut self.frame;
         f.t = t;
         f.step = self.step;
-        f.q = self.q.into();
-        f.qdot = qdot.into();
+        f.q.clear();
+        f.q.extend_from_slice(self.q.as_slice());
+        f.qdot.clear();
+        f.qdot.extend_from_slice(qdot.as_slice());
         f.k = if report.k.is_finite() { report.k } else { 0.0 };
         f.sigma_min = finite_or(sigma_min, 0.0);
         f.damping = finite_or(report.damping, 0.0);
@@ -917,7 +930,7 @@ impl Simulation {
         if let Some(b) = self.floating.as_mut() {
             let (base_map, lever, _) = floating.map_or(
                 (
-                    nalgebra::SMatrix::<f64, 6, 7>::zeros(),
+                    nalgebra::SMatrix::<f64, 6, N>::zeros(),
                     Vector3::zeros(),
                     None,
                 ),
@@ -953,11 +966,11 @@ impl Simulation {
 /// ```text
 /// J = blockdiag(R_AW, R_AW)·J_g,   V = R_AW·(base_map_v + base_map_ω × (o_A − r₀)),   Ω = R_AW·base_map_ω
 /// ```
-pub fn moving_base(
-    jac: &FreeFloatingJacobians<7>,
+pub fn moving_base<const N: usize>(
+    jac: &FreeFloatingJacobians<N>,
     pose_world_base: &Pose,
     pose_world_arm: &Pose,
-) -> MovingBase<7> {
+) -> MovingBase<N> {
     let r = pose_world_arm
         .rotation
         .inverse()
@@ -968,12 +981,12 @@ pub fn moving_base(
         jacobian: jac.j_g,
         frame_motion: jac.base_map,
     };
-    for c in 0..7 {
+    for c in 0..N {
         let v = jac.base_map.fixed_view::<3, 1>(0, c).into_owned();
         let w = jac.base_map.fixed_view::<3, 1>(3, c).into_owned();
         let jv = jac.j_g.fixed_view::<3, 1>(0, c).into_owned();
         let jw = jac.j_g.fixed_view::<3, 1>(3, c).into_owned();
-        let put = |m: &mut nalgebra::SMatrix<f64, 6, 7>, row: usize, x: Vector3<f64>| {
+        let put = |m: &mut nalgebra::SMatrix<f64, 6, N>, row: usize, x: Vector3<f64>| {
             m.fixed_view_mut::<3, 1>(row, c).copy_from(&(r * x));
         };
         put(&mut moving.jacobian, 0, jv);
@@ -1004,10 +1017,10 @@ fn closest_threat(threats: &[Threat]) -> Option<usize> {
 }
 
 /// How much of the planned task Θ̇ keeps: the component of J·Θ̇ along J·Θ̇_ref, in [0, 1].
-fn task_fraction(
-    jacobian: &crate::kinematics::Jacobian<7>,
-    qdot: &SVector<f64, 7>,
-    reference: &SVector<f64, 7>,
+fn task_fraction<const N: usize>(
+    jacobian: &crate::kinematics::Jacobian<N>,
+    qdot: &SVector<f64, N>,
+    reference: &SVector<f64, N>,
 ) -> f64 {
     let planned = jacobian * reference;
     let norm2 = planned.norm_squared();
@@ -1046,14 +1059,14 @@ fn finite_or(x: f64, fallback: f64) -> f64 {
 /// the normal points from the closest point of the link axis to the obstacle's origin.
 /// `frame_v`, `frame_w`: the arm frame's own motion (a free-floating base; zero when fixed).
 #[allow(clippy::too_many_arguments)]
-fn closing_speed(
-    arm: &Arm<7>,
-    fk: &crate::kinematics::Frames<7>,
+fn closing_speed<const N: usize>(
+    arm: &Arm<N>,
+    fk: &crate::kinematics::Frames<N>,
     anchors: &[Point3<f64>],
     c: &ObstacleClearance,
     pose_base_body: &Pose,
     twist: &frames::Twist,
-    qdot: &SVector<f64, 7>,
+    qdot: &SVector<f64, N>,
     (frame_v, frame_w): (&Vector3<f64>, &Vector3<f64>),
 ) -> f64 {
     let (a, b) = (anchors[c.segment], anchors[c.segment + 1]);

@@ -15,11 +15,14 @@ use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vec
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::joints::with_joints;
 use super::strict::{self, Strict};
 use crate::frames::{self, Pose, Twist};
 use crate::geometry::{Envelope, GeometryError, MAX_SIZE, Primitive};
 use crate::kinematics::free_floating::{FreeFloatingError, FreeFloatingModel, RigidBodyInertia};
-use crate::kinematics::{Arm, DhRow, KeyPointSampling, MAX_SAMPLES_PER_SEGMENT};
+use crate::kinematics::{
+    Anchor, Arm, DhRow, KeyPointSampling, MAX_SAMPLES_PER_SEGMENT, dh_anchors, paper_anchors,
+};
 
 /// Most obstacles in one scenario.
 pub const MAX_OBSTACLES: usize = 1000;
@@ -144,9 +147,10 @@ pub struct Scenario {
     /// The base. Default: fixed.
     #[serde(default)]
     pub base: BaseSpec,
-    /// Θ0, rad, each within ±100.
+    /// Θ0, rad, one per joint of the arm, each within ±100.
+    #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
     #[schemars(inner(range(min = -MAX_JOINT_ANGLE, max = MAX_JOINT_ANGLE)))]
-    pub initial_joints: [f64; 7],
+    pub initial_joints: Vec<f64>,
     /// What the end-effector follows.
     pub target: TargetSpec,
     /// The obstacles, in report order.
@@ -415,30 +419,39 @@ impl SamplingSpec {
     }
 }
 
-/// The arm: a 7-joint DH chain with the paper's anchors (O S E1 E2 W T).
+/// Fewest joints of an arm: a 6-D task needs six.
+pub const MIN_JOINTS: usize = 6;
+/// Most joints of an arm.
+pub const MAX_JOINTS: usize = 12;
+
+/// The arm: a DH chain of 6 to 12 revolute joints and the anchors its link segments join. A
+/// 7-joint chain keeps the paper's anchors O S E1 E2 W T (five segments, even for another
+/// 7-row table); any other chain gets anchors from its table: the base O, then the origin oᵢ of
+/// every frame that moves away from the last, preceded by the bend eᵢ = o_{i−1} + dᵢ·z_{i−1}
+/// of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArmSpec {
-    /// DH rows, base to tool (7 of them). Default: the paper's Table 1.
+    /// DH rows, base to tool: 6 to 12 of them, one per joint. Default: the paper's Table 1 (7).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(length(min = 7, max = 7))]
+    #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
     pub dh: Option<Vec<DhRowSpec>>,
     /// Key-point sampling. Default `{"per_segment": 3}`.
     #[serde(default)]
     pub key_points: SamplingSpec,
-    /// Capsule radius of each of the 5 link segments (O-S, S-E1, E1-E2, E2-W, W-T), m, for the
-    /// exact clearance, each in [0, 10]. Default 0 (the segments themselves).
+    /// Capsule radius of each link segment, m, for the exact clearance, each in [0, 10]: one per
+    /// segment between consecutive anchors (5 for the paper's: O-S, S-E1, E1-E2, E2-W, W-T).
+    /// Default 0 (the segments themselves).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(length(min = 5, max = 5), inner(range(min = 0.0, max = MAX_LINK_RADIUS)))]
+    #[schemars(inner(range(min = 0.0, max = MAX_LINK_RADIUS)))]
     pub link_radii: Option<Vec<f64>>,
-    /// |θ̇ᵢ| limits, rad/s, each in (0, 1e3]; Θ̇ is scaled uniformly to meet them. Default: none.
+    /// |θ̇ᵢ| limits, rad/s, one per joint, each in (0, 1e3]; Θ̇ is scaled uniformly to meet
+    /// them. Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
     #[schemars(inner(range(min = 5e-324, max = MAX_SPEED)))] // > 0
-    pub joint_rate_limits: Option<[f64; 7]>,
+    pub joint_rate_limits: Option<Vec<f64>>,
 }
-
-/// Names of the five link segments between the paper's anchors.
-pub const LINK_NAMES: [&str; 5] = ["O-S", "S-E1", "E1-E2", "E2-W", "W-T"];
 
 impl ArmSpec {
     /// The DH rows (the paper's by default).
@@ -457,36 +470,52 @@ impl ArmSpec {
         }
     }
 
-    /// The capsule radius per link segment (zeros by default).
-    pub fn link_radii(&self) -> [f64; 5] {
-        let mut out = [0.0; 5];
-        if let Some(r) = &self.link_radii {
-            for (o, x) in out.iter_mut().zip(r) {
-                *o = *x;
-            }
-        }
-        out
+    /// The number of joints.
+    pub fn joint_count(&self) -> usize {
+        self.dh.as_ref().map_or(Arm::PAPER_DH.len(), Vec::len)
     }
 
-    /// Builds the arm with a key-point sampling (call after validation).
-    pub fn build(&self, sampling: SamplingSpec) -> Result<Arm<7>, ValidationError> {
+    /// The anchors the link segments join, base to tool (type doc).
+    pub fn anchors(&self) -> Vec<Anchor> {
         let rows = self.dh_rows();
-        let d4 = rows.get(3).map(|r| r.d).unwrap_or(0.0);
-        Arm::<7>::from_rows(
-            &rows,
-            crate::kinematics::paper_anchors(d4),
-            sampling.to_sampling(),
-        )
-        .map_err(|e| ValidationError::new("arm", e.to_string()))
+        if rows.len() == Arm::PAPER_DH.len() {
+            paper_anchors(rows[3].d)
+        } else {
+            dh_anchors(&rows)
+        }
+    }
+
+    /// The link segments' names (`O-S`…): consecutive anchors.
+    pub fn link_names(&self) -> Vec<String> {
+        self.anchors()
+            .windows(2)
+            .map(|w| format!("{}-{}", w[0].name, w[1].name))
+            .collect()
+    }
+
+    /// The capsule radius per link segment (zeros by default).
+    pub fn link_radii(&self) -> Vec<f64> {
+        match &self.link_radii {
+            Some(r) => r.clone(),
+            None => vec![0.0; self.anchors().len().saturating_sub(1)],
+        }
+    }
+
+    /// Builds the N-joint arm with a key-point sampling (call after validation, with N the
+    /// [`joint_count`](Self::joint_count)).
+    pub fn build<const N: usize>(&self, sampling: SamplingSpec) -> Result<Arm<N>, ValidationError> {
+        Arm::<N>::from_rows(&self.dh_rows(), self.anchors(), sampling.to_sampling())
+            .map_err(|e| ValidationError::new("arm", e.to_string()))
     }
 
     fn validate(&self) -> Result<(), ValidationError> {
+        let joints = self.joint_count();
         if let Some(rows) = &self.dh {
-            if rows.len() != 7 {
+            if !(MIN_JOINTS..=MAX_JOINTS).contains(&rows.len()) {
                 return Err(ValidationError::new(
                     "dh",
                     format!(
-                        "the simulation supports 7-joint chains, got {} rows",
+                        "needs {MIN_JOINTS} to {MAX_JOINTS} rows (one per joint), got {}",
                         rows.len()
                     ),
                 ));
@@ -499,6 +528,12 @@ impl ArmSpec {
                     bounded(v, MAX_JOINT_ANGLE, &format!("dh[{i}].{f}"))?;
                 }
             }
+            if self.anchors().len() < 2 {
+                return Err(ValidationError::new(
+                    "dh",
+                    "every row has d = a = 0: the chain has no link to keep clear",
+                ));
+            }
         }
         if let SamplingSpec::PerSegment(n) = self.key_points
             && n > MAX_SAMPLES_PER_SEGMENT
@@ -509,12 +544,13 @@ impl ArmSpec {
             ));
         }
         if let Some(radii) = &self.link_radii {
-            if radii.len() != 5 {
+            let names = self.link_names();
+            if radii.len() != names.len() {
                 return Err(ValidationError::new(
                     "link_radii",
                     format!(
                         "needs one radius per link segment ({}), got {}",
-                        LINK_NAMES.join(", "),
+                        names.join(", "),
                         radii.len()
                     ),
                 ));
@@ -524,6 +560,7 @@ impl ArmSpec {
             }
         }
         if let Some(limits) = &self.joint_rate_limits {
+            joint_count(limits.len(), joints, "joint_rate_limits")?;
             for (i, l) in limits.iter().enumerate() {
                 positive(*l, MAX_SPEED, &format!("joint_rate_limits[{i}]"))?;
             }
@@ -589,9 +626,10 @@ pub struct MassPropertiesSpec {
     /// Default: position (0, 0, 1.5) m, no rotation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mount: Option<PoseSpec>,
-    /// Links 1..7 in order (exactly 7). Default: the thin-tube links of the paper default.
+    /// Links 1..n in order, one per joint. Default (the paper's 7-joint arm only): the
+    /// thin-tube links of the paper default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(length(min = 7, max = 7))]
+    #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
     pub links: Option<Vec<LinkMassSpec>>,
 }
 
@@ -641,8 +679,38 @@ fn mass_and_inertia(mass: f64, inertia: &[[f64; 3]; 3]) -> Result<(), Validation
 impl MassPropertiesSpec {
     /// The model (defaults filled in) after the range checks; the physical checks of
     /// [`FreeFloatingModel::validate`] name `base.…`, `links[i].…` or `mount`.
-    pub fn to_model(&self) -> Result<FreeFloatingModel<7>, ValidationError> {
-        let mut model = FreeFloatingModel::paper_default();
+    /// `N` is the arm's joint count: without `links`, only the paper's 7-joint arm has defaults.
+    pub fn to_model<const N: usize>(&self) -> Result<FreeFloatingModel<N>, ValidationError> {
+        let paper = FreeFloatingModel::paper_default();
+        let links = match &self.links {
+            Some(links) => {
+                joint_count(links.len(), N, "links")?;
+                let mut out = [paper.links[0]; N];
+                for (i, (l, slot)) in links.iter().zip(out.iter_mut()).enumerate() {
+                    let path = format!("links[{i}]");
+                    mass_and_inertia(l.mass, &l.inertia).map_err(|e| e.under(&path))?;
+                    for (k, x) in l.com.iter().enumerate() {
+                        bounded(*x, MAX_SIZE, &format!("{path}.com[{k}]"))?;
+                    }
+                    *slot =
+                        RigidBodyInertia::new(l.mass, Vector3::from(l.com), matrix3(&l.inertia));
+                }
+                out
+            }
+            None => paper.links.as_slice().try_into().map_err(|_| {
+                ValidationError::new(
+                    "links",
+                    format!(
+                        "required for an arm of {N} joints (the defaults are the paper's 7 links)"
+                    ),
+                )
+            })?,
+        };
+        let mut model = FreeFloatingModel {
+            base: paper.base,
+            pose_base_mount: paper.pose_base_mount,
+            links,
+        };
         if let Some(b) = &self.base {
             mass_and_inertia(b.mass, &b.inertia).map_err(|e| e.under("base"))?;
             model.base = RigidBodyInertia::new(b.mass, Vector3::zeros(), matrix3(&b.inertia));
@@ -650,22 +718,6 @@ impl MassPropertiesSpec {
         if let Some(m) = &self.mount {
             m.validate().map_err(|e| e.under("mount"))?;
             model.pose_base_mount = m.to_pose();
-        }
-        if let Some(links) = &self.links {
-            if links.len() != 7 {
-                return Err(ValidationError::new(
-                    "links",
-                    format!("must list 7 links (one per joint), got {}", links.len()),
-                ));
-            }
-            for (i, (l, slot)) in links.iter().zip(model.links.iter_mut()).enumerate() {
-                let path = format!("links[{i}]");
-                mass_and_inertia(l.mass, &l.inertia).map_err(|e| e.under(&path))?;
-                for (k, x) in l.com.iter().enumerate() {
-                    bounded(*x, MAX_SIZE, &format!("{path}.com[{k}]"))?;
-                }
-                *slot = RigidBodyInertia::new(l.mass, Vector3::from(l.com), matrix3(&l.inertia));
-            }
         }
         model.validate().map_err(|e| match e {
             FreeFloatingError::Invalid { field, reason } => {
@@ -685,14 +737,17 @@ impl MassPropertiesSpec {
 }
 
 impl BaseSpec {
-    /// Checks the mass properties and the initial pose; paths relative to `base`.
-    pub fn validate(&self) -> Result<(), ValidationError> {
-        self.free_floating().map(|_| ())
+    /// Checks the mass properties (for an arm of `joints` joints) and the initial pose; paths
+    /// relative to `base`.
+    pub fn validate(&self, joints: usize) -> Result<(), ValidationError> {
+        with_joints!(joints, N => self.free_floating::<N>().map(|_| ()))
     }
 
     /// For a free-floating base, its model and the initial pose of the base CoM frame in the
     /// inertial frame; `None` for a fixed base.
-    pub fn free_floating(&self) -> Result<Option<(FreeFloatingModel<7>, Pose)>, ValidationError> {
+    pub fn free_floating<const N: usize>(
+        &self,
+    ) -> Result<Option<(FreeFloatingModel<N>, Pose)>, ValidationError> {
         if self.mode == BaseMode::Fixed {
             for (given, path) in [
                 (self.mass_properties.is_some(), "mass_properties"),
@@ -710,10 +765,9 @@ impl BaseSpec {
         let model = self
             .mass_properties
             .as_ref()
-            .map(|m| m.to_model())
-            .transpose()
-            .map_err(|e| e.under("mass_properties"))?
-            .unwrap_or_else(FreeFloatingModel::paper_default);
+            .unwrap_or(&MassPropertiesSpec::default())
+            .to_model::<N>()
+            .map_err(|e| e.under("mass_properties"))?;
         let pose = match &self.initial_pose {
             Some(p) => {
                 p.validate().map_err(|e| e.under("initial_pose"))?;
@@ -1079,7 +1133,14 @@ impl Scenario {
             return Err(ValidationError::new("name", "must be at most 200 bytes"));
         }
         self.arm.validate().map_err(|e| e.under("arm"))?;
-        self.base.validate().map_err(|e| e.under("base"))?;
+        self.base
+            .validate(self.arm.joint_count())
+            .map_err(|e| e.under("base"))?;
+        joint_count(
+            self.initial_joints.len(),
+            self.arm.joint_count(),
+            "initial_joints",
+        )?;
         for (i, q) in self.initial_joints.iter().enumerate() {
             bounded(*q, MAX_JOINT_ANGLE, &format!("initial_joints[{i}]"))?;
         }
@@ -1116,6 +1177,18 @@ impl Scenario {
 
 // ---------------------------------------------------------------------------------------------
 // Number checks
+
+/// A list of one value per joint must have as many as the arm has joints.
+pub fn joint_count(given: usize, joints: usize, path: &str) -> Result<(), ValidationError> {
+    if given == joints {
+        Ok(())
+    } else {
+        Err(ValidationError::new(
+            path,
+            format!("needs one value per joint of the arm ({joints}), got {given}"),
+        ))
+    }
+}
 
 fn finite(v: f64, path: &str) -> Result<(), ValidationError> {
     if v.is_finite() {

@@ -1,7 +1,7 @@
 //! Traces of a run: `trace.csv` (one column per scalar), `trace.jsonl` (one Frame per line) and
 //! the `summary.json` accumulated from the Frames.
 //!
-//! CSV columns: `t, q1…q7, qd1…qd7, d_hat_<id>…, d_min, k, clearance_<id>…, ee_err_pos, ee_err_rot,
+//! CSV columns: `t, q1…qn, qd1…qdn, d_hat_<id>…, d_min, k, clearance_<id>…, ee_err_pos, ee_err_rot,
 //! alarm`, then [`CSV_TAIL`]: `safety_state` (its name), `task_scale`, `sigma_min`, `damping`,
 //! `rate_scale`, the end-effector pose `ee_x, ee_y, ee_z` (m, base frame) and
 //! `ee_qw, ee_qx, ee_qy, ee_qz` (unit quaternion, sign chosen so that `ee_qw ≥ 0`), and the tracking
@@ -24,13 +24,13 @@ use super::frame::{EeError, Frame, IdMap, JsonFields, Label, ObstacleId, Refill,
 use super::scenario::{Orientation, QuaternionSpec};
 use super::text::{Digits, Text};
 
-/// The CSV header line for these obstacle columns.
-fn csv_header(ids: &[ObstacleId]) -> String {
+/// The CSV header line for an arm of `joints` joints and these obstacle columns.
+fn csv_header(joints: usize, ids: &[ObstacleId]) -> String {
     let mut h = String::from("t");
-    for i in 1..=7 {
+    for i in 1..=joints {
         h += &format!(",q{i}");
     }
-    for i in 1..=7 {
+    for i in 1..=joints {
         h += &format!(",qd{i}");
     }
     for id in ids {
@@ -152,7 +152,7 @@ impl<W: Write> CsvTrace<W> {
             Some(ids) => ids,
             None => {
                 let ids = columns(f);
-                self.out.write_all(csv_header(&ids).as_bytes())?;
+                self.out.write_all(csv_header(f.q.len(), &ids).as_bytes())?;
                 self.columns.insert(ids)
             }
         };
@@ -358,7 +358,7 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
     }
 
     /// Starts the worker for these CSV columns; the header goes first.
-    fn start(&mut self, columns: Arc<[ObstacleId]>) -> io::Result<()> {
+    fn start(&mut self, joints: usize, columns: Arc<[ObstacleId]>) -> io::Result<()> {
         let Some(Pending {
             mut csv,
             mut jsonl,
@@ -369,7 +369,9 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
         else {
             return Ok(());
         };
-        self.work.head_csv.raw(csv_header(&columns).as_bytes());
+        self.work
+            .head_csv
+            .raw(csv_header(joints, &columns).as_bytes());
         let mut formatter = Formatter::new(columns.clone(), fields);
         self.formatter = Some(Formatter::new(columns, fields));
         let worker = std::thread::Builder::new()
@@ -409,7 +411,7 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
     /// Queues one Frame.
     pub fn push(&mut self, f: &Frame) -> io::Result<()> {
         if self.pending.is_some() {
-            self.start(columns(f).into())?;
+            self.start(f.q.len(), columns(f).into())?;
         }
         let w = &mut self.work;
         match self.formatter.as_mut() {

@@ -135,14 +135,18 @@ struct Driver {
 
 impl Driver {
     fn new(scenario: &Scenario, dt: f64) -> Self {
-        let rate_limit = scenario.arm.joint_rate_limits.map_or(f64::INFINITY, |l| {
-            l.iter().copied().fold(f64::INFINITY, f64::min)
-        });
+        let rate_limit = scenario
+            .arm
+            .joint_rate_limits
+            .as_ref()
+            .map_or(f64::INFINITY, |l| {
+                l.iter().copied().fold(f64::INFINITY, f64::min)
+            });
         Self {
             sim: Simulation::new(&task_only(scenario, dt)).expect("a valid scenario"),
             n_hat: None,
             qdot_prev: Joints::zeros(),
-            q_next: Joints::from(scenario.initial_joints),
+            q_next: Joints::from_column_slice(&scenario.initial_joints),
             rate_limit,
             a_max: scenario
                 .planner
@@ -161,7 +165,7 @@ impl Driver {
 
     /// The unit null-space direction at `q`, continuous in sign with the last one.
     fn null_direction(&mut self, q: &Joints) -> Joints {
-        let arm = self.sim.arm();
+        let arm = self.sim.arm::<7>().expect("a 7-joint arm");
         let jacobian = arm.jacobian(&arm.frames(q));
         let projected = self
             .n_hat
@@ -183,7 +187,11 @@ impl Driver {
     fn tick(&mut self, sigma: f64) {
         let dt = self.sim.dt();
         let f = self.sim.step();
-        let (t, q, qdot_task) = (f.t, Joints::from(f.q), Joints::from(f.qdot));
+        let (t, q, qdot_task) = (
+            f.t,
+            Joints::from_column_slice(&f.q),
+            Joints::from_column_slice(&f.qdot),
+        );
         let c = f
             .clearance
             .iter()
@@ -208,7 +216,7 @@ impl Driver {
         let next = q + qdot * dt;
         self.q_next = next;
         self.sim
-            .set_measured_joints(next.into())
+            .set_measured_joints(next.as_slice())
             .expect("finite joints");
     }
 

@@ -21,12 +21,12 @@ use uuid::Uuid;
 
 use crate::sim::Frame;
 use crate::sim::frame::{EeError, IdMap, SafetyFrame};
+use crate::sim::joints::JointNames;
 use crate::sim::scenario::PoseSpec;
 
-/// Joint names, in the order of `Frame.q` (sensor_msgs/JointState's `name`).
-pub const JOINT_NAMES: [&str; 7] = [
-    "joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7",
-];
+/// The prefix of the joint names `joint1`…`jointn`, in the order of `Frame.q`
+/// (sensor_msgs/JointState's `name`).
+pub const JOINT_PREFIX: &str = "joint";
 
 /// The topic prefix of session `id`'s channels.
 pub fn topic_prefix(id: Uuid) -> String {
@@ -136,9 +136,9 @@ struct Header<'a> {
 #[derive(Serialize)]
 struct JointState<'a> {
     header: Header<'a>,
-    name: [&'static str; 7],
-    position: &'a [f64; 7],
-    velocity: &'a [f64; 7],
+    name: JointNames<'static>,
+    position: &'a [f64],
+    velocity: &'a [f64],
     effort: [f64; 0],
 }
 
@@ -256,7 +256,10 @@ impl SessionChannels {
                     },
                     frame_id: &self.base,
                 },
-                name: JOINT_NAMES,
+                name: JointNames {
+                    prefix: JOINT_PREFIX,
+                    count: frame.q.len(),
+                },
                 position: &frame.q,
                 velocity: &frame.qdot,
                 effort: [],

@@ -129,7 +129,7 @@ pub fn ros_time(ns: u64) -> (i32, u32) {
 pub fn joint_state(
     stamp_ns: u64,
     frame_id: &str,
-    names: &[&str],
+    names: &[impl AsRef<str>],
     position: &[f64],
     velocity: &[f64],
     effort: &[f64],

@@ -67,7 +67,7 @@ struct SceneObstacle {
 #[derive(Debug, Clone)]
 pub struct SceneDescription {
     links: Vec<String>,
-    link_radii: [f64; 5],
+    link_radii: Vec<f64>,
     key_points: Vec<String>,
     lambda: f64,
     obstacles: Vec<SceneObstacle>,

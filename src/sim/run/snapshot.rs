@@ -13,23 +13,23 @@
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::Simulation;
+use super::Run;
 use crate::frames::Pose;
 use crate::planner::WarmStart;
 use crate::planner::safety::Supervisor;
 use crate::sim::clearance::ObstacleClearance;
 use crate::sim::frame::{Frame, TrackingRecord};
 use crate::sim::lookahead::Lookahead;
-use crate::sim::scenario::{LINK_NAMES, Scenario, ValidationError};
+use crate::sim::scenario::{Scenario, ValidationError};
 
 /// A simulation's state between two ticks (module doc).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimState {
     step: u64,
-    q: SVector<f64, 7>,
-    measured: Option<SVector<f64, 7>>,
-    qdot_prev: SVector<f64, 7>,
+    q: Vec<f64>,
+    measured: Option<Vec<f64>>,
+    qdot_prev: Vec<f64>,
     /// In the order of the scenario's obstacles.
     obstacle_poses: Vec<Pose>,
     target_pose: Pose,
@@ -61,15 +61,15 @@ impl SimState {
     }
 }
 
-impl Simulation {
+impl<const N: usize> Run<N> {
     /// The state between this tick and the next (module doc).
     pub fn state(&self) -> SimState {
         let warm = self.planner.warm_start();
         SimState {
             step: self.step,
-            q: self.q,
-            measured: self.measured,
-            qdot_prev: self.qdot_prev,
+            q: self.q.as_slice().to_vec(),
+            measured: self.measured.map(|m| m.as_slice().to_vec()),
+            qdot_prev: self.qdot_prev.as_slice().to_vec(),
             obstacle_poses: self.poses.clone(),
             target_pose: self.target_pose,
             clearances: self.clearances.clone(),
@@ -89,11 +89,11 @@ impl Simulation {
         }
     }
 
-    /// The simulation of `scenario` (its current configuration: every obstacle, target and
-    /// planner update applied) at `state`, taken by [`Simulation::state`] from a run of it. An
-    /// error when the scenario is invalid or the state does not fit it (another obstacle count,
-    /// base or link set), never a panic.
-    pub fn resume(scenario: &Scenario, state: SimState) -> Result<Self, ValidationError> {
+    /// The simulation of a validated `scenario` (its current configuration: every obstacle,
+    /// target and planner update applied) at `state`, taken by [`Run::state`] from a run of it.
+    /// An error when the state does not fit the scenario (another joint or obstacle count, base
+    /// or link set), never a panic.
+    pub(super) fn resume(scenario: &Scenario, state: SimState) -> Result<Self, ValidationError> {
         let mut sim = Self::new(scenario)?;
         let misfit = |what: &str| Err(ValidationError::new("state", what.to_string()));
         if state.obstacle_poses.len() != sim.obstacles.len() {
@@ -103,7 +103,7 @@ impl Simulation {
         }
         if state.clearances.len() > sim.obstacles.len()
             || state.clearances.iter().enumerate().any(|(i, c)| {
-                c.segment >= LINK_NAMES.len() || c.solid >= sim.obstacles[i].solids.len()
+                c.segment >= sim.link_labels.len() || c.solid >= sim.obstacles[i].solids.len()
             })
         {
             return misfit("holds clearances of solids or links the scenario does not have");
@@ -111,17 +111,24 @@ impl Simulation {
         if state.base.is_some() != sim.floating.is_some() {
             return misfit("is of another kind of base than the scenario's");
         }
-        let finite = |v: &SVector<f64, 7>| v.iter().all(|x| x.is_finite());
+        let joints = |v: &[f64]| v.len() == N;
+        if !(joints(&state.q)
+            && joints(&state.qdot_prev)
+            && state.measured.as_deref().is_none_or(joints))
+        {
+            return misfit("holds another number of joints than the scenario's arm");
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if !(finite(&state.q)
             && finite(&state.qdot_prev)
-            && state.measured.is_none_or(|m| finite(&m)))
+            && state.measured.as_deref().is_none_or(finite))
         {
             return misfit("holds joint angles or rates that are not finite");
         }
         sim.step = state.step;
-        sim.q = state.q;
-        sim.measured = state.measured;
-        sim.qdot_prev = state.qdot_prev;
+        sim.q = SVector::from_column_slice(&state.q);
+        sim.measured = state.measured.as_deref().map(SVector::from_column_slice);
+        sim.qdot_prev = SVector::from_column_slice(&state.qdot_prev);
         sim.poses = state.obstacle_poses;
         sim.target_pose = state.target_pose;
         sim.clearances = state.clearances;

@@ -119,7 +119,7 @@ pub struct StatesFigure<'a> {
     /// The obstacles' solids.
     pub solids: &'a [ObstacleSolids],
     /// Capsule radius of each link segment, m.
-    pub link_radii: [f64; 5],
+    pub link_radii: Vec<f64>,
     /// The panels.
     pub states: &'a [State],
     /// The run without avoidance at the same ticks (with `--compare`).
@@ -807,7 +807,7 @@ mod tests {
             title: "test",
             ids,
             solids: &solids,
-            link_radii: [0.1; 5],
+            link_radii: vec![0.1; 5],
             states,
             baseline,
             avoidance: true,
