@@ -227,7 +227,7 @@ fn the_schema_states_the_limits_the_server_enforces() {
     let q = &s["JointsRequest"]["properties"]["q"];
     assert_eq!(
         (q["minItems"].as_u64(), q["maxItems"].as_u64()),
-        (Some(7), Some(7))
+        (Some(6), Some(12))
     );
     let duration = &s["Scenario"]["properties"]["duration"];
     assert_eq!(duration["exclusiveMinimum"], 0.0);
