@@ -28,7 +28,7 @@ from nullspace_client.api.sessions import (
     session_recording,
     step_session,
 )
-from nullspace_client.api.simulate import simulate
+from nullspace_client.api.simulate import scenario_implicits, simulate
 from nullspace_client.api.stream import rosbridge, stream_session
 from nullspace_client.types import File
 from nullspace_client.models import (
@@ -39,6 +39,7 @@ from nullspace_client.models import (
     CreateSession,
     EnvelopeSpec,
     ErrorBody,
+    ImplicitsResponse,
     JointsRequest,
     Mode,
     ObjectiveSpec,
@@ -122,6 +123,10 @@ def main(base, token):
         scenario["duration"] = 0.5
         result = call(simulate, SimulateResponse, client=client, body=Scenario.from_dict(scenario))
         assert len(result.frames) >= 1 and result.summary is not None, info.name
+        # Its obstacles' implicit surfaces, parsed into the generated models.
+        answer = call(scenario_implicits, ImplicitsResponse, client=client, body=Scenario.from_dict(scenario))
+        ids = [o["id"] for o in scenario.get("obstacles", [])]
+        assert list(answer.implicits.to_dict()) == ids, (info.name, ids)
 
     # Every planner enum value, sent in a scenario and read back from the session.
     base_scenario = example(client, "paper-5-2")

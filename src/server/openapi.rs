@@ -57,6 +57,7 @@ schema_by_ref!(
     crate::sim::scenario::TwistSpec => "TwistSpec",
     crate::sim::PlannerPatch => "PlannerPatch",
     crate::sim::trace::Summary => "Summary",
+    crate::sim::implicit::ObstacleImplicit => "ObstacleImplicit",
 );
 
 struct Security;

@@ -8,9 +8,10 @@ use utoipa::ToSchema;
 use uuid::Uuid;
 
 use super::error::ApiError;
+use crate::sim::implicit::ObstacleImplicit;
 use crate::sim::scenario::{MAX_JOINT_ANGLE, ObstacleSpec, PoseSpec, TwistSpec};
 use crate::sim::trace::Summary;
-use crate::sim::{Frame, Scenario};
+use crate::sim::{Frame, IdMap, Scenario};
 
 /// Largest speed factor of a realtime session.
 pub const MAX_SPEED_FACTOR: f64 = 100.0;
@@ -105,6 +106,10 @@ pub struct Session {
     pub subscribers: u32,
     /// The current configuration, with every applied update.
     pub scenario: Scenario,
+    /// Per obstacle id (scenario order), the implicit surfaces the planner evaluates under the
+    /// envelope in force, one per primitive; derived, so no request takes it.
+    #[schema(value_type = std::collections::HashMap<String, ObstacleImplicit>)]
+    pub implicits: IdMap<ObstacleImplicit>,
     /// Key point names, in the order of `Frame.key_points`.
     pub key_points: Vec<String>,
     /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T): `Frame.link_points` consecutive pairs.
@@ -258,6 +263,14 @@ pub struct SimulateResponse {
     pub summary: Summary,
     /// Every frame.
     pub frames: Vec<Frame>,
+}
+
+/// `POST /implicits`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ImplicitsResponse {
+    /// As `Session.implicits`: per obstacle id (scenario order), one per primitive.
+    #[schema(value_type = std::collections::HashMap<String, ObstacleImplicit>)]
+    pub implicits: IdMap<ObstacleImplicit>,
 }
 
 /// One built-in example.

@@ -7,6 +7,7 @@
 //! - [`run`]: [`Simulation`] — predict, plan, measure clearance, publish a [`Frame`], integrate
 //!   Θ with explicit Euler.
 //! - [`frame`]: the Frame of DESIGN §3.
+//! - [`implicit`]: the obstacles' implicit surfaces (S's parameters, envelope applied) for drawing.
 //! - [`trace`]: CSV and JSON Lines traces, the run summary.
 //! - [`strict`]: serde adapter that takes structs from JSON objects only, at every depth.
 //! - [`schema`]: the emitted JSON Schemas as client generators need them (enums, titles, docs).
@@ -21,6 +22,7 @@
 
 pub mod clearance;
 pub mod frame;
+pub mod implicit;
 pub mod lookahead;
 pub mod motion;
 pub mod run;

@@ -342,6 +342,11 @@ impl Simulation {
         self.obstacles.iter().map(|o| &o.id)
     }
 
+    /// Each obstacle's id and the shape the planner evaluates (envelope applied), in order.
+    pub fn obstacle_shapes(&self) -> impl Iterator<Item = (&ObstacleId, &ObstacleShape)> {
+        self.obstacles.iter().map(|o| &o.id).zip(&self.shapes)
+    }
+
     /// The spec an obstacle was last given (its pose as given then, not its current pose).
     pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
         self.obstacles

@@ -2,6 +2,7 @@
 //! in [`api_router`].
 
 pub mod examples;
+pub mod implicits;
 pub mod obstacles;
 pub mod sessions;
 pub mod simulate;
@@ -17,6 +18,7 @@ pub fn api_router() -> OpenApiRouter<AppState> {
         .merge(sessions::router())
         .merge(obstacles::router())
         .merge(simulate::router())
+        .merge(implicits::router())
         .merge(examples::router())
         .routes(routes!(super::ws::stream))
         .routes(routes!(super::rosbridge::rosbridge))

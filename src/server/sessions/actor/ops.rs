@@ -13,6 +13,7 @@ use crate::server::store::store_unavailable;
 use crate::server::types::{
     Action, CreateSession, Mode, RunState, Session, check_speed, check_steps,
 };
+use crate::sim::implicit::implicits;
 
 impl SessionTask {
     fn session(&self) -> Session {
@@ -27,6 +28,7 @@ impl SessionTask {
             steps,
             subscribers: self.shared.subscribers.load(Ordering::Relaxed),
             scenario: self.core.scenario.clone(),
+            implicits: implicits(&self.core.sim),
             key_points: self.core.key_point_names(),
             links: self.core.link_names(),
             frame: (steps > 0).then(|| self.core.sim.frame().clone()),

@@ -2,11 +2,13 @@
 
 from .action import Action
 from .active_point import ActivePoint
+from .apex_cap_implicit import ApexCapImplicit
 from .arm_spec import ArmSpec
 from .base_body_spec import BaseBodySpec
 from .base_frame import BaseFrame
 from .base_mode import BaseMode
 from .base_spec import BaseSpec
+from .cone_implicit import ConeImplicit
 from .contact import Contact
 from .control_request import ControlRequest
 from .coverage_spec import CoverageSpec
@@ -26,6 +28,8 @@ from .frame_d_hat import FrameDHat
 from .frame_d_hat_point import FrameDHatPoint
 from .frame_obstacles import FrameObstacles
 from .health import Health
+from .implicits_response import ImplicitsResponse
+from .implicits_response_implicits import ImplicitsResponseImplicits
 from .joints_request import JointsRequest
 from .link_mass_spec import LinkMassSpec
 from .mass_properties_spec import MassPropertiesSpec
@@ -36,6 +40,7 @@ from .motion_twist import MotionTwist
 from .motion_waypoints import MotionWaypoints
 from .objective_spec import ObjectiveSpec
 from .obstacle_body import ObstacleBody
+from .obstacle_implicit import ObstacleImplicit
 from .obstacle_patch import ObstaclePatch
 from .obstacle_response import ObstacleResponse
 from .obstacle_spec import ObstacleSpec
@@ -62,6 +67,7 @@ from .sampling_per_segment import SamplingPerSegment
 from .scenario import Scenario
 from .session import Session
 from .session_history import SessionHistory
+from .session_implicits import SessionImplicits
 from .session_list import SessionList
 from .session_summary import SessionSummary
 from .shape_cone_paper import ShapeConePaper
@@ -77,6 +83,7 @@ from .step_request import StepRequest
 from .step_response import StepResponse
 from .summary import Summary
 from .summary_obstacles import SummaryObstacles
+from .superquadric_implicit import SuperquadricImplicit
 from .target_spec import TargetSpec
 from .tracking_record import TrackingRecord
 from .tracking_spec import TrackingSpec
@@ -88,11 +95,13 @@ from .waypoint import Waypoint
 __all__ = (
     "Action",
     "ActivePoint",
+    "ApexCapImplicit",
     "ArmSpec",
     "BaseBodySpec",
     "BaseFrame",
     "BaseMode",
     "BaseSpec",
+    "ConeImplicit",
     "Contact",
     "ControlRequest",
     "CoverageSpec",
@@ -112,6 +121,8 @@ __all__ = (
     "FrameDHatPoint",
     "FrameObstacles",
     "Health",
+    "ImplicitsResponse",
+    "ImplicitsResponseImplicits",
     "JointsRequest",
     "LinkMassSpec",
     "MassPropertiesSpec",
@@ -122,6 +133,7 @@ __all__ = (
     "MotionWaypoints",
     "ObjectiveSpec",
     "ObstacleBody",
+    "ObstacleImplicit",
     "ObstaclePatch",
     "ObstacleResponse",
     "ObstacleSpec",
@@ -148,6 +160,7 @@ __all__ = (
     "Scenario",
     "Session",
     "SessionHistory",
+    "SessionImplicits",
     "SessionList",
     "SessionSummary",
     "ShapeConePaper",
@@ -163,6 +176,7 @@ __all__ = (
     "StepResponse",
     "Summary",
     "SummaryObstacles",
+    "SuperquadricImplicit",
     "TargetSpec",
     "TrackingRecord",
     "TrackingSpec",

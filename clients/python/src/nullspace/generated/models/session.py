@@ -14,6 +14,7 @@ from ..types import UNSET, Unset
 if TYPE_CHECKING:
     from ..models.frame import Frame
     from ..models.scenario import Scenario
+    from ..models.session_implicits import SessionImplicits
 
 
 T = TypeVar("T", bound="Session")
@@ -25,6 +26,9 @@ class Session:
 
     Attributes:
         id (UUID): UUID v4.
+        implicits (SessionImplicits): Per obstacle id (scenario order), the implicit surfaces the planner evaluates
+            under the
+            envelope in force, one per primitive; derived, so no request takes it.
         key_points (list[str]): Key point names, in the order of `Frame.key_points`.
         links (list[str]): Link segment names (O-S, S-E1, E1-E2, E2-W, W-T): `Frame.link_points` consecutive pairs.
         mode (Mode): How a session advances.
@@ -40,6 +44,7 @@ class Session:
     """
 
     id: UUID
+    implicits: SessionImplicits
     key_points: list[str]
     links: list[str]
     mode: Mode
@@ -57,6 +62,8 @@ class Session:
         from ..models.frame import Frame
 
         id = str(self.id)
+
+        implicits = self.implicits.to_dict()
 
         key_points = self.key_points
 
@@ -91,6 +98,7 @@ class Session:
         field_dict.update(
             {
                 "id": id,
+                "implicits": implicits,
                 "key_points": key_points,
                 "links": links,
                 "mode": mode,
@@ -112,9 +120,12 @@ class Session:
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
         from ..models.frame import Frame
         from ..models.scenario import Scenario
+        from ..models.session_implicits import SessionImplicits
 
         d = dict(src_dict)
         id = UUID(d.pop("id"))
+
+        implicits = SessionImplicits.from_dict(d.pop("implicits"))
 
         key_points = cast(list[str], d.pop("key_points"))
 
@@ -155,6 +166,7 @@ class Session:
 
         session = cls(
             id=id,
+            implicits=implicits,
             key_points=key_points,
             links=links,
             mode=mode,
