@@ -53,6 +53,8 @@ export const api = {
   session: (id) => request('GET', `/sessions/${id}`),
   history: (id) => request('GET', `/sessions/${id}/history`),
   createSession: (body) => request('POST', '/sessions', body),
+  /** The implicit surfaces of a scenario's obstacles (as Session.implicits), for a trace's scenario. */
+  implicits: (scenario) => request('POST', '/implicits', scenario),
   deleteSession: (id) => request('DELETE', `/sessions/${id}`),
   control: (id, action, speed) => request('POST', `/sessions/${id}/control`, speed === undefined ? { action } : { action, speed }),
   step: (id, steps = 1) => request('POST', `/sessions/${id}/step`, { steps }),

@@ -330,6 +330,23 @@ class App {
     if (!frames[0].link_points.length) missing.push('no arm (write the trace with simulate --arm-points)');
     if (!scenario) missing.push('no obstacle shapes (open the scenario .json with it)');
     this.flash(`replaying ${name}: ${frames.length} frames${missing.length ? ` — ${missing.join('; ')}` : ''}`);
+    if (scenario) this.traceImplicits(s);
+  }
+
+  /**
+   * A trace's scenario has the shapes but not the planner's envelopes: ask the server for them
+   * (the viewer has no copy of that math); until it answers, or if it cannot, only the true
+   * solids are drawn.
+   */
+  async traceImplicits(s) {
+    try {
+      const { implicits } = await api.implicits(s.scenario);
+      if (this.session !== s) return; // another trace or session was opened meanwhile
+      s.implicits = implicits;
+      this.scene.setSession(s);
+    } catch (e) {
+      if (this.session === s) this.flash(`envelopes not drawn: the server could not read the scenario (${e.message})`, true);
+    }
   }
 
   /** The timeline follows the newest frame again: draw it. */
@@ -565,6 +582,9 @@ class App {
       get obstaclePatches() { return app.obstaclePatches; },
       get selected() { return app.scene.selected; },
       get obstacles() { return [...app.scene.obstacles.keys()]; },
+      // Session.implicits as last read, and per primitive the extents of what is drawn of it.
+      get implicits() { return app.session?.implicits ?? null; },
+      drawnExtents: (id) => app.scene.drawnExtents(id),
       get fits() { return app.scene.fits ?? 0; },
       select: (id) => app.scene.select(id),
       app,

@@ -3,6 +3,8 @@
 export const OBSTACLE_COLORS = ['#4e9af1', '#f1a14e', '#59c27a', '#c77dde', '#e8d15a', '#5ad1d8', '#e07aa6', '#9aa6b8', '#b3e05a', '#d98b5f'];
 export const JOINT_COLORS = ['#e6194b', '#3cb44b', '#4363d8', '#f58231', '#911eb4', '#42d4f4', '#f032e6'];
 export const ALARM = '#ff2a2a';
+/** A key point the server reports no d̂ for. */
+export const UNREPORTED = '#8a93a0';
 
 export const obstacleColor = (i) => OBSTACLE_COLORS[i % OBSTACLE_COLORS.length];
 

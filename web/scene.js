@@ -7,8 +7,8 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { TransformControls } from 'three/addons/controls/TransformControls.js';
-import { implicitOf, implicitMesh, implicitValue, implicitRadius, trueSolidLines } from './shapes.js';
-import { obstacleColor, pseudoDistanceHue, ALARM } from './colors.js';
+import { implicitMeshes, trueSolidLines } from './shapes.js';
+import { obstacleColor, pseudoDistanceHue, ALARM, UNREPORTED } from './colors.js';
 
 /** Links of radius 0 (the paper's) are drawn at least this thick, m. */
 export const MIN_LINK_VISUAL_RADIUS = 0.06;
@@ -35,7 +35,7 @@ export class Scene3D {
     this.renders = 0;
     this.fps = 0;
     this.lambda = 5;
-    this.obstacles = new Map(); // id → {group, meshes, lines, prims, margin, weight, color, index}
+    this.obstacles = new Map(); // id → {group, meshes, meshMat, lineMat, color, index, sig}
     this.keyPointNames = [];
     this.linkRadii = [0, 0, 0, 0, 0];
     this.selected = null;
@@ -185,19 +185,21 @@ export class Scene3D {
     this.lambda = sc.planner?.lambda ?? 5;
     this.linkRadii = sc.arm?.link_radii ?? [0, 0, 0, 0, 0];
     this.setKeyPointNames(session.key_points ?? []);
-    const envelope = sc.planner?.envelope ?? 'enclosing';
+    // The server's implicit surfaces (Session.implicits); none in a trace whose scenario the
+    // server could not read: then only the true solids are drawn.
+    const implicits = session.implicits ?? {};
     const seen = new Set();
     (sc.obstacles ?? []).forEach((o, index) => {
       seen.add(o.id);
-      const env = o.envelope ?? envelope;
-      const sig = JSON.stringify([o.primitives, env, o.margin, o.weight]);
+      const im = implicits[o.id] ?? null;
+      const sig = JSON.stringify([o.primitives, im]);
       const old = this.obstacles.get(o.id);
       if (old && old.sig === sig) {
         old.index = index;
         return;
       }
       if (old) this.removeObstacle(o.id);
-      this.addObstacle(o, env, index, sig);
+      this.addObstacle(o, im, index, sig);
     });
     for (const id of [...this.obstacles.keys()]) if (!seen.has(id)) this.removeObstacle(id);
     if (this.selected && !this.obstacles.has(this.selected)) this.select(null);
@@ -221,40 +223,59 @@ export class Scene3D {
     this.scene.add(mesh);
   }
 
-  addObstacle(spec, envelope, index, sig) {
+  /** Draws obstacle `spec`: each primitive's implicit surface from `im` (the server's), and its true solid. */
+  addObstacle(spec, im, index, sig) {
     const color = new THREE.Color(obstacleColor(index));
     const group = new THREE.Group();
     group.userData.obstacleId = spec.id;
     const meshMat = new THREE.MeshStandardMaterial({ color, transparent: true, opacity: 0.42, roughness: 0.6, depthWrite: false, side: THREE.DoubleSide });
     const lineMat = new THREE.LineBasicMaterial({ color: color.clone().multiplyScalar(1.25) });
-    const prims = [];
-    let radius = 0;
-    for (const p of spec.primitives) {
-      const im = implicitOf(p.shape, envelope);
-      const m = implicitMesh(im);
-      const geo = new THREE.BufferGeometry();
-      geo.setAttribute('position', new THREE.BufferAttribute(m.positions, 3));
-      geo.setAttribute('normal', new THREE.BufferAttribute(m.normals, 3));
-      geo.setIndex(m.indices);
-      const mesh = new THREE.Mesh(geo, meshMat);
-      mesh.userData.obstacleId = spec.id;
-      const lines = new THREE.LineSegments(new THREE.BufferGeometry().setAttribute('position', new THREE.BufferAttribute(trueSolidLines(p.shape), 3)), lineMat);
+    const meshes = [];
+    spec.primitives.forEach((p, j) => {
       const sub = new THREE.Group();
       const [pos, q] = poseToThree(p.offset);
       sub.position.copy(pos);
       sub.quaternion.copy(q);
-      sub.add(mesh, lines);
+      const surface = im?.primitives?.[j];
+      for (const m of surface ? implicitMeshes(surface) : []) {
+        const geo = new THREE.BufferGeometry();
+        geo.setAttribute('position', new THREE.BufferAttribute(m.positions, 3));
+        geo.setAttribute('normal', new THREE.BufferAttribute(m.normals, 3));
+        geo.setIndex(m.indices);
+        const mesh = new THREE.Mesh(geo, meshMat);
+        mesh.userData.obstacleId = spec.id;
+        mesh.userData.primitive = j;
+        sub.add(mesh);
+        meshes.push(mesh);
+      }
+      sub.add(new THREE.LineSegments(new THREE.BufferGeometry().setAttribute('position', new THREE.BufferAttribute(trueSolidLines(p.shape), 3)), lineMat));
       group.add(sub);
-      prims.push({ im, sub, inv: new THREE.Matrix4() });
-      radius = Math.max(radius, pos.length() + implicitRadius(im));
-    }
+    });
     if (spec.pose) {
       const [pos, q] = poseToThree(spec.pose);
       group.position.copy(pos);
       group.quaternion.copy(q);
     }
     this.scene.add(group);
-    this.obstacles.set(spec.id, { id: spec.id, group, meshMat, lineMat, color, prims, radius, margin: spec.margin ?? 0.1, weight: spec.weight ?? 1, index, sig, alarm: false });
+    this.obstacles.set(spec.id, { id: spec.id, group, meshes, meshMat, lineMat, color, index, sig, alarm: false });
+  }
+
+  /**
+   * Per primitive of obstacle `id`, the extents of its drawn implicit surface in the primitive
+   * frame: [[min x, min y, min z], [max x, max y, max z]] over its meshes (read by the e2e test).
+   */
+  drawnExtents(id) {
+    const o = this.obstacles.get(id);
+    if (!o) return null;
+    const out = [];
+    for (const m of o.meshes) {
+      m.geometry.computeBoundingBox();
+      const b = m.geometry.boundingBox;
+      const j = m.userData.primitive;
+      const prev = out[j];
+      out[j] = prev ? [prev[0].map((x, k) => Math.min(x, b.min.getComponent(k))), prev[1].map((x, k) => Math.max(x, b.max.getComponent(k)))] : [b.min.toArray(), b.max.toArray()];
+    }
+    return out;
   }
 
   removeObstacle(id) {
@@ -344,22 +365,10 @@ export class Scene3D {
     }
   }
 
-  /** Obstacle id → d̂ at a world point, by the planner's formula d̂ = (min S − d_s) / w at time t. */
-  pseudoDistanceAt(o, p) {
-    let s = Infinity;
-    const v = new THREE.Vector3();
-    for (const pr of o.prims) {
-      v.copy(p).applyMatrix4(pr.inv);
-      s = Math.min(s, implicitValue(pr.im, v.x, v.y, v.z));
-    }
-    return (s - o.margin) / o.weight;
-  }
-
   /**
    * Key points coloured by pseudo-distance: a point that the frame names as closest to an obstacle
-   * (`d_hat_point`) takes that obstacle's d̂ from the server; the others take the least d̂ the
-   * viewer evaluates with the same S at the obstacle poses of time t (so the colour varies along the
-   * arm, not only at the closest points); d_min if neither is available.
+   * (`d_hat_point`) takes that obstacle's d̂ from the server; the server reports no d̂ for the
+   * others, and the viewer evaluates no S, so they are drawn neutral grey.
    */
   updateKeyPoints(frame) {
     const kp = frame.key_points;
@@ -369,29 +378,18 @@ export class Scene3D {
       this.setKeyPointNames(kp.map((_, i) => this.keyPointNames[i] ?? `#${i}`));
     }
     const mesh = this.keyPoints;
-    for (const o of this.obstacles.values()) {
-      o.group.updateMatrixWorld(true);
-      for (const pr of o.prims) pr.inv.copy(pr.sub.matrixWorld).invert();
-    }
     const fromServer = new Map();
     for (const [id, name] of Object.entries(frame.d_hat_point ?? {})) {
       const d = frame.d_hat?.[id];
       if (Number.isFinite(d)) fromServer.set(name, Math.min(d, fromServer.get(name) ?? Infinity));
     }
-    const m = new THREE.Matrix4(), p = new THREE.Vector3(), color = new THREE.Color();
-    this.keyPointDHat = new Array(kp.length);
+    const m = new THREE.Matrix4(), color = new THREE.Color();
     for (let i = 0; i < kp.length; i++) {
-      p.fromArray(kp[i]);
-      m.makeTranslation(p.x, p.y, p.z);
+      m.makeTranslation(kp[i][0], kp[i][1], kp[i][2]);
       mesh.setMatrixAt(i, m);
-      let d = fromServer.get(this.keyPointNames[i]);
-      if (d === undefined) {
-        d = Infinity;
-        for (const o of this.obstacles.values()) d = Math.min(d, this.pseudoDistanceAt(o, p));
-        if (!Number.isFinite(d)) d = frame.d_min ?? Infinity;
-      }
-      this.keyPointDHat[i] = d;
-      color.setHSL(pseudoDistanceHue(d, this.lambda) / 360, 0.9, 0.55);
+      const d = fromServer.get(this.keyPointNames[i]);
+      if (d === undefined) color.set(UNREPORTED);
+      else color.setHSL(pseudoDistanceHue(d, this.lambda) / 360, 0.9, 0.55);
       mesh.setColorAt(i, color);
     }
     mesh.instanceMatrix.needsUpdate = true;
@@ -399,7 +397,10 @@ export class Scene3D {
     this.updateActive(frame);
   }
 
-  /** The active key point, and a line from it down −∇S to where it meets the obstacle's envelope. */
+  /**
+   * The active key point, and an arrow from it to the nearest vertex of the active obstacle's
+   * drawn envelope (its true solid's outline when the server sent no envelope).
+   */
   updateActive(frame) {
     const a = frame.active;
     const i = a ? this.keyPointNames.indexOf(a.key_point) : -1;
@@ -411,40 +412,24 @@ export class Scene3D {
     const p = new THREE.Vector3().fromArray(frame.key_points[i]);
     this.activeMark.position.copy(p);
     this.activeMark.visible = true;
-    const S = (x) => this.pseudoDistanceAt(o, x) * o.weight + o.margin; // raw S
-    const h = 1e-4, g = new THREE.Vector3(), e = new THREE.Vector3();
-    for (let k = 0; k < 3; k++) {
-      e.set(0, 0, 0).setComponent(k, h);
-      g.setComponent(k, (S(p.clone().add(e)) - S(p.clone().sub(e))) / (2 * h));
+    o.group.updateMatrixWorld(true);
+    const drawn = o.meshes.length ? o.meshes : o.group.children.flatMap((sub) => sub.children.filter((c) => c.isLineSegments));
+    const v = new THREE.Vector3(), nearest = new THREE.Vector3();
+    let best = Infinity;
+    for (const obj of drawn) {
+      const pos = obj.geometry.getAttribute('position');
+      for (let k = 0; k < pos.count; k++) {
+        v.fromBufferAttribute(pos, k).applyMatrix4(obj.matrixWorld);
+        const d = v.distanceToSquared(p);
+        if (d < best) [best, nearest.x, nearest.y, nearest.z] = [d, v.x, v.y, v.z];
+      }
     }
-    if (!(g.length() > 0) || !Number.isFinite(g.length())) {
+    best = Math.sqrt(best);
+    if (!(best > 1e-9) || !Number.isFinite(best)) {
       this.activeDir.visible = false;
       return;
     }
-    const dir = g.normalize().negate();
-    // March along the ray to the first S ≤ 0 (then bisect), else stop where S is least.
-    const reach = p.distanceTo(o.group.position) + o.radius;
-    let best = reach, bestS = Infinity, hit = -1, prev = 0;
-    const q = new THREE.Vector3();
-    for (let k = 1; k <= 64; k++) {
-      const t = (reach * k) / 64;
-      const s = S(q.copy(p).addScaledVector(dir, t));
-      if (s <= 0) {
-        hit = t;
-        break;
-      }
-      if (s < bestS) [bestS, best] = [s, t];
-      prev = t;
-    }
-    if (hit > 0) {
-      let lo = prev, hi = hit;
-      for (let k = 0; k < 30; k++) {
-        const mid = 0.5 * (lo + hi);
-        if (S(q.copy(p).addScaledVector(dir, mid)) > 0) lo = mid;
-        else hi = mid;
-      }
-      best = hi;
-    }
+    const dir = nearest.sub(p).divideScalar(best);
     this.activeDir.position.copy(p);
     this.activeDir.setDirection(dir);
     this.activeDir.setLength(Math.max(best, 0.05), Math.min(0.25, 0.3 * best + 0.02), Math.min(0.12, 0.15 * best + 0.01));

@@ -1,61 +1,23 @@
-// Obstacle primitives as the planner sees them (src/geometry/mod.rs `Primitive::implicit`):
-// the superquadric S used for pseudo-distances, meshed from its parametric form, and the true
-// solid as line segments. All in the primitive frame (axis of symmetry z), metres.
+// Obstacle primitives as the planner sees them: the superquadric S used for pseudo-distances,
+// meshed from its parametric form, and the true solid as line segments. All in the primitive
+// frame (axis of symmetry z), metres.
 //
-//   superquadric  S = |x/h1|^e1 + |y/h2|^e2 + |z/h3|^e3 − 1
-//   cone          S = (x² + y²)/(k·r(z))² + (z/c)^8 − 1,   r(z) = r_mid + slope·z
+// The implicit parameters come from the server (`Session.implicits`, or `POST /implicits` for a
+// trace's scenario), computed by the Rust core (`Primitive::implicit` under the envelope in force,
+// src/sim/implicit.rs): this file only draws them, it knows no envelope rule and evaluates no S.
 //
-// Envelope "paper": cylinder e = (2, 2, 8), cuboid (8, 8, 8), as written.
-// Envelope "enclosing" (scaled until it contains the true solid): cylinder and cone radial ×√(9/8),
-// axial ×9^(1/8); cuboid ×3^(1/8). Spheres, ellipsoids and superquadrics are exact either way.
-
-const RADIAL = Math.sqrt(9 / 8);
-const AXIAL = 9 ** 0.125;
-const CUBE = 3 ** 0.125;
+//   superquadric {semi_axes h, exponents e}       S = |x/h1|^e1 + |y/h2|^e2 + |z/h3|^e3 − 1
+//   cone {r_mid, slope, radial_scale k, half_height c, apex_cap}
+//                 S = min((x² + y²)/(k·r(z))² + (z/c)^8, cap) − 1,   r(z) = r_mid + slope·z
+//                 cap = |p − (0, 0, apex_cap.z)|² / apex_cap.radius²  (null: none)
+// So a cone's surface is the union of its side (where r(z) > 0) and the cap's ball.
 
 /** sign(x)·|x|^p: the signed power of the superellipsoid parametrisation. */
 const spow = (x, p) => Math.sign(x) * Math.abs(x) ** p;
 
-/** The implicit form of a ShapeSpec under an envelope ("enclosing" | "paper"). */
-export function implicitOf(shape, envelope) {
-  const enc = envelope !== 'paper';
-  const sq = (h, e) => ({ kind: 'sq', h, e });
-  switch (shape.type) {
-    case 'sphere': return sq([shape.radius, shape.radius, shape.radius], [2, 2, 2]);
-    case 'ellipsoid': return sq([...shape.semi_axes], [2, 2, 2]);
-    case 'cylinder': {
-      const r = shape.radius * (enc ? RADIAL : 1);
-      return sq([r, r, shape.half_height * (enc ? AXIAL : 1)], [2, 2, 8]);
-    }
-    case 'cuboid': return sq(shape.half_extents.map((x) => x * (enc ? CUBE : 1)), [8, 8, 8]);
-    case 'superquadric': return sq([...shape.semi_axes], shape.half_exponents.map((m) => 2 * m));
-    case 'cone_paper':
-      return { kind: 'cone', r_mid: shape.d, slope: 1, k: enc ? RADIAL : 1, c: shape.c * (enc ? AXIAL : 1) };
-    case 'truncated_cone':
-      return { kind: 'cone', r_mid: shape.r_mid, slope: shape.slope, k: enc ? RADIAL : 1, c: shape.half_height * (enc ? AXIAL : 1) };
-    default: throw new Error(`unknown shape type ${shape.type}`);
-  }
-}
-
-/** S at (x, y, z) in the primitive frame (large but finite far away). */
-export function implicitValue(im, x, y, z) {
-  if (im.kind === 'sq') {
-    return Math.abs(x / im.h[0]) ** im.e[0] + Math.abs(y / im.h[1]) ** im.e[1] + Math.abs(z / im.h[2]) ** im.e[2] - 1;
-  }
-  const r = im.k * (im.r_mid + im.slope * z);
-  if (r <= 0) return 1e12; // beyond the apex: outside, as the planner's sentinel
-  return (x * x + y * y) / (r * r) + (z / im.c) ** 8 - 1;
-}
-
-/** Bounding radius of the implicit surface about the primitive origin. */
-export function implicitRadius(im) {
-  if (im.kind === 'sq') return Math.hypot(...im.h);
-  const r = im.k * (Math.abs(im.r_mid) + Math.abs(im.slope) * im.c);
-  return Math.hypot(r, im.c);
-}
-
 /**
- * Mesh of the implicit surface: positions, normals (from ∇S) and triangle indices.
+ * Mesh of a server-sent implicit surface (a cone's side only; see `implicitMeshes`): positions,
+ * normals (the surface's normal direction) and triangle indices.
  * Both forms use η ∈ [−π/2, π/2], ω ∈ [−π, π]; the cone's radius at each z is solved from S = 0
  * (z = c·spow(sin η, 1/4) puts the samples where the exponent-8 end caps bend).
  */
@@ -70,8 +32,8 @@ export function implicitMesh(im, nLat = 24, nLon = 40) {
       const w = -Math.PI + (2 * Math.PI * j) / nLon;
       const cw = Math.cos(w), sw = Math.sin(w);
       let x, y, z, gx, gy, gz;
-      if (im.kind === 'sq') {
-        const [h1, h2, h3] = im.h, [e1, e2, e3] = im.e;
+      if (im.kind === 'superquadric') {
+        const [h1, h2, h3] = im.semi_axes, [e1, e2, e3] = im.exponents;
         x = h1 * spow(ce * cw, 2 / e1);
         y = h2 * spow(ce * sw, 2 / e2);
         z = h3 * spow(se, 2 / e3);
@@ -79,15 +41,16 @@ export function implicitMesh(im, nLat = 24, nLon = 40) {
         gy = (e2 / h2) * spow(y / h2, e2 - 1);
         gz = (e3 / h3) * spow(z / h3, e3 - 1);
       } else {
-        z = im.c * spow(se, 0.25);
-        const r = Math.max(0, im.k * (im.r_mid + im.slope * z));
+        const { radial_scale: k, half_height: c } = im;
+        z = c * spow(se, 0.25);
+        const r = Math.max(0, k * (im.r_mid + im.slope * z));
         const rho = r * Math.abs(ce);
         x = rho * cw;
         y = rho * sw;
         if (r > 1e-9) {
           gx = (2 * x) / (r * r);
           gy = (2 * y) / (r * r);
-          gz = ((-2 * rho * rho) / (r * r * r)) * im.k * im.slope + (8 / im.c) * (z / im.c) ** 7;
+          gz = ((-2 * rho * rho) / (r * r * r)) * k * im.slope + (8 / c) * (z / c) ** 7;
         } else {
           [gx, gy, gz] = [0, 0, Math.sign(z) || 1];
         }
@@ -113,7 +76,22 @@ export function implicitMesh(im, nLat = 24, nLon = 40) {
   return { positions: pos, normals: nor, indices: idx };
 }
 
-/** Line segments (pairs of points, flat array) outlining the true solid of a ShapeSpec. */
+/**
+ * Every mesh of a server-sent implicit surface: the surface itself and, for a cone with an apex
+ * cap, the cap's ball (moved to its centre on the axis).
+ */
+export function implicitMeshes(im) {
+  const out = [implicitMesh(im)];
+  const cap = im.kind === 'cone' ? im.apex_cap : null;
+  if (cap) {
+    const ball = implicitMesh({ kind: 'superquadric', semi_axes: [cap.radius, cap.radius, cap.radius], exponents: [2, 2, 2] });
+    for (let o = 2; o < ball.positions.length; o += 3) ball.positions[o] += cap.z;
+    out.push(ball);
+  }
+  return out;
+}
+
+/** Line segments (pairs of points, flat array) outlining the true solid of a ShapeSpec (its own geometry, no envelope). */
 export function trueSolidLines(shape) {
   const out = [];
   const seg = (a, b) => out.push(...a, ...b);

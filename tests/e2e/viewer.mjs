@@ -43,6 +43,30 @@ async function until(fn, what, ms = 10000) {
   throw new Error(`timed out after ${ms} ms waiting for ${what} (last: ${JSON.stringify(last)})`);
 }
 
+/**
+ * Per primitive, the extents the viewer must draw for the server's implicit surface, on the axes
+ * the mesh reaches exactly: a superquadric's [−h, h] on every axis; a cone's z range (its side
+ * spans |z| ≤ half_height, its apex cap the ball's), with null for x and y (sampled radii).
+ */
+function expectedExtents(implicit) {
+  return implicit.primitives.map((p) => {
+    if (p.kind === 'superquadric') return [p.semi_axes.map((h) => -h), p.semi_axes];
+    const c = p.half_height, cap = p.apex_cap;
+    const z0 = cap ? Math.min(-c, cap.z - cap.radius) : -c, z1 = cap ? Math.max(c, cap.z + cap.radius) : c;
+    return [[null, null, z0], [null, null, z1]];
+  });
+}
+
+/** How far drawn extents are from the expected ones (largest difference, m; axes with null skipped). */
+function extentError(drawn, want) {
+  if (!drawn || drawn.length !== want.length) return Infinity;
+  let err = 0;
+  want.forEach((w, j) => [0, 1].forEach((s) => w[s].forEach((x, k) => {
+    if (x !== null) err = Math.max(err, Math.abs(drawn[j][s][k] - x));
+  })));
+  return err;
+}
+
 const browser = await chromium.launch({
   executablePath: EXE,
   headless: true,
@@ -229,6 +253,14 @@ try {
   if (files.length > 1) {
     const drawn = await ns('__nullspace.obstacles');
     check(drawn.length === Object.keys(traceRows[0].d_hat).length, `with its scenario, the obstacles are drawn (${drawn.join(', ')})`);
+    // Their envelopes are the server's answer for that scenario (POST /implicits), as drawn.
+    const sent = (await rest('POST', '/implicits', JSON.parse(fs.readFileSync(files[1], 'utf8')))).json.implicits;
+    for (const id of drawn) {
+      const want = expectedExtents(sent[id]);
+      await page.waitForFunction(([id, n]) => window.__nullspace.drawnExtents(id)?.length === n, [id, want.length], { timeout: 5000 });
+      const err = extentError(await page.evaluate((id) => window.__nullspace.drawnExtents(id), id), want);
+      check(err < 1e-5, `trace: ${id}'s drawn envelope is the server's (extents within ${err.toExponential(1)} m)`);
+    }
   }
   const i2 = traceRows.reduce((best, f, i) => (f.t <= 1.5 ? i : best), 0);
   await page.$eval('#tl-slider', (el, i) => {
@@ -290,6 +322,35 @@ try {
   await page.press('#lambda', 'Tab');
   await until(async () => (await rest('GET', `/sessions/${sid}`)).json.scenario.planner.lambda === 3.5, 'planner.lambda = 3.5 on the server');
   check(true, 'λ changed through the UI is the server\'s planner.lambda');
+
+  // -- the envelope drawn is the one the server sends (Session.implicits), and follows a change of
+  // the envelope made in the UI (PATCH planner → settings_changed → the Session re-read → redrawn)
+  const drawnMatches = async (what) => {
+    const sent = (await rest('GET', `/sessions/${sid}`)).json.implicits;
+    const ids = Object.keys(sent);
+    check(ids.length > 0, `${what}: the session sends implicit surfaces for ${ids.join(', ')}`);
+    const errs = {};
+    try {
+      await until(async () => {
+        for (const id of ids) errs[id] = extentError(await page.evaluate((id) => window.__nullspace.drawnExtents(id), id), expectedExtents(sent[id]));
+        return Object.values(errs).every((e) => e < 1e-5);
+      }, `${what}: the drawn envelopes to be the server's`);
+    } catch (e) {
+      throw new Error(`${e.message}; extent errors by obstacle, m: ${JSON.stringify(errs)}`);
+    }
+    check(true, `${what}: every drawn envelope is the server's (largest extent error ${Math.max(...Object.values(errs)).toExponential(1)} m)`);
+    return sent;
+  };
+  const enclosing = await drawnMatches('enclosing envelope');
+  await page.selectOption('#envelope', 'paper');
+  await until(async () => (await rest('GET', `/sessions/${sid}`)).json.scenario.planner.envelope === 'paper', 'planner.envelope = paper on the server');
+  const paper = await drawnMatches('after the UI set the paper envelope');
+  // The change is visible: some primitive's drawn extents moved (the cylinder's rim shrinks ×√(8/9)).
+  const shrunk = Object.keys(paper).filter((id) => paper[id].primitives.some((p, j) => p.kind === 'superquadric' && enclosing[id].primitives[j].semi_axes[0] - p.semi_axes[0] > 0.01));
+  check(shrunk.length > 0, `the paper envelope is sent and drawn smaller than the enclosing one (${shrunk.join(', ')})`);
+  await page.selectOption('#envelope', 'enclosing');
+  await until(async () => (await rest('GET', `/sessions/${sid}`)).json.scenario.planner.envelope === 'enclosing', 'planner.envelope = enclosing on the server');
+  await drawnMatches('back to the enclosing envelope');
 
   // -- move an obstacle through the UI (numeric fields: the gizmo's code path)
   const oid = (await ns('__nullspace.obstacles'))[0];
