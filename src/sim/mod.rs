@@ -8,6 +8,7 @@
 //!   Θ with explicit Euler.
 //! - [`frame`]: the Frame of DESIGN §3.
 //! - [`joints`]: the run-time joint count (6 to 12) to the core's compile-time one.
+//! - [`implicit`]: the obstacles' implicit surfaces (S's parameters, envelope applied) for drawing.
 //! - [`trace`]: CSV and JSON Lines traces, the run summary.
 //! - [`strict`]: serde adapter that takes structs from JSON objects only, at every depth.
 //! - [`schema`]: the emitted JSON Schemas as client generators need them (enums, titles, docs).
@@ -22,6 +23,7 @@
 
 pub mod clearance;
 pub mod frame;
+pub mod implicit;
 pub mod joints;
 pub mod lookahead;
 pub mod motion;

@@ -6,6 +6,7 @@ use std::any::Any;
 
 use super::{PlannerPatch, Run, SimError, SimState};
 use crate::frames::Pose;
+use crate::geometry::ObstacleShape;
 use crate::kinematics::Arm;
 use crate::kinematics::free_floating::FreeFloatingModel;
 use crate::sim::ValidationError;
@@ -142,6 +143,13 @@ impl Simulation {
         each!(&self.0, s => s.obstacles.as_slice())
             .iter()
             .map(|o| &o.id)
+    }
+
+    /// Each obstacle's id and the shape the planner evaluates (envelope applied), in order.
+    pub fn obstacle_shapes(&self) -> impl Iterator<Item = (&ObstacleId, &ObstacleShape)> {
+        let (obstacles, shapes) =
+            each!(&self.0, s => (s.obstacles.as_slice(), s.shapes.as_slice()));
+        obstacles.iter().map(|o| &o.id).zip(shapes)
     }
 
     /// The spec an obstacle was last given (its pose as given then, not its current pose).

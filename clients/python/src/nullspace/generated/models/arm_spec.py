@@ -18,21 +18,28 @@ T = TypeVar("T", bound="ArmSpec")
 
 @_attrs_define
 class ArmSpec:
-    """The arm: a 7-joint DH chain with the paper's anchors (O S E1 E2 W T).
+    """The arm: a DH chain of 6 to 12 revolute joints and the anchors its link segments join. A
+    7-joint chain keeps the paper's anchors O S E1 E2 W T (five segments, even for another
+    7-row table); any other chain gets anchors from its table: the base O, then the origin oᵢ of
+    every frame that moves away from the last, preceded by the bend eᵢ = o_{i−1} + dᵢ·z_{i−1}
+    of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…).
 
-    Attributes:
-        dh (list[DhRowSpec] | None | Unset): DH rows, base to tool (7 of them). Default: the paper's Table 1.
-        joint_rate_limits (list[float] | None | Unset): |θ̇ᵢ| limits, rad/s, each in (0, 1e3]; Θ̇ is scaled uniformly to
-            meet them. Default: none.
-        key_points (SamplingPaper | SamplingPerSegment | Unset): Key-point sampling: `"paper"` (the ten points O S E1 E2
-            W T M0–M3) or `{"per_segment": n}`
-            (the six anchors plus n evenly spaced points on each of the five segments).
+        Attributes:
+            dh (list[DhRowSpec] | None | Unset): DH rows, base to tool: 6 to 12 of them, one per joint. Default: the paper's
+                Table 1 (7).
+            joint_rate_limits (list[float] | None | Unset): |θ̇ᵢ| limits, rad/s, one per joint, each in (0, 1e3]; Θ̇ is
+                scaled uniformly to meet
+                them. Default: none.
+            key_points (SamplingPaper | SamplingPerSegment | Unset): Key-point sampling: `"paper"` (the ten points O S E1 E2
+                W T M0–M3) or `{"per_segment": n}`
+                (the six anchors plus n evenly spaced points on each of the five segments).
 
-            The default is `{"per_segment": 3}`: with the paper's ten points a sphere of radius 0.5 m can
-            slip between S and M1 (1.47 m apart) without any key point seeing it (`stress-crossing.json`).
-        link_radii (list[float] | None | Unset): Capsule radius of each of the 5 link segments (O-S, S-E1, E1-E2, E2-W,
-            W-T), m, for the
-            exact clearance, each in [0, 10]. Default 0 (the segments themselves).
+                The default is `{"per_segment": 3}`: with the paper's ten points a sphere of radius 0.5 m can
+                slip between S and M1 (1.47 m apart) without any key point seeing it (`stress-crossing.json`).
+            link_radii (list[float] | None | Unset): Capsule radius of each link segment, m, for the exact clearance, each
+                in [0, 10]: one per
+                segment between consecutive anchors (5 for the paper's: O-S, S-E1, E1-E2, E2-W, W-T).
+                Default 0 (the segments themselves).
     """
 
     dh: list[DhRowSpec] | None | Unset = UNSET

@@ -46,8 +46,8 @@ class Frame:
             ee_error (EeError): Norms of the tracking error.
             k (float): The adaptive gain k [36].
             obstacles (FrameObstacles): Obstacle poses at t.
-            q (list[float]): Θ, rad.
-            qdot (list[float]): Θ̇, rad/s.
+            q (list[float]): Θ, rad, one per joint.
+            qdot (list[float]): Θ̇, rad/s, one per joint.
             rate_scale (float): Factor (≤ 1) applied to Θ̇ for the joint-rate limits.
             safety (SafetyFrame): The supervisor's state in a Frame: `ok`, `avoiding`, `decelerating`, `halted` or
                 `collision`,

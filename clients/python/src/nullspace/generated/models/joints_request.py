@@ -13,7 +13,7 @@ class JointsRequest:
     """`PUT /sessions/{id}/joints`.
 
     Attributes:
-        q (list[float]): Measured Θ, rad, used from the next tick; each within ±100.
+        q (list[float]): Measured Θ, rad, one per joint of the session's arm, used from the next tick; each within ±100.
     """
 
     q: list[float]

@@ -22,8 +22,9 @@ class MassPropertiesSpec:
 
     Attributes:
         base (BaseBodySpec | None | Unset): The base body. Default: 3000 kg uniform box 2.4 × 2.4 × 3.0 m.
-        links (list[LinkMassSpec] | None | Unset): Links 1..7 in order (exactly 7). Default: the thin-tube links of the
-            paper default.
+        links (list[LinkMassSpec] | None | Unset): Links 1..n in order, one per joint. Default (the paper's 7-joint arm
+            only): the
+            thin-tube links of the paper default.
         mount (None | PoseSpec | Unset): Pose of the arm's mount (DH frame 0) in the base centre-of-mass frame
             (`T_b_mount`).
             Default: position (0, 0, 1.5) m, no rotation.

@@ -24,10 +24,14 @@ class Scenario:
 
     Attributes:
         duration (float): Simulated time, s, in (0, 1e9] (and at most 10⁶ ticks of `planner.dt`).
-        initial_joints (list[float]): Θ0, rad, each within ±100.
+        initial_joints (list[float]): Θ0, rad, one per joint of the arm, each within ±100.
         name (str): A short name (reports, figure titles).
         target (TargetSpec): What the end-effector follows: a pose that moves (constant twist, piecewise, or waypoints).
-        arm (ArmSpec | Unset): The arm: a 7-joint DH chain with the paper's anchors (O S E1 E2 W T).
+        arm (ArmSpec | Unset): The arm: a DH chain of 6 to 12 revolute joints and the anchors its link segments join. A
+            7-joint chain keeps the paper's anchors O S E1 E2 W T (five segments, even for another
+            7-row table); any other chain gets anchors from its table: the base O, then the origin oᵢ of
+            every frame that moves away from the last, preceded by the bend eᵢ = o_{i−1} + dᵢ·z_{i−1}
+            of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…).
         base (BaseSpec | Unset): The base of the arm: fixed, or free-floating (a space robot whose base moves in
             reaction to
             the arm under zero total momentum, paper eq. 3; see docs/free_floating_sim.md).
