@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 use clap::{Parser, Subcommand};
 use nullspace::server;
@@ -98,6 +99,12 @@ struct ServeArgs {
     #[arg(long, value_name = "N", default_value_t = server::MAX_CONNECTIONS_PER_CLIENT,
           value_parser = clap::value_parser!(usize))]
     max_connections_per_client: usize,
+    /// The oldest a frame may be, ms, when a WebSocket subscriber that keeps pace takes it; it
+    /// sets how many frames may be on their way to one (more: more frames a second over a long
+    /// round trip). Default: two periods of the session (one frame on its way). See
+    /// docs/server.md.
+    #[arg(long, value_name = "MS", value_parser = clap::value_parser!(u32).range(1..=60_000))]
+    max_frame_age: Option<u32>,
     /// Also speak the Foxglove WebSocket protocol on this address (loopback only; e.g.
     /// 127.0.0.1:8765): one channel set per session, obstacle poses published back. Off by
     /// default. It checks no Host, Origin or token: see docs/foxglove.md.
@@ -173,6 +180,7 @@ fn serve(args: ServeArgs) -> ExitCode {
             allow_hosts: args.allow_host,
             allow_origins: args.allow_origin,
             max_connections_per_client: Some(args.max_connections_per_client),
+            max_frame_age: args.max_frame_age.map(|ms| Duration::from_millis(ms.into())),
         };
         let state = match server::AppState::new(config) {
             Ok(s) => s,

@@ -471,7 +471,12 @@ async fn events_a_slow_subscriber_missed_are_counted() {
     let id = s["id"].as_str().unwrap().to_string();
     let mut slow = connect(&srv, &id).await;
     next_of(&mut slow, "hello").await;
-    // Do not read: frames fill the socket's buffers and the server's send side waits on them.
+    // Do not read, but answer every ping ahead (a pong of the last frame there will ever be):
+    // the server takes its frames as taken, they fill the socket's buffers and its send side
+    // waits on them.
+    slow.send(Message::Pong(u64::MAX.to_be_bytes().to_vec().into()))
+        .await
+        .expect("pong");
     let path = format!("/api/v1/sessions/{id}");
     let start = srv.get(&path).await.1["steps"].as_u64().unwrap();
     for _ in 0..3000 {
@@ -570,4 +575,121 @@ fn asyncapi_messages_and_payloads_are_named() {
             &doc["components"]["schemas"][name.trim_start_matches("#/components/schemas/")];
         assert_eq!(schema["additionalProperties"].as_bool(), Some(false), "{t}");
     }
+}
+
+/// Session time now (`t` of `GET /sessions/{id}`): the present a frame's age is measured against.
+async fn session_t(srv: &TestServer, id: &str) -> f64 {
+    srv.get(&format!("/api/v1/sessions/{id}")).await.1["t"]
+        .as_f64()
+        .expect("t")
+}
+
+/// What one reader saw: frames, their largest age (session t − frame t when it took them, s),
+/// and whether every frame's `missed` accounts for the steps between it and the one before.
+#[derive(Debug, Default)]
+struct Taken {
+    frames: u64,
+    missed: u64,
+    max_age_s: f64,
+    missed_accounts: bool,
+}
+
+/// Takes frames from `ws` until `until`, one every `pause` (`Duration::ZERO`: as fast as they
+/// come), measuring each one's age against the session's present.
+async fn take_frames(
+    srv: &TestServer,
+    id: &str,
+    ws: &mut Ws,
+    pause: Duration,
+    until: tokio::time::Instant,
+) -> Taken {
+    let mut taken = Taken {
+        missed_accounts: true,
+        ..Taken::default()
+    };
+    let mut last_step: Option<u64> = None;
+    while tokio::time::Instant::now() < until {
+        let m = next_of(ws, "frame").await;
+        let now_t = session_t(srv, id).await;
+        let step = m["frame"]["step"].as_u64().expect("step");
+        let missed = m["missed"].as_u64().expect("missed");
+        let age = now_t - m["frame"]["t"].as_f64().expect("t");
+        taken.max_age_s = taken.max_age_s.max(age);
+        if let Some(last) = last_step
+            && step != last + missed + 1
+        {
+            taken.missed_accounts = false;
+        }
+        last_step = Some(step);
+        taken.frames += 1;
+        taken.missed += missed;
+        tokio::time::sleep(pause).await;
+    }
+    taken
+}
+
+/// Issue #19 item 3: a reader slower than the session, and one that stalls, get frames no older
+/// than the bound (two periods, 20 ms at 100 Hz) plus a generous slack for a loaded host; what
+/// they skipped is in `missed`. Before the fix they read from a backlog in the socket buffers:
+/// the slow reader fell seconds behind, the stalled one read three seconds of old frames.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn slow_and_stalled_readers_get_fresh_frames() {
+    const BOUND_PLUS_SLACK_S: f64 = 0.02 + 0.25;
+    let srv = TestServer::plain().await;
+    let mut sc = scenario();
+    sc["duration"] = json!(1000.0);
+    let (_, s) = srv
+        .post("/api/v1/sessions", &json!({"scenario": sc, "speed": 1}))
+        .await;
+    let id = s["id"].as_str().unwrap().to_string();
+    let mut slow = connect(&srv, &id).await;
+    let mut stalled = connect(&srv, &id).await;
+    let hello = next_of(&mut slow, "hello").await;
+    assert_eq!(
+        hello["session"]["scenario"]["planner"]["dt"], 0.01,
+        "100 Hz"
+    );
+    next_of(&mut stalled, "hello").await;
+    let metrics_before = dropped_total(&srv).await;
+    let start = tokio::time::Instant::now();
+    let end = start + Duration::from_secs(6);
+    let slow_task = take_frames(&srv, &id, &mut slow, Duration::from_millis(33), end);
+    let stalled_task = async {
+        // One frame, then nothing for 3 s, then read as fast as frames come.
+        next_of(&mut stalled, "frame").await;
+        tokio::time::sleep(Duration::from_secs(3)).await;
+        take_frames(&srv, &id, &mut stalled, Duration::ZERO, end).await
+    };
+    let (slow_seen, stalled_seen) = tokio::join!(slow_task, stalled_task);
+    for (who, seen) in [("slow", &slow_seen), ("stalled", &stalled_seen)] {
+        assert!(seen.frames > 10, "{who}: {seen:?}");
+        assert!(
+            seen.max_age_s < BOUND_PLUS_SLACK_S,
+            "{who}: a frame {:.3} s old: {seen:?}",
+            seen.max_age_s
+        );
+        assert!(seen.missed_accounts, "{who}: {seen:?}");
+    }
+    // 6 s at 100 Hz and 30 reads a second: most frames were skipped, and counted.
+    assert!(slow_seen.missed > 200, "{slow_seen:?}");
+    assert!(stalled_seen.missed > 200, "{stalled_seen:?}");
+    assert!(dropped_total(&srv).await >= metrics_before + slow_seen.missed + stalled_seen.missed);
+    srv.stop().await;
+}
+
+/// `nullspace_frames_dropped_total` of `/metrics`.
+async fn dropped_total(srv: &TestServer) -> u64 {
+    let text = srv
+        .client
+        .get(srv.url("/metrics"))
+        .send()
+        .await
+        .expect("metrics")
+        .text()
+        .await
+        .expect("text");
+    text.lines()
+        .find_map(|l| l.strip_prefix("nullspace_frames_dropped_total "))
+        .and_then(|v| v.parse::<f64>().ok())
+        .expect("nullspace_frames_dropped_total") as u64
 }

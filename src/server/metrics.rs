@@ -7,8 +7,10 @@
 //! (gauges); `nullspace_ticks_total`,
 //! `nullspace_frames_sent_total`, `nullspace_frames_dropped_total`,
 //! `nullspace_connections_refused_total` (counters);
-//! `nullspace_step_seconds` (CPU time of one `Simulation::step`) and
-//! `nullspace_tick_lateness_seconds` (wall time past a realtime tick's schedule), histograms.
+//! `nullspace_step_seconds` (CPU time of one `Simulation::step`),
+//! `nullspace_tick_lateness_seconds` (wall time past a realtime tick's schedule) and
+//! `nullspace_frame_take_seconds` (a frame's publication to its subscriber's pong, the bound of
+//! its age when taken: `in_flight`), histograms.
 
 use std::fmt::Write;
 use std::sync::atomic::{AtomicI64, AtomicU64, Ordering};
@@ -90,6 +92,8 @@ pub struct Metrics {
     pub step_seconds: Histogram,
     /// Lateness of realtime ticks, s.
     pub tick_lateness_seconds: Histogram,
+    /// From a frame's publication until its subscriber took it (its pong came back), s.
+    pub frame_take_seconds: Histogram,
 }
 
 /// The one instance.
@@ -103,6 +107,7 @@ pub static METRICS: Metrics = Metrics {
     connections_refused: AtomicU64::new(0),
     step_seconds: Histogram::new(),
     tick_lateness_seconds: Histogram::new(),
+    frame_take_seconds: Histogram::new(),
 };
 
 /// The text exposition of every series.
@@ -143,7 +148,7 @@ pub fn render() -> String {
         (
             "nullspace_frames_dropped_total",
             "counter",
-            "Frames replaced by a newer one before a slow subscriber took them.",
+            "Frames a subscriber never got: a newer one replaced them before it had taken the one before.",
             m.frames_dropped.load(Ordering::Relaxed) as f64,
         ),
         (
@@ -166,6 +171,11 @@ pub fn render() -> String {
     m.tick_lateness_seconds.render(
         "nullspace_tick_lateness_seconds",
         "How late a realtime tick ran after its schedule.",
+        &mut out,
+    );
+    m.frame_take_seconds.render(
+        "nullspace_frame_take_seconds",
+        "From a frame's publication until its WebSocket subscriber took it (answered the ping after it).",
         &mut out,
     );
     out

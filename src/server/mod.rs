@@ -12,7 +12,8 @@
 //! - [`sessions`]: the registry (with the atomic session limit), one task per session owning
 //!   its `Simulation`, its handle, the realtime clock.
 //! - [`routes`]: one module per resource, each with its `router()`.
-//! - [`ws`]: the stream (send task + receive task).
+//! - [`ws`]: the stream (send task + receive task); [`in_flight`]: what a subscriber has not
+//!   yet taken (a ping after each frame), so that what it gets is fresh.
 //! - [`openapi`]: the OpenAPI 3.1 document.
 //! - [`store`]: SQLite persistence (creation request + input log per session).
 //! - [`metrics`]: Prometheus exposition. [`auth`]: the bearer token.
@@ -34,6 +35,7 @@ pub mod events;
 pub mod foxglove;
 pub mod guard;
 pub mod history;
+pub mod in_flight;
 pub mod listen;
 pub mod messages;
 pub mod metrics;
@@ -113,6 +115,10 @@ pub struct Config {
     /// Connections one client address may hold open at once (`--max-connections-per-client`);
     /// `None`: [`MAX_CONNECTIONS_PER_CLIENT`].
     pub max_connections_per_client: Option<usize>,
+    /// The oldest a frame may be when a subscriber that keeps pace takes it
+    /// (`--max-frame-age`); it sets how many frames may be in flight to one
+    /// ([`in_flight::budget`]). `None`: two periods of the session (one frame in flight).
+    pub max_frame_age: Option<Duration>,
 }
 
 /// The default of [`Config::max_connections_per_client`]: a ground station's sessions and
@@ -122,6 +128,7 @@ pub const MAX_CONNECTIONS_PER_CLIENT: usize = 1024;
 struct Inner {
     registry: Registry,
     max_connections_per_client: usize,
+    max_frame_age: Option<Duration>,
     token: Option<String>,
     allow_hosts: Vec<AllowedHost>,
     allow_origins: Vec<AllowedOrigin>,
@@ -149,6 +156,7 @@ impl AppState {
             max_connections_per_client: config
                 .max_connections_per_client
                 .unwrap_or(MAX_CONNECTIONS_PER_CLIENT),
+            max_frame_age: config.max_frame_age,
             token: config.token,
             allow_hosts: config.allow_hosts,
             allow_origins: config.allow_origins,
@@ -180,6 +188,11 @@ impl AppState {
     /// The session registry.
     pub fn registry(&self) -> &Registry {
         &self.0.registry
+    }
+
+    /// The bound of a frame's age ([`Config::max_frame_age`]).
+    pub fn max_frame_age(&self) -> Option<Duration> {
+        self.0.max_frame_age
     }
 
     /// The token, when authentication is on.

@@ -3,8 +3,12 @@
 //! One connection = a send task and a receive task joined with `select!`. The send task waits on
 //! the session's frame `watch` (newest frame only), its event `broadcast` (bounded; a lagging
 //! subscriber skips old events and gets `lagged` with their count), the replies of the receive
-//! task (bounded mpsc) and the server's shutdown signal. `missed` counts the frames of this
-//! subscriber's rate (every k-th) that a newer frame replaced before it could be sent.
+//! task (bounded mpsc), the pongs the receive task reads (a `watch` of the newest) and the
+//! server's shutdown signal. A frame goes out only while the client has taken all but
+//! [`in_flight::budget`] of those sent before (a ping follows each frame; its pong says it was
+//! taken: [`InFlight`]), so no backlog builds in the socket buffers and what the client gets
+//! is the newest frame when it asks for more. `missed` counts the frames of this subscriber's
+//! rate (every k-th) that a newer frame replaced before it could be sent.
 //!
 //! Every close carries a code: 1000 session deleted or ended, 1001 shutdown, 1009 a message over
 //! [`MAX_MESSAGE_BYTES`], 1007 / 1002 unreadable frames; when the client closes, tungstenite
@@ -23,11 +27,12 @@ use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgr
 use axum::extract::{Path, State};
 use axum::response::Response;
 use futures_util::{SinkExt, StreamExt};
-use tokio::sync::{broadcast, mpsc};
+use tokio::sync::{broadcast, mpsc, watch};
 
 use super::AppState;
 use super::command::{Op, Update, obstacle_from_value};
 use super::error::{ApiError, parse_json};
+use super::in_flight::{self, InFlight};
 use super::messages::{ClientMessage, ErrorMessage, HelloMessage};
 use super::metrics::METRICS;
 use super::sessions::SessionHandle;
@@ -142,10 +147,15 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
     }
     let every = Arc::new(AtomicU32::new(1));
     let (reply_tx, mut reply_rx) = mpsc::channel::<Outgoing>(REPLY_QUEUE);
+    // The highest frame sequence number a pong has answered: what the client has taken.
+    let (pong_tx, mut pongs) = watch::channel(None::<u64>);
+    let max_frame_age = state.max_frame_age();
 
     let every_send = every.clone();
     let mut send_task = tokio::spawn(async move {
         let mut last_sent: Option<u64> = None;
+        let mut in_flight = InFlight::default();
+        let mut budget = 1;
         loop {
             tokio::select! {
                 biased;
@@ -183,7 +193,15 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                         break;
                     }
                 },
-                changed = frames.changed() => {
+                pong = pongs.changed() => {
+                    // The receive side ended: `reply_rx` says so too.
+                    if pong.is_err() { break; }
+                    if let Some(seq) = *pongs.borrow_and_update() {
+                        in_flight.taken(seq);
+                    }
+                }
+                // The client has not taken what it has: the watch keeps the newest meanwhile.
+                changed = frames.changed(), if in_flight.has_room(budget) => {
                     if changed.is_err() {
                         // The session stopped: deliver a pending session_deleted, then close.
                         while let Ok(event) = events.try_recv() {
@@ -207,7 +225,10 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                         "{{\"type\":\"frame\",\"missed\":{missed},\"frame\":{}}}",
                         p.json
                     );
-                    if sink.send(Message::Text(text.into())).await.is_err() { break; }
+                    budget = in_flight::budget(max_frame_age, p.period);
+                    let ping = in_flight.sent(p.at);
+                    if sink.feed(Message::Text(text.into())).await.is_err() { break; }
+                    if sink.send(ping).await.is_err() { break; }
                     METRICS.frames_sent.fetch_add(1, Ordering::Relaxed);
                     METRICS.frames_dropped.fetch_add(missed, Ordering::Relaxed);
                 }
@@ -232,6 +253,19 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                 // tungstenite queues the answering close frame; reading on sends it, and then
                 // the stream ends.
                 Ok(Message::Close(_)) => continue,
+                Ok(Message::Pong(payload)) => {
+                    // Kept as the highest: an unasked pong after ours must not hide ours.
+                    if let Some(seq) = in_flight::pong_seq(&payload) {
+                        pong_tx.send_if_modified(|v| {
+                            let higher = v.is_none_or(|v| seq > v);
+                            if higher {
+                                *v = Some(seq);
+                            }
+                            higher
+                        });
+                    }
+                    continue;
+                }
                 Ok(_) => continue,
                 Err(e) => {
                     let (code, reason) = close_for_read_error(&e);

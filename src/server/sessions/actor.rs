@@ -235,9 +235,12 @@ impl SessionTask {
             return;
         }
         let f = self.core.sim.frame();
+        let json = f.to_json().into();
         self.frames.send_replace(Some(Published {
             step: f.step,
-            json: f.to_json().into(),
+            json,
+            at: Instant::now(),
+            period: self.clock.is_some().then(|| self.period()),
         }));
     }
 

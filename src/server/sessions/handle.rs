@@ -3,8 +3,10 @@
 
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use tokio::sync::{broadcast, mpsc, oneshot, watch};
+use tokio::time::Instant;
 use uuid::Uuid;
 
 use crate::server::command::{Op, Reply};
@@ -18,6 +20,11 @@ pub struct Published {
     pub step: u64,
     /// The Frame as JSON.
     pub json: Arc<str>,
+    /// When it was published (right after its tick): a frame's age is measured from it.
+    pub at: Instant,
+    /// Wall time between the session's frames while it plays in realtime (Δt/speed, ≥ 1 ms);
+    /// `None` for a frame of a step request (lockstep, or a paused realtime session).
+    pub period: Option<Duration>,
 }
 
 /// An event message, serialised once for every subscriber.

@@ -15,7 +15,9 @@
 //!
 //! Frames go out through a `tokio::sync::watch`: it holds only the newest frame, so a slow
 //! subscriber can never grow a queue; it counts what it missed from the frame's `step`. A frame
-//! is serialised once per tick, and only while someone is subscribed.
+//! is serialised once per tick, and only while someone is subscribed. Each [`Published`] carries
+//! its publication instant and the session's period, for the stream's freshness gate
+//! (`server::in_flight`: a frame goes only once the subscriber has taken the one before).
 //!
 //! Realtime ticking: a `tokio::time::interval` of period max(Δt/speed, 1 ms) with
 //! `MissedTickBehavior::Skip` wakes the task; each wake takes every tick due by the wall clock
