@@ -7,7 +7,12 @@ info:
     The server sends `hello` first, then frames and events; a bad client message gets an
     `error` and the socket stays open. Frames go out with newest-frame semantics: a slow
     consumer gets the newest frame and `missed`, the number of frames (at its rate) that were
-    replaced before it could take them — never a growing queue. Events are never dropped
+    replaced before it could take them — never a growing queue. A WebSocket ping (payload: the
+    frame's sequence number, 8 bytes big-endian) follows each frame, and the next frame waits for
+    its pong (which every WebSocket library sends when it reads the ping): so a frame never waits
+    in the socket buffers behind older ones, and what a client reads is at most two periods of the
+    session old plus its own delay (`serve --max-frame-age MS` lets more frames be in flight; a
+    pong of u64::MAX opts out). Events are never dropped
     without a count: a subscriber more than 64 events behind gets `lagged` with the number it
     missed. Client messages are strict: unknown fields, fields of another `type` and arrays in
     place of objects are refused with an `error` naming the field. Every close carries a code:
@@ -173,7 +178,7 @@ components:
       properties:
         type: {const: frame}
         frame: {$ref: 'openapi.json#/components/schemas/Frame'}
-        missed: {type: integer, minimum: 0, description: Frames dropped for this subscriber since its last frame.}
+        missed: {type: integer, minimum: 0, description: "Frames dropped for this subscriber since its last frame: a newer one replaced them before it had taken (answered the ping after) the one before."}
     # BEGIN generated from server::events (UPDATE_ASYNCAPI=1 cargo test --test server_openapi)
     AlarmDetail:
       description: '`alarm_raised`, `alarm_cleared`: the tick where the alarm changed.'
