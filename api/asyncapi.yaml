@@ -477,4 +477,4 @@ components:
       required: [type, q]
       properties:
         type: {const: joints}
-        q: {type: array, items: {type: number}, minItems: 7, maxItems: 7}
+        q: {type: array, items: {type: number}, minItems: 6, maxItems: 12, description: "Θ, rad, one per joint of the session's arm"}

@@ -568,6 +568,9 @@ class App {
       get t() { return app.lastFrame?.t ?? null; },
       get step() { return app.lastFrame?.step ?? null; },
       get linkPoints() { return app.lastFrame?.link_points ?? null; },
+      // What the scene draws of the arm, and the joint-rate channels the plots hold.
+      get drawnArm() { return { links: app.scene.links.filter((m) => m.visible).length, joints: app.scene.joints.filter((m) => m.visible).length }; },
+      get plotChannels() { return [...app.plots.store.channels.keys()]; },
       // The frame on screen (the replayed one while the timeline views one) and the timeline.
       get shown() { return app.shown ? { t: app.shown.t, step: app.shown.step, q: app.shown.q, alarm: app.shown.alarm } : null; },
       get timeline() { const r = app.replay; return { mode: r.viewing ? (r.source === 'trace' ? 'trace' : 'replay') : 'live', frames: r.frames.length, index: r.index, playing: r.playing, firstT: r.frames[0]?.t ?? null, lastT: r.frames[r.frames.length - 1]?.t ?? null, closest: r.closestIndex(), alarm: r.alarmIndex() }; },

@@ -37,7 +37,7 @@ export class Scene3D {
     this.lambda = 5;
     this.obstacles = new Map(); // id → {group, meshes, meshMat, lineMat, color, index, sig}
     this.keyPointNames = [];
-    this.linkRadii = [0, 0, 0, 0, 0];
+    this.linkRadii = [];
     this.selected = null;
     this.hold = new Map(); // id → time (ms) until which server poses are ignored (the user is dragging)
     this.frame = null;
@@ -104,18 +104,11 @@ export class Scene3D {
     const cyl = new THREE.CylinderGeometry(1, 1, 1, 20, 1, true); // unit, along +Y; scaled per frame
     const ball = new THREE.SphereGeometry(1, 20, 12);
     this.arm = new THREE.Group();
+    // One capsule per link segment and a ball per link point, as many as the frames bring
+    // (an arm of any joint count; see ensureArmParts).
+    this.armParts = { linkMat, jointMat, cyl, ball };
     this.links = [];
     this.joints = [];
-    for (let i = 0; i < 5; i++) {
-      const m = new THREE.Mesh(cyl, linkMat);
-      this.links.push(m);
-      this.arm.add(m);
-    }
-    for (let i = 0; i < 6; i++) {
-      const m = new THREE.Mesh(ball, jointMat);
-      this.joints.push(m);
-      this.arm.add(m);
-    }
     const base = new THREE.Mesh(new THREE.CylinderGeometry(0.45, 0.55, 0.2, 32), new THREE.MeshStandardMaterial({ color: 0x56627a }));
     base.rotation.x = Math.PI / 2;
     base.position.z = -0.1;
@@ -183,7 +176,7 @@ export class Scene3D {
     this.baseBody.visible = false;
     this.pedestal.visible = !this.floating;
     this.lambda = sc.planner?.lambda ?? 5;
-    this.linkRadii = sc.arm?.link_radii ?? [0, 0, 0, 0, 0];
+    this.linkRadii = sc.arm?.link_radii ?? [];
     this.setKeyPointNames(session.key_points ?? []);
     // The server's implicit surfaces (Session.implicits); none in a trace whose scenario the
     // server could not read: then only the true solids are drawn.
@@ -328,9 +321,25 @@ export class Scene3D {
     obj.quaternion.copy(q);
   }
 
+  /** As many link capsules (points − 1) and joint balls (points) as the frame has link points. */
+  ensureArmParts(points) {
+    const { linkMat, jointMat, cyl, ball } = this.armParts;
+    while (this.links.length < points - 1) {
+      const m = new THREE.Mesh(cyl, linkMat);
+      this.links.push(m);
+      this.arm.add(m);
+    }
+    while (this.joints.length < points) {
+      const m = new THREE.Mesh(ball, jointMat);
+      this.joints.push(m);
+      this.arm.add(m);
+    }
+  }
+
   updateArm(frame) {
     const lp = frame.link_points;
     if (!lp || lp.length < 2) return;
+    this.ensureArmParts(lp.length);
     this.arm.visible = true;
     if (frame.base?.pose) {
       this.setAxes(this.baseBody, frame.base.pose);

@@ -394,6 +394,25 @@ try {
   check(Number.isFinite(firstMs) && firstMs > 0, 'a fresh load of ?session= joins and draws a frame');
   log('first frame', `${firstMs.toFixed(0)} ms after navigation`);
 
+  // -- an arm of another joint count (api/examples/arms/eight-joint.json): every link drawn, a
+  // joint-rate series per joint
+  {
+    const eight = (await rest('GET', '/examples/eight-joint')).json;
+    const made = await rest('POST', '/sessions', { scenario: eight, mode: 'realtime' });
+    check(made.status === 201, `an 8-joint session is created (${made.status})`);
+    const eid = made.json.id;
+    const links = made.json.links.length;
+    await page.goto(`${BASE}/?session=${eid}`, { waitUntil: 'load' });
+    await page.waitForFunction(() => window.__nullspace?.frames > 3 && window.__nullspace.linkPoints !== null, null, { timeout: 10000 });
+    await page.waitForFunction((n) => window.__nullspace.drawnArm.links === n, links, { timeout: 5000 }).catch(() => {});
+    const arm = await ns('({drawn: __nullspace.drawnArm, lp: __nullspace.linkPoints.length, ch: __nullspace.plotChannels, q: __nullspace.shown?.q?.length})');
+    check(arm.drawn.links === links && arm.lp === links + 1 && arm.drawn.joints === links + 1, `the 8-joint arm is drawn whole (${arm.drawn.links} of ${links} links, ${arm.drawn.joints} joints)`);
+    check(arm.ch.includes('qd8') && !arm.ch.includes('qd9') && arm.q === 8, `a joint-rate series per joint (${arm.ch.filter((c) => c.startsWith('qd')).join(' ')})`);
+    await rest('DELETE', `/sessions/${eid}`);
+    await page.goto(`${BASE}/?session=${sid}`, { waitUntil: 'load' });
+    await page.waitForFunction(() => window.__nullspace?.frames > 0, null, { timeout: 5000 });
+  }
+
   // -- deleting the session is announced clearly
   await rest('DELETE', `/sessions/${sid}`);
   await page.waitForFunction(() => window.__nullspace.connection === 'deleted', null, { timeout: 5000 });

@@ -23,6 +23,7 @@ use crate::sim::Frame;
 use crate::sim::frame::{EeError, IdMap, SafetyFrame};
 use crate::sim::joints::JointNames;
 use crate::sim::scenario::PoseSpec;
+use crate::sim::scenario::{MAX_JOINTS, MIN_JOINTS};
 
 /// The prefix of the joint names `joint1`…`jointn`, in the order of `Frame.q`
 /// (sensor_msgs/JointState's `name`).
@@ -69,7 +70,7 @@ pub fn joint_state_schema() -> serde_json::Value {
                 "properties": {"stamp": stamp, "frame_id": {"type": "string"}},
                 "required": ["stamp", "frame_id"]
             },
-            "name": {"type": "array", "items": {"type": "string"}, "minItems": 7, "maxItems": 7},
+            "name": {"type": "array", "items": {"type": "string"}, "minItems": MIN_JOINTS, "maxItems": MAX_JOINTS},
             "position": numbers("Θ, rad, in the order of name"),
             "velocity": numbers("Θ̇ decided at this tick, rad/s"),
             "effort": numbers("empty: the planner does not model torques")

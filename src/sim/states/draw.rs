@@ -248,6 +248,13 @@ fn fmt_m(d: f64) -> String {
 }
 
 impl StatesFigure<'_> {
+    /// The capsule radius of link segment `j`; for a link point past the last segment (the
+    /// tool), the last segment's.
+    fn link_radius(&self, j: usize) -> f64 {
+        let last = self.link_radii.len().saturating_sub(1);
+        self.link_radii.get(j.min(last)).copied().unwrap_or(0.0)
+    }
+
     /// The SVG document.
     pub fn to_svg(&self) -> String {
         self.render().0
@@ -293,7 +300,7 @@ impl StatesFigure<'_> {
             for (s, _) in self.arms(k) {
                 for (vi, view) in views.iter().enumerate() {
                     for (j, p) in s.link_points.iter().enumerate() {
-                        let r = self.link_radii[j.min(4)];
+                        let r = self.link_radius(j);
                         arm_b[vi].add(view.project(p), r);
                     }
                     arm_b[vi].add(view.project(&s.pose_ee.translation.vector.into()), 0.0);
@@ -635,7 +642,7 @@ impl StatesFigure<'_> {
                 };
                 for (j, pair) in arm.link_points.windows(2).enumerate() {
                     let (a, b2) = (view.project(&pair[0]), view.project(&pair[1]));
-                    let width = (2.0 * self.link_radii[j.min(4)] * scale).max(MIN_LINK_PX);
+                    let width = (2.0 * self.link_radius(j) * scale).max(MIN_LINK_PX);
                     let mut svg = format!(
                         r#"<line class="{class}" data-link="{j}" x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{color}" stroke-width="{width:.1}" stroke-linecap="round"{dash}/>"#,
                         sx(a.0),
