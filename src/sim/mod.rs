@@ -6,6 +6,7 @@
 //! - [`task`]: ẋₑ = target twist + K·(pose error), speed-limited.
 //! - [`run`]: [`Simulation`] — predict, plan, measure clearance, publish a [`Frame`], integrate
 //!   Θ with explicit Euler.
+//! - `world`: the obstacles and the target, their motion and clearance, kept aligned.
 //! - [`frame`]: the Frame of DESIGN §3.
 //! - [`joints`]: the run-time joint count (6 to 12) to the core's compile-time one.
 //! - [`implicit`]: the obstacles' implicit surfaces (S's parameters, envelope applied) for drawing.
@@ -43,3 +44,4 @@ pub mod recording;
 pub mod states;
 pub mod svg_text;
 pub mod trace;
+mod world;

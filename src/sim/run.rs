@@ -24,7 +24,7 @@
 //! take effect at the next tick. A non-finite Θ̇ (which the core should never produce) is replaced
 //! by zero, so a Frame never holds NaN.
 
-use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Point3, SVector, Vector3, Vector6};
 
 use super::clearance::approaches_obstacle;
 pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
@@ -32,15 +32,12 @@ use super::frame::{
     ActivePoint, BaseFrame, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord,
 };
 use super::lookahead::{Ahead, Lookahead};
-use super::motion::Motion;
 use super::scenario::{
-    ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, MAX_OBSTACLES, ObjectiveSpec,
-    ObstacleSpec, PlannerSpec, PoseSpec, PredictionSpec, SamplingSpec, Scenario, TargetSpec,
-    TwistSpec, ValidationError, joint_count,
+    ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec, PlannerSpec,
+    PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError, joint_count,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
-use crate::geometry::{self, ObstacleShape};
 use crate::kinematics::free_floating::{FreeFloatingJacobians, FreeFloatingModel};
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
 use crate::planner::guard::{Approach, GuardSettings, RateBox};
@@ -50,6 +47,7 @@ use crate::planner::{
 };
 
 mod simulation;
+use super::world::World;
 mod snapshot;
 pub use simulation::Simulation;
 pub use snapshot::SimState;
@@ -108,18 +106,6 @@ pub struct PlannerPatch {
     pub avoidance: Option<bool>,
 }
 
-/// One obstacle's state besides its shape and pose (kept in parallel Vecs for the planner).
-#[derive(Debug, Clone)]
-struct ObstacleState {
-    id: ObstacleId,
-    spec: ObstacleSpec,
-    motion: Motion,
-    /// True solids with their pose in the body frame.
-    solids: Vec<PlacedSolid>,
-    /// Radius of a ball about the body origin that holds every solid, m.
-    reach: f64,
-}
-
 /// The state of a free-floating base.
 #[derive(Debug, Clone)]
 struct FloatingBase<const N: usize> {
@@ -149,32 +135,21 @@ pub struct Run<const N: usize> {
     measured: Option<SVector<f64, N>>,
     step: u64,
     total_steps: u64,
-    target_motion: Motion,
-    target_pose: Pose,
-    obstacles: Vec<ObstacleState>,
-    shapes: Vec<ObstacleShape>,
-    poses: Vec<Pose>,
-    poses_next: Vec<Pose>,
+    /// The obstacles and the target.
+    world: World,
     anchors: Vec<Point3<f64>>,
-    prediction_fallbacks: u64,
     frame: Frame,
     safety: SafetySettings,
     supervisor: Supervisor,
     /// Θ̇ of the last tick (acceleration bound, closing speeds).
     qdot_prev: SVector<f64, N>,
-    clearances: Vec<ObstacleClearance>,
     threats: Vec<Threat>,
     /// The free-floating base; `None` for a fixed one.
     floating: Option<FloatingBase<N>>,
-    /// Obstacle poses at t and t + Δt in the arm's base frame (= `poses`, `poses_next` when fixed).
-    poses_arm: Vec<Pose>,
-    poses_next_arm: Vec<Pose>,
     /// The predictive guard's settings (`None`: the supervisor, or neither).
     guard: Option<GuardSettings>,
     /// The pairs the guard constrains this tick.
     approaches: Vec<Approach>,
-    /// Obstacle twists at t in the arm's base frame.
-    twists_arm: Vec<frames::Twist>,
     tracking: TrackingRecord,
     /// The self-motion chosen ahead of time (with the guard).
     lookahead: Lookahead,
@@ -208,13 +183,6 @@ fn planner_settings<const N: usize>(spec: &PlannerSpec, arm: &ArmSpec) -> Planne
     }
 }
 
-fn body_pose(pose: &Option<PoseSpec>, motion: &Motion, t: f64) -> Pose {
-    motion
-        .waypoint_pose_at(t)
-        .or_else(|| pose.map(|p| p.to_pose()))
-        .unwrap_or_else(Isometry3::identity)
-}
-
 impl<const N: usize> Run<N> {
     /// Builds the simulation of a validated `scenario` of an N-joint arm at t = 0.
     pub(super) fn new(scenario: &Scenario) -> Result<Self, ValidationError> {
@@ -222,8 +190,6 @@ impl<const N: usize> Run<N> {
         let arm = scenario.arm.build(sampling).map_err(|e| e.under(""))?;
         let dt = scenario.planner.dt;
         let total_steps = (scenario.duration / dt - 1e-9).ceil().max(0.0) as u64;
-        let target_motion = Motion::from_spec(&scenario.target.motion);
-        let target_pose = body_pose(&scenario.target.pose, &target_motion, 0.0);
         let floating = scenario
             .base
             .free_floating::<N>()
@@ -257,26 +223,16 @@ impl<const N: usize> Run<N> {
             measured: None,
             step: 0,
             total_steps,
-            target_motion,
-            target_pose,
-            obstacles: Vec::with_capacity(scenario.obstacles.len()),
-            shapes: Vec::with_capacity(scenario.obstacles.len()),
-            poses: Vec::with_capacity(scenario.obstacles.len()),
-            poses_next: Vec::with_capacity(scenario.obstacles.len()),
+            world: World::new(&scenario.target, scenario.obstacles.len()),
             anchors: Vec::with_capacity(6),
-            prediction_fallbacks: 0,
             frame: Frame::default(),
             safety: scenario.planner.safety.to_settings(),
             supervisor: Supervisor::new(),
             qdot_prev: SVector::zeros(),
-            clearances: Vec::with_capacity(scenario.obstacles.len()),
             threats: Vec::with_capacity(scenario.obstacles.len()),
             floating,
-            poses_arm: Vec::with_capacity(scenario.obstacles.len()),
-            poses_next_arm: Vec::with_capacity(scenario.obstacles.len()),
             guard: None,
             approaches: Vec::new(),
-            twists_arm: Vec::with_capacity(scenario.obstacles.len()),
             tracking: TrackingRecord::default(),
             lookahead: Lookahead::default(),
         };
@@ -349,12 +305,13 @@ impl<const N: usize> Run<N> {
 
     /// Obstacle ids, in order.
     pub fn obstacle_ids(&self) -> impl Iterator<Item = &ObstacleId> {
-        self.obstacles.iter().map(|o| &o.id)
+        self.world.obstacles.iter().map(|o| &o.id)
     }
 
     /// The spec an obstacle was last given (its pose as given then, not its current pose).
     pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
-        self.obstacles
+        self.world
+            .obstacles
             .iter()
             .find(|o| o.id.as_str() == id)
             .map(|o| &o.spec)
@@ -372,7 +329,7 @@ impl<const N: usize> Run<N> {
 
     /// Ticks at which the paper's Euler prediction hit β = ±90° and the exact rule was used.
     pub fn prediction_fallbacks(&self) -> u64 {
-        self.prediction_fallbacks
+        self.world.prediction_fallbacks
     }
 
     /// The last Frame (the default Frame before the first step).
@@ -398,74 +355,11 @@ impl<const N: usize> Run<N> {
         self.floating.as_ref().map(|b| &b.model)
     }
 
-    fn index_of(&self, id: &str) -> Option<usize> {
-        self.obstacles.iter().position(|o| o.id.as_str() == id)
-    }
-
-    fn envelope_of(&self, spec: &ObstacleSpec) -> geometry::Envelope {
-        spec.envelope
-            .unwrap_or(self.planner_spec.envelope)
-            .to_envelope()
-    }
-
     /// Adds an obstacle, or replaces the one with the same id (keeping its place in the order).
     /// Its pose is the spec's (or its waypoint pose at the current time).
     pub fn upsert_obstacle(&mut self, spec: ObstacleSpec) -> Result<(), SimError> {
-        spec.validate()?;
-        let existing = self.index_of(&spec.id);
-        if existing.is_none() && self.obstacles.len() >= MAX_OBSTACLES {
-            return Err(
-                ValidationError::new("id", format!("at most {MAX_OBSTACLES} obstacles")).into(),
-            );
-        }
-        let prims: Vec<_> = spec
-            .primitives
-            .iter()
-            .map(|p| (p.shape.to_primitive(), p.offset.to_pose()))
-            .collect();
-        let shape = ObstacleShape::new(&prims, spec.margin, spec.weight, self.envelope_of(&spec))
-            .map_err(|e| ValidationError::from_geometry(&e, ""))?;
-        let solids: Vec<PlacedSolid> = prims
-            .iter()
-            .map(|(prim, offset)| {
-                let (solid, z) = prim.true_solid();
-                PlacedSolid {
-                    bounding_radius: solid.bounding_radius(),
-                    solid,
-                    pose_body_solid: offset
-                        * Isometry3::from_parts(
-                            Translation3::new(0.0, 0.0, z),
-                            UnitQuaternion::identity(),
-                        ),
-                }
-            })
-            .collect();
-        let motion = Motion::from_spec(&spec.motion);
-        let pose = body_pose(&spec.pose, &motion, self.time());
-        let reach = solids
-            .iter()
-            .map(|p: &PlacedSolid| p.pose_body_solid.translation.vector.norm() + p.bounding_radius)
-            .fold(0.0, f64::max);
-        let state = ObstacleState {
-            id: ObstacleId::from(spec.id.as_str()),
-            spec,
-            motion,
-            solids,
-            reach,
-        };
-        match existing {
-            Some(i) => {
-                self.obstacles[i] = state;
-                self.shapes[i] = shape;
-                self.poses[i] = pose;
-            }
-            None => {
-                self.obstacles.push(state);
-                self.shapes.push(shape);
-                self.poses.push(pose);
-            }
-        }
-        Ok(())
+        let envelope = self.planner_spec.envelope;
+        self.world.upsert(spec, envelope, self.time())
     }
 
     /// Replaces an obstacle's current pose and/or gives it a constant twist from now on. A pose
@@ -476,47 +370,17 @@ impl<const N: usize> Run<N> {
         pose: Option<PoseSpec>,
         twist: Option<TwistSpec>,
     ) -> Result<(), SimError> {
-        let i = self
-            .index_of(id)
-            .ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
-        if let Some(p) = &pose {
-            p.validate().map_err(|e| e.under("pose"))?;
-        }
-        if let Some(t) = &twist {
-            t.validate().map_err(|e| e.under("twist"))?;
-        }
-        if let Some(p) = pose {
-            self.poses[i] = p.to_pose();
-            if matches!(self.obstacles[i].motion, Motion::Waypoints(_)) {
-                self.obstacles[i].motion = Motion::Static;
-            }
-        }
-        if let Some(t) = twist {
-            self.obstacles[i].motion = Motion::Twist(t.to_twist());
-        }
-        Ok(())
+        self.world.patch(id, pose, twist)
     }
 
     /// Removes an obstacle.
     pub fn remove_obstacle(&mut self, id: &str) -> Result<(), SimError> {
-        let i = self
-            .index_of(id)
-            .ok_or_else(|| SimError::UnknownObstacle { id: id.to_string() })?;
-        self.obstacles.remove(i);
-        self.shapes.remove(i);
-        self.poses.remove(i);
-        if i < self.clearances.len() {
-            self.clearances.remove(i); // the warm starts of the obstacles after it keep theirs
-        }
-        Ok(())
+        self.world.remove(id)
     }
 
     /// Replaces the target (its pose is the spec's, or its waypoint pose at the current time).
     pub fn set_target(&mut self, target: TargetSpec) -> Result<(), SimError> {
-        target.validate()?;
-        self.target_motion = Motion::from_spec(&target.motion);
-        self.target_pose = body_pose(&target.pose, &self.target_motion, self.time());
-        Ok(())
+        self.world.set_target(target, self.time())
     }
 
     /// Changes planner settings.
@@ -552,10 +416,7 @@ impl<const N: usize> Run<N> {
         self.settings = planner_settings(&spec, &self.arm_spec);
         self.guard = self.guard_settings();
         if envelope_changed {
-            for (o, shape) in self.obstacles.iter().zip(self.shapes.iter_mut()) {
-                *shape =
-                    shape.with_envelope(o.spec.envelope.unwrap_or(spec.envelope).to_envelope());
-            }
+            self.world.set_envelope(spec.envelope);
         }
         Ok(())
     }
@@ -592,42 +453,29 @@ impl<const N: usize> Run<N> {
         let fixed = self.floating.is_none();
         let to_arm = |p: &Pose| if fixed { *p } else { pose_arm_world * p };
 
-        // 1. Obstacles at t + Δt (inertial), and both poses in A.
-        self.poses_next.clear();
-        self.poses_arm.clear();
-        self.poses_next_arm.clear();
-        // The world moves exactly; only the planner's view of t + Δt follows `prediction`.
-        for (o, pose) in self.obstacles.iter().zip(&self.poses) {
-            let (next, _) = o.motion.advance(pose, t, dt, PredictionSpec::Exact);
-            let predicted = if prediction == PredictionSpec::Exact {
-                next
+        // 1. Obstacles at t + Δt (inertial), and both poses and the twists in A.
+        let twist_to_arm = |w: frames::Twist| {
+            if fixed {
+                w
             } else {
-                let (p, fell_back) = o.motion.advance(pose, t, dt, prediction);
-                self.prediction_fallbacks += u64::from(fell_back);
-                p
-            };
-            self.poses_next.push(next);
-            self.poses_arm.push(to_arm(pose));
-            self.poses_next_arm.push(to_arm(&predicted));
-        }
+                frames::Twist::new(
+                    rotation_arm_world * w.linear,
+                    rotation_arm_world * w.angular,
+                )
+            }
+        };
+        self.world
+            .predict((t, dt), prediction, to_arm, twist_to_arm);
 
         // 2. Primary task from the current end-effector pose (in A; the target twist rotated into A).
         // FK once: the planner's step below reads these frames.
         let at = self.arm.posed(&self.q);
         let fk = at.frames();
         let pose_base_ee = frames::pose_from_parts(&fk.tool_position(), &fk.tool_rotation());
-        let twist_world_target = self.target_motion.twist_at(t);
-        let twist_target = if fixed {
-            twist_world_target
-        } else {
-            frames::Twist::new(
-                rotation_arm_world * twist_world_target.linear,
-                rotation_arm_world * twist_world_target.angular,
-            )
-        };
+        let twist_target = twist_to_arm(self.world.target_motion.twist_at(t));
         let (xdot_e, err) = primary_task(
             &pose_base_ee,
-            &to_arm(&self.target_pose),
+            &to_arm(&self.world.target_pose),
             &twist_target,
             &self.planner_spec.tracking,
         );
@@ -661,41 +509,21 @@ impl<const N: usize> Run<N> {
             self.anchors
                 .push(Point3::from(self.arm.anchor_position(fk, a)));
         }
-        let range = self.planner_spec.clearance_range;
+        self.world.measure_clearances(
+            &self.anchors,
+            &self.link_radii,
+            self.planner_spec.clearance_range,
+        );
         self.threats.clear();
-        self.twists_arm.clear();
-        self.clearances.truncate(self.obstacles.len());
-        for (i, (o, pose)) in self.obstacles.iter().zip(&self.poses_arm).enumerate() {
-            // Last tick's winner first (the clearances are overwritten in place).
-            let hint = self
-                .clearances
-                .get(i)
-                .map_or((0, 0), |c| (c.solid, c.segment));
-            let c = clearance_obstacle(
-                &self.anchors,
-                &self.link_radii,
-                &o.solids,
-                pose,
-                range,
-                hint,
-            );
-            let twist = o.motion.twist_at(t);
-            let twist = if fixed {
-                twist
-            } else {
-                frames::Twist::new(
-                    rotation_arm_world * twist.linear,
-                    rotation_arm_world * twist.angular,
-                )
-            };
-            self.twists_arm.push(twist);
+        let world = &self.world;
+        for (i, c) in world.clearances.iter().enumerate() {
             let closing_speed = closing_speed(
                 &self.arm,
                 fk,
                 &self.anchors,
-                &c,
-                pose,
-                &twist,
+                c,
+                &world.poses_arm[i],
+                &world.twists_arm[i],
                 &self.qdot_prev,
                 (&frame_v, &frame_w),
             );
@@ -703,10 +531,6 @@ impl<const N: usize> Run<N> {
                 distance: c.distance,
                 closing_speed,
             });
-            match self.clearances.get_mut(i) {
-                Some(slot) => *slot = c,
-                None => self.clearances.push(c),
-            }
         }
         let assessment = match self.guard {
             None => self.supervisor.assess(&self.threats, &self.safety, dt),
@@ -721,22 +545,22 @@ impl<const N: usize> Run<N> {
         let input = StepInput {
             task_scale: assessment.task_scale,
             moving,
-            ..StepInput::new(&self.shapes, &self.poses_next_arm, xdot_e)
+            ..StepInput::new(&self.world.shapes, &self.world.poses_next_arm, xdot_e)
         };
         self.planner.step(&at, &input, &self.settings);
         let guarded = self.guard.map(|g| {
             self.approaches.clear();
-            for (i, o) in self.obstacles.iter().enumerate() {
-                let twist = &self.twists_arm[i];
+            for (i, o) in self.world.obstacles.iter().enumerate() {
+                let twist = &self.world.twists_arm[i];
                 let speed = twist.linear.norm() + twist.angular.norm() * o.reach;
                 let reach = g.margin + g.horizon * (speed + ARM_SPEED_BOUND);
-                if self.clearances[i].distance < reach {
+                if self.world.clearances[i].distance < reach {
                     approaches_obstacle(
                         i,
                         &self.anchors,
                         &self.link_radii,
                         &o.solids,
-                        &self.poses_arm[i],
+                        &self.world.poses_arm[i],
                         (twist, o.motion.twist_holds_for(t)),
                         reach,
                         &mut self.approaches,
@@ -756,15 +580,16 @@ impl<const N: usize> Run<N> {
                 &self.link_radii,
                 self.settings.joint_rate_limits.as_ref(),
                 || {
-                    self.obstacles
+                    self.world
+                        .obstacles
                         .iter()
                         .enumerate()
                         .map(|(i, o)| Ahead {
                             solids: &o.solids,
-                            pose: self.poses_arm[i],
-                            twist: self.twists_arm[i],
+                            pose: self.world.poses_arm[i],
+                            twist: self.world.twists_arm[i],
                             holds_for: o.motion.twist_holds_for(t),
-                            clearance: self.clearances[i].distance,
+                            clearance: self.world.clearances[i].distance,
                             reach: o.reach,
                         })
                         .collect()
@@ -804,28 +629,28 @@ impl<const N: usize> Run<N> {
         f.d_min = report.d_hat_min.map(|d| finite_or(d, f64::MAX));
         match (&mut f.active, report.active) {
             (Some(active), Some(a)) => {
-                active.obstacle.assign(&self.obstacles[a.obstacle].id);
+                active.obstacle.assign(&self.world.obstacles[a.obstacle].id);
                 active.key_point.assign(&self.key_point_labels[a.point]);
             }
             (slot, a) => {
                 *slot = a.map(|a| ActivePoint {
-                    obstacle: self.obstacles[a.obstacle].id.clone(),
+                    obstacle: self.world.obstacles[a.obstacle].id.clone(),
                     key_point: self.key_point_labels[a.point].clone(),
                 })
             }
         }
-        let ids = || self.obstacles.iter().map(|o| &o.id);
+        let ids = || self.world.obstacles.iter().map(|o| &o.id);
         let set = |slot: &mut f64, v: f64| *slot = v;
         let d_hat = report.d_hat.iter().map(|d| finite_or(*d, f64::MAX));
         f.d_hat.refill(ids().zip(d_hat), set, |v| v);
         let labels = report.closest.iter().map(|c| &self.key_point_labels[c.0]);
         f.d_hat_point
             .refill(ids().zip(labels), Label::assign, Label::clone);
-        let poses = self.poses.iter().map(PoseSpec::from_pose);
+        let poses = self.world.poses.iter().map(PoseSpec::from_pose);
         f.obstacles
             .refill(ids().zip(poses), |slot, v| *slot = v, |v| v);
         f.ee = PoseSpec::from_pose(&(pose_world_arm * pose_base_ee));
-        f.target = PoseSpec::from_pose(&self.target_pose);
+        f.target = PoseSpec::from_pose(&self.world.target_pose);
         f.ee_error = EeError {
             position: err.position.norm(),
             rotation: err.rotation.norm(),
@@ -843,10 +668,19 @@ impl<const N: usize> Run<N> {
             let w = to_world(*p);
             [w.x, w.y, w.z]
         }));
-        let min_clearance = self.clearances.iter().map(|c| c.distance).reduce(f64::min);
-        let distances = self.clearances.iter().map(|c| c.distance);
+        let min_clearance = self
+            .world
+            .clearances
+            .iter()
+            .map(|c| c.distance)
+            .reduce(f64::min);
+        let distances = self.world.clearances.iter().map(|c| c.distance);
         f.clearance.refill(ids().zip(distances), set, |v| v);
-        let links = self.clearances.iter().map(|c| &self.link_labels[c.segment]);
+        let links = self
+            .world
+            .clearances
+            .iter()
+            .map(|c| &self.link_labels[c.segment]);
         f.clearance_link
             .refill(ids().zip(links), Label::assign, Label::clone);
         let (state, task_scale) = match &guarded {
@@ -870,13 +704,13 @@ impl<const N: usize> Run<N> {
         };
         let limiting = assessment
             .limiting
-            .map(|i| (i, self.threats[i], &self.clearances[i]));
+            .map(|i| (i, self.threats[i], &self.world.clearances[i]));
         f.safety = SafetyFrame::new(
             state,
             task_scale,
             limiting.map(|(i, threat, c)| {
                 (
-                    self.obstacles[i].id.clone(),
+                    self.world.obstacles[i].id.clone(),
                     self.link_labels[c.segment].clone(),
                     threat.distance,
                     finite_or(threat.closing_speed, 0.0),
@@ -891,22 +725,23 @@ impl<const N: usize> Run<N> {
             }
             Some((outcome, _)) => {
                 let contact = self
+                    .world
                     .clearances
                     .iter()
                     .position(|c| c.distance <= 0.0)
-                    .map(|i| (i, self.clearances[i].segment));
+                    .map(|i| (i, self.world.clearances[i].segment));
                 f.alarm = contact.is_some() || outcome.unavoidable.is_some();
                 if let Some((i, segment)) = contact {
                     f.alarm_reason = Some(format!(
                         "contact: {} touches {} ({:.3} m)",
-                        self.obstacles[i].id,
+                        self.world.obstacles[i].id,
                         self.link_labels[segment],
-                        self.clearances[i].distance
+                        self.world.clearances[i].distance
                     ));
                 } else if let Some((k, escape)) = outcome.unavoidable {
                     let a = &self.approaches[k];
                     f.alarm_reason = Some(unavoidable_reason(
-                        &self.obstacles[a.obstacle].id,
+                        &self.world.obstacles[a.obstacle].id,
                         &self.link_labels[a.segment],
                         a,
                         &escape,
@@ -949,11 +784,7 @@ impl<const N: usize> Run<N> {
             b.pose_world_base = frames::predict_pose_exact(&b.pose_world_base, &twist, dt);
         }
         self.q += qdot * (dt * ALTERED);
-        std::mem::swap(&mut self.poses, &mut self.poses_next);
-        let (target_next, _) =
-            self.target_motion
-                .advance(&self.target_pose, t, dt, PredictionSpec::Exact);
-        self.target_pose = target_next;
+        self.world.advance(t, dt);
         self.step += 1;
         &self.frame
     }

@@ -140,7 +140,7 @@ impl Simulation {
 
     /// Obstacle ids, in order.
     pub fn obstacle_ids(&self) -> impl Iterator<Item = &ObstacleId> {
-        each!(&self.0, s => s.obstacles.as_slice())
+        each!(&self.0, s => s.world.obstacles.as_slice())
             .iter()
             .map(|o| &o.id)
     }
@@ -148,7 +148,7 @@ impl Simulation {
     /// Each obstacle's id and the shape the planner evaluates (envelope applied), in order.
     pub fn obstacle_shapes(&self) -> impl Iterator<Item = (&ObstacleId, &ObstacleShape)> {
         let (obstacles, shapes) =
-            each!(&self.0, s => (s.obstacles.as_slice(), s.shapes.as_slice()));
+            each!(&self.0, s => (s.world.obstacles.as_slice(), s.world.shapes.as_slice()));
         obstacles.iter().map(|o| &o.id).zip(shapes)
     }
 

@@ -70,9 +70,9 @@ impl<const N: usize> Run<N> {
             q: self.q.as_slice().to_vec(),
             measured: self.measured.map(|m| m.as_slice().to_vec()),
             qdot_prev: self.qdot_prev.as_slice().to_vec(),
-            obstacle_poses: self.poses.clone(),
-            target_pose: self.target_pose,
-            clearances: self.clearances.clone(),
+            obstacle_poses: self.world.poses.clone(),
+            target_pose: self.world.target_pose,
+            clearances: self.world.clearances.clone(),
             task_scale: self.supervisor.task_scale(),
             lookahead: self.lookahead.clone(),
             tracking: self.tracking,
@@ -80,7 +80,7 @@ impl<const N: usize> Run<N> {
                 pose_world_base: b.pose_world_base,
                 arm_frame_velocity: b.arm_frame_velocity,
             }),
-            prediction_fallbacks: self.prediction_fallbacks,
+            prediction_fallbacks: self.world.prediction_fallbacks,
             guard_multipliers: warm.guard_multipliers,
             guard_pairs: warm.guard_pairs,
             sigma_vector: warm.sigma_vector,
@@ -96,14 +96,14 @@ impl<const N: usize> Run<N> {
     pub(super) fn resume(scenario: &Scenario, state: SimState) -> Result<Self, ValidationError> {
         let mut sim = Self::new(scenario)?;
         let misfit = |what: &str| Err(ValidationError::new("state", what.to_string()));
-        if state.obstacle_poses.len() != sim.obstacles.len() {
+        if state.obstacle_poses.len() != sim.world.obstacles.len() {
             return misfit(
                 "holds another number of obstacle poses than the scenario has obstacles",
             );
         }
-        if state.clearances.len() > sim.obstacles.len()
+        if state.clearances.len() > sim.world.obstacles.len()
             || state.clearances.iter().enumerate().any(|(i, c)| {
-                c.segment >= sim.link_labels.len() || c.solid >= sim.obstacles[i].solids.len()
+                c.segment >= sim.link_labels.len() || c.solid >= sim.world.obstacles[i].solids.len()
             })
         {
             return misfit("holds clearances of solids or links the scenario does not have");
@@ -129,9 +129,9 @@ impl<const N: usize> Run<N> {
         sim.q = SVector::from_column_slice(&state.q);
         sim.measured = state.measured.as_deref().map(SVector::from_column_slice);
         sim.qdot_prev = SVector::from_column_slice(&state.qdot_prev);
-        sim.poses = state.obstacle_poses;
-        sim.target_pose = state.target_pose;
-        sim.clearances = state.clearances;
+        sim.world.poses = state.obstacle_poses;
+        sim.world.target_pose = state.target_pose;
+        sim.world.clearances = state.clearances;
         sim.supervisor = Supervisor::resume(state.task_scale);
         sim.lookahead = state.lookahead;
         sim.tracking = state.tracking;
@@ -139,7 +139,7 @@ impl<const N: usize> Run<N> {
             b.pose_world_base = s.pose_world_base;
             b.arm_frame_velocity = s.arm_frame_velocity;
         }
-        sim.prediction_fallbacks = state.prediction_fallbacks;
+        sim.world.prediction_fallbacks = state.prediction_fallbacks;
         sim.planner.set_warm_start(WarmStart {
             guard_multipliers: state.guard_multipliers,
             guard_pairs: state.guard_pairs,
