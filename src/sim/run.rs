@@ -24,13 +24,11 @@
 //! take effect at the next tick. A non-finite Θ̇ (which the core should never produce) is replaced
 //! by zero, so a Frame never holds NaN.
 
-use nalgebra::{Point3, SVector, Vector3, Vector6};
+use nalgebra::{Point3, SVector, Vector3};
 
 use super::clearance::approaches_obstacle;
 pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
-use super::frame::{
-    ActivePoint, BaseFrame, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord,
-};
+use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord};
 use super::lookahead::{Ahead, Lookahead};
 use super::scenario::{
     ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec, PlannerSpec,
@@ -38,16 +36,17 @@ use super::scenario::{
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
-use crate::kinematics::free_floating::{FreeFloatingJacobians, FreeFloatingModel};
+use crate::kinematics::free_floating::FreeFloatingModel;
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
 use crate::planner::guard::{Approach, GuardSettings, RateBox};
 use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
-use crate::planner::{
-    Coverage, MovingBase, Objective, Planner, PlannerSettings, Singularity, StepInput,
-};
+use crate::planner::{Coverage, Objective, Planner, PlannerSettings, Singularity, StepInput};
 
+mod base;
 mod simulation;
 use super::world::World;
+pub use base::moving_base;
+use base::{ArmFrame, FloatingBase};
 mod snapshot;
 pub use simulation::Simulation;
 pub use snapshot::SimState;
@@ -104,17 +103,6 @@ pub struct PlannerPatch {
     /// Null-space avoidance on or off.
     #[serde(default)]
     pub avoidance: Option<bool>,
-}
-
-/// The state of a free-floating base.
-#[derive(Debug, Clone)]
-struct FloatingBase<const N: usize> {
-    model: FreeFloatingModel<N>,
-    /// ᵂT_B: the base CoM frame in the inertial frame.
-    pose_world_base: Pose,
-    /// Velocity of the arm frame's origin and its angular velocity at the last tick (W axes),
-    /// for the closing speeds of the next.
-    arm_frame_velocity: (Vector3<f64>, Vector3<f64>),
 }
 
 /// A running simulation of an N-joint arm: owns the arm, the obstacles, the target, the planner
@@ -447,61 +435,40 @@ impl<const N: usize> Run<N> {
         let prediction = self.planner_spec.prediction;
 
         // 0. Where the arm's base frame A is (free-floating: it moves; fixed: A = W).
-        let pose_world_arm = self.pose_world_arm();
-        let pose_arm_world = pose_world_arm.inverse();
-        let rotation_arm_world = pose_arm_world.rotation;
-        let fixed = self.floating.is_none();
-        let to_arm = |p: &Pose| if fixed { *p } else { pose_arm_world * p };
+        let a = ArmFrame::new(self.pose_world_arm(), self.floating.is_none());
 
         // 1. Obstacles at t + Δt (inertial), and both poses and the twists in A.
-        let twist_to_arm = |w: frames::Twist| {
-            if fixed {
-                w
-            } else {
-                frames::Twist::new(
-                    rotation_arm_world * w.linear,
-                    rotation_arm_world * w.angular,
-                )
-            }
-        };
-        self.world
-            .predict((t, dt), prediction, to_arm, twist_to_arm);
+        self.world.predict(
+            (t, dt),
+            prediction,
+            |p| a.pose_in_arm(p),
+            |w| a.twist_in_arm(w),
+        );
 
         // 2. Primary task from the current end-effector pose (in A; the target twist rotated into A).
         // FK once: the planner's step below reads these frames.
         let at = self.arm.posed(&self.q);
         let fk = at.frames();
         let pose_base_ee = frames::pose_from_parts(&fk.tool_position(), &fk.tool_rotation());
-        let twist_target = twist_to_arm(self.world.target_motion.twist_at(t));
+        let twist_target = a.twist_in_arm(self.world.target_motion.twist_at(t));
         let (xdot_e, err) = primary_task(
             &pose_base_ee,
-            &to_arm(&self.world.target_pose),
+            &a.pose_in_arm(&self.world.target_pose),
             &twist_target,
             &self.planner_spec.tracking,
         );
 
         // 2b. Free-floating: J_g and the base map at (ᵂT_B, Θ), the arm frame's motion per Θ̇ (in A).
-        let floating = self.floating.as_ref().and_then(|b| {
-            let jac = b
-                .model
-                .jacobians(&self.arm, &b.pose_world_base, &self.q)
-                .ok()?;
-            let lever = pose_world_arm.translation.vector - b.pose_world_base.translation.vector;
-            Some((
-                jac.base_map,
-                lever,
-                moving_base(&jac, &b.pose_world_base, &pose_world_arm),
-            ))
-        });
-        let (frame_v, frame_w) =
-            self.floating
-                .as_ref()
-                .map_or((Vector3::zeros(), Vector3::zeros()), |b| {
-                    (
-                        rotation_arm_world * b.arm_frame_velocity.0,
-                        rotation_arm_world * b.arm_frame_velocity.1,
-                    )
-                });
+        let floating = self
+            .floating
+            .as_ref()
+            .and_then(|b| b.planner_view(&self.arm, &self.q, &a.pose_world_arm));
+        let (frame_v, frame_w) = self
+            .floating
+            .as_ref()
+            .map_or((Vector3::zeros(), Vector3::zeros()), |b| {
+                b.frame_velocity(&a)
+            });
 
         // 3. Exact clearance at Θ_k against the solids at t_k, and how fast each obstacle closes in.
         self.anchors.clear();
@@ -649,7 +616,7 @@ impl<const N: usize> Run<N> {
         let poses = self.world.poses.iter().map(PoseSpec::from_pose);
         f.obstacles
             .refill(ids().zip(poses), |slot, v| *slot = v, |v| v);
-        f.ee = PoseSpec::from_pose(&(pose_world_arm * pose_base_ee));
+        f.ee = PoseSpec::from_pose(&(a.pose_world_arm * pose_base_ee));
         f.target = PoseSpec::from_pose(&self.world.target_pose);
         f.ee_error = EeError {
             position: err.position.norm(),
@@ -657,7 +624,7 @@ impl<const N: usize> Run<N> {
         };
         // Drawing data: key points and anchors at Θ_k, in the inertial frame (the anchors were filled,
         // in the arm's base frame, before planning).
-        let to_world = |p: Point3<f64>| if fixed { p } else { pose_world_arm * p };
+        let to_world = |p: Point3<f64>| a.point_in_world(p);
         f.key_points.clear();
         f.key_points.extend(report.key_points.iter().map(|p| {
             let w = to_world(Point3::from(*p));
@@ -761,71 +728,15 @@ impl<const N: usize> Run<N> {
 
         // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt; the base by its twist
         //    t₀ = base_map·Θ̇ (exact exponential on the attitude).
-        f.base = None;
-        if let Some(b) = self.floating.as_mut() {
-            let (base_map, lever, _) = floating.map_or(
-                (
-                    nalgebra::SMatrix::<f64, 6, N>::zeros(),
-                    Vector3::zeros(),
-                    None,
-                ),
-                |(m, l, mv)| (m, l, Some(mv)),
-            );
-            let t0: Vector6<f64> = base_map * qdot;
-            let twist = frames::Twist::new(
-                t0.fixed_rows::<3>(0).into_owned(),
-                t0.fixed_rows::<3>(3).into_owned(),
-            );
-            f.base = Some(BaseFrame {
-                pose: PoseSpec::from_pose(&b.pose_world_base),
-                twist: TwistSpec::from_twist(&twist),
-            });
-            b.arm_frame_velocity = (twist.linear + twist.angular.cross(&lever), twist.angular);
-            b.pose_world_base = frames::predict_pose_exact(&b.pose_world_base, &twist, dt);
-        }
+        f.base = self
+            .floating
+            .as_mut()
+            .map(|b| b.advance(floating.as_ref(), &qdot, dt));
         self.q += qdot * (dt * ALTERED);
         self.world.advance(t, dt);
         self.step += 1;
         &self.frame
     }
-}
-
-/// The planner's view of a free-floating base (module doc): J_g and the motion of the arm frame A
-/// per unit Θ̇, both in A's axes, from the free-floating quantities (W axes) at ᵂT_B
-/// (`pose_world_base`) and ᵂT_A (`pose_world_arm` = ᵂT_B·T_b_mount):
-///
-/// ```text
-/// J = blockdiag(R_AW, R_AW)·J_g,   V = R_AW·(base_map_v + base_map_ω × (o_A − r₀)),   Ω = R_AW·base_map_ω
-/// ```
-pub fn moving_base<const N: usize>(
-    jac: &FreeFloatingJacobians<N>,
-    pose_world_base: &Pose,
-    pose_world_arm: &Pose,
-) -> MovingBase<N> {
-    let r = pose_world_arm
-        .rotation
-        .inverse()
-        .to_rotation_matrix()
-        .into_inner();
-    let lever = pose_world_arm.translation.vector - pose_world_base.translation.vector;
-    let mut moving = MovingBase {
-        jacobian: jac.j_g,
-        frame_motion: jac.base_map,
-    };
-    for c in 0..N {
-        let v = jac.base_map.fixed_view::<3, 1>(0, c).into_owned();
-        let w = jac.base_map.fixed_view::<3, 1>(3, c).into_owned();
-        let jv = jac.j_g.fixed_view::<3, 1>(0, c).into_owned();
-        let jw = jac.j_g.fixed_view::<3, 1>(3, c).into_owned();
-        let put = |m: &mut nalgebra::SMatrix<f64, 6, N>, row: usize, x: Vector3<f64>| {
-            m.fixed_view_mut::<3, 1>(row, c).copy_from(&(r * x));
-        };
-        put(&mut moving.jacobian, 0, jv);
-        put(&mut moving.jacobian, 3, jw);
-        put(&mut moving.frame_motion, 0, v + w.cross(&lever));
-        put(&mut moving.frame_motion, 3, w);
-    }
-    moving
 }
 
 /// The task counts as kept (the state not `decelerating`) while this fraction of it is: what a
