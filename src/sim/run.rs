@@ -1,12 +1,17 @@
-//! The stepping loop. Each control period Δt, at time t_k = k·Δt:
+//! The stepping loop. Each control period Δt, at time t_k = k·Δt, [`Run::step`] calls in order:
 //!
 //! ```text
-//! 1. obstacles predicted to t_k + Δt by their motion models            [paper 26–29]
-//! 2. ẋₑ = target twist + K·(pose error)  (see `task`)
-//! 3. Θ̇_k = planner::step(arm, Θ_k, obstacles(t_k + Δt), ẋₑ)            [paper 34–36]
-//! 4. exact clearance of the link capsules at Θ_k to the true solids at t_k (broad phase first)
-//! 5. Frame published; then Θ_{k+1} = Θ_k + Θ̇_k·Δt (explicit Euler, as the paper writes it)
-//!    — or the measured Θ given by `set_measured_joints`, which replaces it from the next tick.
+//! 0. where the arm's base frame A is: W, or moving with a free-floating base   (base::ArmFrame)
+//! 1. obstacles predicted to t_k + Δt by their motion models, in A  [paper 26–29] (World::predict)
+//! 2. ẋₑ = target twist + K·(pose error) (see `task`); a free-floating base's J_g (FloatingBase)
+//! 3. exact clearance of the link capsules at Θ_k to the true solids at t_k, broad phase first
+//!    (World::measure_clearances)
+//! 4. Θ̇_k = planner step at Θ_k against the obstacles at t_k + Δt and ẋₑ [paper 34–36], with the
+//!    supervisor or the predictive guard, and the acceleration bound  (Controller::decide)
+//! 5. the Frame, from the decision
+//! 6. Θ_{k+1} = Θ_k + Θ̇_k·Δt (explicit Euler, as the paper writes it) — or the measured Θ given
+//!    by `set_measured_joints`, which replaces it from the next tick; obstacles, target and base
+//!    to t_k + Δt (World::advance, FloatingBase::advance)
 //! ```
 //!
 //! Free-floating base (`base.mode = "free_floating"`; docs/free_floating_sim.md): obstacles and the
@@ -26,10 +31,8 @@
 
 use nalgebra::{Point3, SVector, Vector3};
 
-use super::clearance::approaches_obstacle;
 pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
 use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord};
-use super::lookahead::{Ahead, Lookahead};
 use super::scenario::{
     ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec, PlannerSpec,
     PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError, joint_count,
@@ -38,15 +41,17 @@ use super::task::primary_task;
 use crate::frames::{self, Pose};
 use crate::kinematics::free_floating::FreeFloatingModel;
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
-use crate::planner::guard::{Approach, GuardSettings, RateBox};
-use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
-use crate::planner::{Coverage, Objective, Planner, PlannerSettings, Singularity, StepInput};
+use crate::planner::guard::{Approach, GuardSettings};
+use crate::planner::safety::SafetyState;
+use crate::planner::{Coverage, Objective, PlannerSettings, Singularity};
 
 mod base;
+mod controller;
 mod simulation;
 use super::world::World;
 pub use base::moving_base;
 use base::{ArmFrame, FloatingBase};
+use controller::{Alarm, Controller};
 mod snapshot;
 pub use simulation::Simulation;
 pub use snapshot::SimState;
@@ -117,8 +122,6 @@ pub struct Run<const N: usize> {
     link_labels: Vec<Label>,
     link_radii: Vec<f64>,
     planner_spec: PlannerSpec,
-    settings: PlannerSettings<N>,
-    planner: Planner<N>,
     q: SVector<f64, N>,
     measured: Option<SVector<f64, N>>,
     step: u64,
@@ -127,20 +130,11 @@ pub struct Run<const N: usize> {
     world: World,
     anchors: Vec<Point3<f64>>,
     frame: Frame,
-    safety: SafetySettings,
-    supervisor: Supervisor,
-    /// Θ̇ of the last tick (acceleration bound, closing speeds).
-    qdot_prev: SVector<f64, N>,
-    threats: Vec<Threat>,
+    /// The planner and the safety layer.
+    controller: Controller<N>,
     /// The free-floating base; `None` for a fixed one.
     floating: Option<FloatingBase<N>>,
-    /// The predictive guard's settings (`None`: the supervisor, or neither).
-    guard: Option<GuardSettings>,
-    /// The pairs the guard constrains this tick.
-    approaches: Vec<Approach>,
     tracking: TrackingRecord,
-    /// The self-motion chosen ahead of time (with the guard).
-    lookahead: Lookahead,
 }
 
 fn planner_settings<const N: usize>(spec: &PlannerSpec, arm: &ArmSpec) -> PlannerSettings<N> {
@@ -169,6 +163,15 @@ fn planner_settings<const N: usize>(spec: &PlannerSpec, arm: &ArmSpec) -> Planne
             CoverageSpec::Samples => Coverage::Samples,
         },
     }
+}
+
+/// The predictive guard's settings when it acts: with avoidance on (it is avoidance: off is the
+/// paper's "traditional" planning) and a fixed base (a free-floating base keeps the supervisor
+/// for now).
+fn guard_settings(spec: &PlannerSpec, fixed_base: bool) -> Option<GuardSettings> {
+    (spec.avoidance && fixed_base)
+        .then(|| spec.safety.guard())
+        .flatten()
 }
 
 impl<const N: usize> Run<N> {
@@ -205,8 +208,6 @@ impl<const N: usize> Run<N> {
                 .collect(),
             link_radii: scenario.arm.link_radii(),
             planner_spec: scenario.planner,
-            settings: planner_settings(&scenario.planner, &scenario.arm),
-            planner: Planner::new(),
             q: SVector::from_column_slice(&scenario.initial_joints),
             measured: None,
             step: 0,
@@ -214,17 +215,15 @@ impl<const N: usize> Run<N> {
             world: World::new(&scenario.target, scenario.obstacles.len()),
             anchors: Vec::with_capacity(6),
             frame: Frame::default(),
-            safety: scenario.planner.safety.to_settings(),
-            supervisor: Supervisor::new(),
-            qdot_prev: SVector::zeros(),
-            threats: Vec::with_capacity(scenario.obstacles.len()),
+            controller: Controller::new(
+                planner_settings(&scenario.planner, &scenario.arm),
+                scenario.planner.safety.to_settings(),
+                guard_settings(&scenario.planner, floating.is_none()),
+                scenario.obstacles.len(),
+            ),
             floating,
-            guard: None,
-            approaches: Vec::new(),
             tracking: TrackingRecord::default(),
-            lookahead: Lookahead::default(),
         };
-        sim.guard = sim.guard_settings();
         for (i, o) in scenario.obstacles.iter().enumerate() {
             sim.upsert_obstacle(o.clone()).map_err(|e| match e {
                 SimError::Invalid(v) => v.under(&format!("obstacles[{i}]")),
@@ -234,16 +233,6 @@ impl<const N: usize> Run<N> {
             })?;
         }
         Ok(sim)
-    }
-
-    /// The predictive guard's settings when it acts: with avoidance on (it is avoidance: off is
-    /// the paper's "traditional" planning) and a fixed base (a free-floating base keeps the
-    /// supervisor for now).
-    fn guard_settings(&self) -> Option<GuardSettings> {
-        let spec = &self.planner_spec;
-        (spec.avoidance && self.floating.is_none())
-            .then(|| spec.safety.guard())
-            .flatten()
     }
 
     /// The scenario's name.
@@ -401,8 +390,8 @@ impl<const N: usize> Run<N> {
         }
         let envelope_changed = spec.envelope != self.planner_spec.envelope;
         self.planner_spec = spec;
-        self.settings = planner_settings(&spec, &self.arm_spec);
-        self.guard = self.guard_settings();
+        self.controller.settings = planner_settings(&spec, &self.arm_spec);
+        self.controller.guard = guard_settings(&spec, self.floating.is_none());
         if envelope_changed {
             self.world.set_envelope(spec.envelope);
         }
@@ -481,107 +470,22 @@ impl<const N: usize> Run<N> {
             &self.link_radii,
             self.planner_spec.clearance_range,
         );
-        self.threats.clear();
-        let world = &self.world;
-        for (i, c) in world.clearances.iter().enumerate() {
-            let closing_speed = closing_speed(
-                &self.arm,
-                fk,
-                &self.anchors,
-                c,
-                &world.poses_arm[i],
-                &world.twists_arm[i],
-                &self.qdot_prev,
-                (&frame_v, &frame_w),
-            );
-            self.threats.push(Threat {
-                distance: c.distance,
-                closing_speed,
-            });
-        }
-        let assessment = match self.guard {
-            None => self.supervisor.assess(&self.threats, &self.safety, dt),
-            Some(_) => safety::Assessment {
-                task_scale: 1.0,
-                limiting: closest_threat(&self.threats),
-            },
-        };
 
         // 4. Plan, with the task scaled by the supervisor; or the predictive guard on the plan.
-        let moving = floating.as_ref().map(|f| &f.2);
-        let input = StepInput {
-            task_scale: assessment.task_scale,
-            moving,
-            ..StepInput::new(&self.world.shapes, &self.world.poses_next_arm, xdot_e)
-        };
-        self.planner.step(&at, &input, &self.settings);
-        let guarded = self.guard.map(|g| {
-            self.approaches.clear();
-            for (i, o) in self.world.obstacles.iter().enumerate() {
-                let twist = &self.world.twists_arm[i];
-                let speed = twist.linear.norm() + twist.angular.norm() * o.reach;
-                let reach = g.margin + g.horizon * (speed + ARM_SPEED_BOUND);
-                if self.world.clearances[i].distance < reach {
-                    approaches_obstacle(
-                        i,
-                        &self.anchors,
-                        &self.link_radii,
-                        &o.solids,
-                        &self.world.poses_arm[i],
-                        (twist, o.motion.twist_holds_for(t)),
-                        reach,
-                        &mut self.approaches,
-                    );
-                }
-            }
-            let rate_box = RateBox {
-                previous: self.qdot_prev,
-                limits: self.settings.joint_rate_limits,
-                max_acceleration: self.safety.max_joint_acceleration,
-                dt,
-            };
-            let bias = self.lookahead.bias(
-                t,
-                &self.arm,
-                (&self.q, &self.planner.report().jacobian),
-                &self.link_radii,
-                self.settings.joint_rate_limits.as_ref(),
-                || {
-                    self.world
-                        .obstacles
-                        .iter()
-                        .enumerate()
-                        .map(|(i, o)| Ahead {
-                            solids: &o.solids,
-                            pose: self.world.poses_arm[i],
-                            twist: self.world.twists_arm[i],
-                            holds_for: o.motion.twist_holds_for(t),
-                            clearance: self.world.clearances[i].distance,
-                            reach: o.reach,
-                        })
-                        .collect()
-                },
-                &self.planner_spec.safety.lookahead(),
-            );
-            let reference = self.planner.report().qdot_unlimited;
-            let outcome = self
-                .planner
-                .guard(&at, &self.approaches, &rate_box, &g, moving, &bias);
-            (outcome, reference)
-        });
-        let sigma_min = self.planner.sigma_min();
-        let report = self.planner.report();
-        let mut qdot = safety::limit_acceleration(
-            &report.qdot,
-            &self.qdot_prev,
-            self.safety.max_joint_acceleration,
-            dt,
+        let decision = self.controller.decide(
+            &at,
+            &self.world,
+            (&self.anchors, &self.link_radii),
+            xdot_e,
+            floating.as_ref().map(|f| &f.2),
+            (&frame_v, &frame_w),
+            &self.planner_spec.safety.lookahead(),
+            (t, dt),
         );
-        if !qdot.iter().all(|x| x.is_finite()) {
-            qdot = SVector::zeros();
-        }
+        let qdot = decision.qdot;
+        let report = self.controller.planner.report();
 
-        // 5. Frame.
+        // 5. The Frame, from the decision.
         let f = &mut self.frame;
         f.t = t;
         f.step = self.step;
@@ -590,7 +494,7 @@ impl<const N: usize> Run<N> {
         f.qdot.clear();
         f.qdot.extend_from_slice(qdot.as_slice());
         f.k = if report.k.is_finite() { report.k } else { 0.0 };
-        f.sigma_min = finite_or(sigma_min, 0.0);
+        f.sigma_min = finite_or(decision.sigma_min, 0.0);
         f.damping = finite_or(report.damping, 0.0);
         f.rate_scale = finite_or(report.rate_scale, 1.0);
         f.d_min = report.d_hat_min.map(|d| finite_or(d, f64::MAX));
@@ -635,12 +539,6 @@ impl<const N: usize> Run<N> {
             let w = to_world(*p);
             [w.x, w.y, w.z]
         }));
-        let min_clearance = self
-            .world
-            .clearances
-            .iter()
-            .map(|c| c.distance)
-            .reduce(f64::min);
         let distances = self.world.clearances.iter().map(|c| c.distance);
         f.clearance.refill(ids().zip(distances), set, |v| v);
         let links = self
@@ -650,28 +548,10 @@ impl<const N: usize> Run<N> {
             .map(|c| &self.link_labels[c.segment]);
         f.clearance_link
             .refill(ids().zip(links), Label::assign, Label::clone);
-        let (state, task_scale) = match &guarded {
-            None => (
-                safety::classify(assessment.task_scale, report.k, min_clearance),
-                assessment.task_scale,
-            ),
-            Some((outcome, reference)) => {
-                let scale = task_fraction(&report.jacobian, &qdot, reference);
-                let state = if min_clearance.is_some_and(|d| d <= 0.0) {
-                    SafetyState::Collision
-                } else if outcome.task_yielded && scale < TASK_KEPT {
-                    SafetyState::Decelerating
-                } else if outcome.constrained || report.k > 0.0 {
-                    SafetyState::Avoiding
-                } else {
-                    SafetyState::Ok
-                };
-                (state, scale)
-            }
-        };
-        let limiting = assessment
+        let (state, task_scale) = (decision.state, decision.task_scale);
+        let limiting = decision
             .limiting
-            .map(|i| (i, self.threats[i], &self.world.clearances[i]));
+            .map(|i| (i, self.controller.threats[i], &self.world.clearances[i]));
         f.safety = SafetyFrame::new(
             state,
             task_scale,
@@ -684,38 +564,26 @@ impl<const N: usize> Run<N> {
                 )
             }),
         );
-        f.alarm_reason = None;
-        match &guarded {
-            None => {
-                f.alarm = f.d_min.is_some_and(|d| d <= 0.0)
-                    || matches!(state, SafetyState::Collision | SafetyState::Halted);
+        f.alarm = decision.alarm.is_some();
+        f.alarm_reason = match decision.alarm {
+            Some(Alarm::Contact(i)) => {
+                let c = &self.world.clearances[i];
+                Some(format!(
+                    "contact: {} touches {} ({:.3} m)",
+                    self.world.obstacles[i].id, self.link_labels[c.segment], c.distance
+                ))
             }
-            Some((outcome, _)) => {
-                let contact = self
-                    .world
-                    .clearances
-                    .iter()
-                    .position(|c| c.distance <= 0.0)
-                    .map(|i| (i, self.world.clearances[i].segment));
-                f.alarm = contact.is_some() || outcome.unavoidable.is_some();
-                if let Some((i, segment)) = contact {
-                    f.alarm_reason = Some(format!(
-                        "contact: {} touches {} ({:.3} m)",
-                        self.world.obstacles[i].id,
-                        self.link_labels[segment],
-                        self.world.clearances[i].distance
-                    ));
-                } else if let Some((k, escape)) = outcome.unavoidable {
-                    let a = &self.approaches[k];
-                    f.alarm_reason = Some(unavoidable_reason(
-                        &self.world.obstacles[a.obstacle].id,
-                        &self.link_labels[a.segment],
-                        a,
-                        &escape,
-                    ));
-                }
+            Some(Alarm::Unavoidable(k, escape)) => {
+                let a = &self.controller.approaches()[k];
+                Some(unavoidable_reason(
+                    &self.world.obstacles[a.obstacle].id,
+                    &self.link_labels[a.segment],
+                    a,
+                    &escape,
+                ))
             }
-        }
+            Some(Alarm::Supervisor) | None => None,
+        };
         if let Some(reason) = &f.alarm_reason
             && state != SafetyState::Collision
             && f.safety.reason.is_none()
@@ -724,9 +592,8 @@ impl<const N: usize> Run<N> {
         }
         self.tracking.observe(t, dt, f.ee_error.position);
         f.tracking = self.tracking;
-        self.qdot_prev = qdot;
 
-        // 5. Advance: explicit Euler on Θ, obstacles and target to t + Δt; the base by its twist
+        // 6. Advance: explicit Euler on Θ, obstacles and target to t + Δt; the base by its twist
         //    t₀ = base_map·Θ̇ (exact exponential on the attitude).
         f.base = self
             .floating
@@ -737,39 +604,6 @@ impl<const N: usize> Run<N> {
         self.step += 1;
         &self.frame
     }
-}
-
-/// The task counts as kept (the state not `decelerating`) while this fraction of it is: what a
-/// Frame's reason prints as 100 %.
-const TASK_KEPT: f64 = 0.9995;
-
-/// Link points move at most this fast for the guard's reach, m/s: a pair farther than
-/// d_s + T·(obstacle speed + this) cannot close within the horizon.
-const ARM_SPEED_BOUND: f64 = 1.0;
-
-/// The closest threat (for the Frame's safety entry when the guard acts).
-fn closest_threat(threats: &[Threat]) -> Option<usize> {
-    let mut best = (f64::INFINITY, None);
-    for (i, t) in threats.iter().enumerate() {
-        if t.distance < best.0 {
-            best = (t.distance, Some(i));
-        }
-    }
-    best.1
-}
-
-/// How much of the planned task Θ̇ keeps: the component of J·Θ̇ along J·Θ̇_ref, in [0, 1].
-fn task_fraction<const N: usize>(
-    jacobian: &crate::kinematics::Jacobian<N>,
-    qdot: &SVector<f64, N>,
-    reference: &SVector<f64, N>,
-) -> f64 {
-    let planned = jacobian * reference;
-    let norm2 = planned.norm_squared();
-    if norm2.is_nan() || norm2 <= 1e-24 {
-        return 1.0;
-    }
-    finite_or((jacobian * qdot).dot(&planned) / norm2, 1.0).clamp(0.0, 1.0)
 }
 
 /// The alarm's sentence for a contact that no motion within the limits avoids.
@@ -794,52 +628,4 @@ fn unavoidable_reason(
 
 fn finite_or(x: f64, fallback: f64) -> f64 {
     if x.is_finite() { x } else { fallback }
-}
-
-/// −ḋ for one obstacle: the relative velocity of its closest point and the link's, along the
-/// normal from link to obstacle (> 0 approaching). Without exact closest points (far obstacles),
-/// the normal points from the closest point of the link axis to the obstacle's origin.
-/// `frame_v`, `frame_w`: the arm frame's own motion (a free-floating base; zero when fixed).
-#[allow(clippy::too_many_arguments)]
-fn closing_speed<const N: usize>(
-    arm: &Arm<N>,
-    fk: &crate::kinematics::Frames<N>,
-    anchors: &[Point3<f64>],
-    c: &ObstacleClearance,
-    pose_base_body: &Pose,
-    twist: &frames::Twist,
-    qdot: &SVector<f64, N>,
-    (frame_v, frame_w): (&Vector3<f64>, &Vector3<f64>),
-) -> f64 {
-    let (a, b) = (anchors[c.segment], anchors[c.segment + 1]);
-    let ab = b - a;
-    let centre = Point3::from(pose_base_body.translation.vector);
-    let (p_link, p_obstacle) = c.points.unwrap_or_else(|| {
-        let len2 = ab.norm_squared();
-        let s = if len2 > 0.0 {
-            ((centre - a).dot(&ab) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (a + ab * s, centre)
-    });
-    let len2 = ab.norm_squared();
-    let s = if len2 > 0.0 {
-        ((p_link - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let mut n = p_obstacle - p_link;
-    if c.distance < 0.0 {
-        n = -n; // penetrating: the closest points swap sides
-    }
-    let Some(n) = frames::unit(&n) else {
-        return 0.0;
-    };
-    // Inertial velocity of the link point (A axes): the arm's own motion plus the base frame's.
-    let v_link = arm.segment_point_jacobian(fk, c.segment, s) * qdot
-        + frame_v
-        + frame_w.cross(&p_link.coords);
-    let v_obstacle = twist.linear + twist.angular.cross(&(p_obstacle - centre));
-    -n.dot(&(v_obstacle - v_link))
 }

@@ -64,17 +64,17 @@ impl SimState {
 impl<const N: usize> Run<N> {
     /// The state between this tick and the next (module doc).
     pub fn state(&self) -> SimState {
-        let warm = self.planner.warm_start();
+        let warm = self.controller.planner.warm_start();
         SimState {
             step: self.step,
             q: self.q.as_slice().to_vec(),
             measured: self.measured.map(|m| m.as_slice().to_vec()),
-            qdot_prev: self.qdot_prev.as_slice().to_vec(),
+            qdot_prev: self.controller.qdot_prev.as_slice().to_vec(),
             obstacle_poses: self.world.poses.clone(),
             target_pose: self.world.target_pose,
             clearances: self.world.clearances.clone(),
-            task_scale: self.supervisor.task_scale(),
-            lookahead: self.lookahead.clone(),
+            task_scale: self.controller.supervisor.task_scale(),
+            lookahead: self.controller.lookahead.clone(),
             tracking: self.tracking,
             base: self.floating.as_ref().map(|b| BaseState {
                 pose_world_base: b.pose_world_base,
@@ -128,19 +128,19 @@ impl<const N: usize> Run<N> {
         sim.step = state.step;
         sim.q = SVector::from_column_slice(&state.q);
         sim.measured = state.measured.as_deref().map(SVector::from_column_slice);
-        sim.qdot_prev = SVector::from_column_slice(&state.qdot_prev);
+        sim.controller.qdot_prev = SVector::from_column_slice(&state.qdot_prev);
         sim.world.poses = state.obstacle_poses;
         sim.world.target_pose = state.target_pose;
         sim.world.clearances = state.clearances;
-        sim.supervisor = Supervisor::resume(state.task_scale);
-        sim.lookahead = state.lookahead;
+        sim.controller.supervisor = Supervisor::resume(state.task_scale);
+        sim.controller.lookahead = state.lookahead;
         sim.tracking = state.tracking;
         if let (Some(b), Some(s)) = (sim.floating.as_mut(), state.base) {
             b.pose_world_base = s.pose_world_base;
             b.arm_frame_velocity = s.arm_frame_velocity;
         }
         sim.world.prediction_fallbacks = state.prediction_fallbacks;
-        sim.planner.set_warm_start(WarmStart {
+        sim.controller.planner.set_warm_start(WarmStart {
             guard_multipliers: state.guard_multipliers,
             guard_pairs: state.guard_pairs,
             sigma_vector: state.sigma_vector,
