@@ -32,7 +32,7 @@
 use nalgebra::{Point3, SVector, Vector3};
 
 pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
-use super::frame::{ActivePoint, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord};
+use super::frame::{Frame, Label, ObstacleId, TrackingRecord};
 use super::scenario::{
     ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec, PlannerSpec,
     PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError, joint_count,
@@ -41,17 +41,18 @@ use super::task::primary_task;
 use crate::frames::{self, Pose};
 use crate::kinematics::free_floating::FreeFloatingModel;
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
-use crate::planner::guard::{Approach, GuardSettings};
-use crate::planner::safety::SafetyState;
+use crate::planner::guard::GuardSettings;
 use crate::planner::{Coverage, Objective, PlannerSettings, Singularity};
 
 mod base;
 mod controller;
+mod publish;
 mod simulation;
 use super::world::World;
 pub use base::moving_base;
 use base::{ArmFrame, FloatingBase};
-use controller::{Alarm, Controller};
+use controller::Controller;
+use publish::{Tick, publish};
 mod snapshot;
 pub use simulation::Simulation;
 pub use snapshot::SimState;
@@ -486,116 +487,31 @@ impl<const N: usize> Run<N> {
         let report = self.controller.planner.report();
 
         // 5. The Frame, from the decision.
-        let f = &mut self.frame;
-        f.t = t;
-        f.step = self.step;
-        f.q.clear();
-        f.q.extend_from_slice(self.q.as_slice());
-        f.qdot.clear();
-        f.qdot.extend_from_slice(qdot.as_slice());
-        f.k = if report.k.is_finite() { report.k } else { 0.0 };
-        f.sigma_min = finite_or(decision.sigma_min, 0.0);
-        f.damping = finite_or(report.damping, 0.0);
-        f.rate_scale = finite_or(report.rate_scale, 1.0);
-        f.d_min = report.d_hat_min.map(|d| finite_or(d, f64::MAX));
-        match (&mut f.active, report.active) {
-            (Some(active), Some(a)) => {
-                active.obstacle.assign(&self.world.obstacles[a.obstacle].id);
-                active.key_point.assign(&self.key_point_labels[a.point]);
-            }
-            (slot, a) => {
-                *slot = a.map(|a| ActivePoint {
-                    obstacle: self.world.obstacles[a.obstacle].id.clone(),
-                    key_point: self.key_point_labels[a.point].clone(),
-                })
-            }
-        }
-        let ids = || self.world.obstacles.iter().map(|o| &o.id);
-        let set = |slot: &mut f64, v: f64| *slot = v;
-        let d_hat = report.d_hat.iter().map(|d| finite_or(*d, f64::MAX));
-        f.d_hat.refill(ids().zip(d_hat), set, |v| v);
-        let labels = report.closest.iter().map(|c| &self.key_point_labels[c.0]);
-        f.d_hat_point
-            .refill(ids().zip(labels), Label::assign, Label::clone);
-        let poses = self.world.poses.iter().map(PoseSpec::from_pose);
-        f.obstacles
-            .refill(ids().zip(poses), |slot, v| *slot = v, |v| v);
-        f.ee = PoseSpec::from_pose(&(a.pose_world_arm * pose_base_ee));
-        f.target = PoseSpec::from_pose(&self.world.target_pose);
-        f.ee_error = EeError {
-            position: err.position.norm(),
-            rotation: err.rotation.norm(),
-        };
-        // Drawing data: key points and anchors at Θ_k, in the inertial frame (the anchors were filled,
-        // in the arm's base frame, before planning).
-        let to_world = |p: Point3<f64>| a.point_in_world(p);
-        f.key_points.clear();
-        f.key_points.extend(report.key_points.iter().map(|p| {
-            let w = to_world(Point3::from(*p));
-            [w.x, w.y, w.z]
-        }));
-        f.link_points.clear();
-        f.link_points.extend(self.anchors.iter().map(|p| {
-            let w = to_world(*p);
-            [w.x, w.y, w.z]
-        }));
-        let distances = self.world.clearances.iter().map(|c| c.distance);
-        f.clearance.refill(ids().zip(distances), set, |v| v);
-        let links = self
-            .world
-            .clearances
-            .iter()
-            .map(|c| &self.link_labels[c.segment]);
-        f.clearance_link
-            .refill(ids().zip(links), Label::assign, Label::clone);
-        let (state, task_scale) = (decision.state, decision.task_scale);
-        let limiting = decision
-            .limiting
-            .map(|i| (i, self.controller.threats[i], &self.world.clearances[i]));
-        f.safety = SafetyFrame::new(
-            state,
-            task_scale,
-            limiting.map(|(i, threat, c)| {
-                (
-                    self.world.obstacles[i].id.clone(),
-                    self.link_labels[c.segment].clone(),
-                    threat.distance,
-                    finite_or(threat.closing_speed, 0.0),
-                )
-            }),
+        self.tracking.observe(t, dt, err.position.norm());
+        publish(
+            &mut self.frame,
+            &Tick {
+                t,
+                step: self.step,
+                q: &self.q,
+                report,
+                decision: &decision,
+                world: &self.world,
+                key_points: &self.key_point_labels,
+                links: &self.link_labels,
+                anchors: &self.anchors,
+                arm_frame: &a,
+                pose_base_ee: &pose_base_ee,
+                error: &err,
+                threats: &self.controller.threats,
+                approaches: self.controller.approaches(),
+                tracking: self.tracking,
+            },
         );
-        f.alarm = decision.alarm.is_some();
-        f.alarm_reason = match decision.alarm {
-            Some(Alarm::Contact(i)) => {
-                let c = &self.world.clearances[i];
-                Some(format!(
-                    "contact: {} touches {} ({:.3} m)",
-                    self.world.obstacles[i].id, self.link_labels[c.segment], c.distance
-                ))
-            }
-            Some(Alarm::Unavoidable(k, escape)) => {
-                let a = &self.controller.approaches()[k];
-                Some(unavoidable_reason(
-                    &self.world.obstacles[a.obstacle].id,
-                    &self.link_labels[a.segment],
-                    a,
-                    &escape,
-                ))
-            }
-            Some(Alarm::Supervisor) | None => None,
-        };
-        if let Some(reason) = &f.alarm_reason
-            && state != SafetyState::Collision
-            && f.safety.reason.is_none()
-        {
-            f.safety.reason = Some(reason.clone());
-        }
-        self.tracking.observe(t, dt, f.ee_error.position);
-        f.tracking = self.tracking;
 
         // 6. Advance: explicit Euler on Θ, obstacles and target to t + Δt; the base by its twist
         //    t₀ = base_map·Θ̇ (exact exponential on the attitude).
-        f.base = self
+        self.frame.base = self
             .floating
             .as_mut()
             .map(|b| b.advance(floating.as_ref(), &qdot, dt));
@@ -606,26 +522,7 @@ impl<const N: usize> Run<N> {
     }
 }
 
-/// The alarm's sentence for a contact that no motion within the limits avoids.
-fn unavoidable_reason(
-    id: &ObstacleId,
-    link: &Label,
-    a: &Approach,
-    escape: &crate::planner::guard::Escape,
-) -> String {
-    let contact = escape.time_to_contact.unwrap_or(0.0);
-    let escape_text = if escape.time_to_escape.is_finite() {
-        format!("the arm needs {:.2} s to escape", escape.time_to_escape)
-    } else {
-        "faster than the arm can ever move away".to_string()
-    };
-    format!(
-        "unavoidable: {id} reaches {link} in {contact:.2} s ({:.3} m away, closing at {:.3} m/s); {escape_text}",
-        a.distance,
-        -a.normal.dot(&a.obstacle_velocity)
-    )
-}
-
+/// `x`, or `fallback` when `x` is not finite (no Frame holds NaN or ±∞).
 fn finite_or(x: f64, fallback: f64) -> f64 {
     if x.is_finite() { x } else { fallback }
 }
