@@ -92,6 +92,12 @@ components:
       name: event
       title: Event
       summary: "Something changed."
+      description: |
+        Among them: `overrun_started` when a realtime tick starts more than a period,
+        max(Δt/speed, 1 ms), behind its schedule (each Frame has its own `late`), and
+        `overrun_ended` once the ticks have been on schedule for a second or the session stops
+        playing — one of each per overrun, however many ticks it lasts; `step_progress` every
+        100 ms of a step request's computing (the request's answer ends it).
       payload: {$ref: '#/components/schemas/EventMessage'}
     lagged:
       name: lagged
@@ -132,6 +138,10 @@ components:
       name: step
       title: Step
       summary: "Take ticks (lockstep or paused)."
+      description: |
+        Answered between ticks, as REST's step request: other messages of this connection wait
+        for it (they are carried out in order), those of other connections and REST requests do
+        not, and a pause, reset, DELETE or `POST /sessions/{id}/step/cancel` stops it.
       payload: {$ref: '#/components/schemas/StepMessage'}
     obstacle_put:
       name: obstacle_put
@@ -291,6 +301,44 @@ components:
         - detail
         title: TargetChangedEvent
         type: object
+      - description: |-
+          A realtime tick started more than a period behind its schedule, the first of an
+          overrun (the session computes slower than it plays); `overrun_ended` follows.
+        properties:
+          detail:
+            $ref: '#/components/schemas/OverrunDetail'
+          event:
+            const: overrun_started
+            type: string
+        required:
+        - event
+        - detail
+        title: OverrunStartedEvent
+        type: object
+      - description: The ticks have been on schedule for a second again (or the session stopped playing).
+        properties:
+          detail:
+            $ref: '#/components/schemas/OverrunDetail'
+          event:
+            const: overrun_ended
+            type: string
+        required:
+        - event
+        - detail
+        title: OverrunEndedEvent
+        type: object
+      - description: How far a step request is (every 100 ms of its computing); its answer ends it.
+        properties:
+          detail:
+            $ref: '#/components/schemas/StepProgressDetail'
+          event:
+            const: step_progress
+            type: string
+        required:
+        - event
+        - detail
+        title: StepProgressEvent
+        type: object
       properties:
         t:
           description: Session time, s.
@@ -334,6 +382,40 @@ components:
       - change
       title: ObstaclesChangedDetail
       type: object
+    OverrunDetail:
+      description: '`overrun_started`, `overrun_ended`: an overrun so far (at its start: its first tick).'
+      properties:
+        dropped:
+          description: Ticks the clock dropped (not taken) in it, as the catch-up limit gave them up.
+          format: uint64
+          minimum: 0
+          type: integer
+        max_late:
+          description: The largest lateness of a tick in the overrun (`Frame.late`), s.
+          format: double
+          type: number
+        period:
+          description: 'The period a tick may start late by, s: max(Δt/speed, 1 ms).'
+          format: double
+          type: number
+        step:
+          description: 'The frame''s step: the first overrun tick''s, or the last tick''s at the end.'
+          format: uint64
+          minimum: 0
+          type: integer
+        ticks:
+          description: Ticks that started more than `period` late.
+          format: uint64
+          minimum: 0
+          type: integer
+      required:
+      - step
+      - period
+      - max_late
+      - ticks
+      - dropped
+      title: OverrunDetail
+      type: object
     SessionDeletedDetail:
       description: '`session_deleted`.'
       properties:
@@ -361,6 +443,30 @@ components:
       - state
       - speed
       title: StateChangedDetail
+      type: object
+    StepProgressDetail:
+      description: '`step_progress`: a step request under way.'
+      properties:
+        requested:
+          description: Ticks it asked for.
+          format: uint32
+          minimum: 0
+          type: integer
+        step:
+          description: The current frame's step.
+          format: uint64
+          minimum: 0
+          type: integer
+        taken:
+          description: Ticks the request has taken.
+          format: uint32
+          minimum: 0
+          type: integer
+      required:
+      - step
+      - taken
+      - requested
+      title: StepProgressDetail
       type: object
     TargetChangedDetail:
       description: '`target_changed`: no detail (`{}`); the session has the new target.'

@@ -66,7 +66,7 @@ fn asyncapi_lists_every_message_type() {
     let schema = serde_json::to_value(&doc["components"]["schemas"]["EventMessage"]).unwrap();
     let text = schema.to_string();
     let kinds = event_kinds();
-    assert_eq!(kinds.len(), 7, "{kinds:?}");
+    assert_eq!(kinds.len(), 10, "{kinds:?}");
     for e in kinds {
         assert!(
             text.contains(&format!("\"const\":\"{e}\"")),

@@ -42,6 +42,42 @@ pub enum Event {
     /// The target was replaced.
     #[schemars(title = "TargetChangedEvent")]
     TargetChanged(TargetChangedDetail),
+    /// A realtime tick started more than a period behind its schedule, the first of an
+    /// overrun (the session computes slower than it plays); `overrun_ended` follows.
+    #[schemars(title = "OverrunStartedEvent")]
+    OverrunStarted(OverrunDetail),
+    /// The ticks have been on schedule for a second again (or the session stopped playing).
+    #[schemars(title = "OverrunEndedEvent")]
+    OverrunEnded(OverrunDetail),
+    /// How far a step request is (every 100 ms of its computing); its answer ends it.
+    #[schemars(title = "StepProgressEvent")]
+    StepProgress(StepProgressDetail),
+}
+
+/// `overrun_started`, `overrun_ended`: an overrun so far (at its start: its first tick).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+pub struct OverrunDetail {
+    /// The frame's step: the first overrun tick's, or the last tick's at the end.
+    pub step: u64,
+    /// The period a tick may start late by, s: max(Δt/speed, 1 ms).
+    pub period: f64,
+    /// The largest lateness of a tick in the overrun (`Frame.late`), s.
+    pub max_late: f64,
+    /// Ticks that started more than `period` late.
+    pub ticks: u64,
+    /// Ticks the clock dropped (not taken) in it, as the catch-up limit gave them up.
+    pub dropped: u64,
+}
+
+/// `step_progress`: a step request under way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]
+pub struct StepProgressDetail {
+    /// The current frame's step.
+    pub step: u64,
+    /// Ticks the request has taken.
+    pub taken: u32,
+    /// Ticks it asked for.
+    pub requested: u32,
 }
 
 /// `alarm_raised`, `alarm_cleared`: the tick where the alarm changed.
@@ -274,9 +310,12 @@ mod tests {
             "settings_changed",
             "obstacles_changed",
             "target_changed",
+            "overrun_started",
+            "overrun_ended",
+            "step_progress",
         ] {
             assert!(kinds.iter().any(|x| x == k), "{k} not in {kinds:?}");
         }
-        assert_eq!(kinds.len(), 7);
+        assert_eq!(kinds.len(), 10);
     }
 }

@@ -53,6 +53,15 @@ impl Clock {
             n
         }
     }
+
+    /// When the tick that makes `steps` ticks taken became due, as wall time since
+    /// [`Clock::start`]: `(steps − epoch_step + skipped)·tick_s`, the schedule [`Clock::due`]
+    /// follows (dropped ticks shift it: a tick is late against the schedule it could still
+    /// keep, not against ticks given up). Zero for a tick taken before the clock started.
+    pub fn due_at(&self, steps: u64) -> Duration {
+        let ticks = (steps + self.skipped).saturating_sub(self.epoch_step);
+        Duration::try_from_secs_f64(ticks as f64 * self.tick_s).unwrap_or(Duration::MAX)
+    }
 }
 
 #[cfg(test)]
@@ -108,6 +117,25 @@ mod tests {
         assert_eq!(c.due(ms(100), 0), MAX_CATCH_UP);
         let mut c = Clock::start(0, 0.01 / 2.0);
         assert_eq!(c.due(ms(50), 0), 10);
+    }
+
+    #[test]
+    fn due_at_is_the_instant_due_counted_the_tick() {
+        let mut c = Clock::start(5, 0.01);
+        // The tick making 6 taken was due after one period; 7 after two.
+        assert_eq!(c.due_at(6), ms(10));
+        assert_eq!(c.due_at(7), ms(20));
+        assert_eq!(c.due_at(5), ms(0));
+        // After 15 dropped, the 10 taken at 250 ms were due at 160 … 250 ms.
+        let mut c2 = Clock::start(0, 0.01);
+        assert_eq!(c2.due(ms(250), 0), MAX_CATCH_UP);
+        assert!((c2.due_at(1).as_secs_f64() - 0.16).abs() < 1e-9);
+        assert!((c2.due_at(10).as_secs_f64() - 0.25).abs() < 1e-9);
+        // Each is due exactly when `due` first counts it.
+        for k in 1..=20u64 {
+            let at = c.due_at(5 + k);
+            assert_eq!(c.due(at, 5 + k - 1), 1, "tick {k}");
+        }
     }
 
     #[test]
