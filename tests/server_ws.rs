@@ -164,7 +164,8 @@ async fn realtime_events_and_play_pause_over_the_socket() {
     send(&mut ws, json!({"type": "pause"})).await;
     loop {
         let m = next(&mut ws).await.unwrap();
-        if m["type"] == "event" {
+        // A loaded host may make this 1 ms-period session overrun: `overrun_*` events may come.
+        if m["type"] == "event" && m["event"] == "state_changed" {
             assert_eq!(m["detail"]["state"], "paused");
             break;
         }

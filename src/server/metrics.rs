@@ -1,14 +1,15 @@
 //! Prometheus metrics, hand-written: a few process-wide atomics and two fixed-bucket histograms,
 //! rendered in the text exposition format at `GET /metrics`. (A hand-written exposition keeps
 //! the dependency tree small; the metrics crates would add a recorder and a registry for the
-//! same eight series.)
+//! same dozen series.)
 //!
-//! Series: `nullspace_sessions`, `nullspace_ws_clients`, `nullspace_store_quarantined_sessions`
-//! (gauges); `nullspace_ticks_total`,
+//! Series: `nullspace_sessions`, `nullspace_ws_clients`, `nullspace_store_quarantined_sessions`,
+//! `nullspace_sessions_overrun` (gauges); `nullspace_ticks_total`, `nullspace_ticks_overrun_total`,
+//! `nullspace_ticks_dropped_total`,
 //! `nullspace_frames_sent_total`, `nullspace_frames_dropped_total`,
 //! `nullspace_connections_refused_total` (counters);
 //! `nullspace_step_seconds` (CPU time of one `Simulation::step`),
-//! `nullspace_tick_lateness_seconds` (wall time past a realtime tick's schedule) and
+//! `nullspace_tick_lateness_seconds` (how late each realtime tick started: `Frame.late`) and
 //! `nullspace_frame_take_seconds` (a frame's publication to its subscriber's pong, the bound of
 //! its age when taken: `in_flight`), histograms.
 
@@ -80,8 +81,14 @@ pub struct Metrics {
     pub ws_clients: AtomicI64,
     /// Stored sessions left unread at start (quarantined).
     pub store_quarantined: AtomicI64,
+    /// Realtime sessions in an overrun now (`sessions::overrun`).
+    pub sessions_overrun: AtomicI64,
     /// Ticks taken by all sessions.
     pub ticks: AtomicU64,
+    /// Realtime ticks that started more than their session's period late.
+    pub ticks_overrun: AtomicU64,
+    /// Realtime ticks the clock dropped (a backlog past the catch-up limit).
+    pub ticks_dropped: AtomicU64,
     /// Frame messages sent to subscribers.
     pub frames_sent: AtomicU64,
     /// Frames a subscriber never got because a newer one replaced them.
@@ -101,7 +108,10 @@ pub static METRICS: Metrics = Metrics {
     sessions: AtomicI64::new(0),
     ws_clients: AtomicI64::new(0),
     store_quarantined: AtomicI64::new(0),
+    sessions_overrun: AtomicI64::new(0),
     ticks: AtomicU64::new(0),
+    ticks_overrun: AtomicU64::new(0),
+    ticks_dropped: AtomicU64::new(0),
     frames_sent: AtomicU64::new(0),
     frames_dropped: AtomicU64::new(0),
     connections_refused: AtomicU64::new(0),
@@ -134,10 +144,28 @@ pub fn render() -> String {
             m.store_quarantined.load(Ordering::Relaxed) as f64,
         ),
         (
+            "nullspace_sessions_overrun",
+            "gauge",
+            "Realtime sessions in an overrun now: a tick started more than a period late, and not a second on schedule since.",
+            m.sessions_overrun.load(Ordering::Relaxed) as f64,
+        ),
+        (
             "nullspace_ticks_total",
             "counter",
             "Control periods simulated by all sessions.",
             m.ticks.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_ticks_overrun_total",
+            "counter",
+            "Realtime ticks that started more than their session's period, max(dt/speed, 1 ms), behind schedule.",
+            m.ticks_overrun.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_ticks_dropped_total",
+            "counter",
+            "Realtime ticks never taken: a backlog beyond the catch-up limit (10 a wake) is dropped.",
+            m.ticks_dropped.load(Ordering::Relaxed) as f64,
         ),
         (
             "nullspace_frames_sent_total",
@@ -170,7 +198,7 @@ pub fn render() -> String {
     );
     m.tick_lateness_seconds.render(
         "nullspace_tick_lateness_seconds",
-        "How late a realtime tick ran after its schedule.",
+        "How long after its due time each realtime tick started (Frame.late).",
         &mut out,
     );
     m.frame_take_seconds.render(

@@ -423,6 +423,11 @@ frame_struct! {
         /// The free-floating base at t (inertial frame); null for a fixed base.
         #[serde(default)]
         pub base: Option<BaseFrame>,
+        /// How long after its due time this tick started, s: set by the server for a realtime
+        /// session's ticks (more than the session's period is an overrun, docs/server.md); 0 for
+        /// lockstep ticks, step requests and every run outside the server (`simulate`).
+        #[serde(default)]
+        pub late: f64,
     }
 }
 

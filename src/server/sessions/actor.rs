@@ -3,6 +3,11 @@
 //! `watch` and each [`Event`] into the `broadcast`, keeps the [`History`], and records progress
 //! and snapshots in the store.
 //!
+//! Realtime ticks carry their lateness (`Frame.late`, against [`Clock::due_at`]); the task
+//! stamps it onto its copy of the simulation's frame, which is the one it publishes, keeps and
+//! answers (the simulation knows nothing of wall time). Overruns go to the metrics and, through
+//! [`OverrunWatch`], as one event at their start and one at their end.
+//!
 //! Everything a client changes is an [`Update`](crate::server::command::Update): resolved,
 //! logged, then applied by [`Core::apply`], which a rebuild from the store replays, so the two
 //! paths cannot diverge.
@@ -19,6 +24,7 @@ use uuid::Uuid;
 
 use super::clock::{Clock, wake_period};
 use super::handle::{Cmd, Published, SentEvent, SessionHandle, Shared};
+use super::overrun::OverrunWatch;
 use crate::server::command::Op;
 use crate::server::events::{
     AlarmDetail, Event, EventMessage, ObstacleChange, ObstaclesChangedDetail, StateChangedDetail,
@@ -28,6 +34,8 @@ use crate::server::metrics::METRICS;
 use crate::server::replay::Core;
 use crate::server::store::{Store, StoredSession};
 use crate::server::types::{Mode, RunState};
+use crate::sim::Frame;
+use crate::sim::frame::Refill;
 
 /// Long step requests yield to the executor this often.
 const YIELD_EVERY: u64 = 256;
@@ -56,6 +64,11 @@ pub(super) struct SessionTask {
     /// When the last snapshot was written (`None`: not by this task yet).
     last_snapshot: Option<Instant>,
     history: History,
+    /// The simulation's frame with `late` stamped in: what the task publishes and answers.
+    out: Frame,
+    /// Lateness of the tick that made the current frame, s (0 unless a realtime tick).
+    late: f64,
+    overrun: OverrunWatch,
 }
 
 async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
@@ -91,6 +104,9 @@ impl SessionTask {
             last_checkpoint: Instant::now(),
             last_snapshot: None,
             history: History::default(),
+            out: Frame::default(),
+            late: 0.0,
+            overrun: OverrunWatch::default(),
         }
     }
 
@@ -177,28 +193,47 @@ impl SessionTask {
             *interval = None;
             return;
         };
+        let skipped = clock.skipped;
         let n = clock.due(
             now.saturating_duration_since(*epoch),
             self.core.sim.steps_taken(),
         );
+        let (epoch, clock) = (*epoch, *clock);
+        let dropped = clock.skipped - skipped;
+        if dropped > 0 {
+            METRICS.ticks_dropped.fetch_add(dropped, Ordering::Relaxed);
+            self.overrun.dropped(dropped);
+        }
         if n == 0 {
             return;
         }
+        let period_s = self.period().as_secs_f64();
         for _ in 0..n {
             if self.core.sim.done() {
                 break;
             }
-            self.step_once();
+            let start = Instant::now();
+            let due = epoch.checked_add(clock.due_at(self.core.sim.steps_taken() + 1));
+            let late = due.map_or(0.0, |d| start.saturating_duration_since(d).as_secs_f64());
+            METRICS.tick_lateness_seconds.observe(late);
+            self.step_once(late);
+            if late > period_s {
+                METRICS.ticks_overrun.fetch_add(1, Ordering::Relaxed);
+            }
+            if let Some(d) = self.overrun.tick(self.out.step, late, period_s, start) {
+                METRICS.sessions_overrun.fetch_add(1, Ordering::Relaxed);
+                tracing::warn!(session = %self.id, step = d.step, late_s = late, period_s, "overrun: a tick started more than a period late");
+                self.event(Event::OverrunStarted(d));
+            }
         }
-        // Lateness: wall time past the instant this wake was scheduled for (the interval's
-        // deadline, aligned with the tick schedule when Δt/speed ≥ 1 ms), after the ticks ran.
-        METRICS
-            .tick_lateness_seconds
-            .observe(Instant::now().saturating_duration_since(now).as_secs_f64());
+        if let Some(d) = self.overrun.settle(self.out.step, Instant::now()) {
+            self.overrun_ended(d);
+        }
         self.publish();
         if self.core.sim.done() {
             *interval = None;
             self.clock = None;
+            self.end_overrun();
             self.set_state(RunState::Finished);
             self.checkpoint(true);
         } else if self.last_checkpoint.elapsed() >= CHECKPOINT_EVERY {
@@ -207,16 +242,37 @@ impl SessionTask {
         self.update_status();
     }
 
-    fn step_once(&mut self) {
+    /// Ends the overrun under way, if any (the session stops playing).
+    fn end_overrun(&mut self) {
+        if let Some(d) = self.overrun.end(self.core.sim.frame().step) {
+            self.overrun_ended(d);
+        }
+    }
+
+    fn overrun_ended(&self, d: crate::server::events::OverrunDetail) {
+        METRICS.sessions_overrun.fetch_sub(1, Ordering::Relaxed);
+        tracing::info!(session = %self.id, ticks = d.ticks, dropped = d.dropped, max_late_s = d.max_late, "overrun ended");
+        self.event(Event::OverrunEnded(d));
+    }
+
+    /// The current frame as the task answers it (the simulation's, `late` stamped in).
+    fn frame(&mut self) -> &Frame {
+        stamped(&mut self.out, self.core.sim.frame(), self.late)
+    }
+
+    /// One tick that started `late` s behind its schedule.
+    fn step_once(&mut self, late: f64) {
         let start = std::time::Instant::now();
+        self.late = late;
         let frame = self.core.sim.step();
-        let alarm = frame.alarm;
         METRICS.step_seconds.observe(start.elapsed().as_secs_f64());
+        let frame = stamped(&mut self.out, frame, late);
+        let alarm = frame.alarm;
         self.history.record(frame);
         METRICS.ticks.fetch_add(1, Ordering::Relaxed);
         if alarm != self.last_alarm {
             self.last_alarm = alarm;
-            let f = self.core.sim.frame();
+            let f = &self.out;
             let detail = AlarmDetail {
                 step: f.step,
                 d_min: f.d_min,
@@ -234,10 +290,11 @@ impl SessionTask {
         if self.shared.subscribers.load(Ordering::Relaxed) == 0 {
             return;
         }
-        let f = self.core.sim.frame();
+        let f = stamped(&mut self.out, self.core.sim.frame(), self.late);
         let json = f.to_json().into();
+        let step = f.step;
         self.frames.send_replace(Some(Published {
-            step: f.step,
+            step,
             json,
             at: Instant::now(),
             period: self.clock.is_some().then(|| self.period()),
@@ -303,4 +360,11 @@ impl SessionTask {
             store.progress(self.id, steps, self.speed);
         }
     }
+}
+
+/// `sim`'s frame with `late` stamped in, copied into `out` (no allocation once warm).
+fn stamped<'a>(out: &'a mut Frame, sim: &Frame, late: f64) -> &'a Frame {
+    out.refill(sim);
+    out.late = late;
+    out
 }

@@ -3,7 +3,7 @@
 
 use std::sync::atomic::Ordering;
 
-use super::{SessionTask, YIELD_EVERY};
+use super::{SessionTask, YIELD_EVERY, stamped};
 use crate::server::command::{Op, Reply, Update};
 use crate::server::error::ApiError;
 use crate::server::events::{Event, ObstacleChange, SessionDeletedDetail, TargetChangedDetail};
@@ -16,8 +16,9 @@ use crate::server::types::{
 use crate::sim::implicit::implicits;
 
 impl SessionTask {
-    fn session(&self) -> Session {
+    fn session(&mut self) -> Session {
         let steps = self.core.sim.steps_taken();
+        let frame = (steps > 0).then(|| self.frame().clone());
         Session {
             id: self.id,
             name: self.name.clone(),
@@ -31,7 +32,7 @@ impl SessionTask {
             implicits: implicits(&self.core.sim),
             key_points: self.core.key_point_names(),
             links: self.core.link_names(),
-            frame: (steps > 0).then(|| self.core.sim.frame().clone()),
+            frame,
         }
     }
 
@@ -113,6 +114,7 @@ impl SessionTask {
                         }
                         *interval = None;
                         self.clock = None;
+                        self.end_overrun();
                         if self.state == RunState::Playing {
                             self.set_state(RunState::Paused);
                         }
@@ -124,10 +126,12 @@ impl SessionTask {
                         }
                         *interval = None;
                         self.clock = None;
+                        self.end_overrun();
                         let core = Core::new(&self.core.scenario)?;
                         self.core = core;
                         self.history.clear();
                         self.last_alarm = false;
+                        self.late = 0.0;
                         if let Some(store) = &self.store {
                             let req = CreateSession {
                                 scenario: self.core.scenario.clone(),
@@ -158,7 +162,7 @@ impl SessionTask {
                     ));
                 }
                 for i in 0..u64::from(n) {
-                    self.step_once();
+                    self.step_once(0.0);
                     if (i + 1).is_multiple_of(YIELD_EVERY) {
                         tokio::task::yield_now().await;
                     }
@@ -168,12 +172,13 @@ impl SessionTask {
                 if self.core.sim.done() && self.state != RunState::Finished {
                     self.set_state(RunState::Finished);
                 }
-                Reply::Frame(Box::new(self.core.sim.frame().clone()))
+                Reply::Frame(Box::new(self.frame().clone()))
             }
             Op::Update(update) => self.update(update).await?,
             Op::History => {
                 let steps = self.core.sim.steps_taken();
-                let current = (steps > 0).then(|| self.core.sim.frame());
+                let current =
+                    (steps > 0).then(|| stamped(&mut self.out, self.core.sim.frame(), self.late));
                 Reply::History(Box::new(SessionHistory {
                     stride: self.history.stride(),
                     capacity: u32::try_from(self.history.capacity()).unwrap_or(u32::MAX),
@@ -183,6 +188,7 @@ impl SessionTask {
             }
             Op::Delete => {
                 *interval = None;
+                self.end_overrun();
                 if let Some(store) = &self.store
                     && let Err(e) = store.delete(self.id).await
                 {
@@ -196,6 +202,7 @@ impl SessionTask {
             }
             Op::Shutdown => {
                 *interval = None;
+                self.end_overrun();
                 self.checkpoint(true);
                 Reply::Done
             }

@@ -64,6 +64,9 @@ class Frame:
             d_min (float | None | Unset): d̂_min; null without obstacles.
             key_points (list[list[float]] | Unset): Key points at Θ (base frame, m), in the order of the names in
                 `Session.key_points`.
+            late (float | Unset): How long after its due time this tick started, s: set by the server for a realtime
+                session's ticks (more than the session's period is an overrun, docs/server.md); 0 for
+                lockstep ticks, step requests and every run outside the server (`simulate`). Default: 0.0.
             link_points (list[list[float]] | Unset): The anchors O S E1 E2 W T at Θ (base frame, m): link segments are
                 consecutive pairs.
             tracking (TrackingRecord | Unset): The tracking record of a run so far: how far and how long the end-effector
@@ -93,6 +96,7 @@ class Frame:
     base: BaseFrame | None | Unset = UNSET
     d_min: float | None | Unset = UNSET
     key_points: list[list[float]] | Unset = UNSET
+    late: float | Unset = 0.0
     link_points: list[list[float]] | Unset = UNSET
     tracking: TrackingRecord | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
@@ -173,6 +177,8 @@ class Frame:
 
                 key_points.append(key_points_item)
 
+        late = self.late
+
         link_points: list[list[float]] | Unset = UNSET
         if not isinstance(self.link_points, Unset):
             link_points = []
@@ -219,6 +225,8 @@ class Frame:
             field_dict["d_min"] = d_min
         if key_points is not UNSET:
             field_dict["key_points"] = key_points
+        if late is not UNSET:
+            field_dict["late"] = late
         if link_points is not UNSET:
             field_dict["link_points"] = link_points
         if tracking is not UNSET:
@@ -338,6 +346,8 @@ class Frame:
 
                 key_points.append(key_points_item)
 
+        late = d.pop("late", UNSET)
+
         _link_points = d.pop("link_points", UNSET)
         link_points: list[list[float]] | Unset = UNSET
         if _link_points is not UNSET:
@@ -378,6 +388,7 @@ class Frame:
             base=base,
             d_min=d_min,
             key_points=key_points,
+            late=late,
             link_points=link_points,
             tracking=tracking,
         )
