@@ -18,9 +18,9 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{ApiError, parse_json};
 use super::history::SessionHistory;
-use super::types::{Action, ObstaclePatch, Session};
+use super::types::{Action, ObstaclePatch, Session, StepCancelResponse, StepResponse};
+use crate::sim::PlannerPatch;
 use crate::sim::scenario::{ObstacleSpec, PoseSpec, TargetSpec, TwistSpec};
-use crate::sim::{Frame, PlannerPatch};
 
 /// A change a client makes to a session's configuration; what the store logs and a rebuild
 /// replays.
@@ -103,8 +103,11 @@ pub enum Op {
     },
     /// Only change the speed.
     Speed(f64),
-    /// Take ticks.
+    /// Take ticks: queued behind a step request under way, taken a few ms of computing at a
+    /// time with the other commands answered in between.
     Step(u32),
+    /// Stop the step requests under way and waiting (each answers what it took).
+    StepCancel,
     /// Change the configuration (validated, logged, then applied).
     Update(Update),
     /// The kept frame history.
@@ -126,8 +129,10 @@ impl From<Update> for Op {
 pub enum Reply {
     /// The session.
     Session(Box<Session>),
-    /// The last frame of a step request.
-    Frame(Box<Frame>),
+    /// The answer of a step request.
+    Step(Box<StepResponse>),
+    /// The answer of a cancel.
+    StepCancelled(StepCancelResponse),
     /// An obstacle after PUT (`created`) or PATCH.
     Obstacle {
         /// Whether PUT added it.

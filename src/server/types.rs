@@ -118,6 +118,20 @@ pub struct Session {
     pub links: Vec<String>,
     /// The latest frame (null before the first tick).
     pub frame: Option<Frame>,
+    /// The step request under way, if any (absent when none is).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stepping: Option<StepProgress>,
+}
+
+/// How far the step request under way is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+pub struct StepProgress {
+    /// Ticks it has taken.
+    pub taken: u32,
+    /// Ticks it asked for.
+    pub requested: u32,
+    /// Step requests waiting behind it (each runs after the one before, as sent).
+    pub queued: u32,
 }
 
 /// A session without its scenario and frame.
@@ -202,6 +216,37 @@ pub fn check_steps(steps: u32, field: &str) -> Result<(), ApiError> {
 pub struct StepResponse {
     /// The last frame.
     pub frame: Frame,
+    /// Ticks taken: `requested`, unless the request was stopped.
+    pub taken: u32,
+    /// Ticks asked for.
+    pub requested: u32,
+    /// Why it ended before `requested` ticks (null when it took them all).
+    pub stopped: Option<StepStopped>,
+}
+
+/// What ended a step request early.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum StepStopped {
+    /// `POST /sessions/{id}/step/cancel`.
+    Cancelled,
+    /// A pause.
+    Paused,
+    /// A reset (the frame is the last before it).
+    Reset,
+    /// The session was deleted (the frame is its last).
+    Deleted,
+    /// The server is shutting down.
+    Shutdown,
+}
+
+/// The answer of `POST /sessions/{id}/step/cancel`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+pub struct StepCancelResponse {
+    /// Step requests stopped (the one under way and those waiting; 0 when there was none).
+    pub cancelled: u32,
+    /// Ticks they had taken.
+    pub taken: u32,
 }
 
 /// An obstacle as it is now configured.

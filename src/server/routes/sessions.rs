@@ -12,8 +12,8 @@ use crate::server::command::{Op, Reply, Update};
 use crate::server::error::{ApiError, ErrorBody, Json};
 use crate::server::history::{HISTORY_CAPACITY, SessionHistory};
 use crate::server::types::{
-    ControlRequest, CreateSession, Empty, JointsRequest, Session, SessionList, StepRequest,
-    StepResponse, check_steps,
+    ControlRequest, CreateSession, Empty, JointsRequest, Session, SessionList, StepCancelResponse,
+    StepRequest, StepResponse, check_steps,
 };
 use crate::sim::PlannerPatch;
 use crate::sim::recording::{SceneDescription, recording_bytes};
@@ -26,6 +26,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         .routes(routes!(get, delete))
         .routes(routes!(control))
         .routes(routes!(step))
+        .routes(routes!(cancel_step))
         .routes(routes!(put_target))
         .routes(routes!(patch_planner))
         .routes(routes!(put_joints))
@@ -163,12 +164,19 @@ pub async fn control(
 }
 
 /// Takes ticks (lockstep sessions, or paused realtime ones); answers the last frame.
+///
+/// The ticks are taken a few milliseconds of computing at a time, the session answering other
+/// requests in between (GET, updates, which apply from the next tick, pause, DELETE), so a long
+/// request holds nothing up. `GET /sessions/{id}` shows it under way (`stepping`), and its
+/// stream gets `step_progress` every 100 ms. A second request waits for the first. A cancel
+/// (`POST /sessions/{id}/step/cancel`), pause, reset or DELETE stops it: it then answers 200
+/// with the ticks it took and `stopped` naming why.
 #[utoipa::path(
     post, path = "/sessions/{id}/step", operation_id = "step_session", tag = "sessions",
     params(("id" = String, Path, description = "Session id")),
     request_body(content = StepRequest, example = json!({"steps": 10})),
     responses(
-        (status = 200, description = "The last frame", body = StepResponse),
+        (status = 200, description = "The last frame, the ticks taken, and why the request stopped early (null when it took them all)", body = StepResponse),
         (status = 400, description = "Not JSON", body = ErrorBody),
         (status = 401, description = "Token missing or wrong", body = ErrorBody),
         (status = 404, description = "Unknown session", body = ErrorBody),
@@ -185,7 +193,30 @@ pub async fn step(
     let h = state.registry().find(&id)?;
     check_steps(req.steps, "steps")?;
     match h.call(Op::Step(req.steps)).await? {
-        Reply::Frame(frame) => Ok(Json(StepResponse { frame: *frame })),
+        Reply::Step(r) => Ok(Json(*r)),
+        _ => Err(ApiError::Internal),
+    }
+}
+
+/// Stops the session's step requests (the one under way and those waiting); each answers the
+/// ticks it took, with `stopped: "cancelled"`.
+#[utoipa::path(
+    post, path = "/sessions/{id}/step/cancel", operation_id = "cancel_step", tag = "sessions",
+    params(("id" = String, Path, description = "Session id")),
+    responses(
+        (status = 200, description = "How many step requests were stopped (0: none was under way) and the ticks they took", body = StepCancelResponse),
+        (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "Unknown session", body = ErrorBody),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn cancel_step(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<StepCancelResponse>, ApiError> {
+    let h = state.registry().find(&id)?;
+    match h.call(Op::StepCancel).await? {
+        Reply::StepCancelled(r) => Ok(Json(r)),
         _ => Err(ApiError::Internal),
     }
 }

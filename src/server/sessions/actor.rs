@@ -3,6 +3,10 @@
 //! `watch` and each [`Event`] into the `broadcast`, keeps the [`History`], and records progress
 //! and snapshots in the store.
 //!
+//! A step request does not hold the task for all its ticks: it is queued (`actor/steps.rs`) and
+//! taken [`STEP_CHUNK`] of computing at a time, the mailbox read between chunks, so a GET, an
+//! update, a pause or a DELETE is answered between two ticks of the longest step.
+//!
 //! Realtime ticks carry their lateness (`Frame.late`, against [`Clock::due_at`]); the task
 //! stamps it onto its copy of the simulation's frame, which is the one it publishes, keeps and
 //! answers (the simulation knows nothing of wall time). Overruns go to the metrics and, through
@@ -17,6 +21,7 @@ use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 mod ops;
+mod steps;
 
 use tokio::sync::{broadcast, mpsc, watch};
 use tokio::time::{Instant, MissedTickBehavior};
@@ -37,8 +42,13 @@ use crate::server::types::{Mode, RunState};
 use crate::sim::Frame;
 use crate::sim::frame::Refill;
 
-/// Long step requests yield to the executor this often.
+/// A rebuild's replay yields to the executor this often.
 const YIELD_EVERY: u64 = 256;
+/// A step request computes this long at most before the task reads its mailbox again (and
+/// yields to the executor); at least one tick.
+const STEP_CHUNK: Duration = Duration::from_millis(5);
+/// A step request under way sends `step_progress` this often (of wall time).
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
 /// Realtime progress is written to the store this often while playing.
 const CHECKPOINT_EVERY: Duration = Duration::from_secs(2);
 /// A snapshot replaces the progress record this often (and always on pause, finish, shutdown):
@@ -69,6 +79,8 @@ pub(super) struct SessionTask {
     /// Lateness of the tick that made the current frame, s (0 unless a realtime tick).
     late: f64,
     overrun: OverrunWatch,
+    /// The step request under way first, then those waiting.
+    steps: std::collections::VecDeque<steps::StepJob>,
 }
 
 async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
@@ -107,6 +119,7 @@ impl SessionTask {
             out: Frame::default(),
             late: 0.0,
             overrun: OverrunWatch::default(),
+            steps: Default::default(),
         }
     }
 
@@ -130,14 +143,24 @@ impl SessionTask {
                 cmd = commands.recv() => {
                     let Some(cmd) = cmd else { break };
                     let stop = matches!(cmd.op, Op::Delete | Op::Shutdown);
-                    let result = self.handle(cmd.op, &mut interval).await;
-                    let _ = cmd.reply.send(result);
+                    match cmd.op {
+                        Op::Step(n) => self.queue_step(n, cmd.reply),
+                        op => {
+                            let result = self.handle(op, &mut interval).await;
+                            let _ = cmd.reply.send(result);
+                        }
+                    }
                     if stop {
                         break;
                     }
                 }
                 now = tick(&mut interval) => {
                     self.realtime_tick(now, &mut interval);
+                }
+                () = std::future::ready(()), if !self.steps.is_empty() => {
+                    self.step_chunk();
+                    // Other sessions on this worker get their turn between chunks.
+                    tokio::task::yield_now().await;
                 }
             }
         }

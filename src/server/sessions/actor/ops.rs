@@ -3,7 +3,7 @@
 
 use std::sync::atomic::Ordering;
 
-use super::{SessionTask, YIELD_EVERY, stamped};
+use super::{SessionTask, stamped};
 use crate::server::command::{Op, Reply, Update};
 use crate::server::error::ApiError;
 use crate::server::events::{Event, ObstacleChange, SessionDeletedDetail, TargetChangedDetail};
@@ -11,7 +11,7 @@ use crate::server::history::SessionHistory;
 use crate::server::replay::Core;
 use crate::server::store::store_unavailable;
 use crate::server::types::{
-    Action, CreateSession, Mode, RunState, Session, check_speed, check_steps,
+    Action, CreateSession, Mode, RunState, Session, StepStopped, check_speed,
 };
 use crate::sim::implicit::implicits;
 
@@ -33,6 +33,7 @@ impl SessionTask {
             key_points: self.core.key_point_names(),
             links: self.core.link_names(),
             frame,
+            stepping: self.stepping(),
         }
     }
 
@@ -98,6 +99,12 @@ impl SessionTask {
                                 "the session has finished; reset it first".into(),
                             ));
                         }
+                        if let Some(p) = self.stepping() {
+                            return Err(ApiError::Conflict(format!(
+                                "a step request is under way ({} of {} ticks); wait for its answer or cancel it",
+                                p.taken, p.requested
+                            )));
+                        }
                         if let Some(s) = speed {
                             self.speed = s;
                         }
@@ -109,6 +116,7 @@ impl SessionTask {
                         }
                     }
                     Action::Pause => {
+                        self.stop_steps(StepStopped::Paused);
                         if let Some(s) = speed {
                             self.speed = s;
                         }
@@ -121,6 +129,7 @@ impl SessionTask {
                         self.checkpoint(true);
                     }
                     Action::Reset => {
+                        self.stop_steps(StepStopped::Reset);
                         if let Some(s) = speed {
                             self.speed = s;
                         }
@@ -154,26 +163,9 @@ impl SessionTask {
                 }
                 Reply::Session(Box::new(self.session()))
             }
-            Op::Step(n) => {
-                check_steps(n, "steps")?;
-                if self.state == RunState::Playing {
-                    return Err(ApiError::Conflict(
-                        "step needs a lockstep session or a paused realtime one".into(),
-                    ));
-                }
-                for i in 0..u64::from(n) {
-                    self.step_once(0.0);
-                    if (i + 1).is_multiple_of(YIELD_EVERY) {
-                        tokio::task::yield_now().await;
-                    }
-                }
-                self.publish();
-                self.checkpoint(self.core.sim.done());
-                if self.core.sim.done() && self.state != RunState::Finished {
-                    self.set_state(RunState::Finished);
-                }
-                Reply::Frame(Box::new(self.frame().clone()))
-            }
+            // Queued by the task's loop (`queue_step`), never answered here.
+            Op::Step(_) => return Err(ApiError::Internal),
+            Op::StepCancel => Reply::StepCancelled(self.stop_steps(StepStopped::Cancelled)),
             Op::Update(update) => self.update(update).await?,
             Op::History => {
                 let steps = self.core.sim.steps_taken();
@@ -187,6 +179,7 @@ impl SessionTask {
                 }))
             }
             Op::Delete => {
+                self.stop_steps(StepStopped::Deleted);
                 *interval = None;
                 self.end_overrun();
                 if let Some(store) = &self.store
@@ -201,6 +194,7 @@ impl SessionTask {
                 Reply::Done
             }
             Op::Shutdown => {
+                self.stop_steps(StepStopped::Shutdown);
                 *interval = None;
                 self.end_overrun();
                 self.checkpoint(true);

@@ -79,8 +79,11 @@ from .shape_superquadric import ShapeSuperquadric
 from .shape_truncated_cone import ShapeTruncatedCone
 from .simulate_response import SimulateResponse
 from .singularity_spec import SingularitySpec
+from .step_cancel_response import StepCancelResponse
+from .step_progress import StepProgress
 from .step_request import StepRequest
 from .step_response import StepResponse
+from .step_stopped import StepStopped
 from .summary import Summary
 from .summary_obstacles import SummaryObstacles
 from .superquadric_implicit import SuperquadricImplicit
@@ -172,8 +175,11 @@ __all__ = (
     "ShapeTruncatedCone",
     "SimulateResponse",
     "SingularitySpec",
+    "StepCancelResponse",
+    "StepProgress",
     "StepRequest",
     "StepResponse",
+    "StepStopped",
     "Summary",
     "SummaryObstacles",
     "SuperquadricImplicit",

@@ -15,6 +15,7 @@ if TYPE_CHECKING:
     from ..models.frame import Frame
     from ..models.scenario import Scenario
     from ..models.session_implicits import SessionImplicits
+    from ..models.step_progress import StepProgress
 
 
 T = TypeVar("T", bound="Session")
@@ -41,6 +42,7 @@ class Session:
         subscribers (int): WebSocket subscribers now.
         t (float): Session time of the next tick, s.
         frame (Frame | None | Unset):
+        stepping (None | StepProgress | Unset):
     """
 
     id: UUID
@@ -56,10 +58,12 @@ class Session:
     subscribers: int
     t: float
     frame: Frame | None | Unset = UNSET
+    stepping: None | StepProgress | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.frame import Frame
+        from ..models.step_progress import StepProgress
 
         id = str(self.id)
 
@@ -93,6 +97,14 @@ class Session:
         else:
             frame = self.frame
 
+        stepping: dict[str, Any] | None | Unset
+        if isinstance(self.stepping, Unset):
+            stepping = UNSET
+        elif isinstance(self.stepping, StepProgress):
+            stepping = self.stepping.to_dict()
+        else:
+            stepping = self.stepping
+
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -113,6 +125,8 @@ class Session:
         )
         if frame is not UNSET:
             field_dict["frame"] = frame
+        if stepping is not UNSET:
+            field_dict["stepping"] = stepping
 
         return field_dict
 
@@ -121,6 +135,7 @@ class Session:
         from ..models.frame import Frame
         from ..models.scenario import Scenario
         from ..models.session_implicits import SessionImplicits
+        from ..models.step_progress import StepProgress
 
         d = dict(src_dict)
         id = UUID(d.pop("id"))
@@ -164,6 +179,23 @@ class Session:
 
         frame = _parse_frame(d.pop("frame", UNSET))
 
+        def _parse_stepping(data: object) -> None | StepProgress | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                stepping_type_0 = StepProgress.from_dict(data)
+
+                return stepping_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | StepProgress | Unset, data)
+
+        stepping = _parse_stepping(d.pop("stepping", UNSET))
+
         session = cls(
             id=id,
             implicits=implicits,
@@ -178,6 +210,7 @@ class Session:
             subscribers=subscribers,
             t=t,
             frame=frame,
+            stepping=stepping,
         )
 
         session.additional_properties = d

@@ -97,6 +97,13 @@ def sync_detailed(
 ) -> Response[ErrorBody | StepResponse]:
     """Takes ticks (lockstep sessions, or paused realtime ones); answers the last frame.
 
+     The ticks are taken a few milliseconds of computing at a time, the session answering other
+    requests in between (GET, updates, which apply from the next tick, pause, DELETE), so a long
+    request holds nothing up. `GET /sessions/{id}` shows it under way (`stepping`), and its
+    stream gets `step_progress` every 100 ms. A second request waits for the first. A cancel
+    (`POST /sessions/{id}/step/cancel`), pause, reset or DELETE stops it: it then answers 200
+    with the ticks it took and `stopped` naming why.
+
     Args:
         id (str):
         body (StepRequest): `POST /sessions/{id}/step`.
@@ -129,6 +136,13 @@ def sync(
 ) -> ErrorBody | StepResponse | None:
     """Takes ticks (lockstep sessions, or paused realtime ones); answers the last frame.
 
+     The ticks are taken a few milliseconds of computing at a time, the session answering other
+    requests in between (GET, updates, which apply from the next tick, pause, DELETE), so a long
+    request holds nothing up. `GET /sessions/{id}` shows it under way (`stepping`), and its
+    stream gets `step_progress` every 100 ms. A second request waits for the first. A cancel
+    (`POST /sessions/{id}/step/cancel`), pause, reset or DELETE stops it: it then answers 200
+    with the ticks it took and `stopped` naming why.
+
     Args:
         id (str):
         body (StepRequest): `POST /sessions/{id}/step`.
@@ -155,6 +169,13 @@ async def asyncio_detailed(
     body: StepRequest,
 ) -> Response[ErrorBody | StepResponse]:
     """Takes ticks (lockstep sessions, or paused realtime ones); answers the last frame.
+
+     The ticks are taken a few milliseconds of computing at a time, the session answering other
+    requests in between (GET, updates, which apply from the next tick, pause, DELETE), so a long
+    request holds nothing up. `GET /sessions/{id}` shows it under way (`stepping`), and its
+    stream gets `step_progress` every 100 ms. A second request waits for the first. A cancel
+    (`POST /sessions/{id}/step/cancel`), pause, reset or DELETE stops it: it then answers 200
+    with the ticks it took and `stopped` naming why.
 
     Args:
         id (str):
@@ -185,6 +206,13 @@ async def asyncio(
     body: StepRequest,
 ) -> ErrorBody | StepResponse | None:
     """Takes ticks (lockstep sessions, or paused realtime ones); answers the last frame.
+
+     The ticks are taken a few milliseconds of computing at a time, the session answering other
+    requests in between (GET, updates, which apply from the next tick, pause, DELETE), so a long
+    request holds nothing up. `GET /sessions/{id}` shows it under way (`stepping`), and its
+    stream gets `step_progress` every 100 ms. A second request waits for the first. A cancel
+    (`POST /sessions/{id}/step/cancel`), pause, reset or DELETE stops it: it then answers 200
+    with the ticks it took and `stopped` naming why.
 
     Args:
         id (str):
