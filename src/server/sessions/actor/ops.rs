@@ -3,7 +3,7 @@
 
 use std::sync::atomic::Ordering;
 
-use super::{SessionTask, YIELD_EVERY};
+use super::{SessionTask, stamped};
 use crate::server::command::{Op, Reply, Update};
 use crate::server::error::ApiError;
 use crate::server::events::{Event, ObstacleChange, SessionDeletedDetail, TargetChangedDetail};
@@ -11,13 +11,14 @@ use crate::server::history::SessionHistory;
 use crate::server::replay::Core;
 use crate::server::store::store_unavailable;
 use crate::server::types::{
-    Action, CreateSession, Mode, RunState, Session, check_speed, check_steps,
+    Action, CreateSession, Mode, RunState, Session, StepStopped, check_speed,
 };
 use crate::sim::implicit::implicits;
 
 impl SessionTask {
-    fn session(&self) -> Session {
+    fn session(&mut self) -> Session {
         let steps = self.core.sim.steps_taken();
+        let frame = (steps > 0).then(|| self.frame().clone());
         Session {
             id: self.id,
             name: self.name.clone(),
@@ -31,7 +32,8 @@ impl SessionTask {
             implicits: implicits(&self.core.sim),
             key_points: self.core.key_point_names(),
             links: self.core.link_names(),
-            frame: (steps > 0).then(|| self.core.sim.frame().clone()),
+            frame,
+            stepping: self.stepping(),
         }
     }
 
@@ -97,6 +99,12 @@ impl SessionTask {
                                 "the session has finished; reset it first".into(),
                             ));
                         }
+                        if let Some(p) = self.stepping() {
+                            return Err(ApiError::Conflict(format!(
+                                "a step request is under way ({} of {} ticks); wait for its answer or cancel it",
+                                p.taken, p.requested
+                            )));
+                        }
                         if let Some(s) = speed {
                             self.speed = s;
                         }
@@ -108,26 +116,31 @@ impl SessionTask {
                         }
                     }
                     Action::Pause => {
+                        self.stop_steps(StepStopped::Paused);
                         if let Some(s) = speed {
                             self.speed = s;
                         }
                         *interval = None;
                         self.clock = None;
+                        self.end_overrun();
                         if self.state == RunState::Playing {
                             self.set_state(RunState::Paused);
                         }
                         self.checkpoint(true);
                     }
                     Action::Reset => {
+                        self.stop_steps(StepStopped::Reset);
                         if let Some(s) = speed {
                             self.speed = s;
                         }
                         *interval = None;
                         self.clock = None;
+                        self.end_overrun();
                         let core = Core::new(&self.core.scenario)?;
                         self.core = core;
                         self.history.clear();
                         self.last_alarm = false;
+                        self.late = 0.0;
                         if let Some(store) = &self.store {
                             let req = CreateSession {
                                 scenario: self.core.scenario.clone(),
@@ -150,30 +163,14 @@ impl SessionTask {
                 }
                 Reply::Session(Box::new(self.session()))
             }
-            Op::Step(n) => {
-                check_steps(n, "steps")?;
-                if self.state == RunState::Playing {
-                    return Err(ApiError::Conflict(
-                        "step needs a lockstep session or a paused realtime one".into(),
-                    ));
-                }
-                for i in 0..u64::from(n) {
-                    self.step_once();
-                    if (i + 1).is_multiple_of(YIELD_EVERY) {
-                        tokio::task::yield_now().await;
-                    }
-                }
-                self.publish();
-                self.checkpoint(self.core.sim.done());
-                if self.core.sim.done() && self.state != RunState::Finished {
-                    self.set_state(RunState::Finished);
-                }
-                Reply::Frame(Box::new(self.core.sim.frame().clone()))
-            }
+            // Queued by the task's loop (`queue_step`), never answered here.
+            Op::Step(_) => return Err(ApiError::Internal),
+            Op::StepCancel => Reply::StepCancelled(self.stop_steps(StepStopped::Cancelled)),
             Op::Update(update) => self.update(update).await?,
             Op::History => {
                 let steps = self.core.sim.steps_taken();
-                let current = (steps > 0).then(|| self.core.sim.frame());
+                let current =
+                    (steps > 0).then(|| stamped(&mut self.out, self.core.sim.frame(), self.late));
                 Reply::History(Box::new(SessionHistory {
                     stride: self.history.stride(),
                     capacity: u32::try_from(self.history.capacity()).unwrap_or(u32::MAX),
@@ -182,7 +179,9 @@ impl SessionTask {
                 }))
             }
             Op::Delete => {
+                self.stop_steps(StepStopped::Deleted);
                 *interval = None;
+                self.end_overrun();
                 if let Some(store) = &self.store
                     && let Err(e) = store.delete(self.id).await
                 {
@@ -195,7 +194,9 @@ impl SessionTask {
                 Reply::Done
             }
             Op::Shutdown => {
+                self.stop_steps(StepStopped::Shutdown);
                 *interval = None;
+                self.end_overrun();
                 self.checkpoint(true);
                 Reply::Done
             }
