@@ -99,6 +99,12 @@ struct ServeArgs {
     #[arg(long, value_name = "N", default_value_t = server::MAX_CONNECTIONS_PER_CLIENT,
           value_parser = clap::value_parser!(usize))]
     max_connections_per_client: usize,
+    /// The memory the sessions may reserve, MiB: each reserves its estimate (from its
+    /// scenario, its history counted full); a create beyond the budget is refused with 507.
+    /// Default: half the machine's memory (MemTotal, or the cgroup's limit if lower). See
+    /// docs/server.md "Memory budget".
+    #[arg(long, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..=1 << 40))]
+    memory_budget: Option<u64>,
     /// The oldest a frame may be, ms, when a WebSocket subscriber that keeps pace takes it; it
     /// sets how many frames may be on their way to one (more: more frames a second over a long
     /// round trip). Default: two periods of the session (one frame on its way). See
@@ -177,6 +183,7 @@ fn serve(args: ServeArgs) -> ExitCode {
             token,
             data_dir: (!args.no_persist).then_some(args.data.clone()),
             limits: Default::default(),
+            memory_budget: args.memory_budget.map(|mib| mib << 20),
             allow_hosts: args.allow_host,
             allow_origins: args.allow_origin,
             max_connections_per_client: Some(args.max_connections_per_client),

@@ -1,4 +1,5 @@
-//! The planner's hot path allocates nothing once its report is warmed up (a counting allocator).
+//! The planner's hot path allocates nothing once its report is warmed up (a counting allocator);
+//! the memory budget's estimate of a session is close to what its state allocates.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -14,11 +15,19 @@ struct Counting;
 thread_local! {
     static COUNT_HERE: Cell<bool> = const { Cell::new(false) };
     static COUNT: Cell<usize> = const { Cell::new(0) };
+    /// Bytes allocated less bytes freed while counting, on this thread.
+    static LIVE: Cell<i64> = const { Cell::new(0) };
 }
 
 fn note() {
     if COUNT_HERE.with(Cell::get) {
         COUNT.with(|c| c.set(c.get() + 1));
+    }
+}
+
+fn live(delta: i64) {
+    if COUNT_HERE.with(Cell::get) {
+        LIVE.with(|l| l.set(l.get() + delta));
     }
 }
 
@@ -29,13 +38,16 @@ fn allocations() -> usize {
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         note();
+        live(layout.size() as i64);
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        live(-(layout.size() as i64));
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         note();
+        live(new_size as i64 - layout.size() as i64);
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -109,5 +121,62 @@ fn the_step_allocates_nothing_after_warm_up() {
             "{sampling:?}: {} allocations in 1000 steps",
             after - before
         );
+    }
+}
+
+/// A scenario of the paper's arm with `n` obstacles of `p` spheres each.
+fn scenario_of(n: usize, p: usize) -> nullspace::sim::Scenario {
+    let obstacles: Vec<serde_json::Value> = (0..n)
+        .map(|i| {
+            let primitives: Vec<serde_json::Value> = (0..p)
+                .map(|j| {
+                    serde_json::json!({"shape": {"type": "sphere", "radius": 0.05},
+                    "offset": {"position": [0.01 * j as f64, 0.0, 0.0]}})
+                })
+                .collect();
+            serde_json::json!({"id": format!("o{i}"), "primitives": primitives,
+                "pose": {"position": [3.0 + 0.01 * i as f64, 4.1, 2.6]},
+                "motion": {"type": "twist", "linear": [0.0, -0.035, 0.0]}})
+        })
+        .collect();
+    serde_json::from_value(serde_json::json!({
+        "name": "budget",
+        "initial_joints": [0.0, 1.151917306316258, 0.0, -1.466076571675237, 0.0, -0.872664625997165, std::f64::consts::FRAC_PI_2],
+        "target": {"pose": {"position": [0.68, 0.55, 5.6]}},
+        "obstacles": obstacles,
+        "duration": 100.0
+    }))
+    .expect("scenario")
+}
+
+/// The estimate (less its fixed part for the task, channels and handle, which this does not
+/// build) is within 20 % of what a session's core, planner state and full history allocate.
+#[test]
+fn the_memory_estimate_is_close_to_what_a_session_allocates() {
+    use nullspace::server::budget::{SESSION_BYTES, session_bytes};
+    use nullspace::server::history::History;
+    use nullspace::server::replay::Core;
+    for (n, p) in [(0, 1), (20, 1), (100, 8)] {
+        let scenario = scenario_of(n, p);
+        LIVE.with(|l| l.set(0));
+        COUNT_HERE.with(|c| c.set(true));
+        let mut core = Core::new(&scenario).expect("core");
+        let mut history = History::default();
+        // One real step (the planner's per-obstacle state), then a full history of its frame.
+        let mut frame = core.sim.step().clone();
+        for step in 0..3000 {
+            frame.step = step;
+            history.record(&frame);
+        }
+        drop(frame);
+        let allocated = LIVE.with(Cell::get);
+        COUNT_HERE.with(|c| c.set(false));
+        let estimate = (session_bytes(&core) - SESSION_BYTES) as f64;
+        let ratio = allocated as f64 / estimate;
+        assert!(
+            (0.8..=1.2).contains(&ratio),
+            "{n} obstacles × {p}: allocated {allocated} B, estimated {estimate} B"
+        );
+        drop((core, history));
     }
 }

@@ -446,6 +446,91 @@ async fn concurrent_creates_at_the_limit_pass_it_exactly() {
         .await;
 }
 
+/// The memory budget's estimate of a session of `scenario` (what it reserves).
+fn estimate(scenario: &Value) -> u64 {
+    let sc = serde_json::from_value(scenario.clone()).unwrap();
+    nullspace::server::budget::session_bytes(&nullspace::server::replay::Core::new(&sc).unwrap())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn memory_budget_refuses_creates_beyond_it_with_the_figures() {
+    // Room for three sessions and a half: of 40 creates racing, exactly three are made (the
+    // reservation is one compare-and-swap under the registry's lock); the others are 507 with
+    // the figures, each seeing the three reserved.
+    let e = estimate(&scenario());
+    let budget = 3 * e + e / 2;
+    let srv = std::sync::Arc::new(
+        TestServer::start(Config {
+            memory_budget: Some(budget),
+            ..Config::default()
+        })
+        .await,
+    );
+    let barrier = std::sync::Arc::new(tokio::sync::Barrier::new(40));
+    let tasks: Vec<_> = (0..40)
+        .map(|_| {
+            let (srv, barrier) = (srv.clone(), barrier.clone());
+            tokio::spawn(async move {
+                barrier.wait().await;
+                let body = json!({"scenario": scenario(), "mode": "lockstep"});
+                srv.post("/api/v1/sessions", &body).await
+            })
+        })
+        .collect();
+    let mut ids = Vec::new();
+    for t in tasks {
+        let (st, b) = t.await.unwrap();
+        if st == 201 {
+            assert_eq!(b["memory_bytes"], e, "{b}");
+            ids.push(b["id"].as_str().unwrap().to_string());
+        } else {
+            assert_error(st, &b, 507, "insufficient_storage");
+            assert_eq!(b["error"]["field"], "scenario", "{b}");
+            let figures =
+                json!({"requested_bytes": e, "reserved_bytes": 3 * e, "budget_bytes": budget});
+            assert_eq!(b["error"]["memory"], figures, "{b}");
+        }
+    }
+    assert_eq!(ids.len(), 3);
+    let (_, list) = srv.get("/api/v1/sessions").await;
+    assert_eq!(list["sessions"][0]["memory_bytes"], e, "{list}");
+    let body = json!({"scenario": scenario(), "mode": "lockstep"});
+    // A deletion gives its reservation back, at once.
+    assert_eq!(
+        srv.delete(&format!("/api/v1/sessions/{}", ids[0])).await.0,
+        204
+    );
+    let (st, b) = srv.post("/api/v1/sessions", &body).await;
+    assert_eq!(st, 201, "{b}");
+    ids[0] = b["id"].as_str().unwrap().to_string();
+    assert_eq!(srv.post("/api/v1/sessions", &body).await.0, 507);
+    // Obstacles added grow the reservation until the half session left is spent.
+    let per_obstacle = nullspace::server::budget::obstacle_bytes(1);
+    let fit = (budget - 3 * e) / per_obstacle;
+    let p = format!("/api/v1/sessions/{}", ids[1]);
+    let ball = json!({"primitives": [{"shape": {"type": "sphere", "radius": 0.1}}],
+                      "pose": {"position": [2.0, 2.0, 2.0]}});
+    for i in 0..fit {
+        let (st, b) = srv.put(&format!("{p}/obstacles/extra{i}"), &ball).await;
+        assert_eq!(st, 201, "{b}");
+    }
+    let (st, b) = srv.put(&format!("{p}/obstacles/one-too-many"), &ball).await;
+    assert_error(st, &b, 507, "insufficient_storage");
+    assert_eq!(b["error"]["memory"]["requested_bytes"], per_obstacle, "{b}");
+    let (_, s) = srv.get(&p).await;
+    assert_eq!(s["memory_bytes"], e + fit * per_obstacle, "{s}");
+    assert!(s["scenario"]["obstacles"].as_array().unwrap().len() as u64 == 1 + fit);
+    // Removing one makes room for another; replacing one in place needs nothing more.
+    assert_eq!(srv.delete(&format!("{p}/obstacles/extra0")).await.0, 204);
+    assert_eq!(srv.put(&format!("{p}/obstacles/again"), &ball).await.0, 201);
+    assert_eq!(srv.put(&format!("{p}/obstacles/again"), &ball).await.0, 200);
+    std::sync::Arc::try_unwrap(srv)
+        .ok()
+        .expect("no clone left")
+        .stop()
+        .await;
+}
+
 #[tokio::test]
 async fn auth_on_and_off() {
     let srv = TestServer::start(Config {

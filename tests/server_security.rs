@@ -524,3 +524,35 @@ async fn metrics_over(stream: &mut tokio::net::TcpStream, addr: SocketAddr) -> S
     stream.read_to_string(&mut text).await.unwrap();
     text
 }
+
+#[tokio::test]
+async fn memory_budget_flag_sets_the_budget() {
+    let server = common::Binary::serve(&["--no-demo", "--no-persist", "--memory-budget", "1"]);
+    let srv = TestServer::attach(server.addr, None);
+    let body = json!({"scenario": scenario(), "mode": "lockstep"});
+    let (st, b) = srv.post("/api/v1/sessions", &body).await;
+    assert_eq!(st, 507, "{b}");
+    assert_eq!(b["error"]["memory"]["budget_bytes"], 1 << 20, "{b}");
+    let metrics = srv
+        .client
+        .get(srv.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(
+        metrics.contains("\nnullspace_memory_budget_bytes 1048576\n"),
+        "{metrics}"
+    );
+    assert!(metrics.contains("\nnullspace_memory_refused_total 1\n"));
+    assert!(metrics.contains("\nnullspace_memory_reserved_bytes 0\n"));
+    for bad in ["0", "-1", "lots"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_nullspace"))
+            .args(["serve", "--no-demo", "--no-persist", "--memory-budget", bad])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad}: {out:?}");
+    }
+}

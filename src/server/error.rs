@@ -14,6 +14,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use utoipa::ToSchema;
 
+use super::budget::MemoryFigures;
 use crate::sim::strict::Strict;
 use crate::sim::{SimError, ValidationError};
 
@@ -87,6 +88,17 @@ pub enum ApiError {
     /// 429 `too_many`: a limit was reached.
     #[error("{0}")]
     TooMany(String),
+    /// 507 `insufficient_storage`: the memory budget cannot take what the request would add
+    /// (`server::budget`); `error.memory` has the figures.
+    #[error("{message}")]
+    InsufficientStorage {
+        /// What is wrong.
+        message: String,
+        /// The part of the request whose size counts (`scenario` for a create), if any.
+        field: Option<String>,
+        /// Requested, reserved and budget, bytes.
+        figures: MemoryFigures,
+    },
     /// 500 `internal`: a server fault (details in the log).
     #[error("internal error")]
     Internal,
@@ -108,12 +120,15 @@ pub struct ErrorBody {
 pub struct ErrorDetail {
     /// `malformed_json` | `bad_request` | `unauthorized` | `forbidden` | `not_found` |
     /// `method_not_allowed` | `conflict` | `misdirected_request` | `payload_too_large` | `invalid` |
-    /// `too_many` | `internal` | `unavailable`.
+    /// `too_many` | `insufficient_storage` | `internal` | `unavailable`.
     pub code: String,
     /// Human-readable text.
     pub message: String,
     /// JSON path of the offending value, the header or query parameter at fault, or null.
     pub field: Option<String>,
+    /// With `insufficient_storage` only: the figures of the memory budget.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory: Option<MemoryFigures>,
 }
 
 impl ApiError {
@@ -130,6 +145,7 @@ impl ApiError {
             ApiError::PayloadTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::Invalid { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             ApiError::TooMany(_) => StatusCode::TOO_MANY_REQUESTS,
+            ApiError::InsufficientStorage { .. } => StatusCode::INSUFFICIENT_STORAGE,
             ApiError::Internal => StatusCode::INTERNAL_SERVER_ERROR,
             ApiError::Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
         }
@@ -149,6 +165,7 @@ impl ApiError {
             ApiError::PayloadTooLarge { .. } => "payload_too_large",
             ApiError::Invalid { .. } => "invalid",
             ApiError::TooMany(_) => "too_many",
+            ApiError::InsufficientStorage { .. } => "insufficient_storage",
             ApiError::Internal => "internal",
             ApiError::Unavailable(_) => "unavailable",
         }
@@ -157,8 +174,9 @@ impl ApiError {
     /// The JSON body.
     pub fn body(&self) -> ErrorBody {
         let field = match self {
-            ApiError::Malformed { field, .. } => field.clone(),
-            ApiError::Unauthorized { field, .. } => field.clone(),
+            ApiError::Malformed { field, .. }
+            | ApiError::Unauthorized { field, .. }
+            | ApiError::InsufficientStorage { field, .. } => field.clone(),
             ApiError::Invalid { field, .. }
             | ApiError::Forbidden { field, .. }
             | ApiError::Misdirected { field, .. } => Some(field.clone()),
@@ -169,6 +187,10 @@ impl ApiError {
                 code: self.code().to_string(),
                 message: self.to_string(),
                 field,
+                memory: match self {
+                    ApiError::InsufficientStorage { figures, .. } => Some(*figures),
+                    _ => None,
+                },
             },
         }
     }

@@ -1,12 +1,12 @@
 //! Prometheus metrics, hand-written: a few process-wide atomics and two fixed-bucket histograms,
 //! rendered in the text exposition format at `GET /metrics`. (A hand-written exposition keeps
 //! the dependency tree small; the metrics crates would add a recorder and a registry for the
-//! same eight series.)
+//! same dozen series.)
 //!
-//! Series: `nullspace_sessions`, `nullspace_ws_clients`, `nullspace_store_quarantined_sessions`
-//! (gauges); `nullspace_ticks_total`,
-//! `nullspace_frames_sent_total`, `nullspace_frames_dropped_total`,
-//! `nullspace_connections_refused_total` (counters);
+//! Series: `nullspace_sessions`, `nullspace_ws_clients`, `nullspace_store_quarantined_sessions`,
+//! `nullspace_memory_reserved_bytes`, `nullspace_memory_budget_bytes` (gauges; `server::budget`);
+//! `nullspace_ticks_total`, `nullspace_frames_sent_total`, `nullspace_frames_dropped_total`,
+//! `nullspace_connections_refused_total`, `nullspace_memory_refused_total` (counters);
 //! `nullspace_step_seconds` (CPU time of one `Simulation::step`),
 //! `nullspace_tick_lateness_seconds` (wall time past a realtime tick's schedule) and
 //! `nullspace_frame_take_seconds` (a frame's publication to its subscriber's pong, the bound of
@@ -88,6 +88,12 @@ pub struct Metrics {
     pub frames_dropped: AtomicU64,
     /// Connections closed at accept: their client address had as many open as it may.
     pub connections_refused: AtomicU64,
+    /// Bytes the live sessions have reserved under the memory budget (their estimates).
+    pub memory_reserved: AtomicU64,
+    /// The memory budget, bytes.
+    pub memory_budget: AtomicU64,
+    /// Requests refused because the memory budget could not take them (507).
+    pub memory_refused: AtomicU64,
     /// CPU time of one step, s.
     pub step_seconds: Histogram,
     /// Lateness of realtime ticks, s.
@@ -105,6 +111,9 @@ pub static METRICS: Metrics = Metrics {
     frames_sent: AtomicU64::new(0),
     frames_dropped: AtomicU64::new(0),
     connections_refused: AtomicU64::new(0),
+    memory_reserved: AtomicU64::new(0),
+    memory_budget: AtomicU64::new(0),
+    memory_refused: AtomicU64::new(0),
     step_seconds: Histogram::new(),
     tick_lateness_seconds: Histogram::new(),
     frame_take_seconds: Histogram::new(),
@@ -156,6 +165,24 @@ pub fn render() -> String {
             "counter",
             "Connections closed at accept because their client address had as many open as it may.",
             m.connections_refused.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_memory_reserved_bytes",
+            "gauge",
+            "Memory the live sessions have reserved under the budget: the sum of their estimates (docs/server.md \"Memory budget\").",
+            m.memory_reserved.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_memory_budget_bytes",
+            "gauge",
+            "The memory budget of the sessions (serve --memory-budget).",
+            m.memory_budget.load(Ordering::Relaxed) as f64,
+        ),
+        (
+            "nullspace_memory_refused_total",
+            "counter",
+            "Creates and obstacle additions refused with 507: the memory budget could not take their estimate.",
+            m.memory_refused.load(Ordering::Relaxed) as f64,
         ),
     ] {
         let _ = writeln!(

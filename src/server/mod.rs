@@ -11,6 +11,7 @@
 //!   [`twist`]: the twist estimated from two poses.
 //! - [`sessions`]: the registry (with the atomic session limit), one task per session owning
 //!   its `Simulation`, its handle, the realtime clock.
+//! - [`budget`]: the memory estimate of a session and the budget every create reserves under.
 //! - [`routes`]: one module per resource, each with its `router()`.
 //! - [`ws`]: the stream (send task + receive task); [`in_flight`]: what a subscriber has not
 //!   yet taken (a ping after each frame), so that what it gets is fresh.
@@ -28,6 +29,7 @@
 //! and records every session's progress.
 
 pub mod auth;
+pub mod budget;
 pub mod command;
 pub mod error;
 pub mod events;
@@ -105,6 +107,9 @@ pub struct Config {
     pub data_dir: Option<PathBuf>,
     /// Registry limits.
     pub limits: Limits,
+    /// The memory budget of the sessions, bytes (`--memory-budget`); `None`:
+    /// [`budget::default_budget`], half the machine's memory.
+    pub memory_budget: Option<u64>,
     /// Host names accepted besides the bound address's (`--allow-host`); default none.
     pub allow_hosts: Vec<AllowedHost>,
     /// Web origins accepted besides the server's own (`--allow-origin`); default none.
@@ -146,10 +151,15 @@ impl AppState {
             Some(dir) => Some(Arc::new(Store::open(dir)?)),
             None => None,
         };
-        let mut registry = Registry::new(store, config.limits);
+        let mut registry = Registry::new(store, config.limits)
+            .with_memory_budget(config.memory_budget.unwrap_or_else(budget::default_budget));
         if let Some(planning) = config.planning {
             registry = registry.with_planning(planning);
         }
+        tracing::info!(
+            budget_mib = registry.budget().limit() >> 20,
+            "memory budget of the sessions"
+        );
         let (shutdown, _) = watch::channel(false);
         let state = Self(Arc::new(Inner {
             registry,

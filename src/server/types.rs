@@ -106,6 +106,9 @@ pub struct Session {
     pub steps: u64,
     /// WebSocket subscribers now.
     pub subscribers: u32,
+    /// The estimate of the memory it holds once its history is full, bytes: what it reserves
+    /// under the memory budget (docs/server.md "Memory budget").
+    pub memory_bytes: u64,
     /// The current configuration, with every applied update.
     pub scenario: Scenario,
     /// Per obstacle id (scenario order), the implicit surfaces the planner evaluates under the
@@ -139,6 +142,8 @@ pub struct SessionSummary {
     pub steps: u64,
     /// WebSocket subscribers now.
     pub subscribers: u32,
+    /// Its reservation under the memory budget, bytes (as `Session.memory_bytes`).
+    pub memory_bytes: u64,
     /// Key point names.
     pub key_points: Vec<String>,
     /// Link segment names.

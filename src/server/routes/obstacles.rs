@@ -41,6 +41,7 @@ fn obstacle_reply(r: Reply) -> Result<(bool, Json<ObstacleResponse>), ApiError> 
         (status = 404, description = "Unknown session", body = ErrorBody),
         (status = 422, description = "Invalid obstacle", body = ErrorBody),
         (status = 429, description = "1000 obstacles already", body = ErrorBody),
+        (status = 507, description = "An added or grown obstacle does not fit the memory budget; `error.memory` has the figures", body = ErrorBody),
     ),
     security((), ("bearer" = []))
 )]

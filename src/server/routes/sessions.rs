@@ -58,6 +58,7 @@ fn session_reply(r: Reply) -> Result<Json<Session>, ApiError> {
         (status = 413, description = "Body over 4 MiB", body = ErrorBody),
         (status = 422, description = "Invalid scenario (field = JSON path)", body = ErrorBody),
         (status = 429, description = "Too many sessions", body = ErrorBody),
+        (status = 507, description = "The session's memory estimate does not fit the memory budget (`serve --memory-budget`); `error.memory` has the figures", body = ErrorBody),
     ),
     security((), ("bearer" = []))
 )]

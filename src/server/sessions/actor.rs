@@ -19,6 +19,7 @@ use uuid::Uuid;
 
 use super::clock::{Clock, wake_period};
 use super::handle::{Cmd, Published, SentEvent, SessionHandle, Shared};
+use crate::server::budget::Charge;
 use crate::server::command::Op;
 use crate::server::events::{
     AlarmDetail, Event, EventMessage, ObstacleChange, ObstaclesChangedDetail, StateChangedDetail,
@@ -56,6 +57,8 @@ pub(super) struct SessionTask {
     /// When the last snapshot was written (`None`: not by this task yet).
     last_snapshot: Option<Instant>,
     history: History,
+    /// The session's reservation under the memory budget, resized as obstacles come and go.
+    charge: Arc<Charge>,
 }
 
 async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
@@ -91,6 +94,7 @@ impl SessionTask {
             last_checkpoint: Instant::now(),
             last_snapshot: None,
             history: History::default(),
+            charge: handle.charge.clone(),
         }
     }
 

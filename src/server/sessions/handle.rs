@@ -9,6 +9,7 @@ use tokio::sync::{broadcast, mpsc, oneshot, watch};
 use tokio::time::Instant;
 use uuid::Uuid;
 
+use crate::server::budget::Charge;
 use crate::server::command::{Op, Reply};
 use crate::server::error::ApiError;
 use crate::server::types::{Mode, RunState, Session, SessionSummary};
@@ -84,6 +85,8 @@ pub struct SessionHandle {
     pub(super) frames: watch::Receiver<Option<Published>>,
     pub(super) events: broadcast::Sender<SentEvent>,
     pub(super) shared: Arc<Shared>,
+    /// Its reservation under the memory budget (the task resizes it as obstacles come and go).
+    pub(super) charge: Arc<Charge>,
 }
 
 impl SessionHandle {
@@ -121,6 +124,7 @@ impl SessionHandle {
             t: s.t,
             steps: s.steps,
             subscribers: self.shared.subscribers.load(Ordering::Relaxed),
+            memory_bytes: self.charge.bytes(),
             key_points: s.key_points.to_vec(),
             links: s.links.to_vec(),
         }

@@ -5,6 +5,11 @@
 //! section) and turns it into the entry under the same lock, so concurrent creates at the limit
 //! cannot pass it together; a create that fails or is dropped half-way (its request cancelled)
 //! gives its reservation back when the guard drops.
+//!
+//! The memory budget is kept the same way: in the same critical section the create reserves
+//! its session's estimate ([`budget::session_bytes`]) as a [`Charge`] (507 when it does not
+//! fit), which the session holds until it is deleted. Sessions rebuilt from the store are
+//! charged without refusal (they existed; the log says when they exceed the budget).
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
@@ -15,6 +20,7 @@ use uuid::Uuid;
 
 use super::actor::SessionTask;
 use super::handle::{SessionHandle, Shared, Status};
+use crate::server::budget::{self, Budget, Charge};
 use crate::server::command::Op;
 use crate::server::error::ApiError;
 use crate::server::metrics::METRICS;
@@ -61,6 +67,7 @@ pub struct Registry {
     /// Where the session tasks (the planning) run; `None`: the caller's runtime.
     planning: Option<tokio::runtime::Handle>,
     limits: Limits,
+    budget: Arc<Budget>,
     seq: AtomicU64,
 }
 
@@ -90,6 +97,7 @@ impl Registry {
             store,
             planning: None,
             limits,
+            budget: Arc::new(Budget::new(budget::default_budget())),
             seq: AtomicU64::new(seq),
         }
     }
@@ -101,9 +109,20 @@ impl Registry {
         self
     }
 
+    /// Sets the memory budget of the sessions, bytes (default [`budget::default_budget`]).
+    pub fn with_memory_budget(mut self, bytes: u64) -> Self {
+        self.budget = Arc::new(Budget::new(bytes));
+        self
+    }
+
     /// The limits.
     pub fn limits(&self) -> Limits {
         self.limits
+    }
+
+    /// The memory budget and what the sessions have reserved under it.
+    pub fn budget(&self) -> &Budget {
+        &self.budget
     }
 
     /// A session by id.
@@ -144,18 +163,24 @@ impl Registry {
         self.len() == 0
     }
 
-    /// A place under the limit: checked and counted under one write lock (429 when full).
-    fn reserve(&self) -> Result<Reservation<'_>, ApiError> {
+    /// A place under the limit and `bytes` under the memory budget: checked and counted under
+    /// one write lock (429 when the sessions are as many as allowed, 507 when the bytes do not
+    /// fit).
+    fn reserve(&self, bytes: u64) -> Result<(Reservation<'_>, Charge), ApiError> {
         let max = self.limits.max_sessions;
         let mut map = self.write();
         if map.live.len() + map.reserved >= max {
             return Err(ApiError::TooMany(format!("at most {max} sessions")));
         }
+        let charge = Charge::take(&self.budget, bytes, "scenario")?;
         map.reserved += 1;
-        Ok(Reservation {
-            registry: self,
-            filled: false,
-        })
+        Ok((
+            Reservation {
+                registry: self,
+                filled: false,
+            },
+            charge,
+        ))
     }
 
     /// Puts a session in the map: in the place `reservation` holds, or (a rebuild from the
@@ -174,7 +199,7 @@ impl Registry {
     pub async fn create(&self, req: CreateSession) -> Result<Session, ApiError> {
         req.validate()?;
         let core = Core::new(&req.scenario)?;
-        let reservation = self.reserve()?;
+        let (reservation, charge) = self.reserve(budget::session_bytes(&core))?;
         let id = Uuid::new_v4();
         let seq = self.seq.fetch_add(1, Ordering::Relaxed);
         if let Some(store) = &self.store
@@ -188,7 +213,7 @@ impl Registry {
         } else {
             RunState::Playing
         };
-        let handle = self.spawn(id, seq, req, core, state, None, Some(reservation));
+        let handle = self.spawn(id, seq, req, core, state, None, (Some(reservation), charge));
         tracing::info!(session = %id, name = %handle.name, mode = ?handle.mode, "session created");
         handle.session().await
     }
@@ -202,7 +227,7 @@ impl Registry {
         core: Core,
         state: RunState,
         replay: Option<StoredSession>,
-        reservation: Option<Reservation<'_>>,
+        (reservation, charge): (Option<Reservation<'_>>, Charge),
     ) -> Arc<SessionHandle> {
         let (cmd_tx, cmd_rx) = mpsc::channel(COMMAND_QUEUE);
         let (frames_tx, frames_rx) = watch::channel(None);
@@ -226,6 +251,7 @@ impl Registry {
             frames: frames_rx,
             events: events_tx,
             shared,
+            charge: Arc::new(charge),
         });
         let task = SessionTask::new(
             &handle,
@@ -250,6 +276,7 @@ impl Registry {
         let removed = self.write().live.remove(&handle.id).is_some();
         if removed {
             METRICS.sessions.fetch_sub(1, Ordering::Relaxed);
+            handle.charge.release();
         }
         handle.call(Op::Delete).await.map(|_| ())
     }
@@ -287,7 +314,19 @@ impl Registry {
             let mut req = s.create.clone();
             req.speed = s.speed;
             let seq = self.seq.fetch_add(1, Ordering::Relaxed).max(i as u64);
-            self.spawn(s.id, seq, req, core, RunState::Paused, Some(s), None);
+            let charge = Charge::force(&self.budget, budget::session_bytes(&core));
+            if self.budget.reserved() > self.budget.limit() {
+                tracing::warn!(session = %s.id, reserved = self.budget.reserved(), budget = self.budget.limit(), "stored session rebuilt beyond the memory budget: new sessions are refused until some are deleted");
+            }
+            self.spawn(
+                s.id,
+                seq,
+                req,
+                core,
+                RunState::Paused,
+                Some(s),
+                (None, charge),
+            );
             out.sessions += 1;
         }
         METRICS

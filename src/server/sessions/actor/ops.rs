@@ -4,6 +4,7 @@
 use std::sync::atomic::Ordering;
 
 use super::{SessionTask, YIELD_EVERY};
+use crate::server::budget;
 use crate::server::command::{Op, Reply, Update};
 use crate::server::error::ApiError;
 use crate::server::events::{Event, ObstacleChange, SessionDeletedDetail, TargetChangedDetail};
@@ -27,6 +28,7 @@ impl SessionTask {
             t: self.core.sim.time(),
             steps,
             subscribers: self.shared.subscribers.load(Ordering::Relaxed),
+            memory_bytes: self.charge.bytes(),
             scenario: self.core.scenario.clone(),
             implicits: implicits(&self.core.sim),
             key_points: self.core.key_point_names(),
@@ -204,6 +206,27 @@ impl SessionTask {
         Ok(reply)
     }
 
+    /// Reserves what an obstacle added or grown adds to the session's estimate (507 when the
+    /// memory budget cannot take it); other updates change the estimate little, and are
+    /// charged once applied.
+    fn reserve_for(&self, update: &Update) -> Result<(), ApiError> {
+        let Update::ObstaclePut { obstacle } = update else {
+            return Ok(());
+        };
+        let old = self
+            .core
+            .sim
+            .obstacle_spec(&obstacle.id)
+            .map_or(0, |o| budget::obstacle_bytes(o.primitives.len()));
+        let new = budget::obstacle_bytes(obstacle.primitives.len());
+        if new <= old {
+            return Ok(());
+        }
+        let bytes = self.charge.bytes().saturating_sub(old) + new;
+        let what = format!("obstacle {:?}", obstacle.id);
+        self.charge.try_resize(bytes, Some(""), &what)
+    }
+
     /// Resolves, logs and applies an update; tells the subscribers; answers what the route
     /// answers (the obstacle for PUT and PATCH, the session for target and planner).
     async fn update(&mut self, update: Update) -> Result<Reply, ApiError> {
@@ -212,7 +235,12 @@ impl SessionTask {
             Update::ObstaclePut { obstacle } => self.core.sim.obstacle_spec(&obstacle.id).is_none(),
             _ => false,
         };
-        self.input(&update).await?;
+        self.reserve_for(&update)?;
+        let applied = self.input(&update).await;
+        // Exact again (also after a refusal, which changed nothing, or a planner update that
+        // changed the key points); applied updates are never undone for the budget.
+        self.charge.resize(budget::session_bytes(&self.core));
+        applied?;
         Ok(match update {
             Update::ObstaclePut { obstacle } => {
                 let change = if created {
