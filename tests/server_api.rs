@@ -446,6 +446,64 @@ async fn concurrent_creates_at_the_limit_pass_it_exactly() {
         .await;
 }
 
+/// The frames and summary steps of a local run of `scenario`, as JSON values.
+fn local_run(scenario: &Value) -> (Vec<Value>, u64) {
+    let sc: nullspace::sim::Scenario = serde_json::from_value(scenario.clone()).unwrap();
+    let mut sim = nullspace::sim::Simulation::new(&sc).unwrap();
+    let mut frames = Vec::new();
+    let (summary, _) = nullspace::sim::output::run_to_end(
+        &mut sim,
+        sc.planner.avoidance,
+        |f| {
+            frames.push(serde_json::to_value(f).unwrap());
+            Ok(())
+        },
+        |_, _| {},
+    )
+    .unwrap();
+    (frames, summary.steps)
+}
+
+#[tokio::test]
+async fn simulate_streams_the_frames_of_a_local_run_as_json_and_json_lines() {
+    let srv = TestServer::plain().await;
+    let mut sc = scenario();
+    sc["duration"] = json!(0.3);
+    let (frames, steps) = local_run(&sc);
+    let (st, out) = srv.post("/api/v1/simulate", &sc).await;
+    assert_eq!(st, 200);
+    assert_eq!(out["frames"].as_array().unwrap(), &frames);
+    assert_eq!(out["summary"]["steps"], steps);
+    let r = srv
+        .client
+        .post(srv.url("/api/v1/simulate"))
+        .header("accept", "application/x-ndjson")
+        .json(&sc)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.headers()["content-type"], "application/x-ndjson");
+    let text = r.text().await.unwrap();
+    let lines: Vec<Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), frames.len() + 2);
+    assert_eq!(lines[0]["header"]["steps"], steps, "{}", lines[0]);
+    assert_eq!(
+        lines[0]["header"]["key_points"].as_array().unwrap().len(),
+        21
+    );
+    assert_eq!(&lines[1..=frames.len()], &frames[..]);
+    assert_eq!(lines[frames.len() + 1]["summary"]["steps"], steps);
+    // Checks still come before the first byte: a 422 with its JSON body.
+    sc["duration"] = json!(1e6);
+    let (st, b) = srv.post("/api/v1/simulate", &sc).await;
+    assert_error(st, &b, 422, "invalid");
+    assert_eq!(b["error"]["field"], "duration");
+    srv.stop().await;
+}
+
 /// The memory budget's estimate of a session of `scenario` (what it reserves).
 fn estimate(scenario: &Value) -> u64 {
     let sc = serde_json::from_value(scenario.clone()).unwrap();

@@ -526,6 +526,87 @@ async fn metrics_over(stream: &mut tokio::net::TcpStream, addr: SocketAddr) -> S
 }
 
 #[tokio::test]
+async fn an_idle_keep_alive_connection_is_closed() {
+    // The header-read timeout also runs while a kept-alive connection waits for its next
+    // request: an idle connection is closed after it.
+    let srv = TestServer::start(Config::default()).await;
+    let mut idle = tokio::net::TcpStream::connect(srv.addr).await.unwrap();
+    let request = format!("GET /healthz HTTP/1.1\r\nHost: {}\r\n\r\n", srv.addr);
+    idle.write_all(request.as_bytes()).await.unwrap();
+    let mut buf = [0u8; 1024];
+    let n = idle.read(&mut buf).await.unwrap();
+    assert!(buf[..n].starts_with(b"HTTP/1.1 200"));
+    let started = std::time::Instant::now();
+    let limit = nullspace::server::listen::HEADER_READ_TIMEOUT + Duration::from_secs(5);
+    assert!(
+        closed_within(&mut idle, limit).await,
+        "still open after {limit:?}"
+    );
+    assert!(started.elapsed() >= nullspace::server::listen::HEADER_READ_TIMEOUT / 2);
+    srv.stop().await;
+}
+
+/// The peak resident set of process `pid` so far (VmHWM), bytes.
+#[cfg(target_os = "linux")]
+fn peak_rss(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap();
+    let kib: u64 = line
+        .split_whitespace()
+        .nth(1)
+        .and_then(|n| n.parse().ok())
+        .unwrap();
+    kib * 1024
+}
+
+#[cfg(target_os = "linux")]
+#[tokio::test]
+async fn a_simulate_of_100000_ticks_streams_in_flat_memory() {
+    // The answer (~300 MB of JSON) is streamed in chunks with backpressure: the server's peak
+    // resident set grows by a small part of it (it grew by more than the answer when the
+    // answer was built in memory).
+    let server = common::Binary::serve(&["--no-demo", "--no-persist"]);
+    let pid = server.child.id();
+    let srv = TestServer::attach(server.addr, None);
+    let mut sc = scenario();
+    sc["duration"] = json!(1.0);
+    assert_eq!(srv.post("/api/v1/simulate", &sc).await.0, 200);
+    let before = peak_rss(pid);
+    sc["duration"] = json!(1000.0);
+    let started = Instant::now();
+    let mut r = srv
+        .client
+        .post(srv.url("/api/v1/simulate"))
+        .json(&sc)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let (mut bytes, mut tail) = (0usize, Vec::new());
+    while let Some(chunk) = r.chunk().await.unwrap() {
+        bytes += chunk.len();
+        tail.extend_from_slice(&chunk);
+        tail.drain(..tail.len().saturating_sub(4096));
+    }
+    let growth = peak_rss(pid).saturating_sub(before);
+    eprintln!(
+        "100000 ticks: {bytes} B answered in {:.1} s; peak RSS grew by {growth} B",
+        started.elapsed().as_secs_f64()
+    );
+    assert!(bytes > 200 << 20, "{bytes} B");
+    assert!(
+        growth < (bytes / 20) as u64,
+        "grew by {growth} B for {bytes} B"
+    );
+    let tail = String::from_utf8_lossy(&tail);
+    assert!(
+        tail.contains("],\"summary\":{") && tail.ends_with('}'),
+        "{tail}"
+    );
+    assert!(tail.contains("\"steps\":100000"), "{tail}");
+}
+
+#[tokio::test]
 async fn memory_budget_flag_sets_the_budget() {
     let server = common::Binary::serve(&["--no-demo", "--no-persist", "--memory-budget", "1"]);
     let srv = TestServer::attach(server.addr, None);

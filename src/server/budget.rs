@@ -17,10 +17,11 @@
 //!
 //! The constants were measured (docs/server.md "Memory budget"): the bytes a session's core,
 //! first step and full history allocate (a counting allocator, `tests/no_alloc.rs`, which
-//! keeps the estimate within 25 % of them), then the server's resident set after sessions of
-//! a few sizes ran until their histories were full. Not counted: what a request holds while it
-//! is answered (a `GET …/history` copies the history once more), `POST /simulate`'s stream
-//! (flat: [`SIMULATE_CHUNK_BYTES`](crate::server::routes::simulate) a chunk), the store.
+//! keeps the estimate within 20 % of them), then the server's resident set after sessions of
+//! a few sizes ran until their histories were full (0.93 to 0.98 of the estimate). Not
+//! counted: what a request holds while it is answered (a `GET …/history` copies the history
+//! once more), `POST /simulate`'s stream (flat: a few [`CHUNK_BYTES`](super::chunked::CHUNK_BYTES)),
+//! the store.
 //!
 //! The budget is one atomic counter of reserved bytes: a reservation is a compare-and-swap
 //! that checks `reserved + bytes ≤ budget`, so concurrent creates cannot pass it together; the

@@ -1,6 +1,8 @@
 //! The accept loop: HTTP/1 (with upgrades, for the WebSockets) on each accepted connection, with the limits a server on a network needs and `axum::serve` does not set:
 //! a connection must send its request headers within [`HEADER_READ_TIMEOUT`] (a slow-loris
-//! client that never finishes them is closed), and one client address holds at most
+//! client that never finishes them is closed; the same timer runs while a kept-alive
+//! connection waits for its next request, so an idle connection is closed after it too:
+//! hyper starts it as soon as a response is done), and one client address holds at most
 //! `max_per_client` connections at once (the next is closed at accept, and counted in
 //! `nullspace_connections_refused_total`).
 //!

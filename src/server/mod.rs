@@ -15,6 +15,7 @@
 //! - [`routes`]: one module per resource, each with its `router()`.
 //! - [`ws`]: the stream (send task + receive task); [`in_flight`]: what a subscriber has not
 //!   yet taken (a ping after each frame), so that what it gets is fresh.
+//! - [`chunked`]: a response body written by blocking code in bounded chunks (`/simulate`).
 //! - [`openapi`]: the OpenAPI 3.1 document.
 //! - [`store`]: SQLite persistence (creation request + input log per session).
 //! - [`metrics`]: Prometheus exposition. [`auth`]: the bearer token.
@@ -30,6 +31,7 @@
 
 pub mod auth;
 pub mod budget;
+pub mod chunked;
 pub mod command;
 pub mod error;
 pub mod events;
@@ -76,7 +78,9 @@ use types::{CreateSession, Mode, RunState, Session};
 
 /// Largest request body, bytes (4 MiB).
 pub const MAX_BODY_BYTES: usize = 4 << 20;
-/// Longest a plain HTTP request may take (a `/simulate` of 100000 ticks fits).
+/// Longest a plain HTTP request may take until its response starts (a streamed `/simulate`
+/// answer starts at once; its stream is bounded by its tick limit and `chunked`'s stall
+/// timeout).
 pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(120);
 /// A request still unanswered after [`REQUEST_TIMEOUT`] is answered 503 with a JSON body saying
 /// so (a step request's ticks still complete in its session; WebSocket upgrades answer at once).

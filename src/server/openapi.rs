@@ -17,7 +17,7 @@ use utoipa::openapi::{RefOr, schema::Schema};
 use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
 
 use super::error::ErrorBody;
-use super::types::Health;
+use super::types::{Health, SimulateHeader};
 
 macro_rules! schema_by_ref {
     ($($ty:path => $name:literal),* $(,)?) => {
@@ -129,7 +129,7 @@ pub async fn openapi_json() -> impl axum::response::IntoResponse {
         license(name = "MIT OR Apache-2.0")
     ),
     paths(healthz, metrics, openapi_json),
-    components(schemas(ErrorBody)),
+    components(schemas(ErrorBody, SimulateHeader)),
     modifiers(&Security),
     tags(
         (name = "sessions", description = "Live sessions: create, control, step, update"),

@@ -266,13 +266,29 @@ fn joint_angles() -> utoipa::openapi::schema::Array {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
 pub struct Empty {}
 
-/// `POST /simulate`.
+/// `POST /simulate` (streamed: the frames come first, the summary last).
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct SimulateResponse {
     /// The run's summary.
     pub summary: Summary,
     /// Every frame.
     pub frames: Vec<Frame>,
+}
+
+/// The first line of a `POST /simulate` answer in JSON Lines (`{"header": …}`): what the
+/// Frame lines after it hold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SimulateHeader {
+    /// The scenario's name.
+    pub name: String,
+    /// Ticks the run takes (Frame lines that follow).
+    pub steps: u64,
+    /// Control period, s.
+    pub dt: f64,
+    /// Key point names, in the order of `Frame.key_points`.
+    pub key_points: Vec<String>,
+    /// Link segment names: `Frame.link_points` consecutive pairs.
+    pub links: Vec<String>,
 }
 
 /// `POST /implicits`.
