@@ -33,6 +33,7 @@ from .implicits_response_implicits import ImplicitsResponseImplicits
 from .joints_request import JointsRequest
 from .link_mass_spec import LinkMassSpec
 from .mass_properties_spec import MassPropertiesSpec
+from .memory_figures import MemoryFigures
 from .mode import Mode
 from .motion_piecewise import MotionPiecewise
 from .motion_static import MotionStatic
@@ -77,6 +78,7 @@ from .shape_ellipsoid import ShapeEllipsoid
 from .shape_sphere import ShapeSphere
 from .shape_superquadric import ShapeSuperquadric
 from .shape_truncated_cone import ShapeTruncatedCone
+from .simulate_header import SimulateHeader
 from .simulate_response import SimulateResponse
 from .singularity_spec import SingularitySpec
 from .step_request import StepRequest
@@ -126,6 +128,7 @@ __all__ = (
     "JointsRequest",
     "LinkMassSpec",
     "MassPropertiesSpec",
+    "MemoryFigures",
     "Mode",
     "MotionPiecewise",
     "MotionStatic",
@@ -170,6 +173,7 @@ __all__ = (
     "ShapeSphere",
     "ShapeSuperquadric",
     "ShapeTruncatedCone",
+    "SimulateHeader",
     "SimulateResponse",
     "SingularitySpec",
     "StepRequest",

@@ -1,12 +1,16 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, Self, TypeVar, cast
+from typing import TYPE_CHECKING, Any, Self, TypeVar, cast
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
 from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.memory_figures import MemoryFigures
+
 
 T = TypeVar("T", bound="ErrorDetail")
 
@@ -18,17 +22,21 @@ class ErrorDetail:
     Attributes:
         code (str): `malformed_json` | `bad_request` | `unauthorized` | `forbidden` | `not_found` |
             `method_not_allowed` | `conflict` | `misdirected_request` | `payload_too_large` | `invalid` |
-            `too_many` | `internal` | `unavailable`.
+            `too_many` | `insufficient_storage` | `internal` | `unavailable`.
         message (str): Human-readable text.
         field (None | str | Unset): JSON path of the offending value, the header or query parameter at fault, or null.
+        memory (MemoryFigures | None | Unset):
     """
 
     code: str
     message: str
     field: None | str | Unset = UNSET
+    memory: MemoryFigures | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.memory_figures import MemoryFigures
+
         code = self.code
 
         message = self.message
@@ -38,6 +46,14 @@ class ErrorDetail:
             field = UNSET
         else:
             field = self.field
+
+        memory: dict[str, Any] | None | Unset
+        if isinstance(self.memory, Unset):
+            memory = UNSET
+        elif isinstance(self.memory, MemoryFigures):
+            memory = self.memory.to_dict()
+        else:
+            memory = self.memory
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -49,11 +65,15 @@ class ErrorDetail:
         )
         if field is not UNSET:
             field_dict["field"] = field
+        if memory is not UNSET:
+            field_dict["memory"] = memory
 
         return field_dict
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.memory_figures import MemoryFigures
+
         d = dict(src_dict)
         code = d.pop("code")
 
@@ -68,10 +88,28 @@ class ErrorDetail:
 
         field = _parse_field(d.pop("field", UNSET))
 
+        def _parse_memory(data: object) -> MemoryFigures | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                memory_type_0 = MemoryFigures.from_dict(data)
+
+                return memory_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(MemoryFigures | None | Unset, data)
+
+        memory = _parse_memory(d.pop("memory", UNSET))
+
         error_detail = cls(
             code=code,
             message=message,
             field=field,
+            memory=memory,
         )
 
         error_detail.additional_properties = d

@@ -31,6 +31,8 @@ class Session:
             envelope in force, one per primitive; derived, so no request takes it.
         key_points (list[str]): Key point names, in the order of `Frame.key_points`.
         links (list[str]): Link segment names (O-S, S-E1, E1-E2, E2-W, W-T): `Frame.link_points` consecutive pairs.
+        memory_bytes (int): The estimate of the memory it holds once its history is full, bytes: what it reserves
+            under the memory budget (docs/server.md "Memory budget").
         mode (Mode): How a session advances.
         name (str): The scenario's name ("demo" for the demo session).
         scenario (Scenario): A whole simulation: the arm, its start, the target, the obstacles, the planner and the
@@ -47,6 +49,7 @@ class Session:
     implicits: SessionImplicits
     key_points: list[str]
     links: list[str]
+    memory_bytes: int
     mode: Mode
     name: str
     scenario: Scenario
@@ -68,6 +71,8 @@ class Session:
         key_points = self.key_points
 
         links = self.links
+
+        memory_bytes = self.memory_bytes
 
         mode = self.mode.value
 
@@ -101,6 +106,7 @@ class Session:
                 "implicits": implicits,
                 "key_points": key_points,
                 "links": links,
+                "memory_bytes": memory_bytes,
                 "mode": mode,
                 "name": name,
                 "scenario": scenario,
@@ -130,6 +136,8 @@ class Session:
         key_points = cast(list[str], d.pop("key_points"))
 
         links = cast(list[str], d.pop("links"))
+
+        memory_bytes = d.pop("memory_bytes")
 
         mode = Mode(d.pop("mode"))
 
@@ -169,6 +177,7 @@ class Session:
             implicits=implicits,
             key_points=key_points,
             links=links,
+            memory_bytes=memory_bytes,
             mode=mode,
             name=name,
             scenario=scenario,

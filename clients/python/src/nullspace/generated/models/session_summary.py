@@ -21,6 +21,7 @@ class SessionSummary:
         id (UUID): UUID v4.
         key_points (list[str]): Key point names.
         links (list[str]): Link segment names.
+        memory_bytes (int): Its reservation under the memory budget, bytes (as `Session.memory_bytes`).
         mode (Mode): How a session advances.
         name (str): Name.
         speed (float): Speed factor.
@@ -33,6 +34,7 @@ class SessionSummary:
     id: UUID
     key_points: list[str]
     links: list[str]
+    memory_bytes: int
     mode: Mode
     name: str
     speed: float
@@ -48,6 +50,8 @@ class SessionSummary:
         key_points = self.key_points
 
         links = self.links
+
+        memory_bytes = self.memory_bytes
 
         mode = self.mode.value
 
@@ -70,6 +74,7 @@ class SessionSummary:
                 "id": id,
                 "key_points": key_points,
                 "links": links,
+                "memory_bytes": memory_bytes,
                 "mode": mode,
                 "name": name,
                 "speed": speed,
@@ -91,6 +96,8 @@ class SessionSummary:
 
         links = cast(list[str], d.pop("links"))
 
+        memory_bytes = d.pop("memory_bytes")
+
         mode = Mode(d.pop("mode"))
 
         name = d.pop("name")
@@ -109,6 +116,7 @@ class SessionSummary:
             id=id,
             key_points=key_points,
             links=links,
+            memory_bytes=memory_bytes,
             mode=mode,
             name=name,
             speed=speed,

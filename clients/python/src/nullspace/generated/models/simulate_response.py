@@ -16,7 +16,7 @@ T = TypeVar("T", bound="SimulateResponse")
 
 @_attrs_define
 class SimulateResponse:
-    """`POST /simulate`.
+    """`POST /simulate` (streamed: the frames come first, the summary last).
 
     Attributes:
         frames (list[Frame]): Every frame.

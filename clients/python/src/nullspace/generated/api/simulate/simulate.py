@@ -85,7 +85,7 @@ def sync_detailed(
     client: AuthenticatedClient,
     body: Scenario,
 ) -> Response[ErrorBody | SimulateResponse]:
-    """Runs a scenario to its end (at most 100000 ticks).
+    """Runs a scenario to its end (at most 100000 ticks), streaming the answer.
 
     Args:
         body (Scenario): A whole simulation: the arm, its start, the target, the obstacles, the
@@ -115,7 +115,7 @@ def sync(
     client: AuthenticatedClient,
     body: Scenario,
 ) -> ErrorBody | SimulateResponse | None:
-    """Runs a scenario to its end (at most 100000 ticks).
+    """Runs a scenario to its end (at most 100000 ticks), streaming the answer.
 
     Args:
         body (Scenario): A whole simulation: the arm, its start, the target, the obstacles, the
@@ -140,7 +140,7 @@ async def asyncio_detailed(
     client: AuthenticatedClient,
     body: Scenario,
 ) -> Response[ErrorBody | SimulateResponse]:
-    """Runs a scenario to its end (at most 100000 ticks).
+    """Runs a scenario to its end (at most 100000 ticks), streaming the answer.
 
     Args:
         body (Scenario): A whole simulation: the arm, its start, the target, the obstacles, the
@@ -168,7 +168,7 @@ async def asyncio(
     client: AuthenticatedClient,
     body: Scenario,
 ) -> ErrorBody | SimulateResponse | None:
-    """Runs a scenario to its end (at most 100000 ticks).
+    """Runs a scenario to its end (at most 100000 ticks), streaming the answer.
 
     Args:
         body (Scenario): A whole simulation: the arm, its start, the target, the obstacles, the
