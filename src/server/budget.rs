@@ -31,10 +31,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
-use serde::{Deserialize, Serialize};
-use utoipa::ToSchema;
-
-use super::error::ApiError;
+use super::error::{ApiError, MemoryFigures};
 use super::history::HISTORY_CAPACITY;
 use super::metrics::METRICS;
 use super::replay::Core;
@@ -115,17 +112,6 @@ fn meminfo_total(text: &str) -> Option<u64> {
         .parse()
         .ok()?;
     kib.checked_mul(1024)
-}
-
-/// The figures of a refusal (the 507 body's `error.memory`) and of `GET /metrics`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-pub struct MemoryFigures {
-    /// What the refused request would have added, bytes (a create: the session's estimate).
-    pub requested_bytes: u64,
-    /// Reserved by the live sessions now, bytes.
-    pub reserved_bytes: u64,
-    /// The budget, bytes (`serve --memory-budget`).
-    pub budget_bytes: u64,
 }
 
 /// The budget and the bytes reserved under it.

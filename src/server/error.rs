@@ -14,7 +14,6 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use utoipa::ToSchema;
 
-use super::budget::MemoryFigures;
 use crate::sim::strict::Strict;
 use crate::sim::{SimError, ValidationError};
 
@@ -113,6 +112,18 @@ pub enum ApiError {
 pub struct ErrorBody {
     /// The error.
     pub error: ErrorDetail,
+}
+
+/// The figures of a refusal by the memory budget (`server::budget`): the 507 body's
+/// `error.memory`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize, ToSchema)]
+pub struct MemoryFigures {
+    /// What the refused request would have added, bytes (a create: the session's estimate).
+    pub requested_bytes: u64,
+    /// Reserved by the live sessions now, bytes.
+    pub reserved_bytes: u64,
+    /// The budget, bytes (`serve --memory-budget`).
+    pub budget_bytes: u64,
 }
 
 /// Code, message and field of an error.

@@ -11,12 +11,13 @@ T = TypeVar("T", bound="MemoryFigures")
 
 @_attrs_define
 class MemoryFigures:
-    """The figures of a refusal (the 507 body's `error.memory`) and of `GET /metrics`.
+    """The figures of a refusal by the memory budget: the 507 body's
+    `error.memory`.
 
-    Attributes:
-        budget_bytes (int): The budget, bytes (`serve --memory-budget`).
-        requested_bytes (int): What the refused request would have added, bytes (a create: the session's estimate).
-        reserved_bytes (int): Reserved by the live sessions now, bytes.
+        Attributes:
+            budget_bytes (int): The budget, bytes (`serve --memory-budget`).
+            requested_bytes (int): What the refused request would have added, bytes (a create: the session's estimate).
+            reserved_bytes (int): Reserved by the live sessions now, bytes.
     """
 
     budget_bytes: int
