@@ -106,6 +106,9 @@ pub struct Session {
     pub steps: u64,
     /// WebSocket subscribers now.
     pub subscribers: u32,
+    /// The estimate of the memory it holds once its history is full, bytes: what it reserves
+    /// under the memory budget (docs/server.md "Memory budget").
+    pub memory_bytes: u64,
     /// The current configuration, with every applied update.
     pub scenario: Scenario,
     /// Per obstacle id (scenario order), the implicit surfaces the planner evaluates under the
@@ -153,6 +156,8 @@ pub struct SessionSummary {
     pub steps: u64,
     /// WebSocket subscribers now.
     pub subscribers: u32,
+    /// Its reservation under the memory budget, bytes (as `Session.memory_bytes`).
+    pub memory_bytes: u64,
     /// Key point names.
     pub key_points: Vec<String>,
     /// Link segment names.
@@ -306,13 +311,29 @@ fn joint_angles() -> utoipa::openapi::schema::Array {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
 pub struct Empty {}
 
-/// `POST /simulate`.
+/// `POST /simulate` (streamed: the frames come first, the summary last).
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct SimulateResponse {
     /// The run's summary.
     pub summary: Summary,
     /// Every frame.
     pub frames: Vec<Frame>,
+}
+
+/// The first line of a `POST /simulate` answer in JSON Lines (`{"header": …}`): what the
+/// Frame lines after it hold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SimulateHeader {
+    /// The scenario's name.
+    pub name: String,
+    /// Ticks the run takes (Frame lines that follow).
+    pub steps: u64,
+    /// Control period, s.
+    pub dt: f64,
+    /// Key point names, in the order of `Frame.key_points`.
+    pub key_points: Vec<String>,
+    /// Link segment names: `Frame.link_points` consecutive pairs.
+    pub links: Vec<String>,
 }
 
 /// `POST /implicits`.

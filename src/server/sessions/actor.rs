@@ -30,6 +30,7 @@ use uuid::Uuid;
 use super::clock::{Clock, wake_period};
 use super::handle::{Cmd, Published, SentEvent, SessionHandle, Shared};
 use super::overrun::OverrunWatch;
+use crate::server::budget::Charge;
 use crate::server::command::Op;
 use crate::server::events::{
     AlarmDetail, Event, EventMessage, ObstacleChange, ObstaclesChangedDetail, StateChangedDetail,
@@ -81,6 +82,8 @@ pub(super) struct SessionTask {
     overrun: OverrunWatch,
     /// The step request under way first, then those waiting.
     steps: std::collections::VecDeque<steps::StepJob>,
+    /// The session's reservation under the memory budget, resized as obstacles come and go.
+    charge: Arc<Charge>,
 }
 
 async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
@@ -120,6 +123,7 @@ impl SessionTask {
             late: 0.0,
             overrun: OverrunWatch::default(),
             steps: Default::default(),
+            charge: handle.charge.clone(),
         }
     }
 
