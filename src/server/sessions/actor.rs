@@ -103,6 +103,8 @@ impl SessionTask {
         store: Option<Arc<Store>>,
         frames: watch::Sender<Option<Published>>,
     ) -> Self {
+        // A restored session's last frame keeps the lateness it was published with.
+        let late = core.sim.frame().late;
         Self {
             id: handle.id,
             name: handle.name.clone(),
@@ -120,7 +122,7 @@ impl SessionTask {
             last_snapshot: None,
             history: History::default(),
             out: Frame::default(),
-            late: 0.0,
+            late,
             overrun: OverrunWatch::default(),
             steps: Default::default(),
             charge: handle.charge.clone(),
@@ -291,9 +293,11 @@ impl SessionTask {
     fn step_once(&mut self, late: f64) {
         let start = std::time::Instant::now();
         self.late = late;
-        let frame = self.core.sim.step();
+        self.core.sim.step();
         METRICS.step_seconds.observe(start.elapsed().as_secs_f64());
-        let frame = stamped(&mut self.out, frame, late);
+        // In the simulation's own frame too, so that a snapshot keeps it.
+        self.core.sim.set_late(late);
+        let frame = stamped(&mut self.out, self.core.sim.frame(), late);
         let alarm = frame.alarm;
         self.history.record(frame);
         METRICS.ticks.fetch_add(1, Ordering::Relaxed);

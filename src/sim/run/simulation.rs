@@ -224,6 +224,13 @@ impl Simulation {
         each!(&mut self.0, s => s.set_measured_joints(q))
     }
 
+    /// Records how late (s) the caller started the last tick against its schedule in the last
+    /// Frame's `late` (a realtime server's measure; the simulation keeps no time of its own).
+    pub fn set_late(&mut self, late: f64) {
+        let late = if late.is_finite() { late.max(0.0) } else { 0.0 };
+        each!(&mut self.0, s => s.frame.late = late)
+    }
+
     /// One control period: plan at the current time, publish the Frame, advance the state.
     pub fn step(&mut self) -> &Frame {
         each!(&mut self.0, s => s.step())
