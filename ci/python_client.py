@@ -16,6 +16,7 @@ from nullspace_client.api.examples import get_example, list_examples
 from nullspace_client.api.obstacles import delete_obstacle, patch_obstacle, put_obstacle
 from nullspace_client.api.operations import healthz, metrics, openapi_json
 from nullspace_client.api.sessions import (
+    cancel_step,
     control_session,
     create_session,
     delete_session,
@@ -56,6 +57,7 @@ from nullspace_client.models import (
     SessionHistory,
     SimulateResponse,
     StepRequest,
+    StepCancelResponse,
     StepResponse,
     TargetSpec,
 )
@@ -231,6 +233,9 @@ def main(base, token):
     first = step(client, sid, 1).step
     frame = step(client, sid, 10)
     assert frame.step == first + 10, (first, frame.step)
+    # Nothing is stepping now: a cancel stops nothing and says so.
+    cancelled = call(cancel_step, StepCancelResponse, id=sid, client=client)
+    assert (cancelled.cancelled, cancelled.taken) == (0, 0), cancelled
     history = call(session_history, SessionHistory, id=sid, client=client)
     steps = [f.step for f in history.frames]
     assert steps[-11:] == list(range(first, first + 11)) and history.stride == 1, steps

@@ -10,6 +10,7 @@ out=target/ci/pyclient
 rm -rf "$out" && mkdir -p "$out"
 "$venv/bin/openapi-python-client" generate --path api/openapi.json --meta none \
   --output-path "$out/nullspace_client" >"$out.log" 2>&1 || { cat "$out.log"; exit 1; }
+"$venv/bin/python" clients/python/fix_generated.py "$out/nullspace_client"
 token=python-client-$$
 log=target/ci/python-client-server.log
 cargo build --quiet

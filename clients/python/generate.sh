@@ -24,6 +24,7 @@ if grep -q "Warning\|Error" "$work/log"; then
   cat "$work/log"
   exit 1
 fi
+"$venv/bin/python" fix_generated.py "$work/generated"
 committed=src/nullspace/generated
 if $check; then
   diff -r -x __pycache__ -x .ruff_cache "$committed" "$work/generated" >"$work/diff" || {

@@ -56,14 +56,14 @@ class DhRowSpec:
 
         alpha = d.pop("alpha", UNSET)
 
-        d = d.pop("d", UNSET)
+        d_field = d.pop("d", UNSET)
 
         offset = d.pop("offset", UNSET)
 
         dh_row_spec = cls(
             a=a,
             alpha=alpha,
-            d=d,
+            d=d_field,
             offset=offset,
         )
 
