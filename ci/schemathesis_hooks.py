@@ -7,6 +7,7 @@ the generator produces goes out as generated. Loaded with SCHEMATHESIS_HOOKS=ci.
 (ci/schemathesis.sh).
 """
 
+import copy
 import math
 
 import schemathesis
@@ -24,6 +25,8 @@ MAX_SIZE = 1e4
 # progress (issue #19), the fuzz asks for at most this many in the cases meant to be valid; the
 # 100,000 bound still meets the negative cases unrepaired.
 FUZZ_MAX_STEP_TICKS = 1_000
+# The paper's arm: the joint count of every generated session (see _one_joint_count).
+PAPER_JOINTS = 7
 
 
 def _repair(node):
@@ -35,6 +38,8 @@ def _repair(node):
         return
     for value in node.values():
         _repair(value)
+    if isinstance(node.get("initial_joints"), list):
+        _one_joint_count(node)
     # Piecewise twist: the first segment starts at 0, starts increase strictly.
     segments = node.get("segments")
     if isinstance(segments, list) and all(isinstance(s, dict) for s in segments):
@@ -106,6 +111,32 @@ def _repair(node):
                     tracking[key] = 0.999 / dt
 
 
+def _fit(node, key, n, pad):
+    """`node[key]`, a list, cut or padded (with `pad`, or a copy of its first item) to n items."""
+    items = node.get(key)
+    if isinstance(items, list):
+        if not items and pad is None:
+            node.pop(key)
+            return
+        filler = pad if pad is not None else items[0]
+        node[key] = (items + [copy.deepcopy(filler) for _ in range(n)])[:n]
+
+
+def _one_joint_count(scenario):
+    """Every per-joint list fits the arm (src/sim/scenario.rs): the fuzz keeps the paper's arm of
+    7 joints (its 5 link segments), so that a generated PUT /joints of 7 angles fits every session
+    too; arms of other joint counts are tested through tests/joints.rs."""
+    arm = scenario.get("arm")
+    if isinstance(arm, dict):
+        arm.pop("dh", None)
+        _fit(arm, "link_radii", 5, 0.0)
+        _fit(arm, "joint_rate_limits", PAPER_JOINTS, 1.0)
+    _fit(scenario, "initial_joints", PAPER_JOINTS, 0.0)
+    base = scenario.get("base")
+    if isinstance(base, dict) and isinstance(base.get("mass_properties"), dict):
+        _fit(base["mass_properties"], "links", PAPER_JOINTS, None)
+
+
 def _num(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -121,4 +152,6 @@ def map_case(context, case):
         steps = case.body.get("steps") if isinstance(case.body, dict) else None
         if case.path.endswith("/step") and _num(steps) and steps > FUZZ_MAX_STEP_TICKS:
             case.body["steps"] = FUZZ_MAX_STEP_TICKS
+        if case.path.endswith("/joints") and isinstance(case.body, dict):
+            _fit(case.body, "q", PAPER_JOINTS, 0.0)
     return case
