@@ -1,5 +1,5 @@
-//! The serial chain: DH parameters, forward kinematics of every frame, the tool Jacobian, and the
-//! key points on the links with their position Jacobians.
+//! The serial chain: DH parameters or general link transforms, forward kinematics of every frame,
+//! the tool Jacobian, and the key points on the links with their position Jacobians.
 //!
 //! Standard DH convention, one row per revolute joint:
 //!
@@ -7,7 +7,10 @@
 //! ⁱ⁻¹Aᵢ = Rz(θᵢ + offsetᵢ)·Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ)          ⁰Tᵢ = ⁰A₁·¹A₂···ⁱ⁻¹Aᵢ      [paper Table 1]
 //! ```
 //!
-//! Joint i turns about z_{i−1} through o_{i−1}. The tool Jacobian in the base frame [1]:
+//! A chain read from a URDF ([`Arm::from_links`]) has the same form with any constant transform
+//! Cᵢ in place of Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ), and a constant frame 0 = C₀ in the arm's base frame:
+//! ⁰Tᵢ = C₀·Rz(θ₁)·C₁···Rz(θᵢ)·Cᵢ. Either way joint i turns about z_{i−1} through o_{i−1}, and
+//! everything below holds for both. The tool Jacobian in the base frame [1]:
 //!
 //! ```text
 //! J = [ z₀×(o_n − o₀) … z_{n−1}×(o_n − o_{n−1}) ]    rows [v; ω], 6×n
@@ -15,7 +18,8 @@
 //! ```
 //!
 //! Key points [22]–[25] are affine combinations of *anchors*: an anchor is a point fixed in a link
-//! frame f, at `z_offset` along z_f (o_f + z_offset·z_f). An anchor moves with joints 1..f only, so
+//! frame f, at `offset` in its coordinates (o_f + R_f·offset; a DH chain's lie on z_f). An anchor
+//! moves with joints 1..f only, so
 //!
 //! ```text
 //! J_p(anchor) = [ z₀×(p − o₀) … z_{f−1}×(p − o_{f−1})  0 … 0 ],   J_p((1−s)·a + s·b) = (1−s)·J_p(a) + s·J_p(b)
@@ -43,15 +47,68 @@ pub struct DhRow {
     pub offset: f64,
 }
 
-/// A point fixed in link frame `frame` (0 = base), at `z_offset` metres along that frame's z axis.
+/// A constant rigid transform x ↦ R·x + t (a link of a general chain, frame 0 of the arm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rigid {
+    /// R, a rotation matrix.
+    pub rotation: Matrix3<f64>,
+    /// t, m.
+    pub translation: Vector3<f64>,
+}
+
+impl Rigid {
+    /// The identity.
+    pub fn identity() -> Self {
+        Self {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
+    }
+
+    /// self·other (apply `other` first).
+    pub fn then(&self, other: &Rigid) -> Rigid {
+        Rigid {
+            rotation: self.rotation * other.rotation,
+            translation: self.translation + self.rotation * other.translation,
+        }
+    }
+
+    /// The inverse transform.
+    pub fn inverse(&self) -> Rigid {
+        let rt = self.rotation.transpose();
+        Rigid {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
+    }
+
+    /// R·p + t.
+    pub fn apply(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation * p + self.translation
+    }
+}
+
+/// A point fixed in link frame `frame` (0 = base), at `offset` in that frame's coordinates (for
+/// a DH chain's anchors only along z).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Anchor {
     /// Name used in reports (`"S"`, `"E1"`…).
     pub name: String,
     /// Link frame index, 0..=n.
     pub frame: usize,
-    /// Offset along z of that frame, m.
-    pub z_offset: f64,
+    /// Offset in that frame, m.
+    pub offset: Vector3<f64>,
+}
+
+impl Anchor {
+    /// An anchor `z_offset` metres along z of `frame`.
+    pub fn on_z(name: impl Into<String>, frame: usize, z_offset: f64) -> Self {
+        Self {
+            name: name.into(),
+            frame,
+            offset: Vector3::new(0.0, 0.0, z_offset),
+        }
+    }
 }
 
 /// How key points are placed along the chain of anchors.
@@ -126,12 +183,22 @@ pub enum KinematicsError {
 /// The most interior samples per segment accepted (keeps the point count and the step cost sane).
 pub const MAX_SAMPLES_PER_SEGMENT: usize = 64;
 
+/// How frame i follows from frame i − 1 after the joint's Rz(θᵢ).
+#[derive(Debug, Clone, PartialEq)]
+enum Chain<const N: usize> {
+    /// Standard DH rows, with cos and sin of α per row precomputed for FK.
+    Dh {
+        rows: [DhRow; N],
+        cos_sin_alpha: [(f64, f64); N],
+    },
+    /// Frame 0 = `base`, then Cᵢ = `links[i − 1]`.
+    Links { base: Rigid, links: [Rigid; N] },
+}
+
 /// A serial arm of N revolute joints with its key points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arm<const N: usize> {
-    dh: [DhRow; N],
-    /// cos and sin of α per row, precomputed for FK.
-    cos_sin_alpha: [(f64, f64); N],
+    chain: Chain<N>,
     anchors: Vec<Anchor>,
     key_points: Vec<KeyPoint>,
     sampling: KeyPointSampling,
@@ -148,9 +215,11 @@ pub type PointJacobian<const N: usize> = SMatrix<f64, 3, N>;
 /// Rotation and origin of every frame 0..=n in the base frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frames<const N: usize> {
-    /// R of frames 1..=n (index i−1); frame 0 is the identity.
+    /// Frame 0 (the identity for a DH chain).
+    pub base: Rigid,
+    /// R of frames 1..=n (index i−1).
     pub rotations: [Matrix3<f64>; N],
-    /// Origin of frames 1..=n (index i−1); frame 0 is the origin.
+    /// Origin of frames 1..=n (index i−1).
     pub origins: [Vector3<f64>; N],
 }
 
@@ -186,7 +255,7 @@ impl<const N: usize> Frames<N> {
     #[inline]
     pub fn z(&self, i: usize) -> Vector3<f64> {
         if i == 0 {
-            Vector3::z()
+            self.base.rotation.column(2).into_owned()
         } else {
             self.rotations[i - 1].column(2).into_owned()
         }
@@ -196,7 +265,7 @@ impl<const N: usize> Frames<N> {
     #[inline]
     pub fn origin(&self, i: usize) -> Vector3<f64> {
         if i == 0 {
-            Vector3::zeros()
+            self.base.translation
         } else {
             self.origins[i - 1]
         }
@@ -206,7 +275,7 @@ impl<const N: usize> Frames<N> {
     #[inline]
     pub fn rotation(&self, i: usize) -> Matrix3<f64> {
         if i == 0 {
-            Matrix3::identity()
+            self.base.rotation
         } else {
             self.rotations[i - 1]
         }
@@ -282,11 +351,7 @@ impl Arm<7> {
 
 /// The paper's anchors O S E₁ E₂ W T [22]; `d4` is the elbow offset.
 pub fn paper_anchors(d4: f64) -> Vec<Anchor> {
-    let a = |name: &str, frame, z_offset| Anchor {
-        name: name.to_string(),
-        frame,
-        z_offset,
-    };
+    let a = Anchor::on_z;
     vec![
         a("O", 0, 0.0),
         a("S", 2, 0.0),
@@ -300,11 +365,7 @@ pub fn paper_anchors(d4: f64) -> Vec<Anchor> {
 /// Default anchors of a generic chain: the base origin and the origin of every frame 1..=n.
 pub fn frame_origin_anchors(n: usize) -> Vec<Anchor> {
     (0..=n)
-        .map(|frame| Anchor {
-            name: format!("o{frame}"),
-            frame,
-            z_offset: 0.0,
-        })
+        .map(|frame| Anchor::on_z(format!("o{frame}"), frame, 0.0))
         .collect()
 }
 
@@ -315,12 +376,8 @@ pub fn frame_origin_anchors(n: usize) -> Vec<Anchor> {
 /// spherical wrist) add no anchor, so no link segment has zero length. For the paper's arm these
 /// are the points of [`paper_anchors`] (o₁ = o₂ = S, o₄ = E₂), under other names.
 pub fn dh_anchors(rows: &[DhRow]) -> Vec<Anchor> {
-    let a = |name: String, frame, z_offset| Anchor {
-        name,
-        frame,
-        z_offset,
-    };
-    let mut anchors = vec![a("O".into(), 0, 0.0)];
+    let a = Anchor::on_z;
+    let mut anchors = vec![a("O".to_string(), 0, 0.0)];
     for (i, row) in rows.iter().enumerate() {
         if row.d != 0.0 && row.a != 0.0 {
             anchors.push(a(format!("e{}", i + 1), i, row.d));
@@ -340,14 +397,62 @@ impl<const N: usize> Arm<N> {
         anchors: Vec<Anchor>,
         sampling: KeyPointSampling,
     ) -> Result<Self, KinematicsError> {
-        if N < 6 {
-            return Err(KinematicsError::TooShort { rows: N });
-        }
         for (i, row) in dh.iter().enumerate() {
             check_finite(row.a, || format!("dh[{i}].a"))?;
             check_finite(row.alpha, || format!("dh[{i}].alpha"))?;
             check_finite(row.d, || format!("dh[{i}].d"))?;
             check_finite(row.offset, || format!("dh[{i}].offset"))?;
+        }
+        let cos_sin_alpha = dh.map(|row| {
+            let (s, c) = row.alpha.sin_cos();
+            (c, s)
+        });
+        let chain = Chain::Dh {
+            rows: dh,
+            cos_sin_alpha,
+        };
+        Self::with_chain(chain, anchors, sampling)
+    }
+
+    /// An arm from general link transforms (module doc): frame 0 = `base` in the arm's base frame,
+    /// then frame i = frame i−1 · Rz(θᵢ) · `links[i − 1]`. Every rotation must be orthonormal
+    /// (to 1e-9) with determinant +1.
+    pub fn from_links(
+        base: Rigid,
+        links: [Rigid; N],
+        anchors: Vec<Anchor>,
+        sampling: KeyPointSampling,
+    ) -> Result<Self, KinematicsError> {
+        for (i, link) in std::iter::once(&base).chain(&links).enumerate() {
+            let field = if i == 0 {
+                "base".to_string()
+            } else {
+                format!("links[{}]", i - 1)
+            };
+            let r = &link.rotation;
+            if r.iter()
+                .chain(link.translation.iter())
+                .any(|v| !v.is_finite())
+            {
+                return Err(KinematicsError::NotFinite { field });
+            }
+            if (r.transpose() * r - Matrix3::identity()).amax() > 1e-9 || r.determinant() < 0.0 {
+                return Err(KinematicsError::Invalid {
+                    field,
+                    reason: "the rotation is not a proper rotation matrix".into(),
+                });
+            }
+        }
+        Self::with_chain(Chain::Links { base, links }, anchors, sampling)
+    }
+
+    fn with_chain(
+        chain: Chain<N>,
+        anchors: Vec<Anchor>,
+        sampling: KeyPointSampling,
+    ) -> Result<Self, KinematicsError> {
+        if N < 6 {
+            return Err(KinematicsError::TooShort { rows: N });
         }
         if anchors.len() < 2 {
             return Err(KinematicsError::Invalid {
@@ -363,9 +468,9 @@ impl<const N: usize> Arm<N> {
                     max: N,
                 });
             }
-            check_finite(anchor.z_offset, || {
-                format!("key_points.anchors[{i}].z_offset")
-            })?;
+            for v in anchor.offset.iter() {
+                check_finite(*v, || format!("key_points.anchors[{i}].offset"))?;
+            }
         }
         if let KeyPointSampling::PerSegment(n) = sampling
             && n > MAX_SAMPLES_PER_SEGMENT
@@ -376,13 +481,8 @@ impl<const N: usize> Arm<N> {
             });
         }
         let key_points = layout_key_points(&anchors, sampling);
-        let cos_sin_alpha = dh.map(|row| {
-            let (s, c) = row.alpha.sin_cos();
-            (c, s)
-        });
         Ok(Self {
-            dh,
-            cos_sin_alpha,
+            chain,
             anchors,
             key_points,
             sampling,
@@ -404,12 +504,15 @@ impl<const N: usize> Arm<N> {
 
     /// The same arm with another key-point sampling.
     pub fn with_sampling(&self, sampling: KeyPointSampling) -> Result<Self, KinematicsError> {
-        Self::new(self.dh, self.anchors.clone(), sampling)
+        Self::with_chain(self.chain.clone(), self.anchors.clone(), sampling)
     }
 
-    /// The DH rows.
-    pub fn dh(&self) -> &[DhRow; N] {
-        &self.dh
+    /// The DH rows, for a DH chain.
+    pub fn dh(&self) -> Option<&[DhRow; N]> {
+        match &self.chain {
+            Chain::Dh { rows, .. } => Some(rows),
+            Chain::Links { .. } => None,
+        }
     }
 
     /// The anchors, base to tool.
@@ -439,6 +542,7 @@ impl<const N: usize> Arm<N> {
     /// Forward kinematics of every frame.
     pub fn frames(&self, q: &SVector<f64, N>) -> Frames<N> {
         let mut frames = Frames {
+            base: Rigid::identity(),
             rotations: [Matrix3::identity(); N],
             origins: [Vector3::zeros(); N],
         };
@@ -448,21 +552,44 @@ impl<const N: usize> Arm<N> {
 
     /// [`Arm::frames`] written into `out` (no copy of the result in a hot loop).
     pub fn frames_into(&self, q: &SVector<f64, N>, out: &mut Frames<N>) {
-        // R·ⁱ⁻¹Aᵢ by columns, using the structure of Rz(θ)·Rx(α) (c₀ c₁ c₂ the columns of R):
-        // u = cθ·c₀ + sθ·c₁, v = cθ·c₁ − sθ·c₀; new columns (u, cα·v + sα·c₂, cα·c₂ − sα·v);
-        // o += R·(a·cθ, a·sθ, d) = a·u + d·c₂.
-        let (mut c0, mut c1, mut c2) = (Vector3::x(), Vector3::y(), Vector3::z());
-        let mut o = Vector3::zeros();
-        for i in 0..N {
-            let row = &self.dh[i];
-            let (st, ct) = (q[i] + row.offset).sin_cos();
-            let (ca, sa) = self.cos_sin_alpha[i];
-            let u = c0 * ct + c1 * st;
-            let v = c1 * ct - c0 * st;
-            o += u * row.a + c2 * row.d;
-            (c0, c1, c2) = (u, v * ca + c2 * sa, c2 * ca - v * sa);
-            out.rotations[i] = Matrix3::from_columns(&[c0, c1, c2]);
-            out.origins[i] = o;
+        // R·Rz(θ) by columns (c₀ c₁ c₂ the columns of R): u = cθ·c₀ + sθ·c₁, v = cθ·c₁ − sθ·c₀.
+        match &self.chain {
+            Chain::Dh {
+                rows,
+                cos_sin_alpha,
+            } => {
+                // Then ·Tz(d)·Tx(a)·Rx(α): columns (u, cα·v + sα·c₂, cα·c₂ − sα·v) and
+                // o += R·(a·cθ, a·sθ, d) = a·u + d·c₂.
+                let (mut c0, mut c1, mut c2) = (Vector3::x(), Vector3::y(), Vector3::z());
+                let mut o = Vector3::zeros();
+                out.base = Rigid::identity();
+                for i in 0..N {
+                    let row = &rows[i];
+                    let (st, ct) = (q[i] + row.offset).sin_cos();
+                    let (ca, sa) = cos_sin_alpha[i];
+                    let u = c0 * ct + c1 * st;
+                    let v = c1 * ct - c0 * st;
+                    o += u * row.a + c2 * row.d;
+                    (c0, c1, c2) = (u, v * ca + c2 * sa, c2 * ca - v * sa);
+                    out.rotations[i] = Matrix3::from_columns(&[c0, c1, c2]);
+                    out.origins[i] = o;
+                }
+            }
+            Chain::Links { base, links } => {
+                out.base = *base;
+                let (mut r, mut o) = (base.rotation, base.translation);
+                for (i, link) in links.iter().enumerate() {
+                    let (st, ct) = q[i].sin_cos();
+                    let (c0, c1) = (r.column(0), r.column(1));
+                    let u = c0 * ct + c1 * st;
+                    let v = c1 * ct - c0 * st;
+                    let turned = Matrix3::from_columns(&[u, v, r.column(2).into_owned()]);
+                    o += turned * link.translation;
+                    r = turned * link.rotation;
+                    out.rotations[i] = r;
+                    out.origins[i] = o;
+                }
+            }
         }
     }
 
@@ -488,10 +615,15 @@ impl<const N: usize> Arm<N> {
     #[inline]
     pub fn anchor_position(&self, frames: &Frames<N>, i: usize) -> Vector3<f64> {
         let a = &self.anchors[i];
-        if a.z_offset == 0.0 {
-            frames.origin(a.frame)
+        let (x, y, z) = (a.offset.x, a.offset.y, a.offset.z);
+        if x == 0.0 && y == 0.0 {
+            if z == 0.0 {
+                frames.origin(a.frame)
+            } else {
+                frames.origin(a.frame) + z * frames.z(a.frame)
+            }
         } else {
-            frames.origin(a.frame) + a.z_offset * frames.z(a.frame)
+            frames.origin(a.frame) + frames.rotation(a.frame) * a.offset
         }
     }
 
@@ -664,7 +796,7 @@ mod tests {
         let names: Vec<_> = dh_anchors(&rows).into_iter().map(|a| a.name).collect();
         assert_eq!(names, ["O", "o1", "e2", "o2", "o4"]);
         let bend = &dh_anchors(&rows)[2];
-        assert_eq!((bend.frame, bend.z_offset), (1, 0.2));
+        assert_eq!((bend.frame, bend.offset.z), (1, 0.2));
     }
 
     #[test]
@@ -784,6 +916,101 @@ mod tests {
                 assert_relative_eq!(jp.column(c).into_owned(), dk, epsilon = 1e-8);
             }
         }
+    }
+
+    impl DhRow {
+        fn link(&self) -> Rigid {
+            Rigid {
+                rotation: *nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.alpha)
+                    .matrix(),
+                translation: Vector3::new(self.a, 0.0, self.d),
+            }
+        }
+    }
+
+    /// The paper's DH table as general links gives the same frames, Jacobian and key points.
+    #[test]
+    fn links_reproduce_the_dh_chain() {
+        let dh = Arm::paper_with(KeyPointSampling::PerSegment(2));
+        let general = Arm::<7>::from_links(
+            Rigid::identity(),
+            Arm::PAPER_DH.map(|r| r.link()),
+            paper_anchors(0.55),
+            KeyPointSampling::PerSegment(2),
+        )
+        .unwrap();
+        assert!(general.dh().is_none());
+        let q = deg([10.0, 50.0, -20.0, -80.0, 30.0, -40.0, 70.0]);
+        let (fa, fb) = (dh.frames(&q), general.frames(&q));
+        for i in 0..=7 {
+            assert_relative_eq!(fa.rotation(i), fb.rotation(i), epsilon = 1e-12);
+            assert_relative_eq!(fa.origin(i), fb.origin(i), epsilon = 1e-12);
+        }
+        assert_relative_eq!(dh.jacobian(&fa), general.jacobian(&fb), epsilon = 1e-12);
+        for k in 0..dh.key_points().len() {
+            assert_relative_eq!(
+                dh.key_point_jacobian(&fa, k),
+                general.key_point_jacobian(&fb, k),
+                epsilon = 1e-12
+            );
+        }
+    }
+
+    /// A general chain with a frame 0 off the base, skew links and anchors off z: the Jacobians
+    /// are the derivatives of the positions.
+    #[test]
+    fn general_links_match_central_differences() {
+        let rot = |axis: Vector3<f64>, angle: f64| {
+            *nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle)
+                .matrix()
+        };
+        let link = |i: f64| Rigid {
+            rotation: rot(Vector3::new(1.0, 0.3 * i, -0.2), 0.4 + 0.3 * i),
+            translation: Vector3::new(0.1 * i, -0.2, 0.3 + 0.05 * i),
+        };
+        let base = Rigid {
+            rotation: rot(Vector3::new(0.0, 1.0, 0.5), 1.1),
+            translation: Vector3::new(0.2, 0.1, -0.3),
+        };
+        let anchors = vec![
+            Anchor::on_z("O", 0, 0.1),
+            Anchor {
+                name: "p".into(),
+                frame: 2,
+                offset: Vector3::new(0.1, -0.2, 0.3),
+            },
+            Anchor {
+                name: "t".into(),
+                frame: 8,
+                offset: Vector3::new(0.0, 0.05, 0.0),
+            },
+        ];
+        let arm = Arm::<8>::from_links(
+            base,
+            std::array::from_fn(|i| link(i as f64)),
+            anchors,
+            KeyPointSampling::PerSegment(2),
+        )
+        .unwrap();
+        check_jacobian_by_differences(
+            &arm,
+            SVector::from([0.3, -0.5, 1.0, 0.2, -1.2, 0.7, 0.4, -0.9]),
+        );
+        let bad = Rigid {
+            rotation: Matrix3::identity() * 1.1,
+            translation: Vector3::zeros(),
+        };
+        let err = Arm::<6>::from_links(
+            bad,
+            [Rigid::identity(); 6],
+            frame_origin_anchors(6),
+            KeyPointSampling::Paper,
+        )
+        .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "base: the rotation is not a proper rotation matrix"
+        );
     }
 
     proptest! {

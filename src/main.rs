@@ -316,7 +316,7 @@ fn simulate(
             return ExitCode::from(2);
         }
     };
-    let scenario = match nullspace::sim::parse_scenario(&text) {
+    let scenario = match nullspace::sim::parse_scenario_file(file, &text) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {}: {e}", file.display());

@@ -259,6 +259,14 @@ impl<const N: usize> Guard<N> {
         for a in approaches {
             let g = -point_jacobian_t(a, &a.normal);
             let h = -a.normal.dot(&a.obstacle_velocity) - (a.distance - settings.margin) / horizon;
+            // A point no joint moves (on the base, or on the first joints' axes): no rate can
+            // serve its row, so it must not make the task give way for the others; the escape
+            // check still announces it.
+            let h = if g.iter().all(|x| *x == 0.0) {
+                h.min(0.0)
+            } else {
+                h
+            };
             self.constraints.push((g, h));
         }
         report.unavoidable = self.unavoidable(approaches, rate_box, settings);

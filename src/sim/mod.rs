@@ -37,7 +37,9 @@ pub mod text;
 
 pub use frame::{ActivePoint, EeError, Frame, IdMap, JsonFields, Label, ObstacleId};
 pub use run::{PlannerPatch, SimError, SimState, Simulation};
-pub use scenario::{Scenario, ValidationError, parse_scenario, scenario_schema_json};
+pub use scenario::{
+    Scenario, ValidationError, parse_scenario, parse_scenario_file, scenario_schema_json,
+};
 pub mod figures;
 pub mod output;
 pub mod recording;

@@ -150,10 +150,7 @@ fn planner_settings<const N: usize>(spec: &PlannerSpec, arm: &ArmSpec) -> Planne
                 max_damping: spec.singularity.max_damping,
             }
         },
-        joint_rate_limits: arm
-            .joint_rate_limits
-            .as_deref()
-            .map(SVector::from_column_slice),
+        joint_rate_limits: arm.rate_limits().as_deref().map(SVector::from_column_slice),
         avoidance: spec.avoidance,
         objective: match spec.objective {
             ObjectiveSpec::Barrier => Objective::Barrier,

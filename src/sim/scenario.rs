@@ -110,14 +110,44 @@ impl ValidationError {
 
 /// Parse a scenario from JSON text and validate it; errors carry the JSON path.
 pub fn parse_scenario(text: &str) -> Result<Scenario, ValidationError> {
+    let scenario = deserialize_scenario(text)?;
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// Parse a scenario file and validate it, reading a URDF `arm.urdf.file` (relative to the
+/// scenario's folder) into `arm.urdf.inline`.
+pub fn parse_scenario_file(
+    path: &std::path::Path,
+    text: &str,
+) -> Result<Scenario, ValidationError> {
+    let mut scenario = deserialize_scenario(text)?;
+    if let Some(urdf) = &mut scenario.arm.urdf
+        && let Some(file) = urdf.file.take()
+    {
+        let full = path
+            .parent()
+            .unwrap_or(std::path::Path::new(""))
+            .join(&file);
+        let text = std::fs::read_to_string(&full).map_err(|e| {
+            ValidationError::new(
+                "arm.urdf.file",
+                format!("cannot read {}: {e}", full.display()),
+            )
+        })?;
+        urdf.inline = Some(text); // nothing has read the URDF yet (its parse is cached)
+    }
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+fn deserialize_scenario(text: &str) -> Result<Scenario, ValidationError> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    let scenario: Scenario = serde_path_to_error::deserialize(Strict(de)).map_err(|e| {
+    serde_path_to_error::deserialize(Strict(de)).map_err(|e| {
         let path = e.path().to_string();
         let path = if path == "." { String::new() } else { path };
         ValidationError::new(path, e.into_inner().to_string())
-    })?;
-    scenario.validate()?;
-    Ok(scenario)
+    })
 }
 
 /// The JSON Schema of [`Scenario`], pretty-printed (what `api/scenario.schema.json` holds).
@@ -776,6 +806,12 @@ impl Scenario {
             return Err(ValidationError::new("name", "must be at most 200 bytes"));
         }
         self.arm.validate().map_err(|e| e.under("arm"))?;
+        if self.arm.urdf.is_some() && self.base.mode == BaseMode::FreeFloating {
+            return Err(ValidationError::new(
+                "base.mode",
+                "a free-floating base needs a DH arm (a URDF's inertials are not read yet)",
+            ));
+        }
         self.base
             .validate(self.arm.joint_count())
             .map_err(|e| e.under("base"))?;

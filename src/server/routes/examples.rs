@@ -34,14 +34,26 @@ fn stem(f: &'static File<'static>) -> Option<&'static str> {
     f.path().file_name()?.to_str()?.strip_suffix(".json")
 }
 
-/// The text of a built-in example by name (file name without `.json`, in any group).
-pub fn example_text(name: &str) -> Option<&'static str> {
+/// The text of a built-in example by name (file name without `.json`, in any group), with a
+/// URDF it names as `arm.urdf.file` (beside it) read into `arm.urdf.inline`, as
+/// `nullspace simulate` does: what the server answers is a scenario it takes.
+pub fn example_text(name: &str) -> Option<String> {
     if name.contains('/') {
         return None;
     }
-    example_files()
-        .find(|(_, f)| stem(f) == Some(name))
-        .and_then(|(_, f)| f.contents_utf8())
+    let (_, file) = example_files().find(|(_, f)| stem(f) == Some(name))?;
+    let text = file.contents_utf8()?;
+    let mut doc: serde_json::Value = serde_json::from_str(text).ok()?;
+    let Some(urdf) = doc.pointer_mut("/arm/urdf").and_then(|u| u.as_object_mut()) else {
+        return Some(text.to_string());
+    };
+    let Some(serde_json::Value::String(relative)) = urdf.remove("file") else {
+        return Some(text.to_string());
+    };
+    let path = file.path().parent()?.join(relative);
+    let inline = EXAMPLES.get_file(path)?.contents_utf8()?;
+    urdf.insert("inline".into(), inline.into());
+    serde_json::to_string_pretty(&doc).ok()
 }
 
 /// Every built-in example: the top level first, then each group, sorted by name within each.
@@ -134,6 +146,15 @@ mod tests {
         assert!(example_text("back-and-forth").is_some());
         assert!(example_text("paper-5-2").is_some());
         assert!(example_text("adversarial/back-and-forth").is_none());
+        let panda: serde_json::Value =
+            serde_json::from_str(&example_text("panda").unwrap()).unwrap();
+        assert!(panda["arm"]["urdf"]["file"].is_null());
+        assert!(
+            panda["arm"]["urdf"]["inline"]
+                .as_str()
+                .unwrap()
+                .contains("<robot")
+        );
         let top = list
             .iter()
             .find(|e| e.name == "paper-5-2")

@@ -1,7 +1,14 @@
-//! The arm and its base in a scenario: the DH chain of 6 to 12 joints with its anchors, link
-//! radii and rate limits; the base, fixed or free-floating with its mass properties.
+//! The arm and its base in a scenario: the DH chain or URDF of 6 to 12 joints with its anchors,
+//! link radii and rate limits; the base, fixed or free-floating with its mass properties.
+
+use std::sync::OnceLock;
 
 use super::*;
+use crate::kinematics::Rigid;
+
+#[path = "urdf.rs"]
+mod urdf;
+pub use urdf::{MAX_URDF_BYTES, UrdfArm, UrdfSpec};
 
 /// Fewest joints of an arm: a 6-D task needs six.
 pub const MIN_JOINTS: usize = 6;
@@ -12,7 +19,9 @@ pub const MAX_JOINTS: usize = 12;
 /// 7-joint chain keeps the paper's anchors O S E1 E2 W T (five segments, even for another
 /// 7-row table); any other chain gets anchors from its table: the base O, then the origin oᵢ of
 /// every frame that moves away from the last, preceded by the bend eᵢ = o_{i−1} + dᵢ·z_{i−1}
-/// of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…).
+/// of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…). A URDF arm
+/// (`urdf`, instead of `dh`) takes its chain, capsules and limits from the document
+/// (docs/urdf.md).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArmSpec {
@@ -20,12 +29,21 @@ pub struct ArmSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
     pub dh: Option<Vec<DhRowSpec>>,
+    /// The arm as URDF (instead of `dh`): the chain from `base_link` to `tip_link`, its
+    /// collision capsules and its joints' velocity limits (the rate limits unless
+    /// `joint_rate_limits` is given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<UrdfSpec>,
+    /// The URDF read once.
+    #[serde(skip)]
+    #[schemars(skip)]
+    parsed: Parsed,
     /// Key-point sampling. Default `{"per_segment": 3}`.
     #[serde(default)]
     pub key_points: SamplingSpec,
     /// Capsule radius of each link segment, m, for the exact clearance, each in [0, 10]: one per
     /// segment between consecutive anchors (5 for the paper's: O-S, S-E1, E1-E2, E2-W, W-T).
-    /// Default 0 (the segments themselves).
+    /// Default 0 (the segments themselves). A URDF arm takes its radii from its capsules.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(inner(range(min = 0.0, max = MAX_LINK_RADIUS)))]
     pub link_radii: Option<Vec<f64>>,
@@ -37,8 +55,38 @@ pub struct ArmSpec {
     pub joint_rate_limits: Option<Vec<f64>>,
 }
 
+/// A cache that compares equal whatever it holds (two specs are equal by their fields).
+#[derive(Debug, Clone, Default)]
+struct Parsed(OnceLock<Result<UrdfArm, ValidationError>>);
+
+impl PartialEq for Parsed {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 impl ArmSpec {
-    /// The DH rows (the paper's by default).
+    /// An arm from a URDF.
+    pub fn from_urdf(urdf: UrdfSpec) -> Self {
+        Self {
+            urdf: Some(urdf),
+            ..Self::default()
+        }
+    }
+
+    /// The URDF arm, parsed (once), if the arm is given as URDF.
+    pub fn urdf_arm(&self) -> Option<Result<&UrdfArm, ValidationError>> {
+        let spec = self.urdf.as_ref()?;
+        Some(
+            self.parsed
+                .0
+                .get_or_init(|| spec.parse())
+                .as_ref()
+                .map_err(|e| e.clone().under("urdf")),
+        )
+    }
+
+    /// The DH rows (the paper's by default; none for a URDF arm).
     pub fn dh_rows(&self) -> Vec<DhRow> {
         match &self.dh {
             None => Arm::PAPER_DH.to_vec(),
@@ -54,13 +102,19 @@ impl ArmSpec {
         }
     }
 
-    /// The number of joints.
+    /// The number of joints (0 for a URDF that does not parse: validation refuses it).
     pub fn joint_count(&self) -> usize {
-        self.dh.as_ref().map_or(Arm::PAPER_DH.len(), Vec::len)
+        match self.urdf_arm() {
+            Some(urdf) => urdf.map_or(0, |u| u.joint_names.len()),
+            None => self.dh.as_ref().map_or(Arm::PAPER_DH.len(), Vec::len),
+        }
     }
 
     /// The anchors the link segments join, base to tool (type doc).
     pub fn anchors(&self) -> Vec<Anchor> {
+        if let Some(urdf) = self.urdf_arm() {
+            return urdf.map_or_else(|_| Vec::new(), |u| u.anchors.clone());
+        }
         let rows = self.dh_rows();
         if rows.len() == Arm::PAPER_DH.len() {
             paper_anchors(rows[3].d)
@@ -79,20 +133,63 @@ impl ArmSpec {
 
     /// The capsule radius per link segment (zeros by default).
     pub fn link_radii(&self) -> Vec<f64> {
-        match &self.link_radii {
-            Some(r) => r.clone(),
-            None => vec![0.0; self.anchors().len().saturating_sub(1)],
+        match (&self.link_radii, self.urdf_arm()) {
+            (Some(r), _) => r.clone(),
+            (None, Some(urdf)) => urdf.map_or_else(|_| Vec::new(), |u| u.radii.clone()),
+            (None, None) => vec![0.0; self.anchors().len().saturating_sub(1)],
         }
+    }
+
+    /// |θ̇ᵢ| limits, rad/s: `joint_rate_limits`, or a URDF's velocity limits when it gives any
+    /// (a joint without one is unlimited).
+    pub fn rate_limits(&self) -> Option<Vec<f64>> {
+        if let Some(limits) = &self.joint_rate_limits {
+            return Some(limits.clone());
+        }
+        let urdf = self.urdf_arm()?.ok()?;
+        urdf.rate_limits.iter().any(Option::is_some).then(|| {
+            urdf.rate_limits
+                .iter()
+                .map(|l| l.unwrap_or(f64::INFINITY))
+                .collect()
+        })
     }
 
     /// Builds the N-joint arm with a key-point sampling (call after validation, with N the
     /// [`joint_count`](Self::joint_count)).
     pub fn build<const N: usize>(&self, sampling: SamplingSpec) -> Result<Arm<N>, ValidationError> {
-        Arm::<N>::from_rows(&self.dh_rows(), self.anchors(), sampling.to_sampling())
-            .map_err(|e| ValidationError::new("arm", e.to_string()))
+        let sampling = sampling.to_sampling();
+        let arm = match self.urdf_arm() {
+            Some(urdf) => {
+                let urdf = urdf?;
+                let links: [Rigid; N] = urdf
+                    .links
+                    .as_slice()
+                    .try_into()
+                    .map_err(|_| super::super::joints::unsupported(urdf.links.len()))?;
+                Arm::<N>::from_links(urdf.base, links, urdf.anchors.clone(), sampling)
+            }
+            None => Arm::<N>::from_rows(&self.dh_rows(), self.anchors(), sampling),
+        };
+        arm.map_err(|e| ValidationError::new("arm", e.to_string()))
     }
 
     pub(super) fn validate(&self) -> Result<(), ValidationError> {
+        if let Some(urdf) = self.urdf_arm() {
+            if self.dh.is_some() {
+                return Err(ValidationError::new(
+                    "urdf",
+                    "give the arm either as `dh` or as `urdf`, not both",
+                ));
+            }
+            if self.link_radii.is_some() {
+                return Err(ValidationError::new(
+                    "link_radii",
+                    "a URDF arm takes its radii from its collision capsules",
+                ));
+            }
+            urdf?;
+        }
         let joints = self.joint_count();
         if let Some(rows) = &self.dh {
             if !(MIN_JOINTS..=MAX_JOINTS).contains(&rows.len()) {

@@ -95,6 +95,7 @@ from .tracking_spec import TrackingSpec
 from .twist_out import TwistOut
 from .twist_segment import TwistSegment
 from .twist_spec import TwistSpec
+from .urdf_spec import UrdfSpec
 from .waypoint import Waypoint
 
 __all__ = (
@@ -193,5 +194,6 @@ __all__ = (
     "TwistOut",
     "TwistSegment",
     "TwistSpec",
+    "UrdfSpec",
     "Waypoint",
 )

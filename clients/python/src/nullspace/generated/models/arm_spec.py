@@ -11,6 +11,7 @@ from ..types import UNSET, Unset
 if TYPE_CHECKING:
     from ..models.dh_row_spec import DhRowSpec
     from ..models.sampling_per_segment import SamplingPerSegment
+    from ..models.urdf_spec import UrdfSpec
 
 
 T = TypeVar("T", bound="ArmSpec")
@@ -22,7 +23,9 @@ class ArmSpec:
     7-joint chain keeps the paper's anchors O S E1 E2 W T (five segments, even for another
     7-row table); any other chain gets anchors from its table: the base O, then the origin oᵢ of
     every frame that moves away from the last, preceded by the bend eᵢ = o_{i−1} + dᵢ·z_{i−1}
-    of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…).
+    of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…). A URDF arm
+    (`urdf`, instead of `dh`) takes its chain, capsules and limits from the document
+    (docs/urdf.md).
 
         Attributes:
             dh (list[DhRowSpec] | None | Unset): DH rows, base to tool: 6 to 12 of them, one per joint. Default: the paper's
@@ -39,15 +42,21 @@ class ArmSpec:
             link_radii (list[float] | None | Unset): Capsule radius of each link segment, m, for the exact clearance, each
                 in [0, 10]: one per
                 segment between consecutive anchors (5 for the paper's: O-S, S-E1, E1-E2, E2-W, W-T).
-                Default 0 (the segments themselves).
+                Default 0 (the segments themselves). A URDF arm takes its radii from its capsules.
+            urdf (None | Unset | UrdfSpec): The arm as URDF (instead of `dh`): the chain from `base_link` to `tip_link`, its
+                collision capsules and its joints' velocity limits (the rate limits unless
+                `joint_rate_limits` is given).
     """
 
     dh: list[DhRowSpec] | None | Unset = UNSET
     joint_rate_limits: list[float] | None | Unset = UNSET
     key_points: SamplingPaper | SamplingPerSegment | Unset = UNSET
     link_radii: list[float] | None | Unset = UNSET
+    urdf: None | Unset | UrdfSpec = UNSET
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.urdf_spec import UrdfSpec
+
         dh: list[dict[str, Any]] | None | Unset
         if isinstance(self.dh, Unset):
             dh = UNSET
@@ -86,6 +95,14 @@ class ArmSpec:
         else:
             link_radii = self.link_radii
 
+        urdf: dict[str, Any] | None | Unset
+        if isinstance(self.urdf, Unset):
+            urdf = UNSET
+        elif isinstance(self.urdf, UrdfSpec):
+            urdf = self.urdf.to_dict()
+        else:
+            urdf = self.urdf
+
         field_dict: dict[str, Any] = {}
 
         field_dict.update({})
@@ -97,6 +114,8 @@ class ArmSpec:
             field_dict["key_points"] = key_points
         if link_radii is not UNSET:
             field_dict["link_radii"] = link_radii
+        if urdf is not UNSET:
+            field_dict["urdf"] = urdf
 
         return field_dict
 
@@ -104,6 +123,7 @@ class ArmSpec:
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
         from ..models.dh_row_spec import DhRowSpec
         from ..models.sampling_per_segment import SamplingPerSegment
+        from ..models.urdf_spec import UrdfSpec
 
         d = dict(src_dict)
 
@@ -186,11 +206,29 @@ class ArmSpec:
 
         link_radii = _parse_link_radii(d.pop("link_radii", UNSET))
 
+        def _parse_urdf(data: object) -> None | Unset | UrdfSpec:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                urdf_type_0 = UrdfSpec.from_dict(data)
+
+                return urdf_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | Unset | UrdfSpec, data)
+
+        urdf = _parse_urdf(d.pop("urdf", UNSET))
+
         arm_spec = cls(
             dh=dh,
             joint_rate_limits=joint_rate_limits,
             key_points=key_points,
             link_radii=link_radii,
+            urdf=urdf,
         )
 
         return arm_spec

@@ -31,7 +31,9 @@ class Scenario:
             7-joint chain keeps the paper's anchors O S E1 E2 W T (five segments, even for another
             7-row table); any other chain gets anchors from its table: the base O, then the origin oᵢ of
             every frame that moves away from the last, preceded by the bend eᵢ = o_{i−1} + dᵢ·z_{i−1}
-            of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…).
+            of a link with both d and a (`link_names` lists the segments: O-o1, o1-o2…). A URDF arm
+            (`urdf`, instead of `dh`) takes its chain, capsules and limits from the document
+            (docs/urdf.md).
         base (BaseSpec | Unset): The base of the arm: fixed, or free-floating (a space robot whose base moves in
             reaction to
             the arm under zero total momentum, paper eq. 3; see docs/free_floating_sim.md).

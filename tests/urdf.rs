@@ -1,0 +1,240 @@
+//! Arms given as URDF, end to end: the paper's arm as URDF against its DH table (kinematics to
+//! 1e-12, a whole run), the example arms of `api/examples/arms/` through `simulate` and the server,
+//! and URDF errors answered with the element named.
+
+mod common;
+
+use std::process::Command;
+
+use common::TestServer;
+use nalgebra::SVector;
+use nullspace::sim::scenario::{ArmSpec, SamplingSpec, UrdfSpec};
+use serde_json::{Value, json};
+
+fn arms_dir() -> String {
+    format!("{}/api/examples/arms", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn urdf(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/{name}.urdf", arms_dir())).unwrap()
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("nullspace-urdf-{}-{name}", std::process::id()))
+}
+
+fn paper_urdf() -> ArmSpec {
+    ArmSpec::from_urdf(UrdfSpec {
+        inline: Some(urdf("paper")),
+        file: None,
+        base_link: "base".into(),
+        tip_link: "tool".into(),
+    })
+}
+
+/// The paper's arm as URDF (api/examples/arms/paper.urdf) is its DH table: frames, tool
+/// Jacobian, key points and their Jacobians agree to 1e-12 at many configurations; the capsules
+/// give the paper's five segments O-S, S-E1, E1-E2, E2-W, W-T.
+#[test]
+fn the_paper_arm_as_urdf_is_its_dh_table() {
+    let from_urdf = paper_urdf();
+    let from_dh: ArmSpec =
+        serde_json::from_value(json!({"link_radii": [0.2, 0.2, 0.2, 0.2, 0.2]})).unwrap();
+    assert_eq!(from_urdf.joint_count(), 7);
+    assert_eq!(from_urdf.link_radii(), from_dh.link_radii());
+    let sampling = SamplingSpec::PerSegment(3);
+    let (a, b) = (
+        from_urdf.build::<7>(sampling).unwrap(),
+        from_dh.build::<7>(sampling).unwrap(),
+    );
+    assert_eq!(a.key_points().len(), b.key_points().len());
+    let close = |x: f64, y: f64, what: &str| assert!((x - y).abs() <= 1e-12, "{what}: {x} vs {y}");
+    let mut seed = 7u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 6.2
+    };
+    for _ in 0..200 {
+        let q = SVector::<f64, 7>::from_fn(|_, _| next());
+        let (fa, fb) = (a.frames(&q), b.frames(&q));
+        for i in 1..=7 {
+            for (x, y) in fa.rotation(i).iter().zip(fb.rotation(i).iter()) {
+                close(*x, *y, &format!("R{i}"));
+            }
+            for (x, y) in fa.origin(i).iter().zip(fb.origin(i).iter()) {
+                close(*x, *y, &format!("o{i}"));
+            }
+        }
+        for (x, y) in a.jacobian(&fa).iter().zip(b.jacobian(&fb).iter()) {
+            close(*x, *y, "J");
+        }
+        for k in 0..a.key_points().len() {
+            let (pa, pb) = (a.key_point_position(&fa, k), b.key_point_position(&fb, k));
+            for (x, y) in pa.iter().zip(pb.iter()) {
+                close(*x, *y, &format!("key point {k}"));
+            }
+            let (ja, jb) = (a.key_point_jacobian(&fa, k), b.key_point_jacobian(&fb, k));
+            for (x, y) in ja.iter().zip(jb.iter()) {
+                close(*x, *y, &format!("J of key point {k}"));
+            }
+        }
+    }
+}
+
+fn simulate(file: &std::path::Path, out: &std::path::Path) -> Value {
+    let status = Command::new(env!("CARGO_BIN_EXE_nullspace"))
+        .args([
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success(), "{}", file.display());
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// A whole run of the paper's case 5.2 with the arm as URDF (read from a file relative to the
+/// scenario) is the run with the DH table: the same joint trajectory.
+#[test]
+fn a_run_with_the_paper_urdf_is_the_dh_run() {
+    let dir = temp("paper");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(format!("{}/paper.urdf", arms_dir()), dir.join("arm.urdf")).unwrap();
+    let mut case: Value = common::example("paper-5-2");
+    case["duration"] = json!(40.0);
+    let mut with_dh = case.clone();
+    with_dh["arm"] = json!({"link_radii": [0.2, 0.2, 0.2, 0.2, 0.2]});
+    let mut with_urdf = case;
+    with_urdf["arm"] =
+        json!({"urdf": {"file": "arm.urdf", "base_link": "base", "tip_link": "tool"}});
+    let mut traces = Vec::new();
+    for (name, doc) in [("dh", with_dh), ("urdf", with_urdf)] {
+        let file = dir.join(format!("{name}.json"));
+        std::fs::write(&file, doc.to_string()).unwrap();
+        let out = dir.join(name);
+        simulate(&file, &out);
+        let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+        let rows: Vec<Vec<f64>> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').take(15).map(|v| v.parse().unwrap()).collect())
+            .collect();
+        traces.push(rows);
+    }
+    assert_eq!(traces[0].len(), 4000);
+    for (a, b) in traces[0].iter().zip(&traces[1]) {
+        for (x, y) in a.iter().zip(b) {
+            assert!(
+                (x - y).abs() <= 1e-9 * (1.0 + x.abs()),
+                "t = {}: {x} vs {y}",
+                a[0]
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The two example arms run through `simulate`: every joint in the trace, clear of the ball,
+/// on the target.
+#[test]
+fn the_urdf_examples_run_through_simulate() {
+    for (name, n) in [("ur5e", 6), ("panda", 7)] {
+        let out = temp(name);
+        let summary = simulate(
+            std::path::Path::new(&format!("{}/{name}.json", arms_dir())),
+            &out,
+        );
+        let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        assert_eq!(header[n], format!("q{n}"), "{name}");
+        assert_eq!(header[n + 1], "qd1", "{name}");
+        assert_eq!(summary["first_contact"], Value::Null, "{name}: {summary}");
+        let clearance = summary["obstacles"]["ball"]["min_clearance"]
+            .as_f64()
+            .unwrap();
+        assert!(clearance > 0.05, "{name}: {clearance}");
+        let worst = summary["max_ee_error_position"].as_f64().unwrap();
+        assert!(worst < 0.01, "{name}: {worst} m off the target");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+/// The server takes a URDF arm inline (the built-in example comes with it read in) and answers
+/// a broken one with 422 naming the element.
+#[tokio::test]
+async fn the_server_takes_urdf_arms_and_names_what_is_wrong() {
+    let srv = TestServer::plain().await;
+    let (st, panda) = srv.get("/api/v1/examples/panda").await;
+    assert_eq!(st, 200, "{panda}");
+    let id = srv.create(panda.clone(), "lockstep").await;
+    let p = format!("/api/v1/sessions/{id}");
+    let (st, step) = srv.post(&format!("{p}/step"), &json!({"steps": 20})).await;
+    assert_eq!(st, 200, "{step}");
+    assert_eq!(step["frame"]["q"].as_array().unwrap().len(), 7);
+    let (_, s) = srv.get(&p).await;
+    let links = s["links"].as_array().unwrap();
+    assert!(
+        links
+            .iter()
+            .any(|l| l.as_str().unwrap().contains("panda_link4")),
+        "{links:?}"
+    );
+
+    let text = panda["arm"]["urdf"]["inline"].as_str().unwrap().to_string();
+    let broken = |urdf: Value| {
+        let mut sc = panda.clone();
+        sc["arm"]["urdf"] = urdf;
+        json!({ "scenario": sc })
+    };
+    let base = |inline: String| json!({"inline": inline, "base_link": "panda_link0", "tip_link": "panda_link8"});
+    let cases = [
+        (
+            base(text.replacen("type=\"revolute\"", "type=\"prismatic\"", 1)),
+            "scenario.arm.urdf.inline",
+            "\"panda_joint1\" is prismatic",
+        ),
+        (
+            base(text.replace(
+                "<cylinder radius=\"0.07\" length=\"0.316\"/>",
+                "<mesh filename=\"link2.stl\"/>",
+            )),
+            "scenario.arm.urdf.inline",
+            "link \"panda_link2\" collision[0]: mesh",
+        ),
+        (
+            json!({"inline": text, "base_link": "panda_link0", "tip_link": "hand"}),
+            "scenario.arm.urdf.tip_link",
+            "no link named \"hand\"",
+        ),
+        (
+            json!({"file": "panda.urdf", "base_link": "panda_link0", "tip_link": "panda_link8"}),
+            "scenario.arm.urdf.file",
+            "inline",
+        ),
+        (
+            base("<robot name=\"x\"><link".into()),
+            "scenario.arm.urdf.inline",
+            "not a URDF",
+        ),
+        (
+            json!({"inline": text, "base_link": "panda_link3", "tip_link": "panda_link8"}),
+            "scenario.arm.urdf.inline",
+            "has 4 moving joints",
+        ),
+    ];
+    for (urdf, field, words) in cases {
+        let (st, b) = srv.post("/api/v1/sessions", &broken(urdf)).await;
+        assert_eq!(st, 422, "{b}");
+        assert_eq!(b["error"]["field"], field, "{b}");
+        assert!(
+            b["error"]["message"].as_str().unwrap().contains(words),
+            "{words}: {b}"
+        );
+    }
+    srv.stop().await;
+}
