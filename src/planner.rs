@@ -22,7 +22,9 @@
 //! for almost every configuration without it, and [`Planner::sigma_min`] computes it on demand
 //! for reports.
 //! Joint-rate limits scale Θ̇ uniformly, so its direction (and with it the ratio of primary to
-//! secondary task) is kept.
+//! secondary task) is kept. Joint position limits (module [`limits`]) add their term to the drive
+//! near the stops; their hard stop is applied by the caller, after the guard and the acceleration
+//! bound.
 //!
 //! A moving base (free-floating robot, [`Planner::step`]): the tool Jacobian J is
 //! supplied (J_g in the arm's base axes, paper 3), and every point Jacobian used for ∇H gains the
@@ -38,6 +40,7 @@
 
 mod coverage;
 pub mod guard;
+pub mod limits;
 pub mod safety;
 mod spd;
 
@@ -47,6 +50,7 @@ use crate::frames::Pose;
 use crate::geometry::ObstacleShape;
 use crate::geometry::wide::Batches;
 use crate::kinematics::{Arm, Frames, Jacobian, Posed};
+pub use limits::{JointLimits, LimitSettings};
 
 /// How the pseudo-inverse behaves near singularities.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,6 +120,10 @@ pub struct PlannerSettings<const N: usize> {
     pub objective: Objective,
     /// The coverage of the links. Default [`Coverage::Continuous`] (the paper's is [`Coverage::Samples`]).
     pub coverage: Coverage,
+    /// Joint position limits, rad (module [`limits`]). Default: none (every joint continuous).
+    pub joint_limits: Option<JointLimits<N>>,
+    /// The null-space joint-limit term, acting with `joint_limits`. Default [`LimitSettings::default`].
+    pub limit_term: LimitSettings,
 }
 
 impl<const N: usize> PlannerSettings<N> {
@@ -140,6 +148,8 @@ impl<const N: usize> Default for PlannerSettings<N> {
             avoidance: true,
             objective: Objective::default(),
             coverage: Coverage::default(),
+            joint_limits: None,
+            limit_term: LimitSettings::default(),
         }
     }
 }
@@ -693,6 +703,13 @@ impl<const N: usize> Planner<N> {
         }
         if !settings.avoidance {
             report.k = 0.0;
+        }
+        // The joint-limit term (module `limits`): zero, and not added, away from the stops.
+        if let Some(limits) = &settings.joint_limits {
+            let (drive, any) = limits::limit_drive(at.q(), limits, &settings.limit_term);
+            if any {
+                report.null_drive += drive;
+            }
         }
 
         let solver = &mut self.solver;

@@ -16,7 +16,9 @@
 //! is constrained only once it could close the gap within the horizon, and the faster it closes the
 //! earlier (Faverjon & Tournassoud 1987; Kanehiro et al. 2008). Every joint rate stays in the box
 //! of the rate limits and of what the acceleration bound allows from the last rate:
-//! lo = max(−v, Θ̇ₖ₋₁ − a·Δt), hi = min(v, Θ̇ₖ₋₁ + a·Δt). Θ̇_ref is the planner's step (the task
+//! lo = max(−v, Θ̇ₖ₋₁ − a·Δt), hi = min(v, Θ̇ₖ₋₁ + a·Δt), intersected with the joint stops'
+//! intervals when the arm has position limits (module `limits`: hard, like the rest of the box, so
+//! that where a stop and a clearance cannot both hold the clearance row yields). Θ̇_ref is the planner's step (the task
 //! J⁺ẋₑ plus the null-space drive), brought into the box first as the plain step does (scaled
 //! into the rate limits, its change scaled to the acceleration bound), so that the stages move
 //! it only for the rows. Then, lexicographically:
@@ -106,10 +108,15 @@ pub struct RateBox<const N: usize> {
     pub max_acceleration: Option<f64>,
     /// Δt, s.
     pub dt: f64,
+    /// The joint stops' rate intervals of this tick (lo ≤ 0 ≤ hi, [`super::limits::stop_bounds`]);
+    /// `None` without position limits.
+    pub stops: Option<(SVector<f64, N>, SVector<f64, N>)>,
 }
 
 impl<const N: usize> RateBox<N> {
-    /// (lo, hi) per joint; never empty (the last rate is clamped into the limits first).
+    /// (lo, hi) per joint; never empty (the last rate is clamped into the limits first). With
+    /// stops, their interval is intersected in; where the last rate is too fast to brake into it
+    /// (lo > hi), the stop wins over the acceleration bound: the joint's rate is the stop's bound.
     pub fn bounds(&self) -> (SVector<f64, N>, SVector<f64, N>) {
         let mut lo = SVector::<f64, N>::from_element(f64::NEG_INFINITY);
         let mut hi = SVector::<f64, N>::from_element(f64::INFINITY);
@@ -119,6 +126,16 @@ impl<const N: usize> RateBox<N> {
             let step = self.max_acceleration.map_or(f64::INFINITY, |a| a * self.dt);
             lo[j] = (-v).max(p - step);
             hi[j] = v.min(p + step);
+            if let Some((stop_lo, stop_hi)) = &self.stops {
+                if hi[j] < stop_lo[j] {
+                    (lo[j], hi[j]) = (stop_lo[j], stop_lo[j]);
+                } else if lo[j] > stop_hi[j] {
+                    (lo[j], hi[j]) = (stop_hi[j], stop_hi[j]);
+                } else {
+                    lo[j] = lo[j].max(stop_lo[j]);
+                    hi[j] = hi[j].min(stop_hi[j]);
+                }
+            }
         }
         (lo, hi)
     }

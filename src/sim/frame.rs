@@ -244,7 +244,16 @@ macro_rules! refill_by_copy {
     };
 }
 
-refill_by_copy!(f64, u64, bool, PoseSpec, TwistSpec, SafetyStateName);
+refill_by_copy!(
+    f64,
+    u64,
+    usize,
+    bool,
+    PoseSpec,
+    TwistSpec,
+    SafetyStateName,
+    JointLimitFrame
+);
 
 impl Refill for ObstacleId {
     fn refill(&mut self, src: &Self) {
@@ -321,7 +330,7 @@ macro_rules! frame_struct {
             fn write_json(&self, j: &mut Json<'_>) {
                 j.raw(concat!("{\"", stringify!($f0), "\":").as_bytes());
                 self.$f0.write_json(j);
-                $(if j.keeps(stringify!($f)) {
+                $(if j.keeps(stringify!($f)) && !self.$f.omitted() {
                     j.raw(concat!(",\"", stringify!($f), "\":").as_bytes());
                     self.$f.write_json(j);
                 })*
@@ -428,7 +437,38 @@ frame_struct! {
         /// lockstep ticks, step requests and every run outside the server (`simulate`).
         #[serde(default)]
         pub late: f64,
+        /// The joint closest to its position limit at Θ; absent when the arm has no limits.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub joint_limit: Option<JointLimitFrame>,
     }
+}
+
+/// The joint closest to its position limit (`arm.joint_limits`), in a Frame.
+// Written by hand, not with `frame_struct!`: its writer also says that the Frame leaves the
+// field out when it is `None`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct JointLimitFrame {
+    /// Its index in `q` (0-based).
+    pub joint: usize,
+    /// min(q − lower, upper − q) of that joint at Θ, rad (≥ 0: the stops hold).
+    pub margin: f64,
+    /// The joint whose stop cut the planned rate this tick (the first; 0-based); null when no
+    /// stop acted.
+    pub held: Option<usize>,
+}
+
+/// `Frame.joint_limit` is left out when `None` (the golden traces of arms without limits).
+impl WriteJson for JointLimitFrame {
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.raw(b"{\"joint\":");
+        self.joint.write_json(j);
+        j.raw(b",\"margin\":");
+        self.margin.write_json(j);
+        j.raw(b",\"held\":");
+        self.held.write_json(j);
+        j.raw(b"}");
+    }
+    const OMIT_NONE: bool = true;
 }
 
 frame_struct! {
@@ -630,6 +670,16 @@ impl Frame {
 pub(crate) trait WriteJson {
     /// Appends the value's JSON.
     fn write_json(&self, j: &mut Json<'_>);
+
+    /// An `Option` of this type is left out of its struct when `None` (serde's
+    /// `skip_serializing_if = "Option::is_none"` on every field of the type).
+    const OMIT_NONE: bool = false;
+
+    /// Whether the field holding this value is left out.
+    #[inline(always)]
+    fn omitted(&self) -> bool {
+        false
+    }
 }
 
 /// Where [`WriteJson`] writes: the line, the numbers' memory, and which fields a Frame keeps.
@@ -702,6 +752,17 @@ impl<T: WriteJson> WriteJson for Option<T> {
             Some(v) => v.write_json(j),
             None => j.raw(b"null"),
         }
+    }
+
+    #[inline(always)]
+    fn omitted(&self) -> bool {
+        T::OMIT_NONE && self.is_none()
+    }
+}
+
+impl WriteJson for usize {
+    fn write_json(&self, j: &mut Json<'_>) {
+        j.raw(itoa::Buffer::new().format(*self).as_bytes());
     }
 }
 

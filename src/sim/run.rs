@@ -42,7 +42,7 @@ use crate::frames::{self, Pose};
 use crate::kinematics::free_floating::FreeFloatingModel;
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
 use crate::planner::guard::GuardSettings;
-use crate::planner::{Coverage, Objective, PlannerSettings, Singularity};
+use crate::planner::{Coverage, LimitSettings, Objective, PlannerSettings, Singularity};
 
 mod base;
 mod controller;
@@ -163,6 +163,8 @@ fn planner_settings<const N: usize>(spec: &PlannerSpec, arm: &ArmSpec) -> Planne
             CoverageSpec::Continuous => Coverage::Continuous,
             CoverageSpec::Samples => Coverage::Samples,
         },
+        joint_limits: arm.to_joint_limits::<N>(),
+        limit_term: LimitSettings::default(),
     }
 }
 
@@ -399,7 +401,8 @@ impl<const N: usize> Run<N> {
         Ok(())
     }
 
-    /// Uses these measured joint angles (rad) instead of the integrated ones at the next tick.
+    /// Uses these measured joint angles (rad) instead of the integrated ones at the next tick;
+    /// refused outside the arm's position limits.
     pub fn set_measured_joints(&mut self, q: &[f64]) -> Result<(), SimError> {
         joint_count(q.len(), N, "")?;
         for (i, x) in q.iter().enumerate() {
@@ -411,6 +414,7 @@ impl<const N: usize> Run<N> {
                 .into());
             }
         }
+        self.arm_spec.check_within_limits(q)?;
         self.measured = Some(SVector::from_column_slice(q));
         Ok(())
     }

@@ -23,6 +23,7 @@ use crate::kinematics::free_floating::{FreeFloatingError, FreeFloatingModel, Rig
 use crate::kinematics::{
     Anchor, Arm, DhRow, KeyPointSampling, MAX_SAMPLES_PER_SEGMENT, dh_anchors, paper_anchors,
 };
+use crate::planner::JointLimits;
 
 /// Most obstacles in one scenario.
 pub const MAX_OBSTACLES: usize = 1000;
@@ -787,6 +788,9 @@ impl Scenario {
         for (i, q) in self.initial_joints.iter().enumerate() {
             bounded(*q, MAX_JOINT_ANGLE, &format!("initial_joints[{i}]"))?;
         }
+        self.arm
+            .check_within_limits(&self.initial_joints)
+            .map_err(|e| e.under("initial_joints"))?;
         self.target.validate().map_err(|e| e.under("target"))?;
         if self.obstacles.len() > MAX_OBSTACLES {
             return Err(ValidationError::new(

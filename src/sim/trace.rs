@@ -6,7 +6,8 @@
 //! `rate_scale`, the end-effector pose `ee_x, ee_y, ee_z` (m, base frame) and
 //! `ee_qw, ee_qx, ee_qy, ee_qz` (unit quaternion, sign chosen so that `ee_qw ≥ 0`), and the tracking
 //! record `tracking_max_error, tracking_time_off_task, tracking_time_to_recover,
-//! tracking_off_task_since`. The obstacle columns are those of the first Frame, in scenario order
+//! tracking_off_task_since`; with an arm with position limits (its first Frame has `joint_limit`),
+//! then [`CSV_LIMITS`]. The obstacle columns are those of the first Frame, in scenario order
 //! (an obstacle absent from a later Frame leaves its cells empty). An empty cell also stands for
 //! a null (d_min, the tracking record's times).
 //!
@@ -25,7 +26,7 @@ use super::scenario::{Orientation, QuaternionSpec};
 use super::text::{Digits, Text};
 
 /// The CSV header line for an arm of `joints` joints and these obstacle columns.
-fn csv_header(joints: usize, ids: &[ObstacleId]) -> String {
+fn csv_header(joints: usize, ids: &[ObstacleId], limits: bool) -> String {
     let mut h = String::from("t");
     for i in 1..=joints {
         h += &format!(",q{i}");
@@ -44,6 +45,12 @@ fn csv_header(joints: usize, ids: &[ObstacleId]) -> String {
     for c in CSV_TAIL {
         h.push(',');
         h += c;
+    }
+    if limits {
+        for c in CSV_LIMITS {
+            h.push(',');
+            h += c;
+        }
     }
     h.push('\n');
     h
@@ -69,8 +76,16 @@ pub const CSV_TAIL: [&str; 16] = [
     "tracking_off_task_since",
 ];
 
-/// Appends the CSV row of a Frame.
-fn push_csv_row(row: &mut Text, f: &Frame, ids: &[ObstacleId], digits: &mut Digits) {
+/// The columns after [`CSV_TAIL`] of a trace whose first Frame has `joint_limit` (an arm with
+/// position limits): its joint (0-based), margin (rad) and held joint (empty: none).
+pub const CSV_LIMITS: [&str; 3] = [
+    "joint_limit_joint",
+    "joint_limit_margin",
+    "joint_limit_held",
+];
+
+/// Appends the CSV row of a Frame (with the [`CSV_LIMITS`] columns if `limits`).
+fn push_csv_row(row: &mut Text, f: &Frame, ids: &[ObstacleId], limits: bool, digits: &mut Digits) {
     let mut row = Row { text: row, digits };
     row.digits.push(row.text, f.t);
     for x in f.q.iter().chain(&f.qdot) {
@@ -109,6 +124,12 @@ fn push_csv_row(row: &mut Text, f: &Frame, ids: &[ObstacleId], digits: &mut Digi
     row.cell(Some(t.time_off_task));
     row.cell(t.time_to_recover);
     row.cell(t.off_task_since);
+    if limits {
+        let l = f.joint_limit.as_ref();
+        row.index(l.map(|l| l.joint));
+        row.cell(l.map(|l| l.margin));
+        row.index(l.and_then(|l| l.held));
+    }
     row.text.byte(b'\n');
 }
 
@@ -121,7 +142,8 @@ fn columns(f: &Frame) -> Vec<ObstacleId> {
 /// at once.
 pub struct CsvTrace<W: Write> {
     out: W,
-    columns: Option<Vec<ObstacleId>>,
+    /// The obstacle columns, and whether the limit columns are written (from the first Frame).
+    columns: Option<(Vec<ObstacleId>, bool)>,
     row: Text,
     digits: Digits,
 }
@@ -148,16 +170,17 @@ impl<W: Write> CsvTrace<W> {
 
     /// Writes one Frame (and the header before the first).
     pub fn write(&mut self, f: &Frame) -> io::Result<()> {
-        let ids = match &self.columns {
-            Some(ids) => ids,
+        let (ids, limits) = match &self.columns {
+            Some(c) => c,
             None => {
-                let ids = columns(f);
-                self.out.write_all(csv_header(f.q.len(), &ids).as_bytes())?;
-                self.columns.insert(ids)
+                let (ids, limits) = (columns(f), f.joint_limit.is_some());
+                self.out
+                    .write_all(csv_header(f.q.len(), &ids, limits).as_bytes())?;
+                self.columns.insert((ids, limits))
             }
         };
         self.row.clear();
-        push_csv_row(&mut self.row, f, ids, &mut self.digits);
+        push_csv_row(&mut self.row, f, ids, *limits, &mut self.digits);
         self.out.write_all(self.row.as_bytes())
     }
 
@@ -175,6 +198,14 @@ struct Row<'a> {
 }
 
 impl Row<'_> {
+    /// `,i` (`,` alone for `None`).
+    fn index(&mut self, i: Option<usize>) {
+        self.text.byte(b',');
+        if let Some(i) = i {
+            self.text.raw(itoa::Buffer::new().format(i).as_bytes());
+        }
+    }
+
     /// `,x` (`,` alone for `None`: an empty cell).
     fn cell(&mut self, x: Option<f64>) {
         self.text.byte(b',');
@@ -269,14 +300,17 @@ impl Work {
 struct Formatter {
     digits: Digits,
     columns: Arc<[ObstacleId]>,
+    /// The [`CSV_LIMITS`] columns are written.
+    limits: bool,
     fields: JsonFields,
 }
 
 impl Formatter {
-    fn new(columns: Arc<[ObstacleId]>, fields: JsonFields) -> Self {
+    fn new(columns: Arc<[ObstacleId]>, limits: bool, fields: JsonFields) -> Self {
         Self {
             digits: Digits::default(),
             columns,
+            limits,
             fields,
         }
     }
@@ -284,7 +318,7 @@ impl Formatter {
     fn write(&mut self, f: &Frame, jsonl: &mut Text, csv: &mut Text) {
         f.write_json(jsonl, &mut self.digits, self.fields);
         jsonl.byte(b'\n');
-        push_csv_row(csv, f, &self.columns, &mut self.digits);
+        push_csv_row(csv, f, &self.columns, self.limits, &mut self.digits);
     }
 }
 
@@ -358,7 +392,7 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
     }
 
     /// Starts the worker for these CSV columns; the header goes first.
-    fn start(&mut self, joints: usize, columns: Arc<[ObstacleId]>) -> io::Result<()> {
+    fn start(&mut self, joints: usize, columns: Arc<[ObstacleId]>, limits: bool) -> io::Result<()> {
         let Some(Pending {
             mut csv,
             mut jsonl,
@@ -371,9 +405,9 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
         };
         self.work
             .head_csv
-            .raw(csv_header(joints, &columns).as_bytes());
-        let mut formatter = Formatter::new(columns.clone(), fields);
-        self.formatter = Some(Formatter::new(columns, fields));
+            .raw(csv_header(joints, &columns, limits).as_bytes());
+        let mut formatter = Formatter::new(columns.clone(), limits, fields);
+        self.formatter = Some(Formatter::new(columns, limits, fields));
         let worker = std::thread::Builder::new()
             .name("trace writer".into())
             .spawn(move || {
@@ -411,7 +445,7 @@ impl<C: Write + Send + 'static, J: Write + Send + 'static> TraceWriter<C, J> {
     /// Queues one Frame.
     pub fn push(&mut self, f: &Frame) -> io::Result<()> {
         if self.pending.is_some() {
-            self.start(f.q.len(), columns(f).into())?;
+            self.start(f.q.len(), columns(f).into(), f.joint_limit.is_some())?;
         }
         let w = &mut self.work;
         match self.formatter.as_mut() {

@@ -18,6 +18,7 @@ fn open_box(previous: V7) -> RateBox<7> {
         limits: Some(V7::from_element(0.1)),
         max_acceleration: None,
         dt: 0.01,
+        stops: None,
     }
 }
 
@@ -140,6 +141,7 @@ fn the_box_of_rates_and_accelerations_always_holds() {
         limits: Some(V7::from_element(0.1)),
         max_acceleration: Some(0.5),
         dt: 0.01,
+        stops: None,
     };
     let (qdot, _) = solve(reference, &j, &[], &rate_box, &GuardSettings::default());
     for i in 0..7 {
@@ -153,6 +155,7 @@ fn one_joint(previous: f64, limit: Option<f64>, a_max: Option<f64>) -> RateBox<1
         limits: limit.map(|l| SVector::from([l])),
         max_acceleration: a_max,
         dt: 0.01,
+        stops: None,
     }
 }
 

@@ -20,7 +20,7 @@ use serde::Serialize;
 use uuid::Uuid;
 
 use crate::sim::Frame;
-use crate::sim::frame::{EeError, IdMap, SafetyFrame};
+use crate::sim::frame::{EeError, IdMap, JointLimitFrame, SafetyFrame};
 use crate::sim::joints::JointNames;
 use crate::sim::scenario::PoseSpec;
 use crate::sim::scenario::{MAX_JOINTS, MIN_JOINTS};
@@ -116,6 +116,16 @@ pub fn safety_schema() -> serde_json::Value {
                     "reason": opt("string")
                 },
                 "required": ["state", "task_scale"]
+            },
+            "joint_limit": {
+                "type": "object",
+                "description": "the joint closest to its position limit; absent without limits",
+                "properties": {
+                    "joint": {"type": "integer", "minimum": 0, "description": "index in q"},
+                    "margin": {"type": "number", "description": "distance to the nearer limit, rad"},
+                    "held": {"type": ["integer", "null"], "description": "joint whose stop cut the planned rate"}
+                },
+                "required": ["joint", "margin", "held"]
             }
         },
         "required": ["t", "step", "d_hat", "d_min", "k", "clearance", "alarm", "safety"]
@@ -158,6 +168,8 @@ struct Safety<'a> {
     rate_scale: f64,
     ee_error: &'a EeError,
     safety: &'a SafetyFrame,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    joint_limit: Option<JointLimitFrame>,
 }
 
 /// Session time `t` (s, finite, in [0, 1e9]) as a timestamp; 0 for anything else.
@@ -316,6 +328,7 @@ impl SessionChannels {
                 rate_scale: frame.rate_scale,
                 ee_error: &frame.ee_error,
                 safety: &frame.safety,
+                joint_limit: frame.joint_limit,
             };
             self.log_json(&self.safety, &msg, nanos);
         }

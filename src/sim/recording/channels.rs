@@ -14,7 +14,9 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::foxglove::Timestamp;
-use crate::sim::frame::{ActivePoint, EeError, Frame, IdMap, Label, SafetyStateName};
+use crate::sim::frame::{
+    ActivePoint, EeError, Frame, IdMap, JointLimitFrame, Label, SafetyStateName,
+};
 
 /// `/d_hat`: the pseudo-distances of one tick (against the obstacles predicted to t + Δt).
 #[derive(Debug, Serialize, JsonSchema)]
@@ -104,6 +106,9 @@ pub struct Safety<'a> {
     pub alarm: bool,
     /// Why the alarm is raised; null without one.
     pub alarm_reason: Option<&'a str>,
+    /// The joint closest to its position limit; absent when the arm has no limits.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_limit: Option<JointLimitFrame>,
 }
 
 impl<'a> DHat<'a> {
@@ -168,6 +173,7 @@ impl<'a> Safety<'a> {
             reason: s.reason.as_deref(),
             alarm: f.alarm,
             alarm_reason: f.alarm_reason.as_deref(),
+            joint_limit: f.joint_limit,
         }
     }
 }

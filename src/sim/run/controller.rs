@@ -9,6 +9,7 @@ use super::finite_or;
 use crate::frames::{self, Pose};
 use crate::kinematics::{Arm, Posed};
 use crate::planner::guard::{Approach, Escape, GuardSettings, RateBox};
+use crate::planner::limits::{self, ClosestLimit};
 use crate::planner::safety::{self, SafetySettings, SafetyState, Supervisor, Threat};
 use crate::planner::{MovingBase, Planner, PlannerSettings, StepInput};
 use crate::sim::clearance::{ObstacleClearance, approaches_obstacle};
@@ -43,6 +44,16 @@ pub(super) enum Alarm {
     Contact(usize),
     /// Approach k cannot be avoided within the arm's limits.
     Unavoidable(usize, Escape),
+    /// The guard cannot keep a clearance because joint j's stop holds it (the stop wins).
+    Stop(usize),
+}
+
+/// The joint limits in a tick: the joint closest to its limit at Θ_k, and the joint whose stop
+/// cut the planned rate (the first), if any.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LimitStatus {
+    pub closest: ClosestLimit,
+    pub held: Option<usize>,
 }
 
 /// What a tick decided.
@@ -58,6 +69,8 @@ pub(super) struct Decision<const N: usize> {
     /// The obstacle that limits the motion (the Frame's safety entry).
     pub limiting: Option<usize>,
     pub alarm: Option<Alarm>,
+    /// `None` without position limits.
+    pub joint_limit: Option<LimitStatus>,
 }
 
 impl<const N: usize> Controller<N> {
@@ -132,6 +145,12 @@ impl<const N: usize> Controller<N> {
             ..StepInput::new(&world.shapes, &world.poses_next_arm, xdot_e)
         };
         self.planner.step(at, &input, &self.settings);
+        // The joint stops' rate intervals of this tick (module `planner::limits`).
+        let stops = self
+            .settings
+            .joint_limits
+            .map(|l| limits::stop_bounds(at.q(), &l, self.safety.max_joint_acceleration, dt));
+        let rates = self.settings.joint_rate_limits;
         let guarded = self.guard.map(|g| {
             self.approaches.clear();
             for (i, o) in world.obstacles.iter().enumerate() {
@@ -156,6 +175,7 @@ impl<const N: usize> Controller<N> {
                 limits: self.settings.joint_rate_limits,
                 max_acceleration: self.safety.max_joint_acceleration,
                 dt,
+                stops,
             };
             let bias = self.lookahead.bias(
                 t,
@@ -188,8 +208,27 @@ impl<const N: usize> Controller<N> {
         });
         let sigma_min = self.planner.sigma_min();
         let report = self.planner.report();
+        // The stops come first (module `planner::limits`): the guard held them in its box; the
+        // plain step saturates the joints that would cross; after the acceleration bound they
+        // clamp Θ̇ once more.
+        let mut planned = report.qdot;
+        let mut held = None;
+        if let Some((lo, hi)) = &stops {
+            let wanted = match &guarded {
+                Some((_, reference)) => {
+                    reference * crate::planner::rate_scale(reference, rates.as_ref())
+                }
+                None => report.qdot,
+            };
+            held = (0..N).find(|&j| wanted[j] < lo[j] || wanted[j] > hi[j]);
+            if guarded.is_none() && held.is_some() {
+                let (lo, hi) = rate_box_of(lo, hi, rates.as_ref());
+                let damping = self.settings.singularity.max_damping;
+                planned = limits::saturate(&report.qdot, &report.jacobian, (&lo, &hi), damping).0;
+            }
+        }
         let mut qdot = safety::limit_acceleration(
-            &report.qdot,
+            &planned,
             &self.qdot_prev,
             self.safety.max_joint_acceleration,
             dt,
@@ -197,7 +236,16 @@ impl<const N: usize> Controller<N> {
         if !qdot.iter().all(|x| x.is_finite()) {
             qdot = SVector::zeros();
         }
+        if let Some((lo, hi)) = &stops {
+            let (stopped, cut) = limits::hard_stop(&qdot, (lo, hi));
+            qdot = stopped;
+            held = held.or(cut);
+        }
         self.qdot_prev = qdot;
+        let joint_limit = self.settings.joint_limits.and_then(|l| {
+            l.closest(at.q())
+                .map(|closest| LimitStatus { closest, held })
+        });
 
         let min_clearance = world.clearances.iter().map(|c| c.distance).reduce(f64::min);
         let (state, task_scale, alarm) = match &guarded {
@@ -224,10 +272,13 @@ impl<const N: usize> Controller<N> {
                     SafetyState::Ok
                 };
                 let contact = world.clearances.iter().position(|c| c.distance <= 0.0);
-                let alarm = match (contact, outcome.unavoidable) {
-                    (Some(i), _) => Some(Alarm::Contact(i)),
-                    (None, Some((k, escape))) => Some(Alarm::Unavoidable(k, escape)),
-                    (None, None) => None,
+                // A stop that holds the arm while a clearance row is left unmet: the stop won.
+                let stopped = held.filter(|_| outcome.violation > STOP_VIOLATION);
+                let alarm = match (contact, outcome.unavoidable, stopped) {
+                    (Some(i), _, _) => Some(Alarm::Contact(i)),
+                    (None, Some((k, escape)), _) => Some(Alarm::Unavoidable(k, escape)),
+                    (None, None, Some(j)) => Some(Alarm::Stop(j)),
+                    (None, None, None) => None,
                 };
                 (state, scale, alarm)
             }
@@ -239,9 +290,27 @@ impl<const N: usize> Controller<N> {
             task_scale,
             limiting: assessment.limiting,
             alarm,
+            joint_limit,
         }
     }
 }
+
+/// The stops' intervals intersected with the rate limits ±v.
+fn rate_box_of<const N: usize>(
+    lo: &SVector<f64, N>,
+    hi: &SVector<f64, N>,
+    rates: Option<&SVector<f64, N>>,
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let v = |j: usize| rates.map_or(f64::INFINITY, |r| r[j]);
+    (
+        SVector::from_fn(|j, _| lo[j].max(-v(j))),
+        SVector::from_fn(|j, _| hi[j].min(v(j))),
+    )
+}
+
+/// A clearance row unmet by more than this (m/s) while a stop holds a joint raises the stop's
+/// alarm.
+const STOP_VIOLATION: f64 = 1e-6;
 
 /// The task counts as kept (the state not `decelerating`) while this fraction of it is: what a
 /// Frame's reason prints as 100 %.

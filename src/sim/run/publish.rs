@@ -12,7 +12,7 @@ use crate::planner::StepReport;
 use crate::planner::guard::Approach;
 use crate::planner::safety::{SafetyState, Threat};
 use crate::sim::frame::{
-    ActivePoint, EeError, Frame, Label, ObstacleId, SafetyFrame, TrackingRecord,
+    ActivePoint, EeError, Frame, JointLimitFrame, Label, ObstacleId, SafetyFrame, TrackingRecord,
 };
 use crate::sim::scenario::PoseSpec;
 use crate::sim::task::TrackingError;
@@ -137,6 +137,9 @@ pub(super) fn publish<const N: usize>(f: &mut Frame, k: &Tick<'_, N>) {
                 &escape,
             ))
         }
+        Some(Alarm::Stop(j)) => Some(format!(
+            "joint {j} is held at its stop: the clearance gives way (a joint cannot pass its stop)"
+        )),
         Some(Alarm::Supervisor) | None => None,
     };
     if let Some(reason) = &f.alarm_reason
@@ -146,6 +149,11 @@ pub(super) fn publish<const N: usize>(f: &mut Frame, k: &Tick<'_, N>) {
         f.safety.reason = Some(reason.clone());
     }
     f.tracking = k.tracking;
+    f.joint_limit = k.decision.joint_limit.map(|l| JointLimitFrame {
+        joint: l.closest.joint,
+        margin: finite_or(l.closest.margin, 0.0),
+        held: l.held,
+    });
 }
 
 /// The alarm's sentence for a contact that no motion within the limits avoids.

@@ -35,6 +35,25 @@ pub struct ArmSpec {
     #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
     #[schemars(inner(range(min = 5e-324, max = MAX_SPEED)))] // > 0
     pub joint_rate_limits: Option<Vec<f64>>,
+    /// Position limits, one entry per joint: `{"lower": rad, "upper": rad}` (finite, within
+    /// ±100, lower < upper) or `null` for an unlimited (continuous) joint. The planner keeps every
+    /// joint inside: a null-space term near the stops and a hard stop on Θ̇ (docs/guarantees.md).
+    /// `initial_joints` must lie inside. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(length(min = MIN_JOINTS, max = MAX_JOINTS))]
+    pub joint_limits: Option<Vec<Option<JointLimitSpec>>>,
+}
+
+/// The position limits of one joint, rad.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimitSpec {
+    /// q⁻, rad, within ±100.
+    #[schemars(range(min = -MAX_JOINT_ANGLE, max = MAX_JOINT_ANGLE))]
+    pub lower: f64,
+    /// q⁺, rad, within ±100 and above `lower`.
+    #[schemars(range(min = -MAX_JOINT_ANGLE, max = MAX_JOINT_ANGLE))]
+    pub upper: f64,
 }
 
 impl ArmSpec {
@@ -83,6 +102,45 @@ impl ArmSpec {
             Some(r) => r.clone(),
             None => vec![0.0; self.anchors().len().saturating_sub(1)],
         }
+    }
+
+    /// The position limits as the planner's core type (±∞ for a `null` entry); `None` without
+    /// `joint_limits`. Call after validation, with N the [`joint_count`](Self::joint_count) (a
+    /// list of another length gives `None`).
+    pub fn to_joint_limits<const N: usize>(&self) -> Option<JointLimits<N>> {
+        let given = self.joint_limits.as_ref()?;
+        if given.len() != N {
+            return None;
+        }
+        let mut limits = JointLimits::<N>::default();
+        for (i, l) in given.iter().enumerate() {
+            if let Some(l) = l {
+                (limits.lower[i], limits.upper[i]) = (l.lower, l.upper);
+            }
+        }
+        Some(limits)
+    }
+
+    /// Checks that joint angles `q` (one per joint, rad) lie within the position limits; the
+    /// error's path is `[i]`, relative to the list.
+    pub fn check_within_limits(&self, q: &[f64]) -> Result<(), ValidationError> {
+        let Some(limits) = &self.joint_limits else {
+            return Ok(());
+        };
+        for (i, (x, l)) in q.iter().zip(limits).enumerate() {
+            if let Some(l) = l
+                && !(l.lower <= *x && *x <= l.upper)
+            {
+                return Err(ValidationError::new(
+                    format!("[{i}]"),
+                    format!(
+                        "{x} rad is outside joint {i}'s limits [{}, {}] (arm.joint_limits[{i}])",
+                        l.lower, l.upper
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Builds the N-joint arm with a key-point sampling (call after validation, with N the
@@ -147,6 +205,21 @@ impl ArmSpec {
             joint_count(limits.len(), joints, "joint_rate_limits")?;
             for (i, l) in limits.iter().enumerate() {
                 positive(*l, MAX_SPEED, &format!("joint_rate_limits[{i}]"))?;
+            }
+        }
+        if let Some(limits) = &self.joint_limits {
+            joint_count(limits.len(), joints, "joint_limits")?;
+            for (i, l) in limits.iter().enumerate() {
+                let Some(l) = l else { continue };
+                let path = format!("joint_limits[{i}]");
+                bounded(l.lower, MAX_JOINT_ANGLE, &format!("{path}.lower"))?;
+                bounded(l.upper, MAX_JOINT_ANGLE, &format!("{path}.upper"))?;
+                if l.lower >= l.upper {
+                    return Err(ValidationError::new(
+                        path,
+                        format!("lower ({}) must be below upper ({})", l.lower, l.upper),
+                    ));
+                }
             }
         }
         Ok(())
