@@ -47,3 +47,15 @@ def test_nulls_are_nan_and_obstacles_met_later_get_their_columns():
     columns = list(df.columns)
     assert columns.index("d_hat_b") < columns.index("d_min") < columns.index("clearance_a")
     assert df["safety_state"].tolist() == ["avoiding", "avoiding"]
+
+
+def test_joint_limit_columns_come_only_with_limits():
+    limited = frame(1.0, 0.0, 0.0, 0.0, joint_limit={"joint": 2, "margin": 0.25, "held": None})
+    row = nullspace.frame_row(limited)
+    assert row["joint_limit_joint"] == 2 and row["joint_limit_margin"] == 0.25
+    assert math.isnan(row["joint_limit_held"])
+    held = nullspace.frame_row(frame(1.0, 0.0, 0.0, 0.0, joint_limit={"joint": 2, "margin": 0.0, "held": 2}))
+    assert held["joint_limit_held"] == 2.0
+    assert "joint_limit_margin" not in nullspace.frame_row(frame(1.0, 0.0, 0.0, 0.0))
+    df = nullspace.frames_to_dataframe([limited])
+    assert list(df.columns)[-3:] == ["joint_limit_joint", "joint_limit_margin", "joint_limit_held"]

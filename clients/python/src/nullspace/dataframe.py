@@ -3,7 +3,8 @@
 One row per Frame: `t, step, q1…q7, qd1…qd7, d_hat_<id>…, d_min, k, clearance_<id>…, ee_err_pos,
 ee_err_rot, alarm, safety_state, task_scale, sigma_min, damping, rate_scale, ee_x, ee_y, ee_z,
 ee_qw, ee_qx, ee_qy, ee_qz, tracking_max_error, tracking_time_off_task, tracking_time_to_recover,
-tracking_off_task_since`. The obstacle columns are every id met, in the order first met (an
+tracking_off_task_since`, then for an arm with position limits (a Frame with `joint_limit`)
+`joint_limit_joint, joint_limit_margin, joint_limit_held` (a null held joint is NaN). The obstacle columns are every id met, in the order first met (an
 obstacle absent from a Frame is NaN there); a null is NaN; `alarm` is a bool. The end-effector
 quaternion (scalar first) is negated when its w is negative, as in `trace.csv`, so the columns are
 continuous for plotting. `step` is not in `trace.csv` (there the row number is the step).
@@ -76,6 +77,11 @@ def frame_row(frame: Frame | Mapping[str, Any]) -> dict[str, Any]:
     row["tracking_time_off_task"] = _number(tracking.get("time_off_task"))
     row["tracking_time_to_recover"] = _number(tracking.get("time_to_recover"))
     row["tracking_off_task_since"] = _number(tracking.get("off_task_since"))
+    limit = f.get("joint_limit")
+    if limit is not None:
+        row["joint_limit_joint"] = int(limit["joint"])
+        row["joint_limit_margin"] = float(limit["margin"])
+        row["joint_limit_held"] = _number(limit.get("held"))
     return row
 
 

@@ -30,6 +30,8 @@ from .frame_obstacles import FrameObstacles
 from .health import Health
 from .implicits_response import ImplicitsResponse
 from .implicits_response_implicits import ImplicitsResponseImplicits
+from .joint_limit_frame import JointLimitFrame
+from .joint_limit_spec import JointLimitSpec
 from .joints_request import JointsRequest
 from .link_mass_spec import LinkMassSpec
 from .mass_properties_spec import MassPropertiesSpec
@@ -128,6 +130,8 @@ __all__ = (
     "Health",
     "ImplicitsResponse",
     "ImplicitsResponseImplicits",
+    "JointLimitFrame",
+    "JointLimitSpec",
     "JointsRequest",
     "LinkMassSpec",
     "MassPropertiesSpec",

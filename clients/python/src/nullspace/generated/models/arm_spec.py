@@ -10,6 +10,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.dh_row_spec import DhRowSpec
+    from ..models.joint_limit_spec import JointLimitSpec
     from ..models.sampling_per_segment import SamplingPerSegment
 
 
@@ -27,6 +28,11 @@ class ArmSpec:
         Attributes:
             dh (list[DhRowSpec] | None | Unset): DH rows, base to tool: 6 to 12 of them, one per joint. Default: the paper's
                 Table 1 (7).
+            joint_limits (list[JointLimitSpec | None] | None | Unset): Position limits, one entry per joint: `{"lower": rad,
+                "upper": rad}` (finite, within
+                ±100, lower < upper) or `null` for an unlimited (continuous) joint. The planner keeps every
+                joint inside: a null-space term near the stops and a hard stop on Θ̇ (docs/guarantees.md).
+                `initial_joints` must lie inside. Default: none.
             joint_rate_limits (list[float] | None | Unset): |θ̇ᵢ| limits, rad/s, one per joint, each in (0, 1e3]; Θ̇ is
                 scaled uniformly to meet
                 them. Default: none.
@@ -43,11 +49,14 @@ class ArmSpec:
     """
 
     dh: list[DhRowSpec] | None | Unset = UNSET
+    joint_limits: list[JointLimitSpec | None] | None | Unset = UNSET
     joint_rate_limits: list[float] | None | Unset = UNSET
     key_points: SamplingPaper | SamplingPerSegment | Unset = UNSET
     link_radii: list[float] | None | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.joint_limit_spec import JointLimitSpec
+
         dh: list[dict[str, Any]] | None | Unset
         if isinstance(self.dh, Unset):
             dh = UNSET
@@ -59,6 +68,22 @@ class ArmSpec:
 
         else:
             dh = self.dh
+
+        joint_limits: list[dict[str, Any] | None] | None | Unset
+        if isinstance(self.joint_limits, Unset):
+            joint_limits = UNSET
+        elif isinstance(self.joint_limits, list):
+            joint_limits = []
+            for joint_limits_type_0_item_data in self.joint_limits:
+                joint_limits_type_0_item: dict[str, Any] | None
+                if isinstance(joint_limits_type_0_item_data, JointLimitSpec):
+                    joint_limits_type_0_item = joint_limits_type_0_item_data.to_dict()
+                else:
+                    joint_limits_type_0_item = joint_limits_type_0_item_data
+                joint_limits.append(joint_limits_type_0_item)
+
+        else:
+            joint_limits = self.joint_limits
 
         joint_rate_limits: list[float] | None | Unset
         if isinstance(self.joint_rate_limits, Unset):
@@ -91,6 +116,8 @@ class ArmSpec:
         field_dict.update({})
         if dh is not UNSET:
             field_dict["dh"] = dh
+        if joint_limits is not UNSET:
+            field_dict["joint_limits"] = joint_limits
         if joint_rate_limits is not UNSET:
             field_dict["joint_rate_limits"] = joint_rate_limits
         if key_points is not UNSET:
@@ -103,6 +130,7 @@ class ArmSpec:
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
         from ..models.dh_row_spec import DhRowSpec
+        from ..models.joint_limit_spec import JointLimitSpec
         from ..models.sampling_per_segment import SamplingPerSegment
 
         d = dict(src_dict)
@@ -128,6 +156,50 @@ class ArmSpec:
             return cast(list[DhRowSpec] | None | Unset, data)
 
         dh = _parse_dh(d.pop("dh", UNSET))
+
+        def _parse_joint_limits(
+            data: object,
+        ) -> list[JointLimitSpec | None] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                joint_limits_type_0 = []
+                _joint_limits_type_0 = data
+                for joint_limits_type_0_item_data in _joint_limits_type_0:
+
+                    def _parse_joint_limits_type_0_item(
+                        data: object,
+                    ) -> JointLimitSpec | None:
+                        if data is None:
+                            return data
+                        try:
+                            if not isinstance(data, dict):
+                                raise TypeError()
+                            joint_limits_type_0_item_type_0 = JointLimitSpec.from_dict(
+                                data
+                            )
+
+                            return joint_limits_type_0_item_type_0
+                        except (TypeError, ValueError, AttributeError, KeyError):
+                            pass
+                        return cast(JointLimitSpec | None, data)
+
+                    joint_limits_type_0_item = _parse_joint_limits_type_0_item(
+                        joint_limits_type_0_item_data
+                    )
+
+                    joint_limits_type_0.append(joint_limits_type_0_item)
+
+                return joint_limits_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[JointLimitSpec | None] | None | Unset, data)
+
+        joint_limits = _parse_joint_limits(d.pop("joint_limits", UNSET))
 
         def _parse_joint_rate_limits(data: object) -> list[float] | None | Unset:
             if data is None:
@@ -188,6 +260,7 @@ class ArmSpec:
 
         arm_spec = cls(
             dh=dh,
+            joint_limits=joint_limits,
             joint_rate_limits=joint_rate_limits,
             key_points=key_points,
             link_radii=link_radii,

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from ..models.frame_d_hat import FrameDHat
     from ..models.frame_d_hat_point import FrameDHatPoint
     from ..models.frame_obstacles import FrameObstacles
+    from ..models.joint_limit_frame import JointLimitFrame
     from ..models.pose_out import PoseOut
     from ..models.safety_frame import SafetyFrame
     from ..models.tracking_record import TrackingRecord
@@ -62,6 +63,8 @@ class Frame:
             alarm_reason (None | str | Unset): Why the alarm is raised, for operators; null without an alarm.
             base (BaseFrame | None | Unset): The free-floating base at t (inertial frame); null for a fixed base.
             d_min (float | None | Unset): d̂_min; null without obstacles.
+            joint_limit (JointLimitFrame | None | Unset): The joint closest to its position limit at Θ; absent when the arm
+                has no limits.
             key_points (list[list[float]] | Unset): Key points at Θ (base frame, m), in the order of the names in
                 `Session.key_points`.
             late (float | Unset): How long after its due time this tick started, s: set by the server for a realtime
@@ -95,6 +98,7 @@ class Frame:
     alarm_reason: None | str | Unset = UNSET
     base: BaseFrame | None | Unset = UNSET
     d_min: float | None | Unset = UNSET
+    joint_limit: JointLimitFrame | None | Unset = UNSET
     key_points: list[list[float]] | Unset = UNSET
     late: float | Unset = 0.0
     link_points: list[list[float]] | Unset = UNSET
@@ -104,6 +108,7 @@ class Frame:
     def to_dict(self) -> dict[str, Any]:
         from ..models.active_point import ActivePoint
         from ..models.base_frame import BaseFrame
+        from ..models.joint_limit_frame import JointLimitFrame
 
         alarm = self.alarm
 
@@ -169,6 +174,14 @@ class Frame:
         else:
             d_min = self.d_min
 
+        joint_limit: dict[str, Any] | None | Unset
+        if isinstance(self.joint_limit, Unset):
+            joint_limit = UNSET
+        elif isinstance(self.joint_limit, JointLimitFrame):
+            joint_limit = self.joint_limit.to_dict()
+        else:
+            joint_limit = self.joint_limit
+
         key_points: list[list[float]] | Unset = UNSET
         if not isinstance(self.key_points, Unset):
             key_points = []
@@ -223,6 +236,8 @@ class Frame:
             field_dict["base"] = base
         if d_min is not UNSET:
             field_dict["d_min"] = d_min
+        if joint_limit is not UNSET:
+            field_dict["joint_limit"] = joint_limit
         if key_points is not UNSET:
             field_dict["key_points"] = key_points
         if late is not UNSET:
@@ -244,6 +259,7 @@ class Frame:
         from ..models.frame_d_hat import FrameDHat
         from ..models.frame_d_hat_point import FrameDHatPoint
         from ..models.frame_obstacles import FrameObstacles
+        from ..models.joint_limit_frame import JointLimitFrame
         from ..models.pose_out import PoseOut
         from ..models.safety_frame import SafetyFrame
         from ..models.tracking_record import TrackingRecord
@@ -337,6 +353,23 @@ class Frame:
 
         d_min = _parse_d_min(d.pop("d_min", UNSET))
 
+        def _parse_joint_limit(data: object) -> JointLimitFrame | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                joint_limit_type_0 = JointLimitFrame.from_dict(data)
+
+                return joint_limit_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(JointLimitFrame | None | Unset, data)
+
+        joint_limit = _parse_joint_limit(d.pop("joint_limit", UNSET))
+
         _key_points = d.pop("key_points", UNSET)
         key_points: list[list[float]] | Unset = UNSET
         if _key_points is not UNSET:
@@ -387,6 +420,7 @@ class Frame:
             alarm_reason=alarm_reason,
             base=base,
             d_min=d_min,
+            joint_limit=joint_limit,
             key_points=key_points,
             late=late,
             link_points=link_points,
