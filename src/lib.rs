@@ -11,7 +11,7 @@
 //!   [`kinematics::free_floating`]: mass properties, momentum matrices, generalised Jacobian J_g.
 //! - [`geometry`]: superquadric primitives (S and ∇S), envelopes, obstacles as rigid bodies,
 //!   true solids and exact Euclidean clearance (parry3d).
-//! - [`planner`]: pseudo-distances, objective and gradient, adaptive gain, the step.
+//! - [`planner`]: pseudo-distances, objective and gradient, adaptive gain, the step, joint limits.
 //! - [`sim`]: scenarios, motion models, the stepping loop, Frames, traces and figures.
 //! - [`server`]: the planning server — REST, WebSocket, sessions, OpenAPI, persistence, metrics
 //!   (uses `sim`; nothing below it knows of HTTP).
