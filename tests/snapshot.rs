@@ -116,3 +116,60 @@ fn a_state_that_does_not_fit_its_scenario_is_refused() {
     text["q"][0] = serde_json::Value::Null;
     assert!(serde_json::from_value::<SimState>(text).is_err());
 }
+
+/// `Simulation::replan` plans the next tick without taking it: the state after it is the state
+/// before, the next tick publishes the same Frame, and a run re-planned before every tick is the
+/// run itself, bit for bit (what the server's re-plan on an update relies on for its replay).
+#[test]
+fn a_replan_is_the_next_tick_and_changes_nothing() {
+    for (name, scenario) in scenarios() {
+        let mut run = Simulation::new(&scenario).unwrap();
+        let mut twin = run.clone();
+        let total = run.total_steps();
+        for stop in [0, total / 2] {
+            while run.steps_taken() < stop {
+                run.step();
+                twin.step();
+            }
+            for _ in 0..200.min(total - stop) {
+                let before = serde_json::to_string(&run.state()).unwrap();
+                let planned = run.replan().to_json();
+                assert_eq!(
+                    serde_json::to_string(&run.state()).unwrap(),
+                    before,
+                    "{name}: the re-plan at tick {} changed the state",
+                    run.steps_taken()
+                );
+                let taken = run.step().to_json();
+                assert_eq!(planned, taken, "{name}: tick {}", run.steps_taken());
+                assert_eq!(taken, twin.step().to_json(), "{name}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_replan_answers_an_update_before_its_tick() {
+    use nullspace::sim::scenario::PoseSpec;
+    let (_, scenario) = scenarios().remove(1);
+    let mut run = Simulation::new(&scenario).unwrap();
+    for _ in 0..50 {
+        run.step();
+    }
+    let id = run.obstacle_ids().next().unwrap().to_string();
+    let pose: PoseSpec = serde_json::from_str(r#"{"position": [0.5, 4.1, 2.6]}"#).unwrap();
+    run.patch_obstacle(&id, Some(pose), None).unwrap();
+    let mut q = run.joints();
+    q[2] += 0.01;
+    run.set_measured_joints(&q).unwrap();
+    let planned = run.replan().clone();
+    assert_eq!(planned.step, 50, "the next tick's, at the current time");
+    assert_eq!(
+        planned.obstacles.get(&id).unwrap().position,
+        [0.5, 4.1, 2.6]
+    );
+    assert_eq!(planned.q, q, "planned from the measured joints");
+    assert_eq!(run.frame().step, 49, "the last tick's Frame stays");
+    assert_eq!(run.joints(), q, "the measured joints are still to be taken");
+    assert_eq!(run.step().to_json(), planned.to_json());
+}

@@ -26,7 +26,8 @@
 //! ```
 //!
 //! Mutations (obstacles, target, planner settings, measured joints) are validated when made and
-//! take effect at the next tick. A non-finite Θ̇ (which the core should never produce) is replaced
+//! take effect at the next tick. [`Run::replan`] computes that tick's Frame at once, without
+//! taking it (the same steps, then the state put back as [`SimState`] holds it). A non-finite Θ̇ (which the core should never produce) is replaced
 //! by zero, so a Frame never holds NaN.
 
 use nalgebra::{Point3, SVector, Vector3};
@@ -131,6 +132,8 @@ pub struct Run<const N: usize> {
     world: World,
     anchors: Vec<Point3<f64>>,
     frame: Frame,
+    /// The Frame of the last [`Run::replan`] (kept for its allocations).
+    replanned: Frame,
     /// The planner and the safety layer.
     controller: Controller<N>,
     /// The free-floating base; `None` for a fixed one.
@@ -216,6 +219,7 @@ impl<const N: usize> Run<N> {
             world: World::new(&scenario.target, scenario.obstacles.len()),
             anchors: Vec::with_capacity(6),
             frame: Frame::default(),
+            replanned: Frame::default(),
             controller: Controller::new(
                 planner_settings(&scenario.planner, &scenario.arm),
                 scenario.planner.safety.to_settings(),
@@ -413,6 +417,21 @@ impl<const N: usize> Run<N> {
         }
         self.measured = Some(SVector::from_column_slice(q));
         Ok(())
+    }
+
+    /// The Frame the next tick would publish, planned now against the world as it is (every
+    /// update so far applied), without taking the tick: the state is left as it was, bit for
+    /// bit, so [`Run::step`] then publishes this same Frame unless something changes in between.
+    /// What a server answers an update with between two ticks (`t` and `step` are the next
+    /// tick's: the current time).
+    pub fn replan(&mut self) -> &Frame {
+        // The tick itself, then everything it handed on put back (`carry` clones no Frame).
+        let carry = self.carry();
+        std::mem::swap(&mut self.frame, &mut self.replanned);
+        self.step();
+        std::mem::swap(&mut self.frame, &mut self.replanned);
+        self.restore(carry);
+        &self.replanned
     }
 
     /// One control period: plan at the current time, publish the Frame, advance the state.

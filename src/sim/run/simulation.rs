@@ -231,6 +231,14 @@ impl Simulation {
         each!(&mut self.0, s => s.frame.late = late)
     }
 
+    /// The Frame the next tick would publish, planned now against the world as it is, without
+    /// taking the tick: the state stays as it was (bit for bit), and [`Simulation::step`]
+    /// publishes this same Frame unless something changes in between. [`Simulation::frame`]
+    /// stays the last tick's.
+    pub fn replan(&mut self) -> &Frame {
+        each!(&mut self.0, s => s.replan())
+    }
+
     /// One control period: plan at the current time, publish the Frame, advance the state.
     pub fn step(&mut self) -> &Frame {
         each!(&mut self.0, s => s.step())

@@ -64,6 +64,15 @@ impl SimState {
 impl<const N: usize> Run<N> {
     /// The state between this tick and the next (module doc).
     pub fn state(&self) -> SimState {
+        SimState {
+            frame: self.frame.clone(),
+            ..self.carry()
+        }
+    }
+
+    /// [`Run::state`] without the last Frame (a default one in its place, which allocates
+    /// nothing): what [`Run::replan`] puts back after its tick.
+    pub(super) fn carry(&self) -> SimState {
         let warm = self.controller.planner.warm_start();
         SimState {
             step: self.step,
@@ -85,7 +94,7 @@ impl<const N: usize> Run<N> {
             guard_pairs: warm.guard_pairs,
             sigma_vector: warm.sigma_vector,
             sigma_lambda: warm.sigma_lambda,
-            frame: self.frame.clone(),
+            frame: Frame::default(),
         }
     }
 
@@ -125,28 +134,35 @@ impl<const N: usize> Run<N> {
         {
             return misfit("holds joint angles or rates that are not finite");
         }
-        sim.step = state.step;
-        sim.q = SVector::from_column_slice(&state.q);
-        sim.measured = state.measured.as_deref().map(SVector::from_column_slice);
-        sim.controller.qdot_prev = SVector::from_column_slice(&state.qdot_prev);
-        sim.world.poses = state.obstacle_poses;
-        sim.world.target_pose = state.target_pose;
-        sim.world.clearances = state.clearances;
-        sim.controller.supervisor = Supervisor::resume(state.task_scale);
-        sim.controller.lookahead = state.lookahead;
-        sim.tracking = state.tracking;
-        if let (Some(b), Some(s)) = (sim.floating.as_mut(), state.base) {
+        sim.frame = sim.restore(state);
+        Ok(sim)
+    }
+
+    /// Puts a fitting `state` (checked by [`Run::resume`], or taken by [`Run::carry`] from this
+    /// run) in place of everything a tick hands to the next; answers its Frame, which the caller
+    /// places.
+    pub(super) fn restore(&mut self, state: SimState) -> Frame {
+        self.step = state.step;
+        self.q = SVector::from_column_slice(&state.q);
+        self.measured = state.measured.as_deref().map(SVector::from_column_slice);
+        self.controller.qdot_prev = SVector::from_column_slice(&state.qdot_prev);
+        self.world.poses = state.obstacle_poses;
+        self.world.target_pose = state.target_pose;
+        self.world.clearances = state.clearances;
+        self.controller.supervisor = Supervisor::resume(state.task_scale);
+        self.controller.lookahead = state.lookahead;
+        self.tracking = state.tracking;
+        if let (Some(b), Some(s)) = (self.floating.as_mut(), state.base) {
             b.pose_world_base = s.pose_world_base;
             b.arm_frame_velocity = s.arm_frame_velocity;
         }
-        sim.world.prediction_fallbacks = state.prediction_fallbacks;
-        sim.controller.planner.set_warm_start(WarmStart {
+        self.world.prediction_fallbacks = state.prediction_fallbacks;
+        self.controller.planner.set_warm_start(WarmStart {
             guard_multipliers: state.guard_multipliers,
             guard_pairs: state.guard_pairs,
             sigma_vector: state.sigma_vector,
             sigma_lambda: state.sigma_lambda,
         });
-        sim.frame = state.frame;
-        Ok(sim)
+        state.frame
     }
 }
