@@ -14,7 +14,9 @@ info:
     session old plus its own delay (`serve --max-frame-age MS` lets more frames be in flight; a
     pong of u64::MAX opts out). Events are never dropped
     without a count: a subscriber more than 64 events behind gets `lagged` with the number it
-    missed. Client messages are strict: unknown fields, fields of another `type` and arrays in
+    missed. An update of a realtime session that plays (obstacle, target, planner, joints) is
+    answered at once by a frame marked `"replan": true` (FrameMessage): the next tick planned
+    against the world as now known, without waiting for the tick. Client messages are strict: unknown fields, fields of another `type` and arrays in
     place of objects are refused with an `error` naming the field. Every close carries a code:
     1000 (session deleted or ended), 1001 (server shutting down), 1009 (a message over 1 MiB),
     1002/1007 (unreadable frames); a client's close is answered with a close frame. Schemas of Session, Frame,
@@ -189,6 +191,7 @@ components:
         type: {const: frame}
         frame: {$ref: 'openapi.json#/components/schemas/Frame'}
         missed: {type: integer, minimum: 0, description: "Frames dropped for this subscriber since its last frame: a newer one replaced them before it had taken (answered the ping after) the one before."}
+        replan: {type: boolean, default: false, description: "Present (true) on a re-plan frame: a realtime session's answer to an update (obstacle, target, planner settings, measured joints) between two ticks. It is the next tick planned at once against the world as now known, at the session's current time: its `step` and `t` are the coming tick's, its `qdot` what that tick will command unless something changes again. It does not advance the session; the tick, when due, sends the same `step` again (that frame counts). A re-plan goes whatever the subscriber's rate and counts in no `missed`; `step` never decreases from frame to frame."}
     # BEGIN generated from server::events (UPDATE_ASYNCAPI=1 cargo test --test server_openapi)
     AlarmDetail:
       description: '`alarm_raised`, `alarm_cleared`: the tick where the alarm changed.'

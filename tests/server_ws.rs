@@ -694,3 +694,80 @@ async fn dropped_total(srv: &TestServer) -> u64 {
         .and_then(|v| v.parse::<f64>().ok())
         .expect("nullspace_frames_dropped_total") as u64
 }
+
+/// The next frame message, skipping events.
+async fn next_frame(ws: &mut Ws) -> Value {
+    next_of(ws, "frame").await
+}
+
+/// An obstacle update between two realtime ticks is answered at once by a re-plan frame (the
+/// next tick planned now): it shows the obstacle where the update put it, at the session's
+/// current time, and the tick, when due, publishes the same step with the same Θ̇. The ticks
+/// here are 1 s apart, so only a re-plan can answer within that; the latency is printed, not
+/// asserted.
+#[tokio::test]
+async fn an_obstacle_update_is_answered_by_a_replan_frame_before_the_tick() {
+    let srv = TestServer::plain().await;
+    let (_, s) = srv
+        .post(
+            "/api/v1/sessions",
+            &json!({"scenario": scenario(), "paused": true, "speed": 0.01}),
+        )
+        .await;
+    let id = s["id"].as_str().unwrap().to_string();
+    let mut ws = connect(&srv, &id).await;
+    next_of(&mut ws, "hello").await;
+    send(&mut ws, json!({"type": "play"})).await;
+    let first = next_frame(&mut ws).await;
+    assert!(first.get("replan").is_none(), "a tick's frame: {first}");
+    let step = first["frame"]["step"].as_u64().unwrap();
+
+    let sent = std::time::Instant::now();
+    send(
+        &mut ws,
+        json!({"type": "obstacle_patch", "id": "ball", "pose": {"position": [0.25, 3.5, 2.6]}}),
+    )
+    .await;
+    let replan = next_frame(&mut ws).await;
+    eprintln!(
+        "update → re-plan frame: {:.3} ms",
+        sent.elapsed().as_secs_f64() * 1e3
+    );
+    assert_eq!(replan["replan"], true, "{replan}");
+    assert_eq!(replan["missed"], 0);
+    let f = &replan["frame"];
+    assert_eq!(f["step"].as_u64(), Some(step + 1), "the next tick's step");
+    assert_eq!(f["obstacles"]["ball"]["position"], json!([0.25, 3.5, 2.6]));
+    assert!(f["clearance"]["ball"].as_f64().is_some(), "{f}");
+    assert_eq!(f["late"], 0.0);
+
+    // The tick, when due, plans the same instant again: the frame that counts.
+    let tick = next_frame(&mut ws).await;
+    assert!(tick.get("replan").is_none(), "{tick}");
+    assert_eq!(tick["missed"], 0);
+    assert_eq!(tick["frame"]["step"], f["step"]);
+    assert_eq!(tick["frame"]["qdot"], f["qdot"]);
+    assert_eq!(tick["frame"]["obstacles"]["ball"], f["obstacles"]["ball"]);
+    assert_eq!(tick["frame"]["clearance"], f["clearance"]);
+
+    // A subscriber at a tenth of the rate still gets the answer to its update at once.
+    send(&mut ws, json!({"type": "subscribe", "every": 10})).await;
+    send(
+        &mut ws,
+        json!({"type": "obstacle_patch", "id": "ball", "pose": {"position": [0.5, 3.5, 2.6]}}),
+    )
+    .await;
+    let replan = next_frame(&mut ws).await;
+    assert_eq!(replan["replan"], true, "{replan}");
+    assert_eq!(
+        replan["frame"]["obstacles"]["ball"]["position"],
+        json!([0.5, 3.5, 2.6])
+    );
+    let session = srv.get(&format!("/api/v1/sessions/{id}")).await.1;
+    assert_eq!(
+        session["frame"]["step"].as_u64(),
+        replan["frame"]["step"].as_u64().map(|s| s - 1),
+        "GET answers the last tick's frame; the re-plan is the stream's"
+    );
+    srv.stop().await;
+}

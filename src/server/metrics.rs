@@ -6,9 +6,10 @@
 //! Series: `nullspace_sessions`, `nullspace_ws_clients`, `nullspace_store_quarantined_sessions`,
 //! `nullspace_sessions_overrun`, `nullspace_memory_reserved_bytes`, `nullspace_memory_budget_bytes`
 //! (gauges; the last two `server::budget`); `nullspace_ticks_total`, `nullspace_ticks_overrun_total`,
-//! `nullspace_ticks_dropped_total`, `nullspace_frames_sent_total`, `nullspace_frames_dropped_total`,
+//! `nullspace_ticks_dropped_total`, `nullspace_replans_total`, `nullspace_frames_sent_total`, `nullspace_frames_dropped_total`,
 //! `nullspace_connections_refused_total`, `nullspace_memory_refused_total` (counters);
-//! `nullspace_step_seconds` (CPU time of one `Simulation::step`),
+//! `nullspace_step_seconds` (CPU time of one `Simulation::step`), `nullspace_replan_seconds` (of
+//! one `Simulation::replan`),
 //! `nullspace_tick_lateness_seconds` (how late each realtime tick started: `Frame.late`) and
 //! `nullspace_frame_take_seconds` (a frame's publication to its subscriber's pong, the bound of
 //! its age when taken: `in_flight`), histograms.
@@ -89,6 +90,8 @@ pub struct Metrics {
     pub ticks_overrun: AtomicU64,
     /// Realtime ticks the clock dropped (a backlog past the catch-up limit).
     pub ticks_dropped: AtomicU64,
+    /// Re-plans: frames computed between ticks to answer an update (`sessions::actor`).
+    pub replans: AtomicU64,
     /// Frame messages sent to subscribers.
     pub frames_sent: AtomicU64,
     /// Frames a subscriber never got because a newer one replaced them.
@@ -103,6 +106,8 @@ pub struct Metrics {
     pub memory_refused: AtomicU64,
     /// CPU time of one step, s.
     pub step_seconds: Histogram,
+    /// CPU time of one re-plan, s.
+    pub replan_seconds: Histogram,
     /// Lateness of realtime ticks, s.
     pub tick_lateness_seconds: Histogram,
     /// From a frame's publication until its subscriber took it (its pong came back), s.
@@ -118,6 +123,7 @@ pub static METRICS: Metrics = Metrics {
     ticks: AtomicU64::new(0),
     ticks_overrun: AtomicU64::new(0),
     ticks_dropped: AtomicU64::new(0),
+    replans: AtomicU64::new(0),
     frames_sent: AtomicU64::new(0),
     frames_dropped: AtomicU64::new(0),
     connections_refused: AtomicU64::new(0),
@@ -125,6 +131,7 @@ pub static METRICS: Metrics = Metrics {
     memory_budget: AtomicU64::new(0),
     memory_refused: AtomicU64::new(0),
     step_seconds: Histogram::new(),
+    replan_seconds: Histogram::new(),
     tick_lateness_seconds: Histogram::new(),
     frame_take_seconds: Histogram::new(),
 };
@@ -177,6 +184,12 @@ pub fn render() -> String {
             m.ticks_dropped.load(Ordering::Relaxed) as f64,
         ),
         (
+            "nullspace_replans_total",
+            "counter",
+            "Frames planned between two realtime ticks to answer an update at once (not ticks: the state does not advance).",
+            m.replans.load(Ordering::Relaxed) as f64,
+        ),
+        (
             "nullspace_frames_sent_total",
             "counter",
             "Frame messages sent to WebSocket subscribers.",
@@ -221,6 +234,11 @@ pub fn render() -> String {
     m.step_seconds.render(
         "nullspace_step_seconds",
         "Wall time of one simulation step.",
+        &mut out,
+    );
+    m.replan_seconds.render(
+        "nullspace_replan_seconds",
+        "Wall time of one re-plan (the next tick planned without taking it).",
         &mut out,
     );
     m.tick_lateness_seconds.render(

@@ -8,7 +8,9 @@
 //! [`in_flight::budget`] of those sent before (a ping follows each frame; its pong says it was
 //! taken: [`InFlight`]), so no backlog builds in the socket buffers and what the client gets
 //! is the newest frame when it asks for more. `missed` counts the frames of this subscriber's
-//! rate (every k-th) that a newer frame replaced before it could be sent.
+//! rate (every k-th) that a newer frame replaced before it could be sent. A re-plan frame (the
+//! session's answer to an update between two ticks, `"replan": true`) goes whatever the rate
+//! and counts in no `missed`.
 //!
 //! Every close carries a code: 1000 session deleted or ended, 1001 shutdown, 1009 a message over
 //! [`MAX_MESSAGE_BYTES`], 1007 / 1002 unreadable frames; when the client closes, tungstenite
@@ -212,7 +214,10 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                     }
                     let Some(p) = frames.borrow_and_update().clone() else { continue };
                     let k = u64::from(every_send.load(Ordering::Relaxed).max(1));
+                    // A re-plan answers an update: it goes whatever the rate, and the ticks'
+                    // count (`missed`, every k-th) goes on from the last tick sent.
                     let missed = match last_sent {
+                        _ if p.replan => 0,
                         Some(last) if p.step > last => {
                             let due = (p.step - last) / k;
                             if due == 0 { continue; }
@@ -220,11 +225,18 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                         }
                         _ => 0,
                     };
-                    last_sent = Some(p.step);
-                    let text = format!(
-                        "{{\"type\":\"frame\",\"missed\":{missed},\"frame\":{}}}",
-                        p.json
-                    );
+                    let text = if p.replan {
+                        format!(
+                            "{{\"type\":\"frame\",\"missed\":0,\"replan\":true,\"frame\":{}}}",
+                            p.json
+                        )
+                    } else {
+                        last_sent = Some(p.step);
+                        format!(
+                            "{{\"type\":\"frame\",\"missed\":{missed},\"frame\":{}}}",
+                            p.json
+                        )
+                    };
                     budget = in_flight::budget(max_frame_age, p.period);
                     let ping = in_flight.sent(p.at);
                     if sink.feed(Message::Text(text.into())).await.is_err() { break; }

@@ -15,6 +15,17 @@
 //! Everything a client changes is an [`Update`](crate::server::command::Update): resolved,
 //! logged, then applied by [`Core::apply`], which a rebuild from the store replays, so the two
 //! paths cannot diverge.
+//!
+//! Re-plan on demand: a realtime session that plays would show an update only at its next
+//! tick, up to a period later. Instead, once the mailbox is empty after an applied update (a
+//! burst of them costs one re-plan), the task plans the next tick now against the world as now
+//! known ([`Simulation::replan`](crate::sim::Simulation::replan): the tick's own steps, the
+//! state then put back bit for bit) and publishes that frame marked as a re-plan. It is a
+//! re-plan of the current instant, not a tick: its `t` and `step` are the next tick's (the
+//! session's `t`), its Θ the state the tick starts from, its Θ̇ what that tick will command
+//! unless more changes; the clock, the state, the history and the store never see it, so a
+//! rebuild's replay is unchanged, and the tick, when due, publishes the same step again (the
+//! frame that counts). A tick due before the re-plan makes it unneeded.
 
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -84,6 +95,8 @@ pub(super) struct SessionTask {
     steps: std::collections::VecDeque<steps::StepJob>,
     /// The session's reservation under the memory budget, resized as obstacles come and go.
     charge: Arc<Charge>,
+    /// An update was applied since the last frame published: re-plan once the mailbox is empty.
+    replan_pending: bool,
 }
 
 async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
@@ -126,6 +139,7 @@ impl SessionTask {
             overrun: OverrunWatch::default(),
             steps: Default::default(),
             charge: handle.charge.clone(),
+            replan_pending: false,
         }
     }
 
@@ -163,6 +177,9 @@ impl SessionTask {
                 now = tick(&mut interval) => {
                     self.realtime_tick(now, &mut interval);
                 }
+                // After the commands queued (a burst of updates is answered by one re-plan) and
+                // a tick due (which answers them itself).
+                () = std::future::ready(()), if self.replan_pending => self.replan(),
                 () = std::future::ready(()), if !self.steps.is_empty() => {
                     self.step_chunk();
                     // Other sessions on this worker get their turn between chunks.
@@ -318,6 +335,8 @@ impl SessionTask {
     }
 
     fn publish(&mut self) {
+        // This frame's tick planned against every update so far.
+        self.replan_pending = false;
         if self.shared.subscribers.load(Ordering::Relaxed) == 0 {
             return;
         }
@@ -329,6 +348,36 @@ impl SessionTask {
             json,
             at: Instant::now(),
             period: self.clock.is_some().then(|| self.period()),
+            replan: false,
+        }));
+    }
+
+    /// Answers the updates applied since the last frame at once, while the session plays in
+    /// realtime and someone subscribes: the next tick planned now (`Simulation::replan`), at the
+    /// current time, published as a re-plan frame. Nothing else sees it: the simulation's state,
+    /// the history, the store and the clock stay as they were, and the tick, when due, plans
+    /// again (with any later update) and advances.
+    fn replan(&mut self) {
+        self.replan_pending = false;
+        if self.state != RunState::Playing
+            || self.clock.is_none()
+            || self.shared.subscribers.load(Ordering::Relaxed) == 0
+        {
+            return;
+        }
+        let start = std::time::Instant::now();
+        let frame = self.core.sim.replan();
+        METRICS
+            .replan_seconds
+            .observe(start.elapsed().as_secs_f64());
+        METRICS.replans.fetch_add(1, Ordering::Relaxed);
+        let (step, json) = (frame.step, frame.to_json().into());
+        self.frames.send_replace(Some(Published {
+            step,
+            json,
+            at: Instant::now(),
+            period: Some(self.period()),
+            replan: true,
         }));
     }
 

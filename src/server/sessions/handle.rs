@@ -26,6 +26,9 @@ pub struct Published {
     /// Wall time between the session's frames while it plays in realtime (Δt/speed, ≥ 1 ms);
     /// `None` for a frame of a step request (lockstep, or a paused realtime session).
     pub period: Option<Duration>,
+    /// Whether it is a re-plan: the next tick's frame, planned at once to answer an update
+    /// (its `step` is the tick's to come; the tick publishes that step again when it runs).
+    pub replan: bool,
 }
 
 /// An event message, serialised once for every subscriber.

@@ -242,6 +242,7 @@ impl SessionTask {
         // changed the key points); applied updates are never undone for the budget.
         self.charge.resize(budget::session_bytes(&self.core));
         applied?;
+        self.replan_pending = true;
         Ok(match update {
             Update::ObstaclePut { obstacle } => {
                 let change = if created {
