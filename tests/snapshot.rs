@@ -173,3 +173,81 @@ fn a_replan_answers_an_update_before_its_tick() {
     assert_eq!(run.joints(), q, "the measured joints are still to be taken");
     assert_eq!(run.step().to_json(), planned.to_json());
 }
+
+/// The simulation answers for its scenario: every update shows in `Simulation::scenario` (a
+/// patch's pose as the spec's pose, stopping a waypoint motion; its twist as a constant-twist
+/// motion; the target; planner settings and sampling; obstacles added and removed), and a new
+/// simulation of that scenario resumed at the run's state continues the run bit for bit.
+#[test]
+fn the_simulation_answers_for_its_scenario() {
+    use nullspace::sim::PlannerPatch;
+    use nullspace::sim::scenario::{MotionSpec, PoseSpec, TwistSpec};
+    let (_, scenario) = scenarios().remove(1);
+    let mut run = Simulation::new(&scenario).unwrap();
+    assert_eq!(
+        serde_json::to_string(&run.scenario()).unwrap(),
+        serde_json::to_string(&scenario).unwrap(),
+        "before any update: the scenario as given"
+    );
+    for _ in 0..20 {
+        run.step();
+    }
+    let pose: PoseSpec = serde_json::from_str(r#"{"position": [0.5, 4.1, 2.6]}"#).unwrap();
+    let waypoints: MotionSpec = serde_json::from_str(
+        r#"{"type": "waypoints", "waypoints": [{"t": 0, "pose": {"position": [1, 4, 3]}}, {"t": 5, "pose": {"position": [2, 4, 3]}}]}"#,
+    )
+    .unwrap();
+    let mut moving = scenario.obstacles[0].clone();
+    moving.id = "moving".into();
+    moving.pose = None;
+    moving.motion = waypoints;
+    run.upsert_obstacle(moving).unwrap();
+    let first = scenario.obstacles[0].id.clone();
+    let twist = TwistSpec {
+        linear: [0.0, -0.01, 0.0],
+        angular: [0.0; 3],
+    };
+    run.patch_obstacle(&first, Some(pose), Some(twist)).unwrap();
+    run.patch_obstacle("moving", Some(pose), None).unwrap();
+    let mut target = scenario.target.clone();
+    target.motion = MotionSpec::Static;
+    run.set_target(target.clone()).unwrap();
+    run.set_planner(PlannerPatch {
+        k_max: Some(2.5),
+        sampling: Some(SamplingSpec::Paper),
+        ..PlannerPatch::default()
+    })
+    .unwrap();
+    for _ in 0..20 {
+        run.step();
+    }
+
+    let now = run.scenario();
+    let spec = |id: &str| now.obstacles.iter().find(|o| o.id == id).unwrap();
+    assert_eq!(spec(&first).pose, Some(pose));
+    assert_eq!(
+        spec(&first).motion,
+        MotionSpec::Twist {
+            linear: twist.linear,
+            angular: twist.angular
+        }
+    );
+    assert_eq!(spec("moving").pose, Some(pose));
+    assert_eq!(
+        spec("moving").motion,
+        MotionSpec::Static,
+        "a pose stops waypoints"
+    );
+    assert_eq!(now.target, target);
+    assert_eq!(now.planner.k_max, 2.5);
+    assert_eq!(now.arm.key_points, SamplingSpec::Paper);
+    assert_eq!(now.obstacles.len(), scenario.obstacles.len() + 1);
+
+    let mut resumed = Simulation::resume(&now, through_json(run.state())).unwrap();
+    assert_eq!(resumed.frame().to_json(), run.frame().to_json());
+    for _ in 0..50 {
+        assert_eq!(resumed.step().to_json(), run.step().to_json());
+    }
+    run.remove_obstacle("moving").unwrap();
+    assert_eq!(run.scenario().obstacles.len(), scenario.obstacles.len());
+}

@@ -73,9 +73,8 @@ pub fn obstacle_bytes(primitives: usize) -> u64 {
 /// the module docs).
 pub fn session_bytes(core: &Core) -> u64 {
     let obstacles: u64 = core
-        .scenario
-        .obstacles
-        .iter()
+        .sim
+        .obstacle_specs()
         .map(|o| obstacle_bytes(o.primitives.len()))
         .sum();
     let frame = FRAME_BYTES

@@ -2,6 +2,10 @@
 //! resolved by [`Core::resolve`] and applied by [`Core::apply`], live and on rebuild from the
 //! store alike, so the two cannot diverge; and the [`CoreSnapshot`] a rebuild starts from
 //! instead of the creation request.
+//!
+//! The session's configuration is the simulation's: [`Simulation::scenario`] answers it with
+//! every update applied (the patch rules live in `sim::world`), so the server keeps no copy of
+//! its own to patch alongside.
 
 use std::collections::HashMap;
 
@@ -12,7 +16,7 @@ use super::error::ApiError;
 use super::twist;
 use crate::frames::Pose;
 use crate::sim::scenario::{
-    MAX_DURATION, MAX_OBSTACLES, MAX_SPEED, MotionSpec, ObstacleSpec, Scenario, TwistSpec,
+    MAX_DURATION, MAX_OBSTACLES, MAX_SPEED, ObstacleSpec, Scenario, TwistSpec,
 };
 use crate::sim::{SimState, Simulation};
 
@@ -34,26 +38,27 @@ impl CoreSnapshot {
     }
 }
 
-/// The replayable state of a session: the simulation, its current configuration, and the last
-/// pose update per obstacle (for the pose-only twist estimate).
+/// The replayable state of a session: the simulation (which answers for its configuration),
+/// and the last pose update per obstacle (for the pose-only twist estimate).
 #[derive(Debug, Clone)]
 pub struct Core {
     /// The simulation.
     pub sim: Simulation,
-    /// The scenario with every applied update.
-    pub scenario: Scenario,
     last_pose: HashMap<String, (f64, Pose)>,
 }
 
 impl Core {
     /// The current spec of obstacle `id` (with every applied update).
     pub fn obstacle(&self, id: &str) -> Result<ObstacleSpec, ApiError> {
-        self.scenario
-            .obstacles
-            .iter()
-            .find(|o| o.id == id)
+        self.sim
+            .obstacle_spec(id)
             .cloned()
             .ok_or(ApiError::Internal)
+    }
+
+    /// The scenario with every applied update ([`Simulation::scenario`]).
+    pub fn scenario(&self) -> Scenario {
+        self.sim.scenario()
     }
 
     /// A core at t = 0 (the scenario must be valid; paths relative to it).
@@ -62,7 +67,6 @@ impl Core {
             Simulation::new(scenario).map_err(|e| ApiError::from_validation(e, "scenario"))?;
         Ok(Self {
             sim,
-            scenario: scenario.clone(),
             last_pose: HashMap::new(),
         })
     }
@@ -138,35 +142,12 @@ impl Core {
                 self.sim
                     .upsert_obstacle(obstacle.clone())
                     .map_err(|e| ApiError::from_sim(e, ""))?;
-                match self
-                    .scenario
-                    .obstacles
-                    .iter_mut()
-                    .find(|o| o.id == obstacle.id)
-                {
-                    Some(o) => *o = obstacle.clone(),
-                    None => self.scenario.obstacles.push(obstacle.clone()),
-                }
                 self.last_pose.remove(&obstacle.id);
             }
             Update::ObstaclePatch { id, pose, twist, t } => {
                 self.sim
                     .patch_obstacle(id, *pose, *twist)
                     .map_err(|e| ApiError::from_sim(e, ""))?;
-                if let Some(o) = self.scenario.obstacles.iter_mut().find(|o| &o.id == id) {
-                    if let Some(p) = pose {
-                        o.pose = Some(*p);
-                        if matches!(o.motion, MotionSpec::Waypoints { .. }) {
-                            o.motion = MotionSpec::Static;
-                        }
-                    }
-                    if let Some(tw) = twist {
-                        o.motion = MotionSpec::Twist {
-                            linear: tw.linear,
-                            angular: tw.angular,
-                        };
-                    }
-                }
                 if let Some(p) = pose {
                     let t = t.unwrap_or_else(|| self.sim.time());
                     self.last_pose.insert(id.clone(), (t, p.to_pose()));
@@ -176,24 +157,17 @@ impl Core {
                 self.sim
                     .remove_obstacle(id)
                     .map_err(|e| ApiError::from_sim(e, ""))?;
-                self.scenario.obstacles.retain(|o| &o.id != id);
                 self.last_pose.remove(id);
             }
             Update::Target { target } => {
                 self.sim
                     .set_target(target.clone())
                     .map_err(|e| ApiError::from_sim(e, ""))?;
-                self.scenario.target = target.clone();
             }
             Update::Planner { planner } => {
                 self.sim
                     .set_planner(*planner)
                     .map_err(|e| ApiError::from_sim(e, ""))?;
-                let spec = *self.sim.planner_spec();
-                self.scenario.planner = spec;
-                if let Some(s) = planner.sampling {
-                    self.scenario.arm.key_points = s;
-                }
             }
             Update::Joints { q } => {
                 self.sim
@@ -213,7 +187,7 @@ impl Core {
             .collect();
         last_pose.sort_by(|a, b| a.0.cmp(&b.0));
         CoreSnapshot {
-            scenario: self.scenario.clone(),
+            scenario: self.sim.scenario(),
             sim: self.sim.state(),
             last_pose,
         }
@@ -226,7 +200,6 @@ impl Core {
             .map_err(|e| ApiError::from_validation(e, "snapshot"))?;
         Ok(Self {
             sim,
-            scenario: snapshot.scenario,
             last_pose: snapshot
                 .last_pose
                 .into_iter()

@@ -35,8 +35,9 @@ use nalgebra::{Point3, SVector, Vector3};
 pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
 use super::frame::{Frame, Label, ObstacleId, TrackingRecord};
 use super::scenario::{
-    ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec, PlannerSpec,
-    PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError, joint_count,
+    ArmSpec, BaseSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec,
+    PlannerSpec, PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError,
+    joint_count,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
@@ -117,6 +118,12 @@ pub struct PlannerPatch {
 #[derive(Debug, Clone)]
 pub struct Run<const N: usize> {
     name: String,
+    /// The parts of the scenario no update changes (beside `name`), for [`Run::scenario`].
+    description: Option<String>,
+    base_spec: BaseSpec,
+    initial_joints: Vec<f64>,
+    duration: f64,
+    /// The arm as given (its `key_points` are `sampling`'s now).
     arm_spec: ArmSpec,
     sampling: SamplingSpec,
     arm: Arm<N>,
@@ -196,6 +203,10 @@ impl<const N: usize> Run<N> {
             });
         let mut sim = Self {
             name: scenario.name.clone(),
+            description: scenario.description.clone(),
+            base_spec: scenario.base.clone(),
+            initial_joints: scenario.initial_joints.clone(),
+            duration: scenario.duration,
             arm_spec: scenario.arm.clone(),
             sampling,
             key_point_labels: arm
@@ -245,6 +256,30 @@ impl<const N: usize> Run<N> {
         &self.name
     }
 
+    /// The scenario as the run now is: the one it was built from with every update applied
+    /// (obstacles added, replaced, patched and removed, the target, the planner settings and the
+    /// key-point sampling). What a run resumed from it at its [`Run::state`] continues.
+    pub fn scenario(&self) -> Scenario {
+        let mut arm = self.arm_spec.clone();
+        arm.key_points = self.sampling;
+        Scenario {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            arm,
+            base: self.base_spec.clone(),
+            initial_joints: self.initial_joints.clone(),
+            target: self.world.target_spec.clone(),
+            obstacles: self.obstacle_specs().cloned().collect(),
+            planner: self.planner_spec,
+            duration: self.duration,
+        }
+    }
+
+    /// Each obstacle's spec with every update applied, in order.
+    pub fn obstacle_specs(&self) -> impl Iterator<Item = &ObstacleSpec> {
+        self.world.obstacles.iter().map(|o| &o.spec)
+    }
+
     /// Current time t = step·Δt, s.
     pub fn time(&self) -> f64 {
         self.step as f64 * self.planner_spec.dt
@@ -290,7 +325,8 @@ impl<const N: usize> Run<N> {
         self.world.obstacles.iter().map(|o| &o.id)
     }
 
-    /// The spec an obstacle was last given (its pose as given then, not its current pose).
+    /// The spec of obstacle `id` with every update applied (a patch's pose as its pose, a
+    /// patch's twist as its motion; not its current pose, which its motion has moved on).
     pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
         self.world
             .obstacles

@@ -2,6 +2,11 @@
 //! of them index for index) and the target, how they move, and what each tick measures of them.
 //! Every Vec here is indexed by obstacle and changed only by this module's methods, which keep
 //! them aligned: an obstacle's shape, pose, twist and clearance warm start go with it.
+//!
+//! The world also answers for its part of the scenario: each obstacle's spec and the target's
+//! as the updates left them (the rules are here once: a patch's pose becomes the spec's pose and
+//! stops a waypoint motion, its twist becomes a constant-twist motion), so that a simulation's
+//! current configuration is read from it, not kept beside it.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 
@@ -10,8 +15,8 @@ use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
 use super::frame::ObstacleId;
 use super::motion::Motion;
 use super::scenario::{
-    EnvelopeSpec, MAX_OBSTACLES, ObstacleSpec, PoseSpec, PredictionSpec, TargetSpec, TwistSpec,
-    ValidationError,
+    EnvelopeSpec, MAX_OBSTACLES, MotionSpec, ObstacleSpec, PoseSpec, PredictionSpec, TargetSpec,
+    TwistSpec, ValidationError,
 };
 use crate::frames::{self, Pose};
 use crate::geometry::{self, ObstacleShape};
@@ -20,6 +25,7 @@ use crate::geometry::{self, ObstacleShape};
 #[derive(Debug, Clone)]
 pub(super) struct Obstacle {
     pub id: ObstacleId,
+    /// The spec as given, with every patch since applied (module doc).
     pub spec: ObstacleSpec,
     pub motion: Motion,
     /// True solids with their pose in the body frame.
@@ -44,6 +50,8 @@ pub(super) struct World {
     pub twists_arm: Vec<frames::Twist>,
     /// Each obstacle's clearance at the last tick (the next one's warm start; may be shorter).
     pub clearances: Vec<ObstacleClearance>,
+    /// The target's spec as last given.
+    pub target_spec: TargetSpec,
     pub target_motion: Motion,
     /// The target's pose at t (inertial frame).
     pub target_pose: Pose,
@@ -73,6 +81,7 @@ impl World {
             poses_next_arm: Vec::with_capacity(obstacles),
             twists_arm: Vec::with_capacity(obstacles),
             clearances: Vec::with_capacity(obstacles),
+            target_spec: target.clone(),
             target_motion,
             target_pose,
             prediction_fallbacks: 0,
@@ -161,7 +170,7 @@ impl World {
     }
 
     /// Replaces an obstacle's current pose and/or gives it a constant twist from now on. A pose
-    /// without a twist on a waypoint obstacle stops it there.
+    /// without a twist on a waypoint obstacle stops it there. The spec follows (module doc).
     pub fn patch(
         &mut self,
         id: &str,
@@ -177,14 +186,21 @@ impl World {
         if let Some(t) = &twist {
             t.validate().map_err(|e| e.under("twist"))?;
         }
+        let o = &mut self.obstacles[i];
         if let Some(p) = pose {
             self.poses[i] = p.to_pose();
-            if matches!(self.obstacles[i].motion, Motion::Waypoints(_)) {
-                self.obstacles[i].motion = Motion::Static;
+            o.spec.pose = Some(p);
+            if matches!(o.motion, Motion::Waypoints(_)) {
+                o.motion = Motion::Static;
+                o.spec.motion = MotionSpec::Static;
             }
         }
         if let Some(t) = twist {
-            self.obstacles[i].motion = Motion::Twist(t.to_twist());
+            o.motion = Motion::Twist(t.to_twist());
+            o.spec.motion = MotionSpec::Twist {
+                linear: t.linear,
+                angular: t.angular,
+            };
         }
         Ok(())
     }
@@ -208,6 +224,7 @@ impl World {
         target.validate()?;
         self.target_motion = Motion::from_spec(&target.motion);
         self.target_pose = body_pose(&target.pose, &self.target_motion, t);
+        self.target_spec = target;
         Ok(())
     }
 

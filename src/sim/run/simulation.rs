@@ -103,6 +103,21 @@ impl Simulation {
         each!(&self.0, s => s.name())
     }
 
+    /// The scenario as the simulation now is: the one it was built from with every update
+    /// applied (obstacles, target, planner settings, key-point sampling). The one source of a
+    /// session's configuration: [`Simulation::resume`] of it at [`Simulation::state`] continues
+    /// this run, and a new simulation of it is the run's reset.
+    pub fn scenario(&self) -> Scenario {
+        each!(&self.0, s => s.scenario())
+    }
+
+    /// Each obstacle's spec with every update applied, in order.
+    pub fn obstacle_specs(&self) -> impl Iterator<Item = &ObstacleSpec> {
+        each!(&self.0, s => s.world.obstacles.as_slice())
+            .iter()
+            .map(|o| &o.spec)
+    }
+
     /// Current time t = step·Δt, s.
     pub fn time(&self) -> f64 {
         each!(&self.0, s => s.time())
@@ -152,7 +167,8 @@ impl Simulation {
         obstacles.iter().map(|o| &o.id).zip(shapes)
     }
 
-    /// The spec an obstacle was last given (its pose as given then, not its current pose).
+    /// The spec of obstacle `id` with every update applied (a patch's pose and twist in it; not
+    /// its current pose, which its motion has moved on).
     pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
         each!(&self.0, s => s.obstacle_spec(id))
     }

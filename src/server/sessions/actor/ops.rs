@@ -30,7 +30,7 @@ impl SessionTask {
             steps,
             subscribers: self.shared.subscribers.load(Ordering::Relaxed),
             memory_bytes: self.charge.bytes(),
-            scenario: self.core.scenario.clone(),
+            scenario: self.core.scenario(),
             implicits: implicits(&self.core.sim),
             key_points: self.core.key_point_names(),
             links: self.core.link_names(),
@@ -138,14 +138,14 @@ impl SessionTask {
                         *interval = None;
                         self.clock = None;
                         self.end_overrun();
-                        let core = Core::new(&self.core.scenario)?;
-                        self.core = core;
+                        let scenario = self.core.scenario();
+                        self.core = Core::new(&scenario)?;
                         self.history.clear();
                         self.last_alarm = false;
                         self.late = 0.0;
                         if let Some(store) = &self.store {
                             let req = CreateSession {
-                                scenario: self.core.scenario.clone(),
+                                scenario,
                                 mode: self.mode,
                                 speed: self.speed,
                                 paused: true,
