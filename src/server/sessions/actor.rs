@@ -8,9 +8,10 @@
 //! update, a pause or a DELETE is answered between two ticks of the longest step.
 //!
 //! Realtime ticks carry their lateness (`Frame.late`, against [`Clock::due_at`]); the task
-//! stamps it onto its copy of the simulation's frame, which is the one it publishes, keeps and
-//! answers (the simulation knows nothing of wall time). Overruns go to the metrics and, through
-//! [`OverrunWatch`], as one event at their start and one at their end.
+//! records it in the simulation's own frame ([`Simulation::set_late`](crate::sim::Simulation::set_late):
+//! the simulation knows nothing of wall time), which is the frame it publishes, keeps, answers
+//! and snapshots. Overruns go to the metrics and, through [`OverrunWatch`], as one event at
+//! their start and one at their end.
 //!
 //! Everything a client changes is an [`Update`](crate::server::command::Update): resolved,
 //! logged, then applied by [`Core::apply`], which a rebuild from the store replays, so the two
@@ -52,7 +53,6 @@ use crate::server::replay::Core;
 use crate::server::store::{Store, StoredSession};
 use crate::server::types::{Mode, RunState};
 use crate::sim::Frame;
-use crate::sim::frame::Refill;
 
 /// A rebuild's replay yields to the executor this often.
 const YIELD_EVERY: u64 = 256;
@@ -86,10 +86,6 @@ pub(super) struct SessionTask {
     /// When the last snapshot was written (`None`: not by this task yet).
     last_snapshot: Option<Instant>,
     history: History,
-    /// The simulation's frame with `late` stamped in: what the task publishes and answers.
-    out: Frame,
-    /// Lateness of the tick that made the current frame, s (0 unless a realtime tick).
-    late: f64,
     overrun: OverrunWatch,
     /// The step request under way first, then those waiting.
     steps: std::collections::VecDeque<steps::StepJob>,
@@ -116,8 +112,6 @@ impl SessionTask {
         store: Option<Arc<Store>>,
         frames: watch::Sender<Option<Published>>,
     ) -> Self {
-        // A restored session's last frame keeps the lateness it was published with.
-        let late = core.sim.frame().late;
         Self {
             id: handle.id,
             name: handle.name.clone(),
@@ -134,8 +128,6 @@ impl SessionTask {
             last_checkpoint: Instant::now(),
             last_snapshot: None,
             history: History::default(),
-            out: Frame::default(),
-            late,
             overrun: OverrunWatch::default(),
             steps: Default::default(),
             charge: handle.charge.clone(),
@@ -266,13 +258,19 @@ impl SessionTask {
             if late > period_s {
                 METRICS.ticks_overrun.fetch_add(1, Ordering::Relaxed);
             }
-            if let Some(d) = self.overrun.tick(self.out.step, late, period_s, start) {
+            if let Some(d) = self
+                .overrun
+                .tick(self.core.sim.frame().step, late, period_s, start)
+            {
                 METRICS.sessions_overrun.fetch_add(1, Ordering::Relaxed);
                 tracing::warn!(session = %self.id, step = d.step, late_s = late, period_s, "overrun: a tick started more than a period late");
                 self.event(Event::OverrunStarted(d));
             }
         }
-        if let Some(d) = self.overrun.settle(self.out.step, Instant::now()) {
+        if let Some(d) = self
+            .overrun
+            .settle(self.core.sim.frame().step, Instant::now())
+        {
             self.overrun_ended(d);
         }
         self.publish();
@@ -301,26 +299,25 @@ impl SessionTask {
         self.event(Event::OverrunEnded(d));
     }
 
-    /// The current frame as the task answers it (the simulation's, `late` stamped in).
-    fn frame(&mut self) -> &Frame {
-        stamped(&mut self.out, self.core.sim.frame(), self.late)
+    /// The current frame: the last tick's, as the simulation holds it (`late` in it).
+    fn frame(&self) -> &Frame {
+        self.core.sim.frame()
     }
 
     /// One tick that started `late` s behind its schedule.
     fn step_once(&mut self, late: f64) {
         let start = std::time::Instant::now();
-        self.late = late;
         self.core.sim.step();
         METRICS.step_seconds.observe(start.elapsed().as_secs_f64());
-        // In the simulation's own frame too, so that a snapshot keeps it.
+        // In the simulation's own frame, which the task publishes and a snapshot keeps.
         self.core.sim.set_late(late);
-        let frame = stamped(&mut self.out, self.core.sim.frame(), late);
+        let frame = self.core.sim.frame();
         let alarm = frame.alarm;
         self.history.record(frame);
         METRICS.ticks.fetch_add(1, Ordering::Relaxed);
         if alarm != self.last_alarm {
             self.last_alarm = alarm;
-            let f = &self.out;
+            let f = self.core.sim.frame();
             let detail = AlarmDetail {
                 step: f.step,
                 d_min: f.d_min,
@@ -340,7 +337,7 @@ impl SessionTask {
         if self.shared.subscribers.load(Ordering::Relaxed) == 0 {
             return;
         }
-        let f = stamped(&mut self.out, self.core.sim.frame(), self.late);
+        let f = self.core.sim.frame();
         let json = f.to_json().into();
         let step = f.step;
         self.frames.send_replace(Some(Published {
@@ -440,11 +437,4 @@ impl SessionTask {
             store.progress(self.id, steps, self.speed);
         }
     }
-}
-
-/// `sim`'s frame with `late` stamped in, copied into `out` (no allocation once warm).
-fn stamped<'a>(out: &'a mut Frame, sim: &Frame, late: f64) -> &'a Frame {
-    out.refill(sim);
-    out.late = late;
-    out
 }

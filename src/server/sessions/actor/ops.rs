@@ -3,7 +3,7 @@
 
 use std::sync::atomic::Ordering;
 
-use super::{SessionTask, stamped};
+use super::SessionTask;
 use crate::server::budget;
 use crate::server::command::{Op, Reply, Update};
 use crate::server::error::ApiError;
@@ -17,7 +17,7 @@ use crate::server::types::{
 use crate::sim::implicit::implicits;
 
 impl SessionTask {
-    fn session(&mut self) -> Session {
+    fn session(&self) -> Session {
         let steps = self.core.sim.steps_taken();
         let frame = (steps > 0).then(|| self.frame().clone());
         Session {
@@ -142,7 +142,6 @@ impl SessionTask {
                         self.core = Core::new(&scenario)?;
                         self.history.clear();
                         self.last_alarm = false;
-                        self.late = 0.0;
                         if let Some(store) = &self.store {
                             let req = CreateSession {
                                 scenario,
@@ -171,8 +170,7 @@ impl SessionTask {
             Op::Update(update) => self.update(update).await?,
             Op::History => {
                 let steps = self.core.sim.steps_taken();
-                let current =
-                    (steps > 0).then(|| stamped(&mut self.out, self.core.sim.frame(), self.late));
+                let current = (steps > 0).then(|| self.core.sim.frame());
                 Reply::History(Box::new(SessionHistory {
                     stride: self.history.stride(),
                     capacity: u32::try_from(self.history.capacity()).unwrap_or(u32::MAX),
