@@ -1,7 +1,9 @@
 //! Load generator for `nullspace serve`: S realtime sessions of stress-crossing at R Hz, one
 //! WebSocket subscriber each; measures sustained frames/s, tick lateness p50/p99 (from the
 //! server's /metrics histogram), update-to-frame latency (obstacle_patch → first frame showing
-//! it), and the server's CPU and memory (/proc/PID of the server).
+//! it, which a playing session answers with a re-plan frame: how many did is printed), and the
+//! server's CPU and memory (/proc/PID of the server). `--probes N`: the first N sessions probe,
+//! one `obstacle_patch` each every 250 ms (default 20).
 //!
 //! ```text
 //! cargo build --release && target/release/nullspace serve --no-demo --no-persist &
@@ -176,6 +178,8 @@ async fn main() {
     }
     let frames = Arc::new(AtomicU64::new(0));
     let missed = Arc::new(AtomicU64::new(0));
+    // Probes answered by a re-plan frame (the rest by a tick's).
+    let by_replan = Arc::new(AtomicU64::new(0));
     let latencies = Arc::new(std::sync::Mutex::new(Vec::<f64>::new()));
     let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let mut tasks = Vec::new();
@@ -190,6 +194,7 @@ async fn main() {
         let frames = frames.clone();
         let missed = missed.clone();
         let latencies = latencies.clone();
+        let by_replan = by_replan.clone();
         let stop = stop.clone();
         let probe = i < a.probes;
         tasks.push(tokio::spawn(async move {
@@ -224,6 +229,9 @@ async fn main() {
                     let got = v["frame"]["obstacles"]["sphere"]["position"][0].as_f64();
                     if got.is_some_and(|g| (g - x).abs() < 1e-3) {
                         latencies.lock().unwrap().push(sent.elapsed().as_secs_f64());
+                        if v["replan"] == true {
+                            by_replan.fetch_add(1, Ordering::Relaxed);
+                        }
                         pending = None;
                     }
                 } else if Instant::now() >= next_probe {
@@ -244,6 +252,7 @@ async fn main() {
     let f0 = frames.load(Ordering::Relaxed);
     let x0 = missed.load(Ordering::Relaxed);
     latencies.lock().unwrap().clear();
+    let r0 = by_replan.load(Ordering::Relaxed);
     let t0 = Instant::now();
     tokio::time::sleep(Duration::from_secs_f64(a.seconds)).await;
     let secs = t0.elapsed().as_secs_f64();
@@ -285,11 +294,27 @@ async fn main() {
         quantile(&sb0, &sb1, 0.99)
     );
     let n = lat.len();
+    let replans = |m: &str| {
+        m.lines()
+            .find_map(|l| l.strip_prefix("nullspace_replans_total "))
+            .and_then(|v| v.trim().parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    let rb0 = buckets(&m0, "nullspace_replan_seconds");
+    let rb1 = buckets(&m1, "nullspace_replan_seconds");
     println!(
-        "  update-to-frame ({} probes): p50 {:.2} ms, p99 {:.2} ms",
+        "  update-to-frame ({} probes, {} answered by a re-plan frame): p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
         n,
+        by_replan.load(Ordering::Relaxed) - r0,
         pct(&mut lat, 0.5) * 1e3,
-        pct(&mut lat, 0.99) * 1e3
+        pct(&mut lat, 0.99) * 1e3,
+        pct(&mut lat, 1.0) * 1e3
+    );
+    println!(
+        "  re-plans {:.0}/s; re-plan time p50 ≤ {} s, p99 ≤ {} s",
+        (replans(&m1) - replans(&m0)) / secs,
+        quantile(&rb0, &rb1, 0.5),
+        quantile(&rb0, &rb1, 0.99)
     );
     if let (Some(b), Some(af)) = (p0, p1) {
         let hz = 100.0; // USER_HZ
