@@ -305,7 +305,9 @@ class Stream:
     """An open session stream (`Client.subscribe`): iterate it for Frames. `session` is the
     hello's Session; `events` collects the `event` messages met so far (dicts: `event`, `t`,
     `detail`), `missed` the Frames skipped for this subscriber and `missed_events` the events
-    it was too slow for (docs/api.md)."""
+    it was too slow for (docs/api.md). `replan` says whether the Frame last returned is a
+    re-plan: a realtime session's answer to an update before its next tick, which sends the
+    same `step` again when due (docs/server.md, "Updates are answered at once")."""
 
     def __init__(self, socket: Any):
         self._socket = socket
@@ -313,6 +315,7 @@ class Stream:
         self.events: list[dict[str, Any]] = []
         self.missed = 0
         self.missed_events = 0
+        self.replan = False
 
     async def _message(self) -> dict[str, Any] | None:
         """The next message, or None once the server closed the socket normally."""
@@ -340,6 +343,7 @@ class Stream:
             kind = message.get("type")
             if kind == "frame":
                 self.missed += int(message.get("missed", 0))
+                self.replan = bool(message.get("replan", False))
                 return Frame.from_dict(message["frame"])
             if kind == "event":
                 self.events.append(message)
