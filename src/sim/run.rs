@@ -26,7 +26,8 @@
 //! ```
 //!
 //! Mutations (obstacles, target, planner settings, measured joints) are validated when made and
-//! take effect at the next tick. A non-finite Θ̇ (which the core should never produce) is replaced
+//! take effect at the next tick. [`Run::replan`] computes that tick's Frame at once, without
+//! taking it (the same steps, then the state put back as [`SimState`] holds it). A non-finite Θ̇ (which the core should never produce) is replaced
 //! by zero, so a Frame never holds NaN.
 
 use nalgebra::{Point3, SVector, Vector3};
@@ -34,8 +35,9 @@ use nalgebra::{Point3, SVector, Vector3};
 pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
 use super::frame::{Frame, Label, ObstacleId, TrackingRecord};
 use super::scenario::{
-    ArmSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec, PlannerSpec,
-    PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError, joint_count,
+    ArmSpec, BaseSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec,
+    PlannerSpec, PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError,
+    joint_count,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
@@ -116,6 +118,12 @@ pub struct PlannerPatch {
 #[derive(Debug, Clone)]
 pub struct Run<const N: usize> {
     name: String,
+    /// The parts of the scenario no update changes (beside `name`), for [`Run::scenario`].
+    description: Option<String>,
+    base_spec: BaseSpec,
+    initial_joints: Vec<f64>,
+    duration: f64,
+    /// The arm as given (its `key_points` are `sampling`'s now).
     arm_spec: ArmSpec,
     sampling: SamplingSpec,
     arm: Arm<N>,
@@ -131,6 +139,8 @@ pub struct Run<const N: usize> {
     world: World,
     anchors: Vec<Point3<f64>>,
     frame: Frame,
+    /// The Frame of the last [`Run::replan`] (kept for its allocations).
+    replanned: Frame,
     /// The planner and the safety layer.
     controller: Controller<N>,
     /// The free-floating base; `None` for a fixed one.
@@ -192,6 +202,10 @@ impl<const N: usize> Run<N> {
             });
         let mut sim = Self {
             name: scenario.name.clone(),
+            description: scenario.description.clone(),
+            base_spec: scenario.base.clone(),
+            initial_joints: scenario.initial_joints.clone(),
+            duration: scenario.duration,
             arm_spec: scenario.arm.clone(),
             sampling,
             key_point_labels: arm
@@ -215,6 +229,7 @@ impl<const N: usize> Run<N> {
             world: World::new(&scenario.target, scenario.obstacles.len()),
             anchors: Vec::with_capacity(6),
             frame: Frame::default(),
+            replanned: Frame::default(),
             controller: Controller::new(
                 planner_settings(&scenario.planner, &scenario.arm),
                 scenario.planner.safety.to_settings(),
@@ -238,6 +253,30 @@ impl<const N: usize> Run<N> {
     /// The scenario's name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// The scenario as the run now is: the one it was built from with every update applied
+    /// (obstacles added, replaced, patched and removed, the target, the planner settings and the
+    /// key-point sampling). What a run resumed from it at its [`Run::state`] continues.
+    pub fn scenario(&self) -> Scenario {
+        let mut arm = self.arm_spec.clone();
+        arm.key_points = self.sampling;
+        Scenario {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            arm,
+            base: self.base_spec.clone(),
+            initial_joints: self.initial_joints.clone(),
+            target: self.world.target_spec.clone(),
+            obstacles: self.obstacle_specs().cloned().collect(),
+            planner: self.planner_spec,
+            duration: self.duration,
+        }
+    }
+
+    /// Each obstacle's spec with every update applied, in order.
+    pub fn obstacle_specs(&self) -> impl Iterator<Item = &ObstacleSpec> {
+        self.world.obstacles.iter().map(|o| &o.spec)
     }
 
     /// Current time t = step·Δt, s.
@@ -285,7 +324,8 @@ impl<const N: usize> Run<N> {
         self.world.obstacles.iter().map(|o| &o.id)
     }
 
-    /// The spec an obstacle was last given (its pose as given then, not its current pose).
+    /// The spec of obstacle `id` with every update applied (a patch's pose as its pose, a
+    /// patch's twist as its motion; not its current pose, which its motion has moved on).
     pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
         self.world
             .obstacles
@@ -414,6 +454,21 @@ impl<const N: usize> Run<N> {
         self.arm_spec.check_within_limits(q)?;
         self.measured = Some(SVector::from_column_slice(q));
         Ok(())
+    }
+
+    /// The Frame the next tick would publish, planned now against the world as it is (every
+    /// update so far applied), without taking the tick: the state is left as it was, bit for
+    /// bit, so [`Run::step`] then publishes this same Frame unless something changes in between.
+    /// What a server answers an update with between two ticks (`t` and `step` are the next
+    /// tick's: the current time).
+    pub fn replan(&mut self) -> &Frame {
+        // The tick itself, then everything it handed on put back (`carry` clones no Frame).
+        let carry = self.carry();
+        std::mem::swap(&mut self.frame, &mut self.replanned);
+        self.step();
+        std::mem::swap(&mut self.frame, &mut self.replanned);
+        self.restore(carry);
+        &self.replanned
     }
 
     /// One control period: plan at the current time, publish the Frame, advance the state.

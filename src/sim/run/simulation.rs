@@ -103,6 +103,21 @@ impl Simulation {
         each!(&self.0, s => s.name())
     }
 
+    /// The scenario as the simulation now is: the one it was built from with every update
+    /// applied (obstacles, target, planner settings, key-point sampling). The one source of a
+    /// session's configuration: [`Simulation::resume`] of it at [`Simulation::state`] continues
+    /// this run, and a new simulation of it is the run's reset.
+    pub fn scenario(&self) -> Scenario {
+        each!(&self.0, s => s.scenario())
+    }
+
+    /// Each obstacle's spec with every update applied, in order.
+    pub fn obstacle_specs(&self) -> impl Iterator<Item = &ObstacleSpec> {
+        each!(&self.0, s => s.world.obstacles.as_slice())
+            .iter()
+            .map(|o| &o.spec)
+    }
+
     /// Current time t = step·Δt, s.
     pub fn time(&self) -> f64 {
         each!(&self.0, s => s.time())
@@ -152,7 +167,8 @@ impl Simulation {
         obstacles.iter().map(|o| &o.id).zip(shapes)
     }
 
-    /// The spec an obstacle was last given (its pose as given then, not its current pose).
+    /// The spec of obstacle `id` with every update applied (a patch's pose and twist in it; not
+    /// its current pose, which its motion has moved on).
     pub fn obstacle_spec(&self, id: &str) -> Option<&ObstacleSpec> {
         each!(&self.0, s => s.obstacle_spec(id))
     }
@@ -229,6 +245,14 @@ impl Simulation {
     pub fn set_late(&mut self, late: f64) {
         let late = if late.is_finite() { late.max(0.0) } else { 0.0 };
         each!(&mut self.0, s => s.frame.late = late)
+    }
+
+    /// The Frame the next tick would publish, planned now against the world as it is, without
+    /// taking the tick: the state stays as it was (bit for bit), and [`Simulation::step`]
+    /// publishes this same Frame unless something changes in between. [`Simulation::frame`]
+    /// stays the last tick's.
+    pub fn replan(&mut self) -> &Frame {
+        each!(&mut self.0, s => s.replan())
     }
 
     /// One control period: plan at the current time, publish the Frame, advance the state.
