@@ -161,7 +161,10 @@ fn the_urdf_examples_run_through_simulate() {
         let worst = summary["max_ee_error_position"].as_f64().unwrap();
         assert!(worst < 0.01, "{name}: {worst} m off the target");
         // The URDF's position limits hold: every frame names the closest joint, inside.
-        let margin = header.iter().position(|h| *h == "joint_limit_margin").unwrap();
+        let margin = header
+            .iter()
+            .position(|h| *h == "joint_limit_margin")
+            .unwrap();
         for row in csv.lines().skip(1) {
             let m: f64 = row.split(',').nth(margin).unwrap().parse().unwrap();
             assert!(m >= 0.0, "{name}: a joint past its limit by {m} rad");
