@@ -83,6 +83,51 @@ fn the_paper_arm_as_urdf_is_its_dh_table() {
     }
 }
 
+/// The Panda-like URDF (skew origins, offsets, a base frame off the first joint): the tool
+/// Jacobian and every key point's Jacobian are the central differences of the positions and
+/// the rotation.
+#[test]
+fn a_urdf_arms_jacobians_are_its_derivatives() {
+    let spec = ArmSpec::from_urdf(UrdfSpec {
+        inline: Some(urdf("panda")),
+        file: None,
+        base_link: "panda_link0".into(),
+        tip_link: "panda_link8".into(),
+    });
+    let arm = spec.build::<7>(SamplingSpec::PerSegment(2)).unwrap();
+    let h = 1e-6;
+    for q in [
+        [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785],
+        [1.1, 0.7, -2.1, -0.4, 2.5, 3.1, -1.9],
+    ] {
+        let q = SVector::<f64, 7>::from(q);
+        let f = arm.frames(&q);
+        let j = arm.jacobian(&f);
+        for c in 0..7 {
+            let (mut qp, mut qm) = (q, q);
+            qp[c] += h;
+            qm[c] -= h;
+            let (fp, fm) = (arm.frames(&qp), arm.frames(&qm));
+            let v = (fp.tool_position() - fm.tool_position()) / (2.0 * h);
+            let dr = (fp.tool_rotation() - fm.tool_rotation()) / (2.0 * h)
+                * f.tool_rotation().transpose();
+            let w = [dr[(2, 1)], dr[(0, 2)], dr[(1, 0)]];
+            for r in 0..3 {
+                assert!((j[(r, c)] - v[r]).abs() < 1e-8, "v, joint {c}");
+                assert!((j[(r + 3, c)] - w[r]).abs() < 1e-8, "ω, joint {c}");
+            }
+            for k in 0..arm.key_points().len() {
+                let jp = arm.key_point_jacobian(&f, k);
+                let d =
+                    (arm.key_point_position(&fp, k) - arm.key_point_position(&fm, k)) / (2.0 * h);
+                for r in 0..3 {
+                    assert!((jp[(r, c)] - d[r]).abs() < 1e-8, "key point {k}, joint {c}");
+                }
+            }
+        }
+    }
+}
+
 fn simulate(file: &std::path::Path, out: &std::path::Path) -> Value {
     let status = Command::new(env!("CARGO_BIN_EXE_nullspace"))
         .args([

@@ -569,7 +569,7 @@ class App {
       get step() { return app.lastFrame?.step ?? null; },
       get linkPoints() { return app.lastFrame?.link_points ?? null; },
       // What the scene draws of the arm, and the joint-rate channels the plots hold.
-      get drawnArm() { return { links: app.scene.links.filter((m) => m.visible).length, joints: app.scene.joints.filter((m) => m.visible).length }; },
+      get drawnArm() { return { links: app.scene.links.filter((m) => m.visible).length, joints: app.scene.joints.filter((m) => m.visible).length, radii: [...app.scene.linkRadii] }; },
       get plotChannels() { return [...app.plots.store.channels.keys()]; },
       // The frame on screen (the replayed one while the timeline views one) and the timeline.
       get shown() { return app.shown ? { t: app.shown.t, step: app.shown.step, q: app.shown.q, alarm: app.shown.alarm } : null; },

@@ -38,6 +38,7 @@ export class Scene3D {
     this.obstacles = new Map(); // id → {group, meshes, meshMat, lineMat, color, index, sig}
     this.keyPointNames = [];
     this.linkRadii = [];
+    this.armScale = null;
     this.selected = null;
     this.hold = new Map(); // id → time (ms) until which server poses are ignored (the user is dragging)
     this.frame = null;
@@ -176,7 +177,8 @@ export class Scene3D {
     this.baseBody.visible = false;
     this.pedestal.visible = !this.floating;
     this.lambda = sc.planner?.lambda ?? 5;
-    this.linkRadii = sc.arm?.link_radii ?? [];
+    this.linkRadii = session.link_radii ?? sc.arm?.link_radii ?? [];
+    this.armScale = null; // set from the first frame (updateArm)
     this.setKeyPointNames(session.key_points ?? []);
     // The server's implicit surfaces (Session.implicits); none in a trace whose scenario the
     // server could not read: then only the true solids are drawn.
@@ -341,6 +343,13 @@ export class Scene3D {
     if (!lp || lp.length < 2) return;
     this.ensureArmParts(lp.length);
     this.arm.visible = true;
+    if (this.armScale === null) {
+      // The pedestal and the pose axes follow the arm's size (the paper's reaches 8 m, a Panda 1 m).
+      const reach = Math.max(...lp.map((p) => Math.hypot(p[0], p[1], p[2])));
+      this.armScale = Math.min(Math.max(reach / 8, 0.05), 4);
+      for (const m of [this.pedestal, this.eeAxes, this.targetAxes]) m.scale.setScalar(this.armScale);
+      this.pedestal.position.z = -0.1 * this.armScale;
+    }
     if (frame.base?.pose) {
       this.setAxes(this.baseBody, frame.base.pose);
       this.baseBody.visible = true;

@@ -119,6 +119,8 @@ pub struct Session {
     pub key_points: Vec<String>,
     /// Link segment names (O-S, S-E1, E1-E2, E2-W, W-T): `Frame.link_points` consecutive pairs.
     pub links: Vec<String>,
+    /// The capsule radius of each link segment, m (`arm.link_radii`, or a URDF arm's capsules).
+    pub link_radii: Vec<f64>,
     /// The latest frame (null before the first tick).
     pub frame: Option<Frame>,
     /// The step request under way, if any (absent when none is).

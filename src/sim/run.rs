@@ -344,6 +344,11 @@ impl<const N: usize> Run<N> {
         &self.link_labels
     }
 
+    /// The capsule radius of every link segment, m.
+    pub fn link_radii(&self) -> &[f64] {
+        &self.link_radii
+    }
+
     /// Ticks at which the paper's Euler prediction hit β = ±90° and the exact rule was used.
     pub fn prediction_fallbacks(&self) -> u64 {
         self.world.prediction_fallbacks

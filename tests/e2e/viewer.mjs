@@ -394,23 +394,27 @@ try {
   check(Number.isFinite(firstMs) && firstMs > 0, 'a fresh load of ?session= joins and draws a frame');
   log('first frame', `${firstMs.toFixed(0)} ms after navigation`);
 
-  // -- an arm of another joint count (api/examples/arms/eight-joint.json): every link drawn, a
+  // -- arms of other joint counts and from URDF (api/examples/arms/): every link segment drawn
+  // (a zero-length one, a sphere capsule, as its end balls), the session's capsule radii, a
   // joint-rate series per joint
-  {
-    const eight = (await rest('GET', '/examples/eight-joint')).json;
-    const made = await rest('POST', '/sessions', { scenario: eight, mode: 'realtime' });
-    check(made.status === 201, `an 8-joint session is created (${made.status})`);
+  for (const [example, n] of [['eight-joint', 8], ['panda', 7]]) {
+    const scenario = (await rest('GET', `/examples/${example}`)).json;
+    const made = await rest('POST', '/sessions', { scenario, mode: 'realtime' });
+    check(made.status === 201, `a ${example} session is created (${made.status})`);
     const eid = made.json.id;
     const links = made.json.links.length;
     await page.goto(`${BASE}/?session=${eid}`, { waitUntil: 'load' });
     await page.waitForFunction(() => window.__nullspace?.frames > 3 && window.__nullspace.linkPoints !== null, null, { timeout: 10000 });
-    await page.waitForFunction((n) => window.__nullspace.drawnArm.links === n, links, { timeout: 5000 }).catch(() => {});
+    const expected = await ns('__nullspace.linkPoints.slice(1).filter((p, i) => Math.hypot(p[0] - __nullspace.linkPoints[i][0], p[1] - __nullspace.linkPoints[i][1], p[2] - __nullspace.linkPoints[i][2]) > 1e-9).length');
+    await page.waitForFunction((k) => window.__nullspace.drawnArm.links === k, expected, { timeout: 5000 }).catch(() => {});
     const arm = await ns('({drawn: __nullspace.drawnArm, lp: __nullspace.linkPoints.length, ch: __nullspace.plotChannels, q: __nullspace.shown?.q?.length})');
-    check(arm.drawn.links === links && arm.lp === links + 1 && arm.drawn.joints === links + 1, `the 8-joint arm is drawn whole (${arm.drawn.links} of ${links} links, ${arm.drawn.joints} joints)`);
-    check(arm.ch.includes('qd8') && !arm.ch.includes('qd9') && arm.q === 8, `a joint-rate series per joint (${arm.ch.filter((c) => c.startsWith('qd')).join(' ')})`);
-    await rest('DELETE', `/sessions/${eid}`);
+    check(arm.drawn.links === expected && arm.lp === links + 1 && arm.drawn.joints === links + 1, `the ${example} arm is drawn whole (${arm.drawn.links} of ${expected} links of non-zero length, ${arm.drawn.joints} joints)`);
+    check(JSON.stringify(arm.drawn.radii) === JSON.stringify(made.json.link_radii), `the ${example} capsules have the session's radii (${arm.drawn.radii})`);
+    check(arm.ch.includes(`qd${n}`) && !arm.ch.includes(`qd${n + 1}`) && arm.q === n, `a joint-rate series per joint (${arm.ch.filter((c) => c.startsWith('qd')).join(' ')})`);
+    // Away first, then delete: the viewer never polls a session that is gone.
     await page.goto(`${BASE}/?session=${sid}`, { waitUntil: 'load' });
     await page.waitForFunction(() => window.__nullspace?.frames > 0, null, { timeout: 5000 });
+    await rest('DELETE', `/sessions/${eid}`);
   }
 
   // -- deleting the session is announced clearly

@@ -183,6 +183,11 @@ impl Simulation {
         each!(&self.0, s => s.link_names())
     }
 
+    /// The capsule radius of every link segment, m (the scenario's `link_radii`, or a URDF's).
+    pub fn link_radii(&self) -> &[f64] {
+        each!(&self.0, s => s.link_radii())
+    }
+
     /// Ticks at which the paper's Euler prediction hit β = ±90° and the exact rule was used.
     pub fn prediction_fallbacks(&self) -> u64 {
         each!(&self.0, s => s.prediction_fallbacks())

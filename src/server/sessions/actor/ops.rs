@@ -34,6 +34,7 @@ impl SessionTask {
             implicits: implicits(&self.core.sim),
             key_points: self.core.key_point_names(),
             links: self.core.link_names(),
+            link_radii: self.core.sim.link_radii().to_vec(),
             frame,
             stepping: self.stepping(),
         }

@@ -31,6 +31,8 @@ class Session:
             under the
             envelope in force, one per primitive; derived, so no request takes it.
         key_points (list[str]): Key point names, in the order of `Frame.key_points`.
+        link_radii (list[float]): The capsule radius of each link segment, m (`arm.link_radii`, or a URDF arm's
+            capsules).
         links (list[str]): Link segment names (O-S, S-E1, E1-E2, E2-W, W-T): `Frame.link_points` consecutive pairs.
         memory_bytes (int): The estimate of the memory it holds once its history is full, bytes: what it reserves
             under the memory budget (docs/server.md "Memory budget").
@@ -50,6 +52,7 @@ class Session:
     id: UUID
     implicits: SessionImplicits
     key_points: list[str]
+    link_radii: list[float]
     links: list[str]
     memory_bytes: int
     mode: Mode
@@ -73,6 +76,8 @@ class Session:
         implicits = self.implicits.to_dict()
 
         key_points = self.key_points
+
+        link_radii = self.link_radii
 
         links = self.links
 
@@ -117,6 +122,7 @@ class Session:
                 "id": id,
                 "implicits": implicits,
                 "key_points": key_points,
+                "link_radii": link_radii,
                 "links": links,
                 "memory_bytes": memory_bytes,
                 "mode": mode,
@@ -149,6 +155,8 @@ class Session:
         implicits = SessionImplicits.from_dict(d.pop("implicits"))
 
         key_points = cast(list[str], d.pop("key_points"))
+
+        link_radii = cast(list[float], d.pop("link_radii"))
 
         links = cast(list[str], d.pop("links"))
 
@@ -208,6 +216,7 @@ class Session:
             id=id,
             implicits=implicits,
             key_points=key_points,
+            link_radii=link_radii,
             links=links,
             memory_bytes=memory_bytes,
             mode=mode,
