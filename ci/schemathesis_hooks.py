@@ -125,10 +125,14 @@ def _fit(node, key, n, pad):
 def _one_joint_count(scenario):
     """Every per-joint list fits the arm (src/sim/scenario.rs): the fuzz keeps the paper's arm of
     7 joints (its 5 link segments), so that a generated PUT /joints of 7 angles fits every session
-    too; arms of other joint counts are tested through tests/joints.rs."""
+    too; arms of other joint counts are tested through tests/joints.rs. No URDF (a generated
+    string is no robot: tests/urdf.rs) and no position limits (a generated initial pose or PUT
+    /joints outside them is refused by design: tests/joint_limits.rs)."""
     arm = scenario.get("arm")
     if isinstance(arm, dict):
         arm.pop("dh", None)
+        arm.pop("urdf", None)
+        arm.pop("joint_limits", None)
         _fit(arm, "link_radii", 5, 0.0)
         _fit(arm, "joint_rate_limits", PAPER_JOINTS, 1.0)
     _fit(scenario, "initial_joints", PAPER_JOINTS, 0.0)
