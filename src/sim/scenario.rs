@@ -117,7 +117,7 @@ pub fn parse_scenario(text: &str) -> Result<Scenario, ValidationError> {
 }
 
 /// Parse a scenario file and validate it, reading a URDF `arm.urdf.file` (relative to the
-/// scenario's folder) into `arm.urdf.inline`.
+/// scenario's folder) into `arm.urdf.inline`; the URDF's `<mesh>` files are read from its folder.
 pub fn parse_scenario_file(
     path: &std::path::Path,
     text: &str,
@@ -136,7 +136,13 @@ pub fn parse_scenario_file(
                 format!("cannot read {}: {e}", full.display()),
             )
         })?;
-        urdf.inline = Some(text); // nothing has read the URDF yet (its parse is cached)
+        // Nothing has read the URDF yet (its parse is cached): both are set before it is.
+        urdf.inline = Some(text);
+        urdf.mesh_dir = Some(
+            full.parent()
+                .unwrap_or(std::path::Path::new(""))
+                .to_path_buf(),
+        );
     }
     scenario.validate()?;
     Ok(scenario)

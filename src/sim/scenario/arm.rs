@@ -6,6 +6,8 @@ use std::sync::OnceLock;
 use super::*;
 use crate::kinematics::Rigid;
 
+#[path = "mesh.rs"]
+mod mesh;
 #[path = "urdf.rs"]
 mod urdf;
 pub use urdf::{MAX_URDF_BYTES, UrdfArm, UrdfSpec};

@@ -13,7 +13,11 @@
 //! | `sphere` | a segment of zero length at the centre | exact |
 //! | `cylinder` | its axis, length l, its radius | adds a half-ball of radius r beyond each end face |
 //! | `box` | its longest edge a; radius the half-diagonal of the other two | covers the box; at most √2·r beyond the faces |
-//! | `mesh` | refused: mesh files are not read (give a primitive) | — |
+//! | `mesh` (STL, `scale`) | fitted to the vertices: principal axis, radius the farthest vertex from it, ends moved in while every vertex stays inside (`mesh.rs`) | covers the mesh's hull; no point more than 2·r from it |
+//!
+//! A mesh `filename` is a path relative to the URDF file's folder ([`UrdfSpec::mesh_dir`], set
+//! by `nullspace simulate` when it reads `file`) or `file:///…`; `package://` is refused (no ROS
+//! package path), and so is any mesh of an inline URDF (the server reads no files).
 //!
 //! The capsules of the links along the chain, base to tip (a link's fixed children after it),
 //! form the arm's chain of anchors: consecutive capsules are joined by a bare segment (radius 0)
@@ -21,10 +25,12 @@
 //! where they share the anchor.
 
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use urdf_rs::{Geometry, JointType, Robot};
 
+use super::mesh;
 use super::*;
 use crate::kinematics::Rigid;
 
@@ -46,6 +52,11 @@ pub struct UrdfSpec {
     pub base_link: String,
     /// The link whose frame is the tool (the task's end-effector).
     pub tip_link: String,
+    /// The folder of the URDF file, where its `<mesh>` files are found: set by `nullspace
+    /// simulate` when it reads `file` (never from JSON: an inline URDF has no meshes).
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub mesh_dir: Option<PathBuf>,
 }
 
 /// A URDF chain in the core's terms.
@@ -99,6 +110,7 @@ struct Capsule {
 fn capsule(
     geometry: &Geometry,
     field: &str,
+    mesh_dir: Option<&Path>,
 ) -> Result<(Vector3<f64>, Vector3<f64>, f64), ValidationError> {
     let positive = |v: f64, what: &str| {
         if (0.0..=MAX_SIZE).contains(&v) {
@@ -135,14 +147,27 @@ fn capsule(
                 .sum();
             (-b, b, others.sqrt())
         }
-        Geometry::Mesh { filename, .. } => {
-            return Err(error(
-                "",
-                format!(
-                    "{field}: mesh geometry ({filename}) is not read; give a capsule, cylinder, \
-                     sphere or box"
-                ),
-            ));
+        Geometry::Mesh { filename, scale } => {
+            let fitted = mesh::resolve_mesh_path(filename, mesh_dir)
+                .and_then(|path| {
+                    let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
+                    if !scale.iter().all(|s| s.is_finite()) {
+                        return Err(format!("mesh {filename:?}: the scale must be finite"));
+                    }
+                    mesh::read_mesh_vertices(&path, scale)
+                        .map_err(|e| format!("mesh {filename:?}: {e}"))
+                })
+                .map(|vertices| mesh::fit_capsule_points(&vertices))
+                .map_err(|e| error("", format!("{field}: {e}")))?
+                .ok_or_else(|| error("", format!("{field}: mesh {filename:?} has no vertices")))?;
+            let what = format!("mesh {filename:?}: the fitted capsule's");
+            positive(fitted.radius, &format!("{what} radius"))?;
+            positive((fitted.b - fitted.a).norm(), &format!("{what} length"))?;
+            positive(
+                fitted.a.norm().max(fitted.b.norm()),
+                &format!("{what} distance from the link's origin"),
+            )?;
+            (fitted.a, fitted.b, fitted.radius)
         }
     })
 }
@@ -305,8 +330,8 @@ impl UrdfSpec {
                 };
                 for (e, c) in link.collision.iter().enumerate() {
                     let field = format!("link {link_name:?} collision[{e}]");
-                    let (a, b, radius) =
-                        capsule(&c.geometry, &field).map_err(|e| e.under("inline"))?;
+                    let (a, b, radius) = capsule(&c.geometry, &field, self.mesh_dir.as_deref())
+                        .map_err(|e| e.under("inline"))?;
                     let element = pose_in_frame.then(&pose(&c.origin));
                     let label = if link.collision.len() == 1 {
                         link_name.to_string()
