@@ -29,6 +29,7 @@ fn paper_urdf() -> ArmSpec {
         file: None,
         base_link: "base".into(),
         tip_link: "tool".into(),
+        mesh_dir: None,
     })
 }
 
@@ -173,6 +174,112 @@ fn the_urdf_examples_run_through_simulate() {
     }
 }
 
+fn data_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf")
+}
+
+/// The capsule of `link` among a URDF arm's anchors, at Θ = 0 in the base frame (end points,
+/// radius): the segment that ends at `link.b` (from `link.a`, or from the anchor it shares).
+fn capsule_of(arm: &ArmSpec, link: &str) -> ([nalgebra::Vector3<f64>; 2], f64) {
+    let urdf = arm.urdf_arm().unwrap().unwrap();
+    let mut zero = vec![urdf.base];
+    for l in &urdf.links {
+        zero.push(zero[zero.len() - 1].then(l));
+    }
+    let at_zero = |a: &nullspace::kinematics::Anchor| zero[a.frame].apply(&a.offset);
+    let b = urdf
+        .anchors
+        .iter()
+        .position(|a| a.name == format!("{link}.b"))
+        .unwrap_or_else(|| panic!("no anchor {link}.b"));
+    let (start, end) = (&urdf.anchors[b - 1], &urdf.anchors[b]);
+    ([at_zero(start), at_zero(end)], urdf.radii[b - 1])
+}
+
+/// A URDF whose links give `<mesh>` files (tests/data/urdf/panda_meshes.urdf: the Panda example
+/// with two of its cylinders as tessellated STL meshes, one binary in millimetres with
+/// `scale="0.001 0.001 0.001"`, one ASCII) runs through `simulate`, which reads the meshes
+/// beside the URDF; each mesh becomes the capsule of the cylinder it tessellates.
+#[test]
+fn mesh_collision_geometry_becomes_a_fitted_capsule_through_simulate() {
+    let dir = temp("meshes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut case: Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{}/panda.json", arms_dir())).unwrap(),
+    )
+    .unwrap();
+    case["arm"]["urdf"]["file"] = json!(data_dir().join("panda_meshes.urdf"));
+    let file = dir.join("panda_meshes.json");
+    std::fs::write(&file, case.to_string()).unwrap();
+
+    // The library's reading of the same file: the fitted capsules are the cylinders' (to the
+    // meshes' f32 rounding).
+    let scenario =
+        nullspace::sim::parse_scenario_file(&file, &std::fs::read_to_string(&file).unwrap())
+            .unwrap();
+    let primitive = ArmSpec::from_urdf(UrdfSpec {
+        inline: Some(urdf("panda")),
+        file: None,
+        base_link: "panda_link0".into(),
+        tip_link: "panda_link8".into(),
+        mesh_dir: None,
+    });
+    for link in ["panda_link2", "panda_link4"] {
+        let (ends, radius) = capsule_of(&scenario.arm, link);
+        let (ends_p, radius_p) = capsule_of(&primitive, link);
+        assert!(
+            (radius - radius_p).abs() < 1e-6,
+            "{link}: r {radius} vs {radius_p}"
+        );
+        // The fit's axis has either sign.
+        let off = |x: usize, y: usize| (ends[x] - ends_p[y]).norm();
+        let gap = (off(0, 0) + off(1, 1)).min(off(0, 1) + off(1, 0));
+        assert!(gap < 1e-6, "{link}: {ends:?} vs {ends_p:?}");
+    }
+
+    let out = dir.join("out");
+    let summary = simulate(&file, &out);
+    assert_eq!(summary["first_contact"], Value::Null, "{summary}");
+    let clearance = summary["obstacles"]["ball"]["min_clearance"]
+        .as_f64()
+        .unwrap();
+    assert!(clearance > 0.05, "{clearance}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A mesh the planner cannot read is refused with the link, the element and the file named:
+/// a `package://` path, a missing file, a format other than STL.
+#[test]
+fn unreadable_meshes_are_refused_by_name() {
+    let text = std::fs::read_to_string(data_dir().join("panda_meshes.urdf")).unwrap();
+    let mesh = "<mesh filename=\"meshes/link4.stl\"/>";
+    assert!(text.contains(mesh));
+    for (filename, words) in [
+        (
+            "package://panda/meshes/link4.stl",
+            "package:// paths are not resolved",
+        ),
+        ("meshes/missing.stl", "cannot read"),
+        (
+            "meshes/link4.dae",
+            "only STL meshes (.stl) are read, not .dae",
+        ),
+    ] {
+        let spec = UrdfSpec {
+            inline: Some(text.replace(mesh, &format!("<mesh filename=\"{filename}\"/>"))),
+            file: None,
+            base_link: "panda_link0".into(),
+            tip_link: "panda_link8".into(),
+            mesh_dir: Some(data_dir()),
+        };
+        let e = spec.parse().unwrap_err();
+        assert_eq!(e.path, "inline", "{e}");
+        let prefix = format!("link \"panda_link4\" collision[0]: mesh \"{filename}\": ");
+        assert!(e.message.starts_with(&prefix), "{e}");
+        assert!(e.message.contains(words), "{words}: {e}");
+    }
+}
+
 /// The server takes a URDF arm inline (the built-in example comes with it read in) and answers
 /// a broken one with 422 naming the element.
 #[tokio::test]
@@ -213,7 +320,8 @@ async fn the_server_takes_urdf_arms_and_names_what_is_wrong() {
                 "<mesh filename=\"link2.stl\"/>",
             )),
             "scenario.arm.urdf.inline",
-            "link \"panda_link2\" collision[0]: mesh",
+            "link \"panda_link2\" collision[0]: mesh \"link2.stl\": meshes are read by \
+             `nullspace simulate` from files beside the URDF file",
         ),
         (
             json!({"inline": text, "base_link": "panda_link0", "tip_link": "hand"}),
