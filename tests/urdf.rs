@@ -94,6 +94,7 @@ fn a_urdf_arms_jacobians_are_its_derivatives() {
         file: None,
         base_link: "panda_link0".into(),
         tip_link: "panda_link8".into(),
+        mesh_dir: None,
     });
     let arm = spec.build::<7>(SamplingSpec::PerSegment(2)).unwrap();
     let h = 1e-6;
