@@ -4,8 +4,9 @@ One row per Frame: `t, step, q1…q7, qd1…qd7, d_hat_<id>…, d_min, k, cleara
 ee_err_rot, alarm, safety_state, task_scale, sigma_min, damping, rate_scale, ee_x, ee_y, ee_z,
 ee_qw, ee_qx, ee_qy, ee_qz, tracking_max_error, tracking_time_off_task, tracking_time_to_recover,
 tracking_off_task_since`, then for an arm with position limits (a Frame with `joint_limit`)
-`joint_limit_joint, joint_limit_margin, joint_limit_held` (a null held joint is NaN). The obstacle columns are every id met, in the order first met (an
-obstacle absent from a Frame is NaN there); a null is NaN; `alarm` is a bool. The end-effector
+`joint_limit_joint, joint_limit_margin, joint_limit_held` (a null held joint is NaN). The obstacle
+columns are every id met, in the order first met (an obstacle absent from a Frame is NaN there); a
+null is NaN; `alarm` is a bool. The end-effector
 quaternion (scalar first) is negated when its w is negative, as in `trace.csv`, so the columns are
 continuous for plotting. `step` is not in `trace.csv` (there the row number is the step).
 """
