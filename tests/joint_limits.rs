@@ -5,8 +5,6 @@
 
 mod common;
 
-use std::process::Command;
-
 use common::{TestServer, example};
 use nullspace::sim::frame::Frame;
 use nullspace::sim::{Scenario, Simulation, parse_scenario};
@@ -28,11 +26,7 @@ fn simulate(name: &str) -> (Vec<std::collections::HashMap<String, String>>, Valu
         "{}/api/examples/arms/{name}.json",
         env!("CARGO_MANIFEST_DIR")
     );
-    let status = Command::new(env!("CARGO_BIN_EXE_nullspace"))
-        .args(["simulate", &file, "--out", out.to_str().unwrap(), "--quiet"])
-        .status()
-        .unwrap();
-    assert!(status.success(), "{name}");
+    let summary = common::simulate(std::path::Path::new(&file), &out);
     let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<String> = lines
@@ -52,8 +46,6 @@ fn simulate(name: &str) -> (Vec<std::collections::HashMap<String, String>>, Valu
                 .collect()
         })
         .collect();
-    let summary =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let _ = std::fs::remove_dir_all(&out);
     (rows, summary)
 }

@@ -4,9 +4,7 @@
 
 mod common;
 
-use std::process::Command;
-
-use common::TestServer;
+use common::{TestServer, simulate};
 use nalgebra::SVector;
 use nullspace::sim::scenario::{ArmSpec, SamplingSpec, UrdfSpec};
 use serde_json::{Value, json};
@@ -128,21 +126,6 @@ fn a_urdf_arms_jacobians_are_its_derivatives() {
             }
         }
     }
-}
-
-fn simulate(file: &std::path::Path, out: &std::path::Path) -> Value {
-    let status = Command::new(env!("CARGO_BIN_EXE_nullspace"))
-        .args([
-            "simulate",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .status()
-        .unwrap();
-    assert!(status.success(), "{}", file.display());
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
 /// A whole run of the paper's case 5.2 with the arm as URDF (read from a file relative to the

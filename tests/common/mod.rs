@@ -171,6 +171,23 @@ pub fn example(name: &str) -> Value {
     serde_json::from_str(&text).expect("json")
 }
 
+/// Runs `nullspace simulate FILE --out OUT --quiet`, asserts it succeeded, and returns the
+/// run's summary.json.
+pub fn simulate(file: &std::path::Path, out: &std::path::Path) -> Value {
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_nullspace"))
+        .args([
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success(), "{}", file.display());
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
 /// The real binary serving on 127.0.0.1:0 with `args`, and what it printed before listening.
 pub struct Binary {
     pub child: std::process::Child,
