@@ -22,7 +22,7 @@ case $target in
   ws_message) cp fuzz/seeds/ws_message/*.json "$corpus"/ ;;
   *) echo "fuzz: unknown target $target" >&2; exit 1 ;;
 esac
-# No sanitizer: the parsers are safe Rust (the unsafe SIMD kernels of geometry are not reached),
-# and overflow checks and debug assertions stay on (cargo fuzz's default).
-exec cargo +nightly fuzz run --sanitizer none "$target" "$corpus" -- \
+# No sanitizer: the parsers are safe Rust (the unsafe SIMD kernels of geometry are not reached).
+# The workspace's dev profile (opt-level 1; overflow checks and debug assertions on): fuzz/Cargo.toml.
+exec cargo +nightly fuzz run --dev --sanitizer none "$target" "$corpus" -- \
   -max_total_time="$seconds" -dict=fuzz/dict/json.dict -max_len=65536 -print_final_stats=1
