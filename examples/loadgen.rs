@@ -19,6 +19,9 @@ use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 
+mod support;
+use support::{buckets, metric, metrics, pct, proc_stats, quantile};
+
 struct Args {
     addr: String,
     sessions: usize,
@@ -56,72 +59,6 @@ fn args() -> Args {
         i += 2;
     }
     a
-}
-
-/// (utime + stime) in clock ticks, and VmRSS in KiB.
-fn proc_stats(pid: u32) -> Option<(u64, u64)> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    let after = &stat[stat.rfind(')')? + 2..];
-    let f: Vec<&str> = after.split_whitespace().collect();
-    let cpu = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let rss = status
-        .lines()
-        .find(|l| l.starts_with("VmRSS:"))?
-        .split_whitespace()
-        .nth(1)?
-        .parse()
-        .ok()?;
-    Some((cpu, rss))
-}
-
-/// Histogram buckets (le, cumulative count) of one series in a /metrics text.
-fn buckets(text: &str, name: &str) -> Vec<(f64, f64)> {
-    let prefix = format!("{name}_bucket{{le=\"");
-    text.lines()
-        .filter_map(|l| {
-            let rest = l.strip_prefix(&prefix)?;
-            let (le, count) = rest.split_once("\"} ")?;
-            let le = if le == "+Inf" {
-                f64::INFINITY
-            } else {
-                le.parse().ok()?
-            };
-            Some((le, count.trim().parse().ok()?))
-        })
-        .collect()
-}
-
-/// A quantile from the difference of two bucket snapshots (upper bound of its bucket).
-fn quantile(before: &[(f64, f64)], after: &[(f64, f64)], q: f64) -> f64 {
-    let d: Vec<(f64, f64)> = after
-        .iter()
-        .zip(before.iter().chain(std::iter::repeat(&(0.0, 0.0))))
-        .map(|(a, b)| (a.0, a.1 - b.1))
-        .collect();
-    let total = d.last().map(|x| x.1).unwrap_or(0.0);
-    if total == 0.0 {
-        return f64::NAN;
-    }
-    d.iter()
-        .find(|(_, c)| *c >= q * total)
-        .map(|x| x.0)
-        .unwrap_or(f64::INFINITY)
-}
-
-fn pct(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
-async fn metrics(http: &reqwest::Client, base: &str) -> String {
-    match http.get(format!("{base}/metrics")).send().await {
-        Ok(r) => r.text().await.unwrap_or_default(),
-        Err(_) => String::new(),
-    }
 }
 
 #[tokio::main]
@@ -262,12 +199,7 @@ async fn main() {
     let m1 = metrics(&http, &base).await;
     stop.store(true, Ordering::Relaxed);
 
-    let ticks = |m: &str| {
-        m.lines()
-            .find_map(|l| l.strip_prefix("nullspace_ticks_total "))
-            .and_then(|v| v.trim().parse::<f64>().ok())
-            .unwrap_or(0.0)
-    };
+    let ticks = |m: &str| metric(m, "nullspace_ticks_total").unwrap_or(0.0);
     let lb0 = buckets(&m0, "nullspace_tick_lateness_seconds");
     let lb1 = buckets(&m1, "nullspace_tick_lateness_seconds");
     let sb0 = buckets(&m0, "nullspace_step_seconds");
@@ -294,12 +226,7 @@ async fn main() {
         quantile(&sb0, &sb1, 0.99)
     );
     let n = lat.len();
-    let replans = |m: &str| {
-        m.lines()
-            .find_map(|l| l.strip_prefix("nullspace_replans_total "))
-            .and_then(|v| v.trim().parse::<f64>().ok())
-            .unwrap_or(0.0)
-    };
+    let replans = |m: &str| metric(m, "nullspace_replans_total").unwrap_or(0.0);
     let rb0 = buckets(&m0, "nullspace_replan_seconds");
     let rb1 = buckets(&m1, "nullspace_replan_seconds");
     println!(
