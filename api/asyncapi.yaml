@@ -498,6 +498,10 @@ components:
       properties:
         type: {const: subscribe}
         every: {type: integer, minimum: 1, maximum: 1000000, default: 1, description: Every k-th frame (default 1).}
+        fields:
+          type: array
+          description: "The Frame members this subscriber's frames carry (each whole, with the values of the whole Frame; `t` always): a compact stream (docs/server.md). Absent: every member. Each selection subscribed to a session is written once per tick for all its subscribers; it applies from the next frame on (the frame in between may be whole)."
+          items: {enum: [t, step, q, qdot, d_hat, d_min, active, k, clearance, d_hat_point, clearance_link, ee, target, ee_error, obstacles, alarm, alarm_reason, tracking, sigma_min, damping, rate_scale, key_points, link_points, safety, base, late, joint_limit]}
     PlayMessage:
       title: PlayMessage
       type: object

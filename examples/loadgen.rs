@@ -3,7 +3,8 @@
 //! server's /metrics histogram), update-to-frame latency (obstacle_patch → first frame showing
 //! it, which a playing session answers with a re-plan frame: how many did is printed), and the
 //! server's CPU and memory (/proc/PID of the server). `--probes N`: the first N sessions probe,
-//! one `obstacle_patch` each every 250 ms (default 20).
+//! one `obstacle_patch` each every 250 ms (default 20). `--fields q,qdot,d_min,late`: subscribe to
+//! those Frame members only (a probe adds `obstacles`).
 //!
 //! ```text
 //! cargo build --release && target/release/nullspace serve --no-demo --no-persist &
@@ -30,6 +31,8 @@ struct Args {
     pid: Option<u32>,
     idle: usize,
     probes: usize,
+    /// `--fields q,qdot,...`: the subscription's Frame members (whole frames when absent).
+    fields: Option<Vec<String>>,
 }
 
 fn args() -> Args {
@@ -41,6 +44,7 @@ fn args() -> Args {
         pid: None,
         idle: 0,
         probes: 20,
+        fields: None,
     };
     let v: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
@@ -54,6 +58,7 @@ fn args() -> Args {
             "--pid" => a.pid = x.parse().ok(),
             "--idle" => a.idle = x.parse().unwrap_or(0),
             "--probes" => a.probes = x.parse().unwrap_or(a.probes),
+            "--fields" => a.fields = Some(x.split(',').map(str::to_string).collect()),
             other => eprintln!("unknown option {other}"),
         }
         i += 2;
@@ -134,7 +139,18 @@ async fn main() {
         let by_replan = by_replan.clone();
         let stop = stop.clone();
         let probe = i < a.probes;
+        let subscribe = a.fields.as_ref().map(|f| {
+            // A probe reads the obstacle's pose.
+            let mut f = f.clone();
+            if probe && !f.iter().any(|x| x == "obstacles") {
+                f.push("obstacles".into());
+            }
+            json!({"type": "subscribe", "fields": f})
+        });
         tasks.push(tokio::spawn(async move {
+            if let Some(s) = subscribe {
+                let _ = sink.send(Message::Text(s.to_string().into())).await;
+            }
             let _ = sink.send(Message::Text(json!({"type": "play"}).to_string().into())).await;
             let mut pending: Option<(f64, Instant)> = None;
             let mut next_probe = Instant::now() + Duration::from_secs(2);

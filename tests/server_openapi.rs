@@ -3,7 +3,7 @@
 use nullspace::server::events::{asyncapi_schemas, event_kinds};
 use nullspace::server::messages::{CLIENT_MESSAGE_TYPES, SERVER_MESSAGE_TYPES};
 use nullspace::server::openapi;
-use nullspace::sim::{scenario_schema_json, schema};
+use nullspace::sim::{Frame, scenario_schema_json, schema};
 use serde_json::Value;
 
 const UPDATE: &str = "cargo run -q -- openapi > api/openapi.json";
@@ -61,6 +61,13 @@ fn asyncapi_lists_every_message_type() {
             &doc["components"]["schemas"][name.trim_start_matches("#/components/schemas/")];
         assert_eq!(payload["properties"]["type"]["const"].as_str(), Some(*t));
     }
+    // `subscribe`'s `fields` are the Frame's members.
+    let fields = &doc["components"]["schemas"]["SubscribeMessage"]["properties"]["fields"];
+    let names: Vec<&str> = fields["items"]["enum"]
+        .as_sequence()
+        .map(|s| s.iter().filter_map(|v| v.as_str()).collect())
+        .unwrap_or_default();
+    assert_eq!(names, Frame::MEMBERS, "SubscribeMessage.fields.items.enum");
     // The event payload is generated from `server::events::Event` (checked below): every
     // kind the enum has is one of the EventMessage's variants in the document.
     let schema = serde_json::to_value(&doc["components"]["schemas"]["EventMessage"]).unwrap();

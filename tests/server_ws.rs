@@ -385,6 +385,47 @@ async fn subscribe_without_every_means_every_frame() {
     srv.stop().await;
 }
 
+/// `subscribe` with `fields`: that subscriber's frames carry those members of the Frame (and
+/// `t`) with the values of the whole Frame, which a second subscriber beside it still gets; an
+/// unknown name is an error naming its place; a `subscribe` without `fields` takes whole frames
+/// again.
+#[tokio::test]
+async fn a_subscription_with_fields_gets_those_members_only() {
+    let srv = TestServer::plain().await;
+    let id = srv.create(scenario(), "lockstep").await;
+    let (mut lean, mut whole) = (connect(&srv, &id).await, connect(&srv, &id).await);
+    next_of(&mut lean, "hello").await;
+    next_of(&mut whole, "hello").await;
+    let e = error_for(
+        &mut lean,
+        r#"{"type": "subscribe", "fields": ["q", "speed"]}"#,
+    )
+    .await;
+    assert_eq!(e["field"], "fields[1]", "{e}");
+    assert!(e["message"].as_str().unwrap().contains("qdot"), "{e}");
+    let fields = ["q", "qdot", "d_min", "late"];
+    send(&mut lean, json!({"type": "subscribe", "fields": fields})).await;
+    for step in 0..3 {
+        send(&mut lean, json!({"type": "step", "steps": 1})).await;
+        let m = next_of(&mut lean, "frame").await;
+        let full = next_of(&mut whole, "frame").await;
+        assert_eq!(full["frame"]["step"], step);
+        let f = m["frame"].as_object().unwrap();
+        let mut keys: Vec<&str> = f.keys().map(String::as_str).collect();
+        keys.sort_unstable();
+        assert_eq!(keys, ["d_min", "late", "q", "qdot", "t"], "{m}");
+        for k in keys {
+            assert_eq!(f[k], full["frame"][k], "{k}");
+        }
+    }
+    send(&mut lean, json!({"type": "subscribe"})).await;
+    send(&mut lean, json!({"type": "step", "steps": 1})).await;
+    let m = next_of(&mut lean, "frame").await;
+    assert_eq!(m["frame"]["step"], 3);
+    assert!(m["frame"]["safety"].is_object(), "whole again: {m}");
+    srv.stop().await;
+}
+
 /// The close frame the server ends with (`None` if the stream ended without one).
 async fn close_frame(ws: &mut Ws) -> Option<(u16, String)> {
     loop {

@@ -5,11 +5,15 @@
 use std::io::{self, Write};
 use std::sync::Arc;
 
+use serde_json::Value;
+
 use nullspace::sim::frame::{ActivePoint, BaseFrame, IdMap, Refill, SafetyFrame, SafetyStateName};
 use nullspace::sim::scenario::{Orientation, PoseSpec, QuaternionSpec, TwistSpec};
 use nullspace::sim::text::{Digits, Text};
 use nullspace::sim::trace::{CsvTrace, JsonlTrace, TraceWriter};
-use nullspace::sim::{Frame, JsonFields, Label, ObstacleId, Scenario, Simulation, parse_scenario};
+use nullspace::sim::{
+    Frame, FrameMembers, JsonFields, Label, ObstacleId, Scenario, Simulation, parse_scenario,
+};
 
 fn example(name: &str, duration: f64) -> Scenario {
     let path = format!("{}/api/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -160,6 +164,50 @@ fn a_line_without_arm_points_is_the_full_line_less_those_members_and_reads_back(
             assert_eq!(back, lean);
         }
     }
+}
+
+#[test]
+fn a_selection_is_the_full_line_with_those_members_only() {
+    let mut all = assorted_frames();
+    all.push(odd_frame());
+    let mut digits = Digits::default();
+    let mut line = Text::default();
+    let selections: [&[&str]; 4] = [
+        &[],
+        &["q", "qdot", "d_min", "late"],
+        &["safety", "ee_error", "obstacles", "joint_limit", "base"],
+        Frame::MEMBERS,
+    ];
+    for names in selections {
+        let members = FrameMembers::from_names(names).unwrap();
+        for f in &all {
+            // serde's line with the members not chosen removed, order kept; `t` always there.
+            let full: serde_json::Map<String, Value> =
+                serde_json::from_str(&serde_json::to_string(f).unwrap()).unwrap();
+            let expected: serde_json::Map<String, Value> = full
+                .into_iter()
+                .filter(|(k, _)| k == "t" || names.contains(&k.as_str()))
+                .collect();
+            line.clear();
+            f.write_json(&mut line, &mut digits, JsonFields::Selected(members));
+            let text = std::str::from_utf8(line.as_bytes()).unwrap();
+            let got: serde_json::Map<String, Value> = serde_json::from_str(text).unwrap();
+            assert_eq!(got, expected, "{names:?}, t = {}", f.t);
+            // In the Frame's order, `t` first.
+            assert!(text.starts_with("{\"t\":"));
+            let at: Vec<usize> = Frame::MEMBERS
+                .iter()
+                .filter(|m| **m != "t" && got.contains_key(**m))
+                .map(|m| text.find(&format!(",\"{m}\":")).unwrap())
+                .collect();
+            assert!(at.is_sorted(), "{text}");
+        }
+    }
+    assert_eq!(
+        FrameMembers::from_names(Frame::MEMBERS),
+        Ok(FrameMembers::ALL)
+    );
+    assert_eq!(FrameMembers::from_names(&["q", "nope", "x"]), Err(1));
 }
 
 /// The traces of `frames` written on the caller's thread.

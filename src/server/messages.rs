@@ -22,6 +22,8 @@ pub enum ClientMessage {
     Subscribe {
         /// k in 1..=1000000; default 1.
         every: u32,
+        /// The Frame members to send (`t` always); every member when absent.
+        fields: Option<Vec<String>>,
     },
     /// Start ticking.
     Play,
@@ -94,13 +96,15 @@ pub struct ClientMessageFields {
     target: Option<TargetSpec>,
     planner: Option<PlannerPatch>,
     q: Option<Vec<f64>>,
+    fields: Option<Vec<String>>,
 }
 
 impl strict::Tagged for ClientMessage {
     type Kind = ClientMessageKind;
     type Fields = ClientMessageFields;
     const FIELDS: &'static [&'static str] = &[
-        "every", "speed", "steps", "id", "obstacle", "pose", "twist", "t", "target", "planner", "q",
+        "every", "speed", "steps", "id", "obstacle", "pose", "twist", "t", "target", "planner",
+        "q", "fields",
     ];
     const EXPECTING: &'static str = "a client message";
 
@@ -111,7 +115,7 @@ impl strict::Tagged for ClientMessage {
     fn takes(kind: ClientMessageKind) -> &'static [&'static str] {
         use ClientMessageKind as K;
         match kind {
-            K::Subscribe => &["every"],
+            K::Subscribe => &["every", "fields"],
             K::Play | K::Pause | K::Reset => &[],
             K::Speed => &["speed"],
             K::Step => &["steps"],
@@ -141,7 +145,8 @@ impl strict::Tagged for ClientMessage {
             7 => f.t = map.next_value()?,
             8 => f.target = Some(map.next_value()?),
             9 => f.planner = Some(map.next_value()?),
-            _ => f.q = Some(map.next_value()?),
+            10 => f.q = Some(map.next_value()?),
+            _ => f.fields = Some(map.next_value()?),
         }
         Ok(())
     }
@@ -155,6 +160,7 @@ impl strict::Tagged for ClientMessage {
         Ok(match kind {
             K::Subscribe => ClientMessage::Subscribe {
                 every: f.every.unwrap_or(1),
+                fields: f.fields,
             },
             K::Play => ClientMessage::Play,
             K::Pause => ClientMessage::Pause,

@@ -511,7 +511,7 @@ async fn follow(
         let Some(p) = frames.borrow_and_update().clone() else {
             continue;
         };
-        let Ok(frame) = serde_json::from_str::<Frame>(&p.json) else {
+        let Some(Ok(frame)) = p.json().map(|json| serde_json::from_str::<Frame>(json)) else {
             continue;
         };
         // A full queue: this client is behind; the next frame replaces this one.

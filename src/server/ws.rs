@@ -22,7 +22,7 @@
 //! REST bodies do, then the same checks.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::time::Duration;
 
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
@@ -37,8 +37,9 @@ use super::error::{ApiError, parse_json};
 use super::in_flight::{self, InFlight};
 use super::messages::{ClientMessage, ErrorMessage, HelloMessage};
 use super::metrics::METRICS;
-use super::sessions::SessionHandle;
+use super::sessions::{SessionHandle, SubscriberGuard};
 use super::types::{Action, check_steps};
+use crate::sim::{Frame, FrameMembers};
 
 /// Most replies queued for one connection.
 const REPLY_QUEUE: usize = 16;
@@ -79,9 +80,8 @@ pub async fn stream(
         .max_message_size(MAX_MESSAGE_BYTES)
         .on_upgrade(move |socket| async move {
             METRICS.ws_clients.fetch_add(1, Ordering::Relaxed);
-            connection(socket, state, handle).await;
+            connection(socket, state, handle, guard).await;
             METRICS.ws_clients.fetch_sub(1, Ordering::Relaxed);
-            drop(guard);
         }))
 }
 
@@ -129,7 +129,21 @@ pub(crate) fn close_message(code: u16, reason: &'static str) -> Message {
     }))
 }
 
-async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandle>) {
+/// What a connection's `subscribe` set: read by its send task.
+#[derive(Debug)]
+struct Subscription {
+    /// Every k-th frame.
+    every: AtomicU32,
+    /// The Frame members sent ([`FrameMembers::bits`]).
+    members: AtomicU64,
+}
+
+async fn connection(
+    socket: WebSocket,
+    state: AppState,
+    handle: Arc<SessionHandle>,
+    mut guard: SubscriberGuard,
+) {
     let (mut sink, mut stream) = socket.split();
     // Subscribe before the hello, so nothing after it is lost.
     let mut frames = handle.frames();
@@ -147,13 +161,16 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
     if sink.send(Message::Text(hello.into())).await.is_err() {
         return;
     }
-    let every = Arc::new(AtomicU32::new(1));
+    let subscription = Arc::new(Subscription {
+        every: AtomicU32::new(1),
+        members: AtomicU64::new(FrameMembers::ALL.bits()),
+    });
     let (reply_tx, mut reply_rx) = mpsc::channel::<Outgoing>(REPLY_QUEUE);
     // The highest frame sequence number a pong has answered: what the client has taken.
     let (pong_tx, mut pongs) = watch::channel(None::<u64>);
     let max_frame_age = state.max_frame_age();
 
-    let every_send = every.clone();
+    let sent = subscription.clone();
     let mut send_task = tokio::spawn(async move {
         let mut last_sent: Option<u64> = None;
         let mut in_flight = InFlight::default();
@@ -213,7 +230,7 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                         break;
                     }
                     let Some(p) = frames.borrow_and_update().clone() else { continue };
-                    let k = u64::from(every_send.load(Ordering::Relaxed).max(1));
+                    let k = u64::from(sent.every.load(Ordering::Relaxed).max(1));
                     // A re-plan answers an update: it goes whatever the rate, and the ticks'
                     // count (`missed`, every k-th) goes on from the last tick sent.
                     let missed = match last_sent {
@@ -225,17 +242,17 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                         }
                         _ => 0,
                     };
+                    // The members subscribed; right after a new `subscribe`, a frame published
+                    // before it may have only the whole Frame (or nothing, then the next).
+                    let members = FrameMembers::from_bits(sent.members.load(Ordering::Relaxed));
+                    let Some(json) = p.text(members).or_else(|| p.json()) else { continue };
                     let text = if p.replan {
                         format!(
-                            "{{\"type\":\"frame\",\"missed\":0,\"replan\":true,\"frame\":{}}}",
-                            p.json
+                            "{{\"type\":\"frame\",\"missed\":0,\"replan\":true,\"frame\":{json}}}"
                         )
                     } else {
                         last_sent = Some(p.step);
-                        format!(
-                            "{{\"type\":\"frame\",\"missed\":{missed},\"frame\":{}}}",
-                            p.json
-                        )
+                        format!("{{\"type\":\"frame\",\"missed\":{missed},\"frame\":{json}}}")
                     };
                     budget = in_flight::budget(max_frame_age, p.period);
                     let ping = in_flight.sent(p.at);
@@ -287,7 +304,7 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
                 }
             };
             let reply = match parse_client_message(text.as_bytes()) {
-                Ok(request) => client_request(&handle, &every, request).await,
+                Ok(request) => client_request(&handle, &subscription, &mut guard, request).await,
                 Err(e) => Err(e),
             };
             if let Err(e) = reply
@@ -312,8 +329,13 @@ async fn connection(socket: WebSocket, state: AppState, handle: Arc<SessionHandl
 /// A client message, parsed and checked as far as it can be without the session.
 #[derive(Debug)]
 pub enum ClientRequest {
-    /// `subscribe`: every k-th frame.
-    Subscribe(u32),
+    /// `subscribe`: every k-th frame, of these members.
+    Subscribe {
+        /// k.
+        every: u32,
+        /// The members.
+        members: FrameMembers,
+    },
     /// An operation on the session (the same as REST's).
     Op(Op),
 }
@@ -323,14 +345,27 @@ pub enum ClientRequest {
 pub fn parse_client_message(text: &[u8]) -> Result<ClientRequest, ApiError> {
     let msg: ClientMessage = parse_json(text)?;
     let op = match msg {
-        ClientMessage::Subscribe { every: k } => {
-            if k == 0 || k > 1_000_000 {
+        ClientMessage::Subscribe { every, fields } => {
+            if every == 0 || every > 1_000_000 {
                 return Err(ApiError::invalid(
                     "every",
-                    format!("must be in 1..=1000000, got {k}"),
+                    format!("must be in 1..=1000000, got {every}"),
                 ));
             }
-            return Ok(ClientRequest::Subscribe(k));
+            let members = match fields {
+                None => FrameMembers::ALL,
+                Some(names) => FrameMembers::from_names(&names).map_err(|i| {
+                    ApiError::invalid(
+                        format!("fields[{i}]"),
+                        format!(
+                            "{:?} is not a Frame member; they are {}",
+                            names[i],
+                            Frame::MEMBERS.join(", ")
+                        ),
+                    )
+                })?,
+            };
+            return Ok(ClientRequest::Subscribe { every, members });
         }
         ClientMessage::Play => control(Action::Play),
         ClientMessage::Pause => control(Action::Pause),
@@ -358,12 +393,19 @@ fn control(action: Action) -> Op {
 /// Carries out one parsed client message.
 async fn client_request(
     handle: &SessionHandle,
-    every: &AtomicU32,
+    subscription: &Subscription,
+    guard: &mut SubscriberGuard,
     request: ClientRequest,
 ) -> Result<(), ApiError> {
     let op = match request {
-        ClientRequest::Subscribe(k) => {
-            every.store(k, Ordering::Relaxed);
+        ClientRequest::Subscribe { every, members } => {
+            // The session publishes the selection from its next frame on; then the send task
+            // takes it.
+            guard.select(members);
+            subscription.every.store(every, Ordering::Relaxed);
+            subscription
+                .members
+                .store(members.bits(), Ordering::Relaxed);
             return Ok(());
         }
         ClientRequest::Op(op) => op,

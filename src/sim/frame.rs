@@ -325,16 +325,25 @@ macro_rules! frame_struct {
             }
         }
 
+        impl $name {
+            /// The JSON members, in the order written.
+            pub const MEMBERS: &'static [&'static str] = &[stringify!($f0), $(stringify!($f)),*];
+        }
+
         impl WriteJson for $name {
             #[inline]
             fn write_json(&self, j: &mut Json<'_>) {
+                j.depth += 1;
                 j.raw(concat!("{\"", stringify!($f0), "\":").as_bytes());
                 self.$f0.write_json(j);
-                $(if j.keeps(stringify!($f)) && !self.$f.omitted() {
+                $(if j.keeps(const { member_index(Self::MEMBERS, stringify!($f)) }, stringify!($f))
+                    && !self.$f.omitted()
+                {
                     j.raw(concat!(",\"", stringify!($f), "\":").as_bytes());
                     self.$f.write_json(j);
                 })*
                 j.raw(b"}");
+                j.depth -= 1;
             }
         }
     };
@@ -638,6 +647,66 @@ pub enum JsonFields {
     /// them; a trace can recompute them) and more than half of a Frame's numbers: `trace.jsonl`.
     /// Such a line reads back as a Frame with both lists empty.
     WithoutArmPoints,
+    /// The Frame's members of the selection only (each whole): a WebSocket subscription's
+    /// `fields`.
+    Selected(FrameMembers),
+}
+
+/// A selection of the Frame's top-level members ([`Frame::MEMBERS`]); `t` is always in it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FrameMembers(u64);
+
+impl FrameMembers {
+    /// Every member.
+    pub const ALL: Self = Self(u64::MAX >> (64 - Frame::MEMBERS.len()));
+
+    /// The members of these names (and `t`); the index of the first unknown name otherwise.
+    pub fn from_names<S: AsRef<str>>(names: &[S]) -> Result<Self, usize> {
+        names
+            .iter()
+            .enumerate()
+            .try_fold(Self(1), |set, (i, name)| {
+                let index = Frame::MEMBERS
+                    .iter()
+                    .position(|m| *m == name.as_ref())
+                    .ok_or(i)?;
+                Ok(Self(set.0 | 1 << index))
+            })
+    }
+
+    /// The selection as bits (bit i: `Frame::MEMBERS[i]`), for an atomic.
+    pub fn bits(self) -> u64 {
+        self.0
+    }
+
+    /// The selection of these bits (those beyond the members ignored, `t` added).
+    pub fn from_bits(bits: u64) -> Self {
+        Self(bits & Self::ALL.0 | 1)
+    }
+
+    /// Whether the member at this index of [`Frame::MEMBERS`] is selected.
+    fn has(self, index: usize) -> bool {
+        self.0 & (1 << index) != 0
+    }
+}
+
+/// The index of `name` in `members` (at compile time: the JSON writer's member selection).
+const fn member_index(members: &[&str], name: &str) -> usize {
+    let mut i = 0;
+    while i < members.len() {
+        let (a, b) = (members[i].as_bytes(), name.as_bytes());
+        if a.len() == b.len() {
+            let mut k = 0;
+            while k < a.len() && a[k] == b[k] {
+                k += 1;
+            }
+            if k == a.len() {
+                return i;
+            }
+        }
+        i += 1;
+    }
+    panic!("not a member")
 }
 
 impl Frame {
@@ -653,14 +722,25 @@ impl Frame {
                 out,
                 digits,
                 fields,
+                depth: 0,
             },
         );
     }
 
     /// The Frame as JSON text (see [`Frame::write_json`]).
     pub fn to_json(&self) -> String {
+        self.to_json_of(FrameMembers::ALL)
+    }
+
+    /// These members of the Frame as JSON text (see [`JsonFields::Selected`]).
+    pub fn to_json_of(&self, members: FrameMembers) -> String {
+        let fields = if members == FrameMembers::ALL {
+            JsonFields::All
+        } else {
+            JsonFields::Selected(members)
+        };
         let mut out = Text::default();
-        self.write_json(&mut out, &mut Digits::default(), JsonFields::All);
+        self.write_json(&mut out, &mut Digits::default(), fields);
         // The writer emits only ASCII punctuation, number text and whole `&str`s.
         String::from_utf8_lossy(out.as_bytes()).into_owned()
     }
@@ -687,6 +767,8 @@ pub(crate) struct Json<'a> {
     out: &'a mut Text,
     digits: &'a mut Digits,
     fields: JsonFields,
+    /// How deep in the structs of `frame_struct!` the writer is (1: the Frame's own members).
+    depth: u32,
 }
 
 impl Json<'_> {
@@ -695,10 +777,15 @@ impl Json<'_> {
         self.out.raw(bytes);
     }
 
-    /// Whether the field of this name is written (constant-folded for every other name).
+    /// Whether the member at `index` of its struct, named `field`, is written (the name's test
+    /// is constant-folded).
     #[inline(always)]
-    fn keeps(&self, field: &str) -> bool {
-        self.fields == JsonFields::All || !matches!(field, "key_points" | "link_points")
+    fn keeps(&self, index: usize, field: &str) -> bool {
+        match self.fields {
+            JsonFields::All => true,
+            JsonFields::WithoutArmPoints => !matches!(field, "key_points" | "link_points"),
+            JsonFields::Selected(members) => self.depth != 1 || members.has(index),
+        }
     }
 }
 

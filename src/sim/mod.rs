@@ -35,7 +35,7 @@ pub mod strict;
 pub mod task;
 pub mod text;
 
-pub use frame::{ActivePoint, EeError, Frame, IdMap, JsonFields, Label, ObstacleId};
+pub use frame::{ActivePoint, EeError, Frame, FrameMembers, IdMap, JsonFields, Label, ObstacleId};
 pub use run::{PlannerPatch, SimError, SimState, Simulation};
 pub use scenario::{
     Scenario, ValidationError, parse_scenario, parse_scenario_file, scenario_schema_json,

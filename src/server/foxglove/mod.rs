@@ -264,7 +264,7 @@ async fn forward(
                 if !channels.has_sinks() {
                     continue;
                 }
-                let json = frames.borrow_and_update().as_ref().map(|p| p.json.clone());
+                let json = frames.borrow_and_update().as_ref().and_then(|p| p.json().cloned());
                 let Some(json) = json else { continue };
                 match serde_json::from_str::<Frame>(&json) {
                     Ok(frame) => channels.log(&frame),

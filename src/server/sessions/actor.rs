@@ -52,7 +52,7 @@ use crate::server::metrics::METRICS;
 use crate::server::replay::Core;
 use crate::server::store::{Store, StoredSession};
 use crate::server::types::{Mode, RunState};
-use crate::sim::Frame;
+use crate::sim::{Frame, FrameMembers};
 
 /// A rebuild's replay yields to the executor this often.
 const YIELD_EVERY: u64 = 256;
@@ -338,11 +338,10 @@ impl SessionTask {
             return;
         }
         let f = self.core.sim.frame();
-        let json = f.to_json().into();
-        let step = f.step;
+        let texts = texts(&self.shared, f);
         self.frames.send_replace(Some(Published {
-            step,
-            json,
+            step: f.step,
+            texts,
             at: Instant::now(),
             period: self.clock.is_some().then(|| self.period()),
             replan: false,
@@ -368,10 +367,10 @@ impl SessionTask {
             .replan_seconds
             .observe(start.elapsed().as_secs_f64());
         METRICS.replans.fetch_add(1, Ordering::Relaxed);
-        let (step, json) = (frame.step, frame.to_json().into());
+        let (step, texts) = (frame.step, texts(&self.shared, frame));
         self.frames.send_replace(Some(Published {
             step,
-            json,
+            texts,
             at: Instant::now(),
             period: Some(self.period()),
             replan: true,
@@ -437,4 +436,13 @@ impl SessionTask {
             store.progress(self.id, steps, self.speed);
         }
     }
+}
+
+/// A frame's JSON for each selection of members subscribed.
+fn texts(shared: &Shared, f: &Frame) -> Arc<[(FrameMembers, Arc<str>)]> {
+    let selections = shared.selections();
+    selections
+        .iter()
+        .map(|(members, _)| (*members, f.to_json_of(*members).into()))
+        .collect()
 }

@@ -13,14 +13,17 @@ use crate::server::budget::Charge;
 use crate::server::command::{Op, Reply};
 use crate::server::error::ApiError;
 use crate::server::types::{Mode, RunState, Session, SessionSummary};
+use crate::sim::FrameMembers;
 
-/// The newest frame of a session, serialised once for every subscriber.
+/// The newest frame of a session, serialised once for every subscriber: once per selection of
+/// members that a subscriber asked for.
 #[derive(Debug, Clone)]
 pub struct Published {
     /// The frame's step.
     pub step: u64,
-    /// The Frame as JSON.
-    pub json: Arc<str>,
+    /// The Frame as JSON, for each selection subscribed when it was published
+    /// ([`FrameMembers::ALL`]: the whole Frame).
+    pub texts: Arc<[(FrameMembers, Arc<str>)]>,
     /// When it was published (right after its tick): a frame's age is measured from it.
     pub at: Instant,
     /// Wall time between the session's frames while it plays in realtime (Δt/speed, ≥ 1 ms);
@@ -29,6 +32,21 @@ pub struct Published {
     /// Whether it is a re-plan: the next tick's frame, planned at once to answer an update
     /// (its `step` is the tick's to come; the tick publishes that step again when it runs).
     pub replan: bool,
+}
+
+impl Published {
+    /// The Frame as JSON with these members, when a subscriber had asked for them.
+    pub fn text(&self, members: FrameMembers) -> Option<&Arc<str>> {
+        self.texts
+            .iter()
+            .find(|(m, _)| *m == members)
+            .map(|(_, t)| t)
+    }
+
+    /// The whole Frame as JSON: there while a subscriber takes whole frames.
+    pub fn json(&self) -> Option<&Arc<str>> {
+        self.text(FrameMembers::ALL)
+    }
 }
 
 /// An event message, serialised once for every subscriber.
@@ -63,6 +81,8 @@ pub(super) struct Status {
 pub(super) struct Shared {
     pub(super) status: Mutex<Status>,
     pub(super) subscribers: AtomicU32,
+    /// The selections of Frame members subscribed, with how many subscribers take each.
+    pub(super) selections: Mutex<Vec<(FrameMembers, u32)>>,
 }
 
 impl Shared {
@@ -72,6 +92,31 @@ impl Shared {
 
     pub(super) fn lock(&self) -> std::sync::MutexGuard<'_, Status> {
         self.status.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The selections subscribed now.
+    pub(super) fn selections(&self) -> std::sync::MutexGuard<'_, Vec<(FrameMembers, u32)>> {
+        self.selections.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// One more subscriber of `members`.
+    fn select(&self, members: FrameMembers) {
+        let mut all = self.selections();
+        match all.iter_mut().find(|(m, _)| *m == members) {
+            Some(entry) => entry.1 += 1,
+            None => all.push((members, 1)),
+        }
+    }
+
+    /// One subscriber fewer of `members`.
+    fn deselect(&self, members: FrameMembers) {
+        let mut all = self.selections();
+        if let Some(i) = all.iter().position(|(m, _)| *m == members) {
+            all[i].1 -= 1;
+            if all[i].1 == 0 {
+                all.swap_remove(i);
+            }
+        }
     }
 }
 
@@ -143,24 +188,44 @@ impl SessionHandle {
         self.events.subscribe()
     }
 
-    /// Counts a subscriber in, up to `max`; `None` when full. The guard counts it out.
+    /// Counts a subscriber of whole frames in, up to `max`; `None` when full. The guard counts
+    /// it out.
     pub fn add_subscriber(self: &Arc<Self>, max: u32) -> Option<SubscriberGuard> {
         self.shared
             .subscribers
             .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
                 (n < max).then_some(n + 1)
             })
-            .ok()
-            .map(|_| SubscriberGuard(self.shared.clone()))
+            .ok()?;
+        self.shared.select(FrameMembers::ALL);
+        Some(SubscriberGuard {
+            shared: self.shared.clone(),
+            members: FrameMembers::ALL,
+        })
     }
 }
 
-/// Counts one subscriber while alive.
+/// Counts one subscriber, and the selection of Frame members it takes, while alive.
 #[derive(Debug)]
-pub struct SubscriberGuard(Arc<Shared>);
+pub struct SubscriberGuard {
+    shared: Arc<Shared>,
+    members: FrameMembers,
+}
+
+impl SubscriberGuard {
+    /// From the next frame on, the session publishes these members for this subscriber.
+    pub fn select(&mut self, members: FrameMembers) {
+        if members != self.members {
+            self.shared.select(members);
+            self.shared.deselect(self.members);
+            self.members = members;
+        }
+    }
+}
 
 impl Drop for SubscriberGuard {
     fn drop(&mut self) {
-        self.0.subscribers.fetch_sub(1, Ordering::AcqRel);
+        self.shared.deselect(self.members);
+        self.shared.subscribers.fetch_sub(1, Ordering::AcqRel);
     }
 }

@@ -242,6 +242,7 @@ impl Registry {
                 links: Arc::new(core.link_names()),
             }),
             subscribers: AtomicU32::new(0),
+            selections: Mutex::new(Vec::new()),
         });
         let handle = Arc::new(SessionHandle {
             id,
