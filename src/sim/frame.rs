@@ -674,6 +674,15 @@ impl FrameMembers {
             })
     }
 
+    /// What the JSON writer is told: [`JsonFields::All`] for every member.
+    pub fn fields(self) -> JsonFields {
+        if self == Self::ALL {
+            JsonFields::All
+        } else {
+            JsonFields::Selected(self)
+        }
+    }
+
     /// The selection as bits (bit i: `Frame::MEMBERS[i]`), for an atomic.
     pub fn bits(self) -> u64 {
         self.0
@@ -734,13 +743,8 @@ impl Frame {
 
     /// These members of the Frame as JSON text (see [`JsonFields::Selected`]).
     pub fn to_json_of(&self, members: FrameMembers) -> String {
-        let fields = if members == FrameMembers::ALL {
-            JsonFields::All
-        } else {
-            JsonFields::Selected(members)
-        };
         let mut out = Text::default();
-        self.write_json(&mut out, &mut Digits::default(), fields);
+        self.write_json(&mut out, &mut Digits::default(), members.fields());
         // The writer emits only ASCII punctuation, number text and whole `&str`s.
         String::from_utf8_lossy(out.as_bytes()).into_owned()
     }

@@ -52,6 +52,7 @@ use crate::server::metrics::METRICS;
 use crate::server::replay::Core;
 use crate::server::store::{Store, StoredSession};
 use crate::server::types::{Mode, RunState};
+use crate::sim::text::{Digits, Text};
 use crate::sim::{Frame, FrameMembers};
 
 /// A rebuild's replay yields to the executor this often.
@@ -93,6 +94,8 @@ pub(super) struct SessionTask {
     charge: Arc<Charge>,
     /// An update was applied since the last frame published: re-plan once the mailbox is empty.
     replan_pending: bool,
+    /// The buffer frames are written in, and the numbers' memory, kept from tick to tick.
+    json: (Text, Digits),
 }
 
 async fn tick(interval: &mut Option<tokio::time::Interval>) -> Instant {
@@ -132,6 +135,7 @@ impl SessionTask {
             steps: Default::default(),
             charge: handle.charge.clone(),
             replan_pending: false,
+            json: Default::default(),
         }
     }
 
@@ -338,7 +342,7 @@ impl SessionTask {
             return;
         }
         let f = self.core.sim.frame();
-        let texts = texts(&self.shared, f);
+        let texts = texts(&self.shared, f, &mut self.json);
         self.frames.send_replace(Some(Published {
             step: f.step,
             texts,
@@ -367,7 +371,7 @@ impl SessionTask {
             .replan_seconds
             .observe(start.elapsed().as_secs_f64());
         METRICS.replans.fetch_add(1, Ordering::Relaxed);
-        let (step, texts) = (frame.step, texts(&self.shared, frame));
+        let (step, texts) = (frame.step, texts(&self.shared, frame, &mut self.json));
         self.frames.send_replace(Some(Published {
             step,
             texts,
@@ -439,10 +443,19 @@ impl SessionTask {
 }
 
 /// A frame's JSON for each selection of members subscribed.
-fn texts(shared: &Shared, f: &Frame) -> Arc<[(FrameMembers, Arc<str>)]> {
+fn texts(
+    shared: &Shared,
+    f: &Frame,
+    (out, digits): &mut (Text, Digits),
+) -> Arc<[(FrameMembers, Arc<str>)]> {
     let selections = shared.selections();
     selections
         .iter()
-        .map(|(members, _)| (*members, f.to_json_of(*members).into()))
+        .map(|(members, _)| {
+            out.clear();
+            f.write_json(out, digits, members.fields());
+            // The writer emits only ASCII punctuation, number text and whole `&str`s.
+            (*members, String::from_utf8_lossy(out.as_bytes()).into())
+        })
         .collect()
 }
