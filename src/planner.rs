@@ -64,14 +64,17 @@ pub struct Singularity {
 
 impl Default for Singularity {
     fn default() -> Self {
-        Self {
-            sigma_threshold: 0.02,
-            max_damping: 0.05,
-        }
+        Self::DEFAULT
     }
 }
 
 impl Singularity {
+    /// The defaults: the one source of the scenario's `planner.singularity` defaults too.
+    pub const DEFAULT: Singularity = Singularity {
+        sigma_threshold: 0.02,
+        max_damping: 0.05,
+    };
+
     /// The paper's exact pseudo-inverse (damping only if JJᵀ is singular to rounding).
     pub const EXACT: Singularity = Singularity {
         sigma_threshold: 0.0,
@@ -138,11 +141,16 @@ impl<const N: usize> PlannerSettings<N> {
     }
 }
 
+/// k_m's default (the scenario's `planner.k_max` too).
+pub const DEFAULT_K_MAX: f64 = 0.1;
+/// λ's default (the scenario's `planner.lambda` too).
+pub const DEFAULT_LAMBDA: f64 = 5.0;
+
 impl<const N: usize> Default for PlannerSettings<N> {
     fn default() -> Self {
         Self {
-            k_max: 0.1,
-            lambda: 5.0,
+            k_max: DEFAULT_K_MAX,
+            lambda: DEFAULT_LAMBDA,
             singularity: Singularity::default(),
             joint_rate_limits: None,
             avoidance: true,

@@ -391,3 +391,29 @@ fn quaternions_of_any_size_normalise_and_beyond_1e6_is_refused() {
     ));
     assert_eq!(e.path, "obstacles[0].pose.orientation.quaternion.w");
 }
+
+/// The scenario's planner defaults (an empty `planner`) are the core's own defaults, which are
+/// written once: in `planner`, `planner::safety` and `planner::guard`.
+#[test]
+fn the_scenario_planner_defaults_are_the_cores() {
+    use nullspace::planner::guard::GuardSettings;
+    use nullspace::planner::safety::SafetySettings;
+    use nullspace::planner::{DEFAULT_K_MAX, DEFAULT_LAMBDA, PlannerSettings, Singularity};
+    use nullspace::sim::scenario::PlannerSpec;
+    let spec: PlannerSpec = serde_json::from_str("{}").unwrap();
+    assert_eq!(spec, PlannerSpec::default());
+    let core = PlannerSettings::<7>::default();
+    assert_eq!((spec.k_max, spec.lambda), (DEFAULT_K_MAX, DEFAULT_LAMBDA));
+    assert_eq!((core.k_max, core.lambda), (DEFAULT_K_MAX, DEFAULT_LAMBDA));
+    let s = Singularity::DEFAULT;
+    assert_eq!(
+        (
+            spec.singularity.sigma_threshold,
+            spec.singularity.max_damping
+        ),
+        (s.sigma_threshold, s.max_damping)
+    );
+    assert_eq!(core.singularity, s);
+    assert_eq!(spec.safety.to_settings(), SafetySettings::DEFAULT);
+    assert_eq!(spec.safety.guard(), Some(GuardSettings::DEFAULT));
+}

@@ -64,7 +64,8 @@ impl GuardSettings {
     /// The defaults, as a constant.
     pub const DEFAULT: GuardSettings = GuardSettings {
         horizon: 2.0,
-        margin: 0.05,
+        // One `stop_distance` for both safety modes (the scenario's `planner.safety`).
+        margin: super::safety::SafetySettings::DEFAULT.stop_distance,
         alarm_horizon: 10.0,
     };
 }

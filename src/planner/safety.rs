@@ -42,26 +42,26 @@ pub struct SafetySettings {
 
 impl Default for SafetySettings {
     fn default() -> Self {
-        Self {
-            enabled: true,
-            stop_distance: 0.05,
-            slow_margin: 0.25,
-            slow_time: 8.0,
-            recovery_rate: 0.25,
-            max_joint_acceleration: Some(0.5),
-        }
+        Self::DEFAULT
     }
 }
 
 impl SafetySettings {
-    /// The paper's behaviour: no relaxation, no acceleration bound.
-    pub const OFF: SafetySettings = SafetySettings {
-        enabled: false,
+    /// The defaults: the one source of the scenario's `planner.safety` defaults too.
+    pub const DEFAULT: SafetySettings = SafetySettings {
+        enabled: true,
         stop_distance: 0.05,
         slow_margin: 0.25,
         slow_time: 8.0,
         recovery_rate: 0.25,
+        max_joint_acceleration: Some(0.5),
+    };
+
+    /// The paper's behaviour: no relaxation, no acceleration bound.
+    pub const OFF: SafetySettings = SafetySettings {
+        enabled: false,
         max_joint_acceleration: None,
+        ..Self::DEFAULT
     };
 }
 

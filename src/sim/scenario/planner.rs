@@ -96,8 +96,8 @@ impl Default for TrackingSpec {
         Self {
             position_gain: default_gain(),
             rotation_gain: default_gain(),
-            max_linear_speed: 1.0,
-            max_angular_speed: 1.0,
+            max_linear_speed: default_speed(),
+            max_angular_speed: default_speed(),
         }
     }
 }
@@ -117,17 +117,17 @@ pub struct SingularitySpec {
 }
 
 fn default_sigma() -> f64 {
-    0.02
+    crate::planner::Singularity::DEFAULT.sigma_threshold
 }
 fn default_damping() -> f64 {
-    0.05
+    crate::planner::Singularity::DEFAULT.max_damping
 }
 
 impl Default for SingularitySpec {
     fn default() -> Self {
         Self {
-            sigma_threshold: 0.02,
-            max_damping: 0.05,
+            sigma_threshold: default_sigma(),
+            max_damping: default_damping(),
         }
     }
 }
@@ -224,26 +224,30 @@ fn default_alarm_horizon() -> f64 {
 fn default_lookahead() -> f64 {
     40.0
 }
+// The supervisor's settings are the planner's own defaults.
+const SAFETY: crate::planner::safety::SafetySettings =
+    crate::planner::safety::SafetySettings::DEFAULT;
+
 fn default_stop_distance() -> f64 {
-    0.05
+    SAFETY.stop_distance
 }
 fn default_slow_margin() -> f64 {
-    0.25
+    SAFETY.slow_margin
 }
 fn default_slow_time() -> f64 {
-    8.0
+    SAFETY.slow_time
 }
 fn default_recovery_rate() -> f64 {
-    0.25
+    SAFETY.recovery_rate
 }
 fn default_max_joint_acceleration() -> Option<f64> {
-    Some(0.5)
+    SAFETY.max_joint_acceleration
 }
 
 impl Default for SafetySpec {
     fn default() -> Self {
         Self {
-            enabled: true,
+            enabled: SAFETY.enabled,
             mode: SafetyMode::default(),
             horizon: default_horizon(),
             alarm_horizon: default_alarm_horizon(),
@@ -358,10 +362,10 @@ fn default_dt() -> f64 {
     0.01
 }
 fn default_k_max() -> f64 {
-    0.1
+    crate::planner::DEFAULT_K_MAX
 }
 fn default_lambda() -> f64 {
-    5.0
+    crate::planner::DEFAULT_LAMBDA
 }
 fn default_true() -> bool {
     true
@@ -376,9 +380,9 @@ impl Default for PlannerSpec {
             dt: default_dt(),
             k_max: default_k_max(),
             lambda: default_lambda(),
-            prediction: PredictionSpec::Exact,
-            envelope: EnvelopeSpec::Enclosing,
-            avoidance: true,
+            prediction: PredictionSpec::default(),
+            envelope: EnvelopeSpec::default(),
+            avoidance: default_true(),
             tracking: TrackingSpec::default(),
             singularity: SingularitySpec::default(),
             clearance_range: default_clearance_range(),
