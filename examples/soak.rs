@@ -265,47 +265,46 @@ impl Soak {
     }
 }
 
-/// A realtime session at 100 Hz with one subscriber taking every frame, reset every 60 s.
-async fn steady(soak: Arc<Soak>, id: String, first_reset: Duration) {
-    let Some(mut ws) = soak.subscribe(&id).await else {
-        return;
-    };
-    soak.send(&mut ws, json!({"type": "play"})).await;
-    let mut reset_at = Instant::now() + first_reset;
-    while soak.running() {
-        if soak
-            .next_frame(&mut ws, Duration::from_secs(5))
-            .await
-            .is_none()
-        {
-            return;
-        }
-        soak.done.frames.fetch_add(1, Ordering::Relaxed);
-        if Instant::now() >= reset_at {
-            soak.send(&mut ws, json!({"type": "reset"})).await;
-            soak.send(&mut ws, json!({"type": "play"})).await;
-            soak.done.resets.fetch_add(1, Ordering::Relaxed);
-            reset_at += Duration::from_secs(60);
-        }
-    }
-    let _ = ws.close(None).await;
+/// What a long-lived subscriber does besides taking frames.
+enum Role {
+    /// Plays its session and resets it every 60 s, the first time after this.
+    Steady { first_reset: Duration },
+    /// Takes 20 messages a second.
+    Slow,
 }
 
-/// A second subscriber that takes 20 messages a second.
-async fn slow_reader(soak: Arc<Soak>, id: String) {
+/// A subscriber of a session until the end, every frame it takes counted.
+async fn subscriber(soak: Arc<Soak>, id: String, role: Role) {
     let Some(mut ws) = soak.subscribe(&id).await else {
         return;
     };
+    let mut reset_at = match role {
+        Role::Steady { first_reset } => {
+            soak.send(&mut ws, json!({"type": "play"})).await;
+            Some(Instant::now() + first_reset)
+        }
+        Role::Slow => None,
+    };
     while soak.running() {
-        if soak
-            .next_frame(&mut ws, Duration::from_secs(5))
-            .await
-            .is_none()
-        {
+        let frame = soak.next_frame(&mut ws, Duration::from_secs(5)).await;
+        if frame.is_none() {
             return;
         }
-        soak.done.slow_frames.fetch_add(1, Ordering::Relaxed);
-        tokio::time::sleep(Duration::from_millis(50)).await;
+        match &mut reset_at {
+            Some(at) => {
+                soak.done.frames.fetch_add(1, Ordering::Relaxed);
+                if Instant::now() >= *at {
+                    soak.send(&mut ws, json!({"type": "reset"})).await;
+                    soak.send(&mut ws, json!({"type": "play"})).await;
+                    soak.done.resets.fetch_add(1, Ordering::Relaxed);
+                    *at += Duration::from_secs(60);
+                }
+            }
+            None => {
+                soak.done.slow_frames.fetch_add(1, Ordering::Relaxed);
+                tokio::time::sleep(Duration::from_millis(50)).await;
+            }
+        }
     }
     let _ = ws.close(None).await;
 }
@@ -514,22 +513,28 @@ async fn main() {
             continue;
         };
         let first_reset = Duration::from_secs(60) * i as u32 / a.sessions.max(2) as u32;
-        tasks.push(tokio::spawn(steady(soak.clone(), id.clone(), first_reset)));
+        tasks.push(tokio::spawn(subscriber(
+            soak.clone(),
+            id.clone(),
+            Role::Steady { first_reset },
+        )));
         long_lived.push(id);
     }
     if let Some(id) = soak
         .create(&heavy_scenario(&soak.stress, 100), "realtime", true)
         .await
     {
-        tasks.push(tokio::spawn(steady(
-            soak.clone(),
-            id.clone(),
-            Duration::from_secs(60),
-        )));
+        let first_reset = Duration::from_secs(60);
+        let role = Role::Steady { first_reset };
+        tasks.push(tokio::spawn(subscriber(soak.clone(), id.clone(), role)));
         long_lived.push(id);
     }
     if let [first, second, ..] = long_lived.as_slice() {
-        tasks.push(tokio::spawn(slow_reader(soak.clone(), first.clone())));
+        tasks.push(tokio::spawn(subscriber(
+            soak.clone(),
+            first.clone(),
+            Role::Slow,
+        )));
         tasks.push(tokio::spawn(reconnects(soak.clone(), second.clone())));
     }
     tasks.push(tokio::spawn(polls(soak.clone())));
