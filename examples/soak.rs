@@ -9,7 +9,7 @@
 //! next frame must show them), streamed `POST /simulate`, reconnects, `/healthz` and the session
 //! list. Every frame is read: a non-number in `q`, `qdot` or `t`, an error message, an
 //! unexpected close or status is an error. Memory: the server's RSS each second; after the
-//! warm-up (a quarter of the run, at least 20 s: a session's history fills in its first 1024 ticks), its least-squares growth over the rest must stay
+//! warm-up (a quarter of the run, half of a run under two minutes, at least 20 s: a session's history fills in its first 1024 ticks, the allocator settles), its least-squares growth over the rest must stay
 //! under 8 MiB or 10 % of its mean. At the end every session is deleted and the server must
 //! count none, and no WebSocket client.
 //!
@@ -541,7 +541,8 @@ async fn main() {
     tasks.push(tokio::spawn(churn(soak.clone())));
 
     let t0 = Instant::now();
-    let warm_up = (a.seconds / 4.0).max(20.0);
+    // A quarter of a long run; of a short one, half (at least 20 s).
+    let warm_up = (a.seconds / 4.0).max((a.seconds / 2.0).min(60.0)).max(20.0);
     let mut rss = Vec::new(); // (s, MiB) after the warm-up
     let mut first_rss = None;
     while t0.elapsed().as_secs_f64() < a.seconds {
