@@ -1,5 +1,7 @@
 //! The `simulate` and `schema` subcommands as a user runs them.
 
+mod common;
+
 use std::process::Command;
 
 fn bin() -> Command {
@@ -22,17 +24,7 @@ fn simulate_writes_its_outputs_and_reports_an_invalid_file_by_path() {
     let file = temp("short.json");
     std::fs::write(&file, v.to_string()).unwrap();
     let out = temp("out");
-    let status = bin()
-        .args([
-            "simulate",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    common::simulate(&file, &out);
     for f in [
         "trace.csv",
         "trace.jsonl",

@@ -21,6 +21,17 @@ fn temp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("nullspace-urdf-{}-{name}", std::process::id()))
 }
 
+/// The Panda-like arm's chain, base to flange, of this URDF text.
+fn panda(inline: String, mesh_dir: Option<std::path::PathBuf>) -> UrdfSpec {
+    UrdfSpec {
+        inline: Some(inline),
+        file: None,
+        base_link: "panda_link0".into(),
+        tip_link: "panda_link8".into(),
+        mesh_dir,
+    }
+}
+
 fn paper_urdf() -> ArmSpec {
     ArmSpec::from_urdf(UrdfSpec {
         inline: Some(urdf("paper")),
@@ -87,13 +98,7 @@ fn the_paper_arm_as_urdf_is_its_dh_table() {
 /// the rotation.
 #[test]
 fn a_urdf_arms_jacobians_are_its_derivatives() {
-    let spec = ArmSpec::from_urdf(UrdfSpec {
-        inline: Some(urdf("panda")),
-        file: None,
-        base_link: "panda_link0".into(),
-        tip_link: "panda_link8".into(),
-        mesh_dir: None,
-    });
+    let spec = ArmSpec::from_urdf(panda(urdf("panda"), None));
     let arm = spec.build::<7>(SamplingSpec::PerSegment(2)).unwrap();
     let h = 1e-6;
     for q in [
@@ -246,13 +251,7 @@ fn mesh_collision_geometry_becomes_a_fitted_capsule_through_simulate() {
     let scenario =
         nullspace::sim::parse_scenario_file(&file, &std::fs::read_to_string(&file).unwrap())
             .unwrap();
-    let primitive = ArmSpec::from_urdf(UrdfSpec {
-        inline: Some(urdf("panda")),
-        file: None,
-        base_link: "panda_link0".into(),
-        tip_link: "panda_link8".into(),
-        mesh_dir: None,
-    });
+    let primitive = ArmSpec::from_urdf(panda(urdf("panda"), None));
     for link in ["panda_link2", "panda_link4"] {
         let (ends, radius) = capsule_of(&scenario.arm, link);
         let (ends_p, radius_p) = capsule_of(&primitive, link);
@@ -294,13 +293,10 @@ fn unreadable_meshes_are_refused_by_name() {
             "only STL meshes (.stl) are read, not .dae",
         ),
     ] {
-        let spec = UrdfSpec {
-            inline: Some(text.replace(mesh, &format!("<mesh filename=\"{filename}\"/>"))),
-            file: None,
-            base_link: "panda_link0".into(),
-            tip_link: "panda_link8".into(),
-            mesh_dir: Some(data_dir()),
-        };
+        let spec = panda(
+            text.replace(mesh, &format!("<mesh filename=\"{filename}\"/>")),
+            Some(data_dir()),
+        );
         let e = spec.parse().unwrap_err();
         assert_eq!(e.path, "inline", "{e}");
         let prefix = format!("link \"panda_link4\" collision[0]: mesh \"{filename}\": ");

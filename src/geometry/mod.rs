@@ -83,6 +83,8 @@ pub const CONE_APEX_SENTINEL: f64 = 1e6;
 pub const MAX_EXPONENT: f64 = 200.0;
 /// Largest size accepted for any length, m.
 pub const MAX_SIZE: f64 = 1e4;
+/// Largest obstacle margin d_s, m (the scenario's bound too).
+pub const MAX_MARGIN: f64 = 999.0;
 /// Relative inflation of enclosing envelopes, so that the true solid's extreme points lie strictly inside despite rounding.
 pub const ENCLOSING_SLACK: f64 = 1e-9;
 /// Relative excess of an apex cap's radius over the least that keeps S continuous at the apex.

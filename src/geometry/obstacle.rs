@@ -98,10 +98,10 @@ impl ObstacleShape {
                 field: "margin".into(),
             });
         }
-        if !(0.0..1e3).contains(&margin) {
+        if !(0.0..=MAX_MARGIN).contains(&margin) {
             return Err(GeometryError::Invalid {
                 field: "margin".into(),
-                reason: "must be in [0, 1000)".into(),
+                reason: format!("must be in [0, {MAX_MARGIN}]"),
             });
         }
         if !weight.is_finite() {

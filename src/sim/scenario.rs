@@ -31,8 +31,8 @@ pub const MAX_OBSTACLES: usize = 1000;
 pub const MAX_PRIMITIVES: usize = 64;
 /// Most control periods in one run (duration / dt).
 pub const MAX_STEPS: f64 = 1e6;
-/// Largest obstacle margin d_s, m.
-pub const MAX_MARGIN: f64 = 999.0;
+/// Largest obstacle margin d_s, m: the geometry's.
+pub use crate::geometry::MAX_MARGIN;
 /// Largest obstacle weight w.
 pub const MAX_WEIGHT: f64 = 1e6;
 /// Longest scenario, s.
