@@ -74,23 +74,27 @@ pub(crate) unsafe trait Lane: Copy {
     fn recip_estimate(self) -> Option<Self> {
         None
     }
+    /// Eight rows of seven f64 (a pose each) transposed: lane l of output k is `rows[l][k]`.
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    fn transposed(rows: &[&[f64; 7]; WIDTH]) -> [Self; 7] {
+        let mut columns = [[0.0; WIDTH]; 7];
+        for l in 0..WIDTH {
+            for k in 0..7 {
+                columns[k][l] = rows[l][k];
+            }
+        }
+        let mut out = [Self::splat(0.0); 7];
+        for k in 0..7 {
+            out[k] = Self::load(&columns[k]);
+        }
+        out
+    }
     /// `f` of each lane of `self` and `b`.
     #[inline(always)]
     fn zip_map(self, b: Self, f: impl Fn(f64, f64) -> f64) -> Self {
         let (a, b) = (self.store(), b.store());
         Self::load(&std::array::from_fn(|l| f(a[l], b[l])))
-    }
-    /// Lane l from `base[index[l]]`.
-    ///
-    /// # Safety
-    ///
-    /// Every `base + index[l]` is an f64 of one allocation.
-    #[inline(always)]
-    unsafe fn gather(base: *const f64, index: &[i64; WIDTH]) -> Self {
-        // SAFETY: the caller's.
-        Self::load(&std::array::from_fn(|l| unsafe {
-            *base.add(index[l] as usize)
-        }))
     }
 }
 

@@ -101,8 +101,6 @@ struct Batch {
     obstacles: [usize; WIDTH],
     /// The obstacle indices as f64 (exact), for the least d̂ lane-wise.
     index: Wide,
-    /// The obstacles' indices counted in f64s of the poses (for the gather of their poses).
-    strided: [i64; WIDTH],
     count: usize,
     /// Per lane: the obstacle's margin and weight.
     margin: Wide,
@@ -127,6 +125,8 @@ pub struct Batches {
     chunks: Vec<[Wide; 3]>,
     /// The points with their codes, for the batches.
     coded: Vec<CodedPoint>,
+    /// The batches' frames of the call in progress.
+    frames: Vec<kernel::Frame>,
     /// The instruction set to run on instead of [`crate::cpu::isa`] (the tests compare them).
     isa: Option<crate::cpu::Isa>,
 }
@@ -233,6 +233,7 @@ impl Batches {
         // instruction set rather than both in one.
         let isa = self.isa.unwrap_or_else(crate::cpu::isa);
         let poses = poses_base_body;
+        let mut frames = std::mem::take(&mut self.frames);
         let this = &*self;
         lane::run(
             isa,
@@ -249,9 +250,11 @@ impl Batches {
             Batched {
                 batches: this,
                 poses,
+                frames: &mut frames,
                 rows: &mut rows,
             },
         );
+        self.frames = frames;
         rows.least.index()
     }
 
@@ -343,6 +346,7 @@ impl Simd for Singles<'_, '_> {
 struct Batched<'a, 'r> {
     batches: &'a Batches,
     poses: &'a [Isometry3<f64>],
+    frames: &'a mut Vec<kernel::Frame>,
     rows: &'a mut Rows<'r>,
 }
 
@@ -354,17 +358,22 @@ impl Simd for Batched<'_, '_> {
         let Batched {
             batches,
             poses,
+            frames,
             rows,
         } = self;
         if batches.batches.is_empty() {
             return;
         }
+        frames.clear();
+        for batch in &batches.batches {
+            frames.push(kernel::batch_frame::<L>(batch, poses));
+        }
         // The least d̂ and its obstacle lane-wise, as `Least::offer` (lanes past a batch's
         // count repeat its last obstacle, so they change nothing).
         let mut least = L::splat(f64::INFINITY);
         let mut least_index = L::splat(f64::INFINITY);
-        for batch in &batches.batches {
-            let (value, code) = kernel::batch_min::<L>(batch, poses, &batches.coded);
+        for (batch, frame) in batches.batches.iter().zip(frames.iter()) {
+            let (value, code) = kernel::batch_min::<L>(batch, frame, &batches.coded);
             // d̃ and d̂ of every lane: `pseudo_distance` (x / 1 = x exactly).
             let d_tilde = value.sub(L::load(&batch.margin));
             let d_hat = d_tilde.div(L::load(&batch.weight));
@@ -519,11 +528,8 @@ fn pack(shapes: &[ObstacleShape], structure: &[Slot], members: &[usize]) -> Batc
             (slot, lanes)
         })
         .collect();
-    const { assert!(std::mem::size_of::<Isometry3<f64>>().is_multiple_of(8)) };
-    let pose_len = std::mem::size_of::<Isometry3<f64>>() / 8;
     Batch {
         slots,
-        strided: obstacles.map(|i| (i * pose_len) as i64),
         index: obstacles.map(|i| i as f64),
         obstacles,
         count: members.len(),

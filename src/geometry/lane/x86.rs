@@ -161,6 +161,52 @@ unsafe impl Lane for Avx2 {
             ])
         }
     }
+    /// Per half (rows 0–3, rows 4–7): f64 0–3 and f64 3–6 of each row in a register, each
+    /// group transposed 4 × 4.
+    #[inline(always)]
+    fn transposed(rows: &[&[f64; 7]; WIDTH]) -> [Self; 7] {
+        // SAFETY: the loads read f64 0–3 and 3–6 of each row's seven; the module's docs.
+        unsafe {
+            let zero = _mm256_setzero_pd();
+            let mut out = [Avx2([zero; 2]); 7];
+            for half in 0..2 {
+                let (mut head, mut tail) = ([zero; 4], [zero; 4]);
+                for r in 0..4 {
+                    let row = rows[4 * half + r].as_ptr();
+                    head[r] = _mm256_loadu_pd(row);
+                    tail[r] = _mm256_loadu_pd(row.add(3));
+                }
+                let [c0, c1, c2, c3] = transpose4(head);
+                let [_, c4, c5, c6] = transpose4(tail);
+                for (lane, column) in out.iter_mut().zip([c0, c1, c2, c3, c4, c5, c6]) {
+                    lane.0[half] = column;
+                }
+            }
+            out
+        }
+    }
+}
+
+/// The 4 × 4 transposition of four rows: pairs of rows within 128-bit halves, then the halves.
+#[inline(always)]
+fn transpose4(r: [__m256d; 4]) -> [__m256d; 4] {
+    // SAFETY: the module's docs.
+    unsafe {
+        let (even01, odd01) = (
+            _mm256_unpacklo_pd(r[0], r[1]),
+            _mm256_unpackhi_pd(r[0], r[1]),
+        );
+        let (even23, odd23) = (
+            _mm256_unpacklo_pd(r[2], r[3]),
+            _mm256_unpackhi_pd(r[2], r[3]),
+        );
+        [
+            _mm256_permute2f128_pd::<0x20>(even01, even23),
+            _mm256_permute2f128_pd::<0x20>(odd01, odd23),
+            _mm256_permute2f128_pd::<0x31>(even01, even23),
+            _mm256_permute2f128_pd::<0x31>(odd01, odd23),
+        ]
+    }
 }
 
 /// Eight lanes in one AVX-512 register.
@@ -271,12 +317,54 @@ unsafe impl Lane for Avx512 {
         // SAFETY: the module's docs.
         Some(Avx512(unsafe { _mm512_rcp14_pd(self.0) }))
     }
+    /// A row per register (masked to its seven f64), then an 8 × 8 transposition in three
+    /// rounds: pairs of rows within 128-bit blocks, blocks across pairs, blocks across halves.
     #[inline(always)]
-    unsafe fn gather(base: *const f64, index: &[i64; WIDTH]) -> Self {
-        // SAFETY: eight i64s; every address is in the caller's allocation; the module's docs.
+    fn transposed(rows: &[&[f64; 7]; WIDTH]) -> [Self; 7] {
+        // SAFETY: the load reads the row's seven f64 only (the eighth is masked off and cannot
+        // fault); the module's docs.
         unsafe {
-            let index = _mm512_loadu_epi64(index.as_ptr());
-            Avx512(_mm512_i64gather_pd::<8>(index, base))
+            let mut r = [_mm512_setzero_pd(); WIDTH];
+            for (register, row) in r.iter_mut().zip(rows) {
+                *register = _mm512_maskz_loadu_pd(0x7f, row.as_ptr());
+            }
+            // Rows (2m, 2m + 1) in `pairs[m]`: columns 0, 2, 4, 6 (`even`) or 1, 3, 5, 7
+            // (`odd`), a column per 128-bit block. (No closures: they would be compiled
+            // without this function's target features.)
+            let mut even = [_mm512_setzero_pd(); 4];
+            let mut odd = [_mm512_setzero_pd(); 4];
+            for m in 0..4 {
+                even[m] = _mm512_unpacklo_pd(r[2 * m], r[2 * m + 1]);
+                odd[m] = _mm512_unpackhi_pd(r[2 * m], r[2 * m + 1]);
+            }
+            // Rows 0–3 and rows 4–7: blocks 0 and 2 (0x88) or 1 and 3 (0xdd) of two pairs.
+            let c04 = [
+                _mm512_shuffle_f64x2::<0x88>(even[0], even[1]),
+                _mm512_shuffle_f64x2::<0x88>(even[2], even[3]),
+            ];
+            let c26 = [
+                _mm512_shuffle_f64x2::<0xdd>(even[0], even[1]),
+                _mm512_shuffle_f64x2::<0xdd>(even[2], even[3]),
+            ];
+            let c15 = [
+                _mm512_shuffle_f64x2::<0x88>(odd[0], odd[1]),
+                _mm512_shuffle_f64x2::<0x88>(odd[2], odd[3]),
+            ];
+            let c37 = [
+                _mm512_shuffle_f64x2::<0xdd>(odd[0], odd[1]),
+                _mm512_shuffle_f64x2::<0xdd>(odd[2], odd[3]),
+            ];
+            // The same across the halves: column c, then c + 4.
+            [
+                _mm512_shuffle_f64x2::<0x88>(c04[0], c04[1]),
+                _mm512_shuffle_f64x2::<0x88>(c15[0], c15[1]),
+                _mm512_shuffle_f64x2::<0x88>(c26[0], c26[1]),
+                _mm512_shuffle_f64x2::<0x88>(c37[0], c37[1]),
+                _mm512_shuffle_f64x2::<0xdd>(c04[0], c04[1]),
+                _mm512_shuffle_f64x2::<0xdd>(c15[0], c15[1]),
+                _mm512_shuffle_f64x2::<0xdd>(c26[0], c26[1]),
+            ]
+            .map(Avx512)
         }
     }
 }

@@ -229,8 +229,10 @@ fn squared_distance<L: Lane>(p: &[L; 3], c: &[L; 3]) -> L {
 /// (best, code) ← (here, here_code) in the lanes where here < best (ties keep the earlier).
 #[inline(always)]
 fn keep_least<L: Lane>(best: &mut L, code: &mut L, here: L, here_code: L) {
+    // min(here, best) is select(here < best, here, best) (`Lane::min`), off the compare's
+    // path: the loop-carried chain is one minimum, not a compare and a blend.
     let better = here.lt(*best);
-    *best = L::select(better, here, *best);
+    *best = here.min(*best);
     *code = L::select(better, here_code, *code);
 }
 
@@ -255,41 +257,55 @@ fn least_across_lanes<L: Lane>(best: L, best_code: L) -> (f64, f64) {
     out
 }
 
-/// The batch's quaternions (i, j, k, w) and translations, lane-wise.
+/// A batch's poses lane-wise: R (entry (i, j) at 3i + j, from the quaternion; unused for
+/// balls) and then the translation.
+pub(super) type Frame = [Wide; 12];
+
+/// The [`Frame`] of a batch. The batches' frames are computed in a pass of their own before
+/// their points: the poses' transposition and the rotations of all batches overlap there, and
+/// no batch waits for its own.
 #[inline(always)]
-fn gather_poses<L: Lane>(batch: &Batch, poses: &[Isometry3<f64>]) -> ([L; 4], [L; 3]) {
-    // Where the quaternion's and the translation's f64s sit in a pose.
-    let first = &poses[0];
-    let start = first as *const Isometry3<f64> as usize;
-    let q_at = (first.rotation.coords.as_ptr() as usize - start) / 8;
-    let c_at = (first.translation.vector.as_ptr() as usize - start) / 8;
-    let base = poses.as_ptr().cast::<f64>();
-    let mut q = [L::splat(0.0); 4];
-    let mut c = [L::splat(0.0); 3];
-    for k in 0..4 {
-        // SAFETY: every obstacle index is below `poses.len()` (the batch was packed for these
-        // shapes, paired with as many poses), so every address is inside the slice.
-        q[k] = unsafe { L::gather(base.add(q_at + k), &batch.strided) };
+pub(super) fn batch_frame<L: Lane>(batch: &Batch, poses: &[Isometry3<f64>]) -> Frame {
+    let mut rows = [pose_row(&poses[batch.obstacles[0]]); WIDTH];
+    for (row, &i) in rows.iter_mut().zip(&batch.obstacles) {
+        *row = pose_row(&poses[i]);
     }
-    for k in 0..3 {
-        // SAFETY: as above.
-        c[k] = unsafe { L::gather(base.add(c_at + k), &batch.strided) };
+    let [i, j, k, w, x, y, z] = L::transposed(&rows);
+    let mut out = [[0.0; WIDTH]; 12];
+    for (row, lane) in out[9..].iter_mut().zip([x, y, z]) {
+        *row = lane.store();
     }
-    (q, c)
+    if !batch.ball {
+        for (row, lane) in out.iter_mut().zip(rotation(&[i, j, k, w])) {
+            *row = lane.store();
+        }
+    }
+    out
 }
 
-/// (min S, code) of a batch, one obstacle per lane, every point broadcast.
+// A pose is its quaternion (i, j, k, w) and its translation, seven f64 in a row.
+const _: () = {
+    assert!(std::mem::size_of::<Isometry3<f64>>() == 7 * 8);
+    assert!(std::mem::offset_of!(Isometry3<f64>, rotation) == 0);
+    assert!(std::mem::offset_of!(Isometry3<f64>, translation) == 4 * 8);
+};
+
+/// A pose's seven f64: i, j, k, w, x, y, z.
 #[inline(always)]
-pub(super) fn batch_min<L: Lane>(
-    batch: &Batch,
-    poses: &[Isometry3<f64>],
-    points: &[CodedPoint],
-) -> (L, L) {
-    let (q, c) = gather_poses::<L>(batch, poses);
+fn pose_row(pose: &Isometry3<f64>) -> &[f64; 7] {
+    // SAFETY: `Isometry3<f64>` is `repr(C)` of a quaternion (`repr(C)`, four f64) and a
+    // translation (`repr(C)`, three f64), without padding (asserted above).
+    unsafe { &*(pose as *const Isometry3<f64>).cast::<[f64; 7]>() }
+}
+
+/// (min S, code) of a batch at its [`Frame`], one obstacle per lane, every point broadcast.
+#[inline(always)]
+pub(super) fn batch_min<L: Lane>(batch: &Batch, frame: &Frame, points: &[CodedPoint]) -> (L, L) {
+    let c: [L; 3] = loads(&[frame[9], frame[10], frame[11]]);
     if batch.ball {
         return ball(&c, &batch.slots[0].1, points);
     }
-    let r = rotation(&q);
+    let r: [L; 9] = loads(frame[..9].try_into().expect("nine rows"));
     match batch.slots.as_slice() {
         [(slot, lanes)] if slot.placement == Placement::Origin => match slot.kind {
             Kind::Superquadric([2, 2, 2]) => single::<L, 2, 2, 2>(&r, &c, lanes, points),
@@ -313,7 +329,7 @@ pub(super) fn point_major<L: Lane>(
     poses: &[Isometry3<f64>],
     chunks: &[[Wide; 3]],
 ) -> (f64, f64) {
-    // One obstacle: its pose broadcast (no gather).
+    // One obstacle: its pose broadcast.
     let pose = &poses[batch.obstacles[0]];
     let c = broadcast(&pose.translation.vector);
     if batch.ball {

@@ -75,7 +75,8 @@ fn assert_kernels_agree(batch: &Batch, poses: &[Isometry3<f64>], points: &[Vecto
         type Output = [u64; 2 * WIDTH];
         #[inline(always)]
         fn run<L: Lane>(self) -> [u64; 2 * WIDTH] {
-            let (value, code) = kernel::batch_min::<L>(self.0, self.1, self.2);
+            let frame = kernel::batch_frame::<L>(self.0, self.1);
+            let (value, code) = kernel::batch_min::<L>(self.0, &frame, self.2);
             let (value, code) = (value.store(), code.store());
             std::array::from_fn(|k| if k < WIDTH { value[k] } else { code[k - WIDTH] }.to_bits())
         }
