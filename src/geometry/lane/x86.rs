@@ -328,9 +328,9 @@ unsafe impl Lane for Avx512 {
             for (register, row) in r.iter_mut().zip(rows) {
                 *register = _mm512_maskz_loadu_pd(0x7f, row.as_ptr());
             }
-            // Rows (2m, 2m + 1) in `pairs[m]`: columns 0, 2, 4, 6 (`even`) or 1, 3, 5, 7
-            // (`odd`), a column per 128-bit block. (No closures: they would be compiled
-            // without this function's target features.)
+            // Rows (2m, 2m + 1): columns 0, 2, 4, 6 in `even[m]` and 1, 3, 5, 7 in `odd[m]`,
+            // a column per 128-bit block. (No closures: they would be compiled without this
+            // function's target features.)
             let mut even = [_mm512_setzero_pd(); 4];
             let mut odd = [_mm512_setzero_pd(); 4];
             for m in 0..4 {
