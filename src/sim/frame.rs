@@ -743,10 +743,21 @@ impl Frame {
 
     /// These members of the Frame as JSON text (see [`JsonFields::Selected`]).
     pub fn to_json_of(&self, members: FrameMembers) -> String {
-        let mut out = Text::default();
-        self.write_json(&mut out, &mut Digits::default(), members.fields());
+        let json = &mut (Text::default(), Digits::default());
+        self.json_in(members, json).into_owned()
+    }
+
+    /// [`to_json_of`](Self::to_json_of) written in buffers the caller keeps from frame to frame
+    /// (`json` is cleared first).
+    pub fn json_in<'a>(
+        &self,
+        members: FrameMembers,
+        (out, digits): &'a mut (Text, Digits),
+    ) -> std::borrow::Cow<'a, str> {
+        out.clear();
+        self.write_json(out, digits, members.fields());
         // The writer emits only ASCII punctuation, number text and whole `&str`s.
-        String::from_utf8_lossy(out.as_bytes()).into_owned()
+        String::from_utf8_lossy(out.as_bytes())
     }
 }
 

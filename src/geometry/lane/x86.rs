@@ -337,23 +337,10 @@ unsafe impl Lane for Avx512 {
                 even[m] = _mm512_unpacklo_pd(r[2 * m], r[2 * m + 1]);
                 odd[m] = _mm512_unpackhi_pd(r[2 * m], r[2 * m + 1]);
             }
-            // Rows 0–3 and rows 4–7: blocks 0 and 2 (0x88) or 1 and 3 (0xdd) of two pairs.
-            let c04 = [
-                _mm512_shuffle_f64x2::<0x88>(even[0], even[1]),
-                _mm512_shuffle_f64x2::<0x88>(even[2], even[3]),
-            ];
-            let c26 = [
-                _mm512_shuffle_f64x2::<0xdd>(even[0], even[1]),
-                _mm512_shuffle_f64x2::<0xdd>(even[2], even[3]),
-            ];
-            let c15 = [
-                _mm512_shuffle_f64x2::<0x88>(odd[0], odd[1]),
-                _mm512_shuffle_f64x2::<0x88>(odd[2], odd[3]),
-            ];
-            let c37 = [
-                _mm512_shuffle_f64x2::<0xdd>(odd[0], odd[1]),
-                _mm512_shuffle_f64x2::<0xdd>(odd[2], odd[3]),
-            ];
+            // Rows 0–3 and rows 4–7: columns c and c + 4 (blocks 0 and 2), c + 2 and c + 6
+            // (blocks 1 and 3).
+            let (c04, c26) = (blocks::<0x88>(&even), blocks::<0xdd>(&even));
+            let (c15, c37) = (blocks::<0x88>(&odd), blocks::<0xdd>(&odd));
             // The same across the halves: column c, then c + 4.
             [
                 _mm512_shuffle_f64x2::<0x88>(c04[0], c04[1]),
@@ -366,5 +353,18 @@ unsafe impl Lane for Avx512 {
             ]
             .map(Avx512)
         }
+    }
+}
+
+/// 128-bit blocks 0 and 2 (`B` = 0x88) or 1 and 3 (0xdd) of `v[0]` then `v[1]`, and of `v[2]`
+/// then `v[3]`.
+#[inline(always)]
+fn blocks<const B: i32>(v: &[__m512d; 4]) -> [__m512d; 2] {
+    // SAFETY: the module's docs.
+    unsafe {
+        [
+            _mm512_shuffle_f64x2::<B>(v[0], v[1]),
+            _mm512_shuffle_f64x2::<B>(v[2], v[3]),
+        ]
     }
 }

@@ -266,10 +266,7 @@ pub(super) type Frame = [Wide; 12];
 /// no batch waits for its own.
 #[inline(always)]
 pub(super) fn batch_frame<L: Lane>(batch: &Batch, poses: &[Isometry3<f64>]) -> Frame {
-    let mut rows = [pose_row(&poses[batch.obstacles[0]]); WIDTH];
-    for (row, &i) in rows.iter_mut().zip(&batch.obstacles) {
-        *row = pose_row(&poses[i]);
-    }
+    let rows = batch.obstacles.map(|i| pose_row(&poses[i]));
     let [i, j, k, w, x, y, z] = L::transposed(&rows);
     let mut out = [[0.0; WIDTH]; 12];
     for (row, lane) in out[9..].iter_mut().zip([x, y, z]) {

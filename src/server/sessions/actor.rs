@@ -443,19 +443,10 @@ impl SessionTask {
 }
 
 /// A frame's JSON for each selection of members subscribed.
-fn texts(
-    shared: &Shared,
-    f: &Frame,
-    (out, digits): &mut (Text, Digits),
-) -> Arc<[(FrameMembers, Arc<str>)]> {
+fn texts(shared: &Shared, f: &Frame, json: &mut (Text, Digits)) -> Arc<[(FrameMembers, Arc<str>)]> {
     let selections = shared.selections();
     selections
         .iter()
-        .map(|(members, _)| {
-            out.clear();
-            f.write_json(out, digits, members.fields());
-            // The writer emits only ASCII punctuation, number text and whole `&str`s.
-            (*members, String::from_utf8_lossy(out.as_bytes()).into())
-        })
+        .map(|(members, _)| (*members, f.json_in(*members, json).into()))
         .collect()
 }
