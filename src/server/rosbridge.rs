@@ -47,13 +47,11 @@ use super::error::{ApiError, parse_json};
 use super::metrics::METRICS;
 use super::sessions::{SessionHandle, SubscriberGuard};
 use super::types::ObstaclePatch;
-use super::ws::close_message;
+use super::ws::{close_message, configured};
 use crate::sim::Frame;
 use crate::sim::joints::JointNames;
 use crate::sim::scenario::{Orientation, PoseSpec};
 
-/// Largest client message, bytes.
-const MAX_MESSAGE_BYTES: usize = 1 << 20;
 /// Most subscriptions one connection holds.
 const MAX_SUBSCRIPTIONS: usize = 4096;
 /// Frames queued from the sessions to one connection (a full queue drops the newer frame of
@@ -81,13 +79,11 @@ pub async fn rosbridge(
     upgrade: Result<WebSocketUpgrade, axum::extract::ws::rejection::WebSocketUpgradeRejection>,
 ) -> Result<Response, ApiError> {
     let upgrade = upgrade.map_err(|e| ApiError::BadRequest(e.body_text()))?;
-    Ok(upgrade
-        .max_message_size(MAX_MESSAGE_BYTES)
-        .on_upgrade(move |socket| async move {
-            METRICS.ws_clients.fetch_add(1, Ordering::Relaxed);
-            Connection::new(state).run(socket).await;
-            METRICS.ws_clients.fetch_sub(1, Ordering::Relaxed);
-        }))
+    Ok(configured(upgrade).on_upgrade(move |socket| async move {
+        METRICS.ws_clients.fetch_add(1, Ordering::Relaxed);
+        Connection::new(state).run(socket).await;
+        METRICS.ws_clients.fetch_sub(1, Ordering::Relaxed);
+    }))
 }
 
 /// What a topic carries.

@@ -45,6 +45,18 @@ use crate::sim::{Frame, FrameMembers};
 const REPLY_QUEUE: usize = 16;
 /// Largest client message, bytes.
 pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
+/// What a connection reads from its socket at once, bytes. Tungstenite zero-fills this much of
+/// its read buffer before every read, and a subscriber's task reads on every pong: its default
+/// (128 KiB) cost more than the frame's write. A longer message still arrives whole (the
+/// buffer grows to its length).
+const READ_CHUNK_BYTES: usize = 4096;
+
+/// The WebSocket settings of every route that upgrades (this stream and rosbridge).
+pub(crate) fn configured(upgrade: WebSocketUpgrade) -> WebSocketUpgrade {
+    upgrade
+        .max_message_size(MAX_MESSAGE_BYTES)
+        .read_buffer_size(READ_CHUNK_BYTES)
+}
 
 /// Upgrades to the session's stream.
 #[utoipa::path(
@@ -76,13 +88,11 @@ pub async fn stream(
     let guard = handle
         .add_subscriber(max)
         .ok_or_else(|| ApiError::TooMany(format!("at most {max} subscribers per session")))?;
-    Ok(upgrade
-        .max_message_size(MAX_MESSAGE_BYTES)
-        .on_upgrade(move |socket| async move {
-            METRICS.ws_clients.fetch_add(1, Ordering::Relaxed);
-            connection(socket, state, handle, guard).await;
-            METRICS.ws_clients.fetch_sub(1, Ordering::Relaxed);
-        }))
+    Ok(configured(upgrade).on_upgrade(move |socket| async move {
+        METRICS.ws_clients.fetch_add(1, Ordering::Relaxed);
+        connection(socket, state, handle, guard).await;
+        METRICS.ws_clients.fetch_sub(1, Ordering::Relaxed);
+    }))
 }
 
 fn error_text(e: &ApiError) -> String {
