@@ -29,6 +29,8 @@
 //! The paper's rule is first-order in Δt; the two agree to O(Δt²).
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 /// A rigid pose (position + unit quaternion); `pose_a_b` maps coordinates in frame b to frame a.
 pub type Pose = Isometry3<f64>;
@@ -145,6 +147,32 @@ pub fn euler_xyz_rates(
 pub fn pose_from_parts(position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Pose {
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*rotation));
     Isometry3::from_parts(Translation3::from(*position), q)
+}
+
+/// How obstacles are predicted one Δt ahead (DESIGN §2); a scenario's `planner.prediction`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[schemars(rename = "PredictionSpec")]
+pub enum Prediction {
+    /// R' = exp([ω]×Δt)·R.
+    #[default]
+    Exact,
+    /// Through X-Y-Z Euler angles, ψ' = ψ + N(ψ)⁻¹ω·Δt [26–28] (falls back to exact at β = ±90°).
+    Paper,
+}
+
+impl Prediction {
+    /// The pose `dt` after `pose` under a constant `twist`, and whether the paper's prediction
+    /// fell back to the exact one (at β = ±90°, where N(ψ) is singular).
+    pub fn predict(self, pose: &Pose, twist: &Twist, dt: f64) -> (Pose, bool) {
+        match self {
+            Prediction::Exact => (predict_pose_exact(pose, twist, dt), false),
+            Prediction::Paper => match predict_pose_paper(pose, twist, dt) {
+                Ok(p) => (p, false),
+                Err(_) => (predict_pose_exact(pose, twist, dt), true),
+            },
+        }
+    }
 }
 
 /// Exact constant-twist prediction: p' = p + v·Δt, R' = exp([ω]×Δt)·R.

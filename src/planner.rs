@@ -45,6 +45,8 @@ pub mod safety;
 mod spd;
 
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 use crate::frames::Pose;
 use crate::geometry::ObstacleShape;
@@ -52,13 +54,19 @@ use crate::geometry::wide::Batches;
 use crate::kinematics::{Arm, Frames, Jacobian, Posed};
 pub use limits::{JointLimits, LimitSettings};
 
-/// How the pseudo-inverse behaves near singularities.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How the pseudo-inverse behaves near singularities; a scenario's `planner.singularity`.
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(default, deny_unknown_fields)]
+#[schemars(rename = "SingularitySpec")]
 pub struct Singularity {
-    /// ε: below this σ_min of J, damped least squares takes over (m, for the paper's metre-scale arm). Default 0.02.
-    /// 0 keeps the exact pseudo-inverse everywhere (the paper's behaviour).
+    /// ε: below this σ_min of J damped least squares takes over, m (for the paper's metre-scale
+    /// arm). Default 0.02; 0 keeps the exact pseudo-inverse everywhere (the paper's behaviour).
+    #[schemars(range(min = 0.0, max = Singularity::MAX_SIGMA_THRESHOLD))]
     pub sigma_threshold: f64,
     /// μ_max: the damping reached at σ_min = 0. Default 0.05.
+    #[schemars(range(min = 0.0, max = Singularity::MAX_DAMPING))]
     pub max_damping: f64,
 }
 
@@ -75,6 +83,11 @@ impl Singularity {
         max_damping: 0.05,
     };
 
+    /// The largest σ threshold a scenario may set, m.
+    pub const MAX_SIGMA_THRESHOLD: f64 = 10.0;
+    /// The largest damping a scenario may set.
+    pub const MAX_DAMPING: f64 = 10.0;
+
     /// The paper's exact pseudo-inverse (damping only if JJᵀ is singular to rounding).
     pub const EXACT: Singularity = Singularity {
         sigma_threshold: 0.0,
@@ -82,28 +95,32 @@ impl Singularity {
     };
 }
 
-/// Which objective drives the null space.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which objective drives the null space; a scenario's `planner.objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[schemars(rename = "ObjectiveSpec")]
 pub enum Objective {
-    /// The paper's H = d̂_min: only the single closest (obstacle, point) acts, with gain k(d̂_min).
-    Paper,
     /// Every threat acts: the drive is Σ k(d̂_p)·∇d̂_p over every pair p inside λ — each obstacle,
     /// and with continuous coverage each (obstacle, link segment). It is ∇ of Σ K(d̂_p) with K' = k
     /// (K = k_m (d̂ − λ)³ / 3λ² inside the band), so a point that the null space cannot move no longer
     /// blinds the others, and since k and k' vanish at d̂ = λ, pairs enter and leave without a jump.
     #[default]
     Barrier,
+    /// The paper's H = d̂_min: only the single closest (obstacle, point) acts, with gain k(d̂_min).
+    Paper,
 }
 
-/// Where along the links the pseudo-distance is measured.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Where along the links the pseudo-distance is measured; a scenario's `planner.coverage`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[schemars(rename = "CoverageSpec")]
 pub enum Coverage {
-    /// At the key points only (the paper's).
-    Samples,
     /// Also the minimum of S along every link segment within reach of the band (module `coverage`):
     /// exact for superquadrics (convex along a line), a local refinement for cones.
     #[default]
     Continuous,
+    /// At the key points only (the paper's).
+    Samples,
 }
 
 /// Settings of the step. Each field's unit and default are given.

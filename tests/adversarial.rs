@@ -4,7 +4,7 @@
 //! avoided, and how, is held in tests/track_and_avoid.rs. The paper's method is run beside them
 //! for the record (`cargo test --test adversarial -- --nocapture` prints both).
 
-use nullspace::sim::scenario::{CoverageSpec, ObjectiveSpec, SamplingSpec};
+use nullspace::sim::scenario::{Coverage, Objective, SamplingSpec};
 use nullspace::sim::{Scenario, Simulation, parse_scenario};
 
 struct Outcome {
@@ -69,11 +69,11 @@ fn run(s: &Scenario) -> Outcome {
 
 fn paper_method(s: &mut Scenario) {
     s.arm.key_points = SamplingSpec::Paper;
-    s.planner.objective = ObjectiveSpec::Paper;
-    s.planner.coverage = CoverageSpec::Samples;
+    s.planner.objective = Objective::Paper;
+    s.planner.coverage = Coverage::Samples;
     s.planner.safety.enabled = false;
     s.planner.safety.max_joint_acceleration = None;
-    s.planner.envelope = nullspace::sim::scenario::EnvelopeSpec::Paper;
+    s.planner.envelope = nullspace::geometry::Envelope::Paper;
 }
 
 #[test]

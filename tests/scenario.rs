@@ -405,15 +405,53 @@ fn the_scenario_planner_defaults_are_the_cores() {
     let core = PlannerSettings::<7>::default();
     assert_eq!((spec.k_max, spec.lambda), (DEFAULT_K_MAX, DEFAULT_LAMBDA));
     assert_eq!((core.k_max, core.lambda), (DEFAULT_K_MAX, DEFAULT_LAMBDA));
-    let s = Singularity::DEFAULT;
+    assert_eq!(spec.singularity, Singularity::DEFAULT);
+    assert_eq!(core.singularity, Singularity::DEFAULT);
     assert_eq!(
-        (
-            spec.singularity.sigma_threshold,
-            spec.singularity.max_damping
-        ),
-        (s.sigma_threshold, s.max_damping)
+        (spec.objective, spec.coverage),
+        (core.objective, core.coverage)
     );
-    assert_eq!(core.singularity, s);
     assert_eq!(spec.safety.to_settings(), SafetySettings::DEFAULT);
     assert_eq!(spec.safety.guard(), Some(GuardSettings::DEFAULT));
+}
+
+/// The settings the core has a type for are read into that type, with its defaults for what a
+/// scenario leaves out and the errors of any other setting.
+#[test]
+fn core_settings_types_are_read_as_they_are() {
+    use nullspace::frames::Prediction;
+    use nullspace::geometry::Envelope;
+    use nullspace::planner::{Coverage, Objective, Singularity};
+    use nullspace::sim::scenario::PlannerSpec;
+    let spec: PlannerSpec = serde_json::from_str(
+        r#"{"prediction": "paper", "envelope": "paper", "objective": "paper",
+            "coverage": "samples", "singularity": {"sigma_threshold": 0.1}}"#,
+    )
+    .unwrap();
+    assert_eq!(spec.prediction, Prediction::Paper);
+    assert_eq!(spec.envelope, Envelope::Paper);
+    assert_eq!(spec.objective, Objective::Paper);
+    assert_eq!(spec.coverage, Coverage::Samples);
+    let s = spec.singularity;
+    assert_eq!(
+        (s.sigma_threshold, s.max_damping),
+        (0.1, Singularity::DEFAULT.max_damping)
+    );
+    // And written back under the same names.
+    let back = serde_json::to_value(spec).unwrap();
+    assert_eq!(back["coverage"], "samples");
+    assert_eq!(back["singularity"]["max_damping"], 0.05);
+    // What a scenario misspells is refused through the real parser, with the path named.
+    let e = err(&edited(|v| {
+        v["planner"]["singularity"] = serde_json::json!({"max_dampng": 0.1})
+    }));
+    assert!(e.path.starts_with("planner.singularity"), "{e:?}");
+    let e = err(&edited(|v| {
+        v["planner"]["singularity"] = serde_json::json!({"max_damping": 11.0})
+    }));
+    assert_eq!(e.path, "planner.singularity.max_damping");
+    let e = err(&edited(|v| {
+        v["planner"]["coverage"] = serde_json::json!("everywhere")
+    }));
+    assert!(e.path.starts_with("planner.coverage"), "{e:?}");
 }

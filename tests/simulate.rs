@@ -2,7 +2,7 @@
 
 use nullspace::sim::output::{RunOptions, run_to_end, simulate_to_dir};
 use nullspace::sim::scenario::{
-    CoverageSpec, MotionSpec, ObjectiveSpec, ObstacleSpec, PoseSpec, PrimitiveSpec, SamplingSpec,
+    Coverage, MotionSpec, Objective, ObstacleSpec, PoseSpec, PrimitiveSpec, SamplingSpec,
     ShapeSpec, TwistSpec,
 };
 use nullspace::sim::{PlannerPatch, Scenario, SimError, Simulation, parse_scenario};
@@ -15,8 +15,8 @@ fn example(name: &str) -> Scenario {
 /// The paper's method exactly: its ten key points, min objective, key points only, no task relaxation.
 fn paper_method(s: &mut Scenario) {
     s.arm.key_points = SamplingSpec::Paper;
-    s.planner.objective = ObjectiveSpec::Paper;
-    s.planner.coverage = CoverageSpec::Samples;
+    s.planner.objective = Objective::Paper;
+    s.planner.coverage = Coverage::Samples;
     s.planner.safety.enabled = false;
     s.planner.safety.max_joint_acceleration = None;
 }

@@ -26,7 +26,7 @@ mod null_space_search;
 use std::fmt::Write as _;
 
 use nullspace::sim::frame::SafetyStateName;
-use nullspace::sim::scenario::{CoverageSpec, EnvelopeSpec, ObjectiveSpec, SamplingSpec};
+use nullspace::sim::scenario::{Coverage, Envelope, Objective, SamplingSpec};
 use nullspace::sim::{Scenario, Simulation, parse_scenario};
 
 use null_space_search::{SearchSettings, search};
@@ -271,11 +271,11 @@ fn reversals(s: &Scenario) -> Run {
 fn paper_method(s: &Scenario) -> Scenario {
     let mut p = s.clone();
     p.arm.key_points = SamplingSpec::Paper;
-    p.planner.objective = ObjectiveSpec::Paper;
-    p.planner.coverage = CoverageSpec::Samples;
+    p.planner.objective = Objective::Paper;
+    p.planner.coverage = Coverage::Samples;
     p.planner.safety.enabled = false;
     p.planner.safety.max_joint_acceleration = None;
-    p.planner.envelope = EnvelopeSpec::Paper;
+    p.planner.envelope = Envelope::Paper;
     p
 }
 

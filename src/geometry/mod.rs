@@ -69,6 +69,8 @@ pub use obstacle::{ObstacleShape, PlacedPrimitive};
 use std::sync::Arc;
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 pub use solid::{Clearance, Solid};
 
@@ -125,14 +127,19 @@ pub enum GeometryError {
     },
 }
 
-/// Which superquadric stands for a true solid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which superquadric stands for a true solid; a scenario's `planner.envelope` and an
+/// obstacle's `envelope`.
+// The JSON Schema keeps the name clients were generated with (`*Spec`), as do the other core
+// settings types a scenario holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[schemars(rename = "EnvelopeSpec")]
 pub enum Envelope {
-    /// The paper's exponents as they are (does not contain cylinders, cuboids, cones).
-    Paper,
-    /// Scaled so that it contains the true solid (our default).
+    /// Scaled to contain the true solid (the default).
     #[default]
     Enclosing,
+    /// The paper's exponents as they are (does not contain cylinders, cuboids, cones).
+    Paper,
 }
 
 /// A primitive shape in its own frame (axis z, centred at the origin). Lengths in metres.

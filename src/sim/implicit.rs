@@ -23,14 +23,13 @@ use serde::{Deserialize, Serialize};
 
 use super::Simulation;
 use super::frame::IdMap;
-use super::scenario::EnvelopeSpec;
 use crate::geometry::{Envelope, Implicit, ObstacleShape};
 
 /// One obstacle's implicit surfaces, as the planner evaluates them now.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ObstacleImplicit {
     /// The envelope in force: the obstacle's own, else the planner's.
-    pub envelope: EnvelopeSpec,
+    pub envelope: Envelope,
     /// One per primitive, in the order of `ObstacleSpec.primitives`, each in that primitive's
     /// frame (its `offset`).
     pub primitives: Vec<PrimitiveImplicit>,
@@ -108,10 +107,7 @@ impl From<&Implicit> for PrimitiveImplicit {
 impl From<&ObstacleShape> for ObstacleImplicit {
     fn from(shape: &ObstacleShape) -> Self {
         Self {
-            envelope: match shape.envelope() {
-                Envelope::Enclosing => EnvelopeSpec::Enclosing,
-                Envelope::Paper => EnvelopeSpec::Paper,
-            },
+            envelope: shape.envelope(),
             primitives: shape
                 .primitives()
                 .iter()

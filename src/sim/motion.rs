@@ -13,8 +13,8 @@
 
 use nalgebra::{Isometry3, Translation3, Vector3};
 
-use super::scenario::{MotionSpec, PredictionSpec, TwistSegment, Waypoint};
-use crate::frames::{self, Pose, Twist};
+use super::scenario::{MotionSpec, TwistSegment, Waypoint};
+use crate::frames::{self, Pose, Prediction, Twist};
 
 /// A motion model, built from a validated [`MotionSpec`].
 #[derive(Debug, Clone, PartialEq)]
@@ -119,16 +119,10 @@ impl Motion {
 
     /// The pose at `t + dt` of a body at `pose` at time `t`, with the given prediction rule.
     /// Returns the pose and whether the paper's rule had to fall back to the exact one (β = ±90°).
-    pub fn advance(
-        &self,
-        pose: &Pose,
-        t: f64,
-        dt: f64,
-        prediction: PredictionSpec,
-    ) -> (Pose, bool) {
+    pub fn advance(&self, pose: &Pose, t: f64, dt: f64, prediction: Prediction) -> (Pose, bool) {
         match self {
             Motion::Static => (*pose, false),
-            Motion::Twist(tw) => predict(pose, tw, dt, prediction),
+            Motion::Twist(tw) => prediction.predict(pose, tw, dt),
             Motion::Piecewise(segs) => {
                 let end = t + dt;
                 let mut now = t;
@@ -138,7 +132,7 @@ impl Motion {
                 loop {
                     let until = segs.get(i + 1).map_or(end, |s| s.0.min(end));
                     if until > now {
-                        let (next, fb) = predict(&p, &segs[i].1, until - now, prediction);
+                        let (next, fb) = prediction.predict(&p, &segs[i].1, until - now);
                         p = next;
                         fell_back |= fb;
                     }
@@ -160,16 +154,6 @@ fn segment_index(segs: &[(f64, Twist)], t: f64) -> usize {
     segs.partition_point(|s| s.0 <= t).saturating_sub(1)
 }
 
-fn predict(pose: &Pose, twist: &Twist, dt: f64, prediction: PredictionSpec) -> (Pose, bool) {
-    match prediction {
-        PredictionSpec::Exact => (frames::predict_pose_exact(pose, twist, dt), false),
-        PredictionSpec::Paper => match frames::predict_pose_paper(pose, twist, dt) {
-            Ok(p) => (p, false),
-            Err(_) => (frames::predict_pose_exact(pose, twist, dt), true),
-        },
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -189,9 +173,7 @@ mod tests {
         let m = Motion::Twist(tw);
         let mut p = pose(0.0, 4.1, 2.6);
         for k in 0..1000 {
-            p = m
-                .advance(&p, k as f64 * 0.01, 0.01, PredictionSpec::Exact)
-                .0;
+            p = m.advance(&p, k as f64 * 0.01, 0.01, Prediction::Exact).0;
         }
         let closed = frames::predict_pose_exact(&pose(0.0, 4.1, 2.6), &tw, 10.0);
         assert_relative_eq!(
@@ -210,9 +192,9 @@ mod tests {
             (1.05, Twist::new(-v, Vector3::zeros())),
         ]);
         // From t = 1.0 to 1.1: +0.05 then −0.05.
-        let (p, _) = m.advance(&pose(0.0, 0.0, 0.0), 1.0, 0.1, PredictionSpec::Exact);
+        let (p, _) = m.advance(&pose(0.0, 0.0, 0.0), 1.0, 0.1, Prediction::Exact);
         assert_relative_eq!(p.translation.x, 0.0, epsilon = 1e-12);
-        let (p, _) = m.advance(&pose(0.0, 0.0, 0.0), 2.0, 0.1, PredictionSpec::Exact);
+        let (p, _) = m.advance(&pose(0.0, 0.0, 0.0), 2.0, 0.1, Prediction::Exact);
         assert_relative_eq!(p.translation.x, -0.1, epsilon = 1e-12);
         assert_eq!(m.twist_at(0.5).linear, v);
         assert_eq!(m.twist_at(1.05).linear, -v);
@@ -248,7 +230,7 @@ mod tests {
         )));
         let p = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.0), r);
         let m = Motion::Twist(Twist::new(Vector3::zeros(), Vector3::new(0.0, 0.0, 1.0)));
-        let (next, fell_back) = m.advance(&p, 0.0, 0.01, PredictionSpec::Paper);
+        let (next, fell_back) = m.advance(&p, 0.0, 0.01, Prediction::Paper);
         assert!(fell_back);
         assert!(next.rotation.coords.iter().all(|x| x.is_finite()));
     }

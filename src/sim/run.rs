@@ -35,16 +35,15 @@ use nalgebra::{Point3, SVector, Vector3};
 pub use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
 use super::frame::{Frame, Label, ObstacleId, TrackingRecord};
 use super::scenario::{
-    ArmSpec, BaseSpec, CoverageSpec, EnvelopeSpec, MAX_JOINT_ANGLE, ObjectiveSpec, ObstacleSpec,
-    PlannerSpec, PoseSpec, SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError,
-    joint_count,
+    ArmSpec, BaseSpec, Envelope, MAX_JOINT_ANGLE, ObstacleSpec, PlannerSpec, PoseSpec,
+    SamplingSpec, Scenario, TargetSpec, TwistSpec, ValidationError, joint_count,
 };
 use super::task::primary_task;
 use crate::frames::{self, Pose};
 use crate::kinematics::free_floating::FreeFloatingModel;
 use crate::kinematics::{Arm, MAX_SAMPLES_PER_SEGMENT};
 use crate::planner::guard::GuardSettings;
-use crate::planner::{Coverage, LimitSettings, Objective, PlannerSettings, Singularity};
+use crate::planner::{LimitSettings, PlannerSettings, Singularity};
 
 mod base;
 mod controller;
@@ -107,7 +106,7 @@ pub struct PlannerPatch {
     pub sampling: Option<SamplingSpec>,
     /// Envelope (for every obstacle without its own).
     #[serde(default)]
-    pub envelope: Option<EnvelopeSpec>,
+    pub envelope: Option<Envelope>,
     /// Null-space avoidance on or off.
     #[serde(default)]
     pub avoidance: Option<bool>,
@@ -155,21 +154,12 @@ fn planner_settings<const N: usize>(spec: &PlannerSpec, arm: &ArmSpec) -> Planne
         singularity: if spec.singularity.sigma_threshold == 0.0 {
             Singularity::EXACT
         } else {
-            Singularity {
-                sigma_threshold: spec.singularity.sigma_threshold,
-                max_damping: spec.singularity.max_damping,
-            }
+            spec.singularity
         },
         joint_rate_limits: arm.rate_limits().as_deref().map(SVector::from_column_slice),
         avoidance: spec.avoidance,
-        objective: match spec.objective {
-            ObjectiveSpec::Barrier => Objective::Barrier,
-            ObjectiveSpec::Paper => Objective::Paper,
-        },
-        coverage: match spec.coverage {
-            CoverageSpec::Continuous => Coverage::Continuous,
-            CoverageSpec::Samples => Coverage::Samples,
-        },
+        objective: spec.objective,
+        coverage: spec.coverage,
         joint_limits: arm.to_joint_limits::<N>(),
         limit_term: LimitSettings::default(),
     }

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use super::joints::with_joints;
 use super::strict::{self, Strict};
 use crate::frames::{self, Pose, Twist};
-use crate::geometry::{Envelope, GeometryError, MAX_SIZE, Primitive};
+use crate::geometry::{GeometryError, MAX_SIZE, Primitive};
 use crate::kinematics::free_floating::{FreeFloatingError, FreeFloatingModel, RigidBodyInertia};
 use crate::kinematics::{
     Anchor, Arm, DhRow, KeyPointSampling, MAX_SAMPLES_PER_SEGMENT, dh_anchors, paper_anchors,
@@ -751,7 +751,7 @@ pub struct ObstacleSpec {
     pub weight: f64,
     /// Envelope of this obstacle's superquadrics; default: the planner's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub envelope: Option<EnvelopeSpec>,
+    pub envelope: Option<Envelope>,
 }
 
 fn default_margin() -> f64 {

@@ -15,11 +15,10 @@ use super::clearance::{ObstacleClearance, PlacedSolid, clearance_obstacle};
 use super::frame::ObstacleId;
 use super::motion::Motion;
 use super::scenario::{
-    EnvelopeSpec, MAX_OBSTACLES, MotionSpec, ObstacleSpec, PoseSpec, PredictionSpec, TargetSpec,
-    TwistSpec, ValidationError,
+    MAX_OBSTACLES, MotionSpec, ObstacleSpec, PoseSpec, TargetSpec, TwistSpec, ValidationError,
 };
-use crate::frames::{self, Pose};
-use crate::geometry::{self, ObstacleShape};
+use crate::frames::{self, Pose, Prediction};
+use crate::geometry::{Envelope, ObstacleShape};
 
 /// One obstacle besides the planner's view of it (its shape, in [`World::shapes`]).
 #[derive(Debug, Clone)]
@@ -94,8 +93,8 @@ impl World {
     }
 
     /// The envelope of an obstacle: its own, or `default`.
-    fn envelope_of(spec: &ObstacleSpec, default: EnvelopeSpec) -> geometry::Envelope {
-        spec.envelope.unwrap_or(default).to_envelope()
+    fn envelope_of(spec: &ObstacleSpec, default: Envelope) -> Envelope {
+        spec.envelope.unwrap_or(default)
     }
 
     /// Adds an obstacle, or replaces the one with the same id (keeping its place in the order).
@@ -104,7 +103,7 @@ impl World {
     pub fn upsert(
         &mut self,
         spec: ObstacleSpec,
-        envelope: EnvelopeSpec,
+        envelope: Envelope,
         t: f64,
     ) -> Result<(), SimError> {
         spec.validate()?;
@@ -229,7 +228,7 @@ impl World {
     }
 
     /// The envelope for every obstacle without its own changed to `default`.
-    pub fn set_envelope(&mut self, default: EnvelopeSpec) {
+    pub fn set_envelope(&mut self, default: Envelope) {
         for (o, shape) in self.obstacles.iter().zip(self.shapes.iter_mut()) {
             *shape = shape.with_envelope(Self::envelope_of(&o.spec, default));
         }
@@ -241,7 +240,7 @@ impl World {
     pub fn predict(
         &mut self,
         (t, dt): (f64, f64),
-        prediction: PredictionSpec,
+        prediction: Prediction,
         to_arm: impl Fn(&Pose) -> Pose,
         twist_to_arm: impl Fn(frames::Twist) -> frames::Twist,
     ) {
@@ -250,8 +249,8 @@ impl World {
         self.poses_next_arm.clear();
         self.twists_arm.clear();
         for (o, pose) in self.obstacles.iter().zip(&self.poses) {
-            let (next, _) = o.motion.advance(pose, t, dt, PredictionSpec::Exact);
-            let predicted = if prediction == PredictionSpec::Exact {
+            let (next, _) = o.motion.advance(pose, t, dt, Prediction::Exact);
+            let predicted = if prediction == Prediction::Exact {
                 next
             } else {
                 let (p, fell_back) = o.motion.advance(pose, t, dt, prediction);
@@ -288,7 +287,7 @@ impl World {
         std::mem::swap(&mut self.poses, &mut self.poses_next);
         let (target_next, _) =
             self.target_motion
-                .advance(&self.target_pose, t, dt, PredictionSpec::Exact);
+                .advance(&self.target_pose, t, dt, Prediction::Exact);
         self.target_pose = target_next;
     }
 }

@@ -90,7 +90,7 @@ impl SceneDescription {
                     .iter()
                     .map(|p| (p.shape.to_primitive(), p.offset.to_pose()))
                     .collect();
-                let env = spec.envelope.unwrap_or(envelope).to_envelope();
+                let env = spec.envelope.unwrap_or(envelope);
                 SceneObstacle {
                     id: spec.id.clone(),
                     color: hex(OBSTACLE_COLORS[i % OBSTACLE_COLORS.len()], 0.6),

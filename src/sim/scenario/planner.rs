@@ -1,16 +1,19 @@
 //! The planner's settings in a scenario: prediction, envelope, objective, coverage, tracking,
-//! singularity handling, safety, and the [`PlannerSpec`] that holds them.
+//! singularity handling, safety, and the [`PlannerSpec`] that holds them. The prediction, the
+//! envelope, the objective, the coverage and the singularity handling are the core's own types
+//! ([`Prediction`], [`Envelope`], [`Objective`], [`Coverage`], [`Singularity`]): their defaults, documentation and
+//! JSON are written there once.
 
 use super::*;
+// The core's settings types, read and written by scenarios as they are.
+pub use crate::frames::Prediction;
+pub use crate::geometry::Envelope;
+pub use crate::planner::{Coverage, Objective, Singularity};
 
 // The limits of the planner settings: validation and the schema both read these.
 
 /// Largest tracking gain, 1/s.
 pub const MAX_GAIN: f64 = 1e3;
-/// Largest σ threshold of the damped pseudo-inverse, m.
-pub const MAX_SIGMA_THRESHOLD: f64 = 10.0;
-/// Largest damping μ.
-pub const MAX_DAMPING: f64 = 10.0;
 /// Largest clearance range, m.
 pub const MAX_CLEARANCE_RANGE: f64 = 1e4;
 /// Largest guard horizon, s.
@@ -29,38 +32,6 @@ pub const MAX_SLOW_TIME: f64 = 1e4;
 pub const MAX_RECOVERY_RATE: f64 = 1e3;
 /// Largest joint acceleration bound, rad/s².
 pub const MAX_JOINT_ACCELERATION: f64 = 1e4;
-
-/// How obstacles are predicted one Δt ahead (DESIGN §2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum PredictionSpec {
-    /// R' = exp([ω]×Δt)·R.
-    #[default]
-    Exact,
-    /// Through X-Y-Z Euler angles, ψ' = ψ + N(ψ)⁻¹ω·Δt [26–28] (falls back to exact at β = ±90°).
-    Paper,
-}
-
-/// Which superquadric stands for a true solid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum EnvelopeSpec {
-    /// Scaled to contain the true solid.
-    #[default]
-    Enclosing,
-    /// The paper's exponents as they are.
-    Paper,
-}
-
-impl EnvelopeSpec {
-    /// The geometry form.
-    pub fn to_envelope(self) -> Envelope {
-        match self {
-            EnvelopeSpec::Enclosing => Envelope::Enclosing,
-            EnvelopeSpec::Paper => Envelope::Paper,
-        }
-    }
-}
 
 /// The primary task ẋₑ = target twist + K·(pose error), with speed limits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -100,58 +71,6 @@ impl Default for TrackingSpec {
             max_angular_speed: default_speed(),
         }
     }
-}
-
-/// Pseudo-inverse near singularities.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct SingularitySpec {
-    /// Below this σ_min of J damped least squares takes over, m. Default 0.02; 0 = exact everywhere.
-    #[serde(default = "default_sigma")]
-    #[schemars(range(min = 0.0, max = MAX_SIGMA_THRESHOLD))]
-    pub sigma_threshold: f64,
-    /// Damping μ reached at σ_min = 0. Default 0.05.
-    #[serde(default = "default_damping")]
-    #[schemars(range(min = 0.0, max = MAX_DAMPING))]
-    pub max_damping: f64,
-}
-
-fn default_sigma() -> f64 {
-    crate::planner::Singularity::DEFAULT.sigma_threshold
-}
-fn default_damping() -> f64 {
-    crate::planner::Singularity::DEFAULT.max_damping
-}
-
-impl Default for SingularitySpec {
-    fn default() -> Self {
-        Self {
-            sigma_threshold: default_sigma(),
-            max_damping: default_damping(),
-        }
-    }
-}
-
-/// Which objective drives the null space (`planner::Objective`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum ObjectiveSpec {
-    /// Σ k(d̂)·∇d̂ over every pair inside λ: every threat acts.
-    #[default]
-    Barrier,
-    /// The paper's H = d̂_min: only the closest pair acts.
-    Paper,
-}
-
-/// Where along the links the pseudo-distance is measured (`planner::Coverage`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum CoverageSpec {
-    /// Key points plus the minimum along every link segment.
-    #[default]
-    Continuous,
-    /// Key points only (the paper's).
-    Samples,
 }
 
 /// How the clearance is kept beyond the paper's null-space term.
@@ -329,10 +248,10 @@ pub struct PlannerSpec {
     pub lambda: f64,
     /// Obstacle prediction. Default `"exact"`.
     #[serde(default)]
-    pub prediction: PredictionSpec,
+    pub prediction: Prediction,
     /// Superquadric envelope of the true solids. Default `"enclosing"`.
     #[serde(default)]
-    pub envelope: EnvelopeSpec,
+    pub envelope: Envelope,
     /// Whether the null-space term is applied. Default true (false = the paper's "traditional" planning).
     #[serde(default = "default_true")]
     pub avoidance: bool,
@@ -341,7 +260,7 @@ pub struct PlannerSpec {
     pub tracking: TrackingSpec,
     /// Singularity handling.
     #[serde(default)]
-    pub singularity: SingularitySpec,
+    pub singularity: Singularity,
     /// Obstacles whose broad-phase lower bound exceeds this are not measured exactly: the reported
     /// clearance is then that lower bound (≥ this value), m. Default 2.
     #[serde(default = "default_clearance_range")]
@@ -349,10 +268,10 @@ pub struct PlannerSpec {
     pub clearance_range: f64,
     /// Objective. Default `"barrier"` (the paper's: `"paper"`).
     #[serde(default)]
-    pub objective: ObjectiveSpec,
+    pub objective: Objective,
     /// Link coverage. Default `"continuous"` (the paper's: `"samples"`).
     #[serde(default)]
-    pub coverage: CoverageSpec,
+    pub coverage: Coverage,
     /// Task relaxation, halting, acceleration bounds.
     #[serde(default)]
     pub safety: SafetySpec,
@@ -380,14 +299,14 @@ impl Default for PlannerSpec {
             dt: default_dt(),
             k_max: default_k_max(),
             lambda: default_lambda(),
-            prediction: PredictionSpec::default(),
-            envelope: EnvelopeSpec::default(),
+            prediction: Prediction::default(),
+            envelope: Envelope::default(),
             avoidance: default_true(),
             tracking: TrackingSpec::default(),
-            singularity: SingularitySpec::default(),
+            singularity: Singularity::default(),
             clearance_range: default_clearance_range(),
-            objective: ObjectiveSpec::default(),
-            coverage: CoverageSpec::default(),
+            objective: Objective::default(),
+            coverage: Coverage::default(),
             safety: SafetySpec::default(),
         }
     }
@@ -420,13 +339,13 @@ impl PlannerSpec {
         range(
             self.singularity.sigma_threshold,
             0.0,
-            MAX_SIGMA_THRESHOLD,
+            Singularity::MAX_SIGMA_THRESHOLD,
             "singularity.sigma_threshold",
         )?;
         range(
             self.singularity.max_damping,
             0.0,
-            MAX_DAMPING,
+            Singularity::MAX_DAMPING,
             "singularity.max_damping",
         )?;
         range(

@@ -21,10 +21,11 @@ class ObstacleImplicit:
     """One obstacle's implicit surfaces, as the planner evaluates them now.
 
     Attributes:
-        envelope (EnvelopeSpec): Which superquadric stands for a true solid.
+        envelope (EnvelopeSpec): Which superquadric stands for a true solid; a scenario's `planner.envelope` and an
+            obstacle's `envelope`.
 
-            - `enclosing`: Scaled to contain the true solid.
-            - `paper`: The paper's exponents as they are.
+            - `enclosing`: Scaled to contain the true solid (the default).
+            - `paper`: The paper's exponents as they are (does not contain cylinders, cuboids, cones).
         primitives (list[ConeImplicit | SuperquadricImplicit]): One per primitive, in the order of
             `ObstacleSpec.primitives`, each in that primitive's
             frame (its `offset`).

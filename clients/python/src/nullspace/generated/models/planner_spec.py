@@ -30,28 +30,37 @@ class PlannerSpec:
         clearance_range (float | Unset): Obstacles whose broad-phase lower bound exceeds this are not measured exactly:
             the reported
             clearance is then that lower bound (≥ this value), m. Default 2. Default: 2.0.
-        coverage (CoverageSpec | Unset): Where along the links the pseudo-distance is measured.
+        coverage (CoverageSpec | Unset): Where along the links the pseudo-distance is measured; a scenario's
+            `planner.coverage`.
 
-            - `continuous`: Key points plus the minimum along every link segment.
-            - `samples`: Key points only (the paper's).
+            - `continuous`: Also the minimum of S along every link segment within reach of the band (module `coverage`):
+            exact for superquadrics (convex along a line), a local refinement for cones.
+            - `samples`: At the key points only (the paper's).
         dt (float | Unset): Control period Δt, s, in [1e-5, 10]. Default 0.01. Default: 0.01.
-        envelope (EnvelopeSpec | Unset): Which superquadric stands for a true solid.
+        envelope (EnvelopeSpec | Unset): Which superquadric stands for a true solid; a scenario's `planner.envelope` and
+            an
+            obstacle's `envelope`.
 
-            - `enclosing`: Scaled to contain the true solid.
-            - `paper`: The paper's exponents as they are.
+            - `enclosing`: Scaled to contain the true solid (the default).
+            - `paper`: The paper's exponents as they are (does not contain cylinders, cuboids, cones).
         k_max (float | Unset): k_m, the largest null-space gain, in [0, 1000]. Default 0.1. Default: 0.1.
         lambda_ (float | Unset): λ, the pseudo-distance below which avoidance engages, in (0, 1e6]. Default 5. Default:
             5.0.
-        objective (ObjectiveSpec | Unset): Which objective drives the null space.
+        objective (ObjectiveSpec | Unset): Which objective drives the null space; a scenario's `planner.objective`.
 
-            - `barrier`: Σ k(d̂)·∇d̂ over every pair inside λ: every threat acts.
-            - `paper`: The paper's H = d̂_min: only the closest pair acts.
-        prediction (PredictionSpec | Unset): How obstacles are predicted one Δt ahead.
+            - `barrier`: Every threat acts: the drive is Σ k(d̂_p)·∇d̂_p over every pair p inside λ — each obstacle, and
+            with continuous coverage each (obstacle, link segment). It is ∇ of Σ K(d̂_p) with K' = k (K = k_m (d̂ − λ)³ /
+            3λ² inside the band), so a point that the null space cannot move no longer blinds the others, and since k and k'
+            vanish at d̂ = λ, pairs enter and leave without a jump.
+            - `paper`: The paper's H = d̂_min: only the single closest (obstacle, point) acts, with gain k(d̂_min).
+        prediction (PredictionSpec | Unset): How obstacles are predicted one Δt ahead; a scenario's
+            `planner.prediction`.
 
             - `exact`: R' = exp([ω]×Δt)·R.
             - `paper`: Through X-Y-Z Euler angles, ψ' = ψ + N(ψ)⁻¹ω·Δt [26–28] (falls back to exact at β = ±90°).
         safety (SafetySpec | Unset): Beyond the paper: the predictive guard or the supervisor, and acceleration bounds.
-        singularity (SingularitySpec | Unset): Pseudo-inverse near singularities.
+        singularity (SingularitySpec | Unset): How the pseudo-inverse behaves near singularities; a scenario's
+            `planner.singularity`.
         tracking (TrackingSpec | Unset): The primary task ẋₑ = target twist + K·(pose error), with speed limits.
     """
 

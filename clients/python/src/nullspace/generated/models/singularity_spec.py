@@ -12,12 +12,13 @@ T = TypeVar("T", bound="SingularitySpec")
 
 @_attrs_define
 class SingularitySpec:
-    """Pseudo-inverse near singularities.
+    """How the pseudo-inverse behaves near singularities; a scenario's `planner.singularity`.
 
     Attributes:
-        max_damping (float | Unset): Damping μ reached at σ_min = 0. Default 0.05. Default: 0.05.
-        sigma_threshold (float | Unset): Below this σ_min of J damped least squares takes over, m. Default 0.02; 0 =
-            exact everywhere. Default: 0.02.
+        max_damping (float | Unset): μ_max: the damping reached at σ_min = 0. Default 0.05. Default: 0.05.
+        sigma_threshold (float | Unset): ε: below this σ_min of J damped least squares takes over, m (for the paper's
+            metre-scale
+            arm). Default 0.02; 0 keeps the exact pseudo-inverse everywhere (the paper's behaviour). Default: 0.02.
     """
 
     max_damping: float | Unset = 0.05
