@@ -135,6 +135,36 @@ def test_stream_yields_frames_of_a_playing_session_and_refuses_a_bad_every(clien
         client.delete_session(sid)
 
 
+def test_a_compact_stream_gives_the_members_subscribed(client):
+    session = client.create_session(short(client))
+    sid = str(session.id)
+
+    async def compact():
+        async with client.subscribe(sid, fields=["q", "d_min"]) as stream:
+            # The subscription is answered before the step's frame is published.
+            await asyncio.sleep(0.2)
+            last = await asyncio.to_thread(client.step, sid, 3)
+            async for frame in stream:
+                if frame["t"] == last.t:
+                    return frame
+
+    async def unknown_member():
+        async with client.subscribe(sid, fields=["q", "colour"]) as stream:
+            await asyncio.to_thread(client.step, sid, 1)
+            async for _ in stream:
+                pass
+
+    try:
+        frame = asyncio.run(compact())
+        assert set(frame) == {"t", "q", "d_min"}, frame
+        assert len(frame["q"]) == 7 and all(math.isfinite(x) for x in frame["q"])
+        with pytest.raises(nullspace.ApiError) as refused:
+            asyncio.run(unknown_member())
+        assert refused.value.field == "fields[1]"
+    finally:
+        client.delete_session(sid)
+
+
 def test_the_dataframe_is_trace_csv(client):
     """The server's own trace.csv (POST /simulate, Accept: text/csv) against the DataFrame of the
     same run's Frames: the same columns, in the same order, with the same values."""

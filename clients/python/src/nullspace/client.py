@@ -11,9 +11,9 @@ rather than later in the caller's code. Every refusal raises `ApiError` with the
 from __future__ import annotations
 
 import json
-from collections.abc import AsyncIterator, Mapping, Sequence
-from contextlib import asynccontextmanager
-from typing import Any, TypeVar
+from collections.abc import AsyncIterator, Callable, Mapping, Sequence
+from contextlib import AbstractAsyncContextManager, asynccontextmanager
+from typing import Any, Generic, TypeVar, overload
 
 import httpx
 
@@ -261,8 +261,17 @@ class Client:
             root = self.base_url
         return f"{root}/api/v1/sessions/{session_id}/stream"
 
-    @asynccontextmanager
-    async def subscribe(self, session_id: str, every: int = 1) -> AsyncIterator[Stream]:
+    @overload
+    def subscribe(
+        self, session_id: str, every: int = 1, fields: None = None
+    ) -> AbstractAsyncContextManager[Stream[Frame]]: ...
+    @overload
+    def subscribe(
+        self, session_id: str, every: int = 1, *, fields: Sequence[str]
+    ) -> AbstractAsyncContextManager[Stream[dict[str, Any]]]: ...
+    def subscribe(
+        self, session_id: str, every: int = 1, fields: Sequence[str] | None = None
+    ) -> AbstractAsyncContextManager[Stream[Any]]:
         """Opens the session's WebSocket and waits for its `hello`: every Frame published from
         then on reaches the `Stream` (every `every`-th; the newest one when the consumer is
         slower than the session). Closed when the block ends.
@@ -270,30 +279,52 @@ class Client:
             async with client.subscribe(sid) as frames:
                 await asyncio.to_thread(client.step, sid, 10)
                 async for frame in frames: ...
+
+        `fields` (e.g. `["q", "qdot", "d_min"]`): a compact stream of only these Frame members
+        (and `t`), each Frame a dict of them rather than a generated `Frame`; an unknown name is
+        refused (`ApiError`, field `fields[i]`) when the iteration reads the answer.
         """
+        return self._subscribe(session_id, every, None if fields is None else list(fields))
+
+    @asynccontextmanager
+    async def _subscribe(self, session_id: str, every: int, fields: list[str] | None) -> AsyncIterator[Stream[Any]]:
         from websockets.asyncio.client import connect
 
         headers = {} if self.token is None else {"Authorization": f"Bearer {self.token}"}
         async with connect(
             self.stream_url(session_id), additional_headers=headers, max_size=MAX_MESSAGE_BYTES
         ) as socket:
-            stream = Stream(socket)
+            stream: Stream[Any] = Stream(socket, Frame.from_dict if fields is None else dict)
             hello = await stream._message()
             if hello is None or hello.get("type") != "hello":
                 raise ApiError(0, "unexpected", f"the stream did not open with a hello: {hello}")
             stream.session = Session.from_dict(hello["session"])
-            if every != 1:
-                await stream.send({"type": "subscribe", "every": every})
+            if every != 1 or fields is not None:
+                message: dict[str, Any] = {"type": "subscribe", "every": every}
+                if fields is not None:
+                    message["fields"] = fields
+                await stream.send(message)
             yield stream
 
-    async def stream(self, session_id: str, every: int = 1, limit: int | None = None) -> AsyncIterator[Frame]:
+    @overload
+    def stream(
+        self, session_id: str, every: int = 1, limit: int | None = None, fields: None = None
+    ) -> AsyncIterator[Frame]: ...
+    @overload
+    def stream(
+        self, session_id: str, every: int = 1, limit: int | None = None, *, fields: Sequence[str]
+    ) -> AsyncIterator[dict[str, Any]]: ...
+    async def stream(
+        self, session_id: str, every: int = 1, limit: int | None = None, fields: Sequence[str] | None = None
+    ) -> AsyncIterator[Any]:
         """The session's Frames as they are published from the moment the socket opens (every
-        `every`-th; at most `limit` of them); ends when the server closes the socket. For a
-        lockstep session stepped by the same program, `subscribe` tells when the socket is open."""
+        `every`-th; at most `limit` of them; with `fields`, dicts of those members, as
+        `subscribe`); ends when the server closes the socket. For a lockstep session stepped by
+        the same program, `subscribe` tells when the socket is open."""
         if limit is not None and limit <= 0:
             return
         count = 0
-        async with self.subscribe(session_id, every) as frames:
+        async with self._subscribe(session_id, every, None if fields is None else list(fields)) as frames:
             async for frame in frames:
                 yield frame
                 count += 1
@@ -301,16 +332,21 @@ class Client:
                     return
 
 
-class Stream:
-    """An open session stream (`Client.subscribe`): iterate it for Frames. `session` is the
+F = TypeVar("F")
+
+
+class Stream(Generic[F]):
+    """An open session stream (`Client.subscribe`): iterate it for Frames (generated `Frame`s,
+    or dicts of the members subscribed with `fields`). `session` is the
     hello's Session; `events` collects the `event` messages met so far (dicts: `event`, `t`,
     `detail`), `missed` the Frames skipped for this subscriber and `missed_events` the events
     it was too slow for (docs/api.md). `replan` says whether the Frame last returned is a
     re-plan: a realtime session's answer to an update before its next tick, which sends the
     same `step` again when due (docs/server.md, "Updates are answered at once")."""
 
-    def __init__(self, socket: Any):
+    def __init__(self, socket: Any, parse: Callable[[dict[str, Any]], F]):
         self._socket = socket
+        self._parse = parse
         self.session: Session | None = None
         self.events: list[dict[str, Any]] = []
         self.missed = 0
@@ -331,10 +367,10 @@ class Stream:
         a refusal arrives as an `error` message, raised as ApiError by the iteration."""
         await self._socket.send(json.dumps(message))
 
-    def __aiter__(self) -> Stream:
+    def __aiter__(self) -> Stream[F]:
         return self
 
-    async def __anext__(self) -> Frame:
+    async def __anext__(self) -> F:
         """The next Frame; other messages are recorded on the way."""
         while True:
             message = await self._message()
@@ -344,7 +380,7 @@ class Stream:
             if kind == "frame":
                 self.missed += int(message.get("missed", 0))
                 self.replan = bool(message.get("replan", False))
-                return Frame.from_dict(message["frame"])
+                return self._parse(message["frame"])
             if kind == "event":
                 self.events.append(message)
             elif kind == "lagged":
