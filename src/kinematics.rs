@@ -58,11 +58,14 @@ pub struct Rigid {
 
 impl Rigid {
     /// The identity.
+    pub const IDENTITY: Rigid = Rigid {
+        rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        translation: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// The identity.
     pub fn identity() -> Self {
-        Self {
-            rotation: Matrix3::identity(),
-            translation: Vector3::zeros(),
-        }
+        Self::IDENTITY
     }
 
     /// self·other (apply `other` first).
@@ -541,53 +544,62 @@ impl<const N: usize> Arm<N> {
 
     /// Forward kinematics of every frame.
     pub fn frames(&self, q: &SVector<f64, N>) -> Frames<N> {
-        let mut frames = Frames {
-            base: Rigid::identity(),
-            rotations: [Matrix3::identity(); N],
-            origins: [Vector3::zeros(); N],
-        };
-        self.frames_into(q, &mut frames);
-        frames
-    }
-
-    /// [`Arm::frames`] written into `out` (no copy of the result in a hot loop).
-    pub fn frames_into(&self, q: &SVector<f64, N>, out: &mut Frames<N>) {
         // R·Rz(θ) by columns (c₀ c₁ c₂ the columns of R): u = cθ·c₀ + sθ·c₁, v = cθ·c₁ − sθ·c₀.
         match &self.chain {
             Chain::Dh {
                 rows,
                 cos_sin_alpha,
             } => {
-                // Then ·Tz(d)·Tx(a)·Rx(α): columns (u, cα·v + sα·c₂, cα·c₂ − sα·v) and
-                // o += R·(a·cθ, a·sθ, d) = a·u + d·c₂.
+                // Every sine and cosine first: a call clobbers every vector register, and the
+                // chains below then keep their columns in registers. The arrays are built in
+                // place, each frame once.
+                let turns: [(f64, f64); N] =
+                    std::array::from_fn(|i| (q[i] + rows[i].offset).sin_cos());
+                // Then ·Tz(d)·Tx(a)·Rx(α): columns (u, cα·v + sα·c₂, cα·c₂ − sα·v) ...
                 let (mut c0, mut c1, mut c2) = (Vector3::x(), Vector3::y(), Vector3::z());
-                let mut o = Vector3::zeros();
-                out.base = Rigid::identity();
-                for i in 0..N {
-                    let row = &rows[i];
-                    let (st, ct) = (q[i] + row.offset).sin_cos();
+                let rotations = std::array::from_fn(|i| {
+                    let (st, ct) = turns[i];
                     let (ca, sa) = cos_sin_alpha[i];
                     let u = c0 * ct + c1 * st;
                     let v = c1 * ct - c0 * st;
-                    o += u * row.a + c2 * row.d;
                     (c0, c1, c2) = (u, v * ca + c2 * sa, c2 * ca - v * sa);
-                    out.rotations[i] = Matrix3::from_columns(&[c0, c1, c2]);
-                    out.origins[i] = o;
+                    Matrix3::from_columns(&[c0, c1, c2])
+                });
+                // ... and o += R·(a·cθ, a·sθ, d) = a·u + d·c₂ (c₂ of the frame before).
+                let mut o = Vector3::zeros();
+                let origins = std::array::from_fn(|i| {
+                    let z_before = if i == 0 {
+                        Vector3::z()
+                    } else {
+                        rotations[i - 1].column(2).into_owned()
+                    };
+                    o += rotations[i].column(0) * rows[i].a + z_before * rows[i].d;
+                    o
+                });
+                Frames {
+                    base: Rigid::IDENTITY,
+                    rotations,
+                    origins,
                 }
             }
             Chain::Links { base, links } => {
-                out.base = *base;
                 let (mut r, mut o) = (base.rotation, base.translation);
-                for (i, link) in links.iter().enumerate() {
+                let mut origins = [Vector3::zeros(); N];
+                let rotations = std::array::from_fn(|i| {
                     let (st, ct) = q[i].sin_cos();
                     let (c0, c1) = (r.column(0), r.column(1));
                     let u = c0 * ct + c1 * st;
                     let v = c1 * ct - c0 * st;
                     let turned = Matrix3::from_columns(&[u, v, r.column(2).into_owned()]);
-                    o += turned * link.translation;
-                    r = turned * link.rotation;
-                    out.rotations[i] = r;
-                    out.origins[i] = o;
+                    o += turned * links[i].translation;
+                    r = turned * links[i].rotation;
+                    origins[i] = o;
+                    r
+                });
+                Frames {
+                    base: *base,
+                    rotations,
+                    origins,
                 }
             }
         }
