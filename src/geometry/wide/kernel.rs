@@ -245,16 +245,21 @@ fn chunk_codes<L: Lane>(index: usize) -> L {
 }
 
 /// Across lanes: the least value, ties to the least code (first point, then primitive).
+///
+/// Without a branch: the least value, then the least code of the lanes that hold it (the lanes
+/// never hold NaN: [`keep_least`] keeps `best` where `here` is NaN), which is the winner of a
+/// scan lane by lane; a scan's data-dependent branches cost it a misprediction a call.
 #[inline(always)]
 fn least_across_lanes<L: Lane>(best: L, best_code: L) -> (f64, f64) {
     let (value, code) = (best.store(), best_code.store());
-    let mut out = (value[0], code[0]);
-    for l in 1..WIDTH {
-        if value[l] < out.0 || (value[l] == out.0 && code[l] < out.1) {
-            out = (value[l], code[l]);
-        }
-    }
-    out
+    let least = value
+        .iter()
+        .fold(value[0], |a, &v| if v < a { v } else { a });
+    let code = value.iter().zip(&code).fold(
+        f64::INFINITY,
+        |a, (&v, &c)| if v == least && c < a { c } else { a },
+    );
+    (least, code)
 }
 
 /// A batch's poses lane-wise: R (entry (i, j) at 3i + j, from the quaternion; unused for
