@@ -379,6 +379,23 @@ impl Default for Solver {
     }
 }
 
+/// JJᵀ, its upper triangle computed and mirrored: entry (i, j) is Σₖ JᵢₖJⱼₖ summed in the order of
+/// k from its first product, as `J * Jᵀ` sums it, so both halves hold the same bits as the full
+/// product (a product commutes exactly) for about half its multiplications.
+fn normal_matrix<const N: usize>(jacobian: &Jacobian<N>) -> [[f64; 6]; 6] {
+    let mut out = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in i..6 {
+            let mut s = jacobian[(i, 0)] * jacobian[(j, 0)];
+            for k in 1..N {
+                s += jacobian[(i, k)] * jacobian[(j, k)];
+            }
+            out[i][j] = s;
+            out[j][i] = s;
+        }
+    }
+    out
+}
 impl Solver {
     /// Builds J⁺ of `jacobian` per [`Singularity`].
     ///
@@ -386,12 +403,7 @@ impl Solver {
     /// tr((JJᵀ)⁻¹) gives σ_min ≥ 1/√tr((JJᵀ)⁻¹), so whenever that bound clears ε the exact
     /// pseudo-inverse is chosen without it (as it always is with ε = 0).
     fn build<const N: usize>(&mut self, jacobian: &Jacobian<N>, singularity: &Singularity) {
-        let jjt: SMatrix<f64, 6, 6> = jacobian * jacobian.transpose();
-        for i in 0..6 {
-            for j in 0..6 {
-                self.normal[i][j] = jjt[(i, j)];
-            }
-        }
+        self.normal = normal_matrix(jacobian);
         self.sigma = None;
         self.damping = 0.0;
         self.singular = !self.ldl.factor(&self.normal);

@@ -87,6 +87,28 @@ fn d_hat_min_at(
 }
 
 proptest! {
+    /// The mirrored triangle is the full product bit for bit (signed zeros and all), for 6, 7 and
+    /// 8 joints, entries of any sign and magnitude including zeros.
+    #[test]
+    fn the_normal_matrix_is_the_full_product_bit_for_bit(
+        entries in proptest::collection::vec(prop_oneof![-1e3..1e3f64, Just(0.0), Just(-0.0)], 48)
+    ) {
+        fn check<const N: usize>(entries: &[f64]) -> Result<(), TestCaseError> {
+            let j = Jacobian::<N>::from_fn(|r, c| entries[r * 8 + c]);
+            let full: SMatrix<f64, 6, 6> = j * j.transpose();
+            let mirrored = normal_matrix(&j);
+            for r in 0..6 {
+                for c in 0..6 {
+                    prop_assert_eq!(mirrored[r][c].to_bits(), full[(r, c)].to_bits(), "({}, {}) of a 6×{}", r, c, N);
+                }
+            }
+            Ok(())
+        }
+        check::<6>(&entries)?;
+        check::<7>(&entries)?;
+        check::<8>(&entries)?;
+    }
+
     #[test]
     fn null_space_motion_leaves_the_tool_twist_unchanged(q in joints(), v in proptest::array::uniform7(-1.0..1.0f64)) {
         let arm = Arm::paper();
