@@ -63,11 +63,6 @@ impl Rigid {
         translation: Vector3::new(0.0, 0.0, 0.0),
     };
 
-    /// The identity.
-    pub fn identity() -> Self {
-        Self::IDENTITY
-    }
-
     /// self·other (apply `other` first).
     pub fn then(&self, other: &Rigid) -> Rigid {
         Rigid {
@@ -945,7 +940,7 @@ mod tests {
     fn links_reproduce_the_dh_chain() {
         let dh = Arm::paper_with(KeyPointSampling::PerSegment(2));
         let general = Arm::<7>::from_links(
-            Rigid::identity(),
+            Rigid::IDENTITY,
             Arm::PAPER_DH.map(|r| r.link()),
             paper_anchors(0.55),
             KeyPointSampling::PerSegment(2),
@@ -1014,7 +1009,7 @@ mod tests {
         };
         let err = Arm::<6>::from_links(
             bad,
-            [Rigid::identity(); 6],
+            [Rigid::IDENTITY; 6],
             frame_origin_anchors(6),
             KeyPointSampling::Paper,
         )

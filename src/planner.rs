@@ -55,9 +55,7 @@ use crate::kinematics::{Arm, Frames, Jacobian, Posed};
 pub use limits::{JointLimits, LimitSettings};
 
 /// How the pseudo-inverse behaves near singularities; a scenario's `planner.singularity`.
-#[derive(
-    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 #[schemars(rename = "SingularitySpec")]
 pub struct Singularity {
@@ -396,6 +394,7 @@ fn normal_matrix<const N: usize>(jacobian: &Jacobian<N>) -> [[f64; 6]; 6] {
     }
     out
 }
+
 impl Solver {
     /// Builds J⁺ of `jacobian` per [`Singularity`].
     ///

@@ -762,6 +762,19 @@ fn default_weight() -> f64 {
 }
 
 impl ObstacleSpec {
+    /// Its primitives in the core's form, each with its offset in the body frame.
+    pub fn placed_primitives(&self) -> Vec<(Primitive, Pose)> {
+        self.primitives
+            .iter()
+            .map(|p| (p.shape.to_primitive(), p.offset.to_pose()))
+            .collect()
+    }
+
+    /// The envelope in force: its own, else `default` (the planner's).
+    pub fn envelope_or(&self, default: Envelope) -> Envelope {
+        self.envelope.unwrap_or(default)
+    }
+
     /// Checks everything about one obstacle except the uniqueness of its id; paths relative to it.
     pub fn validate(&self) -> Result<(), ValidationError> {
         validate_id(&self.id).map_err(|e| e.under("id"))?;

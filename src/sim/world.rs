@@ -92,11 +92,6 @@ impl World {
         self.obstacles.iter().position(|o| o.id.as_str() == id)
     }
 
-    /// The envelope of an obstacle: its own, or `default`.
-    fn envelope_of(spec: &ObstacleSpec, default: Envelope) -> Envelope {
-        spec.envelope.unwrap_or(default)
-    }
-
     /// Adds an obstacle, or replaces the one with the same id (keeping its place in the order).
     /// Its pose is the spec's (or its waypoint pose at the current time).
     /// `envelope`: the planner's, for an obstacle without its own; `t`: now.
@@ -113,18 +108,10 @@ impl World {
                 ValidationError::new("id", format!("at most {MAX_OBSTACLES} obstacles")).into(),
             );
         }
-        let prims: Vec<_> = spec
-            .primitives
-            .iter()
-            .map(|p| (p.shape.to_primitive(), p.offset.to_pose()))
-            .collect();
-        let shape = ObstacleShape::new(
-            &prims,
-            spec.margin,
-            spec.weight,
-            Self::envelope_of(&spec, envelope),
-        )
-        .map_err(|e| ValidationError::from_geometry(&e, ""))?;
+        let prims = spec.placed_primitives();
+        let shape =
+            ObstacleShape::new(&prims, spec.margin, spec.weight, spec.envelope_or(envelope))
+                .map_err(|e| ValidationError::from_geometry(&e, ""))?;
         let solids: Vec<PlacedSolid> = prims
             .iter()
             .map(|(prim, offset)| {
@@ -230,7 +217,7 @@ impl World {
     /// The envelope for every obstacle without its own changed to `default`.
     pub fn set_envelope(&mut self, default: Envelope) {
         for (o, shape) in self.obstacles.iter().zip(self.shapes.iter_mut()) {
-            *shape = shape.with_envelope(Self::envelope_of(&o.spec, default));
+            *shape = shape.with_envelope(o.spec.envelope_or(default));
         }
     }
 

@@ -85,12 +85,8 @@ impl SceneDescription {
             .zip(solids)
             .enumerate()
             .map(|(i, (spec, solids))| {
-                let prims: Vec<_> = spec
-                    .primitives
-                    .iter()
-                    .map(|p| (p.shape.to_primitive(), p.offset.to_pose()))
-                    .collect();
-                let env = spec.envelope.unwrap_or(envelope);
+                let prims = spec.placed_primitives();
+                let env = spec.envelope_or(envelope);
                 SceneObstacle {
                     id: spec.id.clone(),
                     color: hex(OBSTACLE_COLORS[i % OBSTACLE_COLORS.len()], 0.6),

@@ -233,7 +233,7 @@ impl UrdfSpec {
         let mut joint_names = Vec::new();
         let mut position_limits = Vec::new();
         let mut rate_limits = Vec::new();
-        let mut acc = Rigid::identity();
+        let mut acc = Rigid::IDENTITY;
         let mut placed = vec![(self.base_link.as_str(), 0usize, acc)];
         for joint in &path {
             let field = format!("joint {:?}", joint.name);
@@ -314,7 +314,7 @@ impl UrdfSpec {
                 ),
             ));
         }
-        let base = base.unwrap_or_else(Rigid::identity);
+        let base = base.unwrap_or(Rigid::IDENTITY);
 
         // A link's pose in its chain frame f: C_f⁻¹·acc (frame f = turned·C_f; frame 0 = base).
         let frame_of = |f: usize| if f == 0 { base } else { links[f - 1] };
