@@ -23,7 +23,11 @@ done
 PYTHONPATH=. SCHEMATHESIS_HOOKS=ci.schemathesis_hooks "$venv/bin/schemathesis" run \
   "http://127.0.0.1:$port/api/v1/openapi.json" \
   --checks all --max-time "$seconds" --workers 2 --seed 20261224 --request-timeout 300 --max-response-time 300 \
-  --exclude-path-regex '/(stream|rosbridge)$' | tee target/ci/schemathesis.txt | tail -n 25
+  --exclude-path-regex '/(stream|rosbridge)$' >target/ci/schemathesis.txt 2>&1 && status=0 || status=$?
+# On a failure the whole report (each failing request and a curl line to replay it); otherwise
+# its summary.
+if [ "$status" -ne 0 ]; then cat target/ci/schemathesis.txt; exit "$status"; fi
+tail -n 25 target/ci/schemathesis.txt
 # At least 2,000 cases, whatever the host's speed.
 cases=$(sed -nE 's/^ *([0-9]+) generated.*/\1/p' target/ci/schemathesis.txt | tail -n 1)
 echo "schemathesis: ${cases:-0} cases"

@@ -13,8 +13,10 @@ import math
 import schemathesis
 from schemathesis.generation import GenerationMode
 
-# The server's limits and defaults (src/sim/scenario.rs): ticks per run, planner.dt.
+# The server's limits and defaults (src/sim/scenario.rs): ticks per run (a session's, and a
+# POST /simulate's: src/server/routes/simulate.rs), planner.dt.
 MAX_STEPS = 1_000_000
+MAX_SIMULATE_STEPS = 100_000
 DEFAULT_DT = 0.01
 DEFAULT_GAIN = 0.5
 MAX_SIZE = 1e4
@@ -29,15 +31,15 @@ FUZZ_MAX_STEP_TICKS = 1_000
 PAPER_JOINTS = 7
 
 
-def _repair(node):
+def _repair(node, max_steps):
     if isinstance(node, list):
         for item in node:
-            _repair(item)
+            _repair(item, max_steps)
         return
     if not isinstance(node, dict):
         return
     for value in node.values():
-        _repair(value)
+        _repair(value, max_steps)
     if isinstance(node.get("initial_joints"), list):
         _one_joint_count(node)
     # Piecewise twist: the first segment starts at 0, starts increase strictly.
@@ -93,11 +95,11 @@ def _repair(node):
                 if o["id"] in seen:
                     o["id"] = f"{o['id'][:50]}-{i}"
                 seen.add(o["id"])
-    # A run is at most MAX_STEPS ticks of planner.dt; the tracking gains keep gain·dt <= 1.
+    # A run is at most `max_steps` ticks of planner.dt; the tracking gains keep gain·dt <= 1.
     planner = node.get("planner")
     planner = planner if isinstance(planner, dict) else {}
     dt = planner.get("dt") if _num(planner.get("dt")) and planner["dt"] > 0 else DEFAULT_DT
-    if _num(node.get("duration")) and node["duration"] / dt > MAX_STEPS:
+    if _num(node.get("duration")) and node["duration"] / dt > max_steps:
         node["duration"] = dt * 100
     # (The gains default to DEFAULT_GAIN: a long dt alone can break the rule.)
     if isinstance(node.get("planner"), dict):
@@ -152,7 +154,8 @@ def map_case(context, case):
     meta = case.meta
     negative = meta is not None and meta.generation.mode == GenerationMode.NEGATIVE
     if not negative and isinstance(case.body, (dict, list)):
-        _repair(case.body)
+        simulate = case.path.endswith("/simulate")
+        _repair(case.body, MAX_SIMULATE_STEPS if simulate else MAX_STEPS)
         steps = case.body.get("steps") if isinstance(case.body, dict) else None
         if case.path.endswith("/step") and _num(steps) and steps > FUZZ_MAX_STEP_TICKS:
             case.body["steps"] = FUZZ_MAX_STEP_TICKS

@@ -198,6 +198,52 @@ async fn pose_only_patch_estimates_the_twist() {
     srv.stop().await;
 }
 
+/// A twist without a pose sets a waypoint obstacle off from where its waypoints have brought
+/// it; the session's scenario, which holds that pose, is still one the server takes (so that a
+/// snapshot of it restores).
+#[tokio::test]
+async fn a_twist_sets_a_waypoint_obstacle_off_and_the_scenario_stays_valid() {
+    let srv = TestServer::plain().await;
+    let mut sc = scenario();
+    sc["obstacles"].as_array_mut().unwrap().push(json!({
+        "id": "wp",
+        "primitives": [{"shape": {"type": "sphere", "radius": 0.2}}],
+        "motion": {"type": "waypoints", "waypoints": [
+            {"t": 0, "pose": {"position": [1, 4, 3]}}, {"t": 5, "pose": {"position": [2, 4, 3]}}]}
+    }));
+    let id = srv.create(sc, "lockstep").await;
+    let p = format!("/api/v1/sessions/{id}");
+    srv.post(&format!("{p}/step"), &json!({"steps": 100})).await;
+    let (st, o) = srv
+        .patch(
+            &format!("{p}/obstacles/wp"),
+            &json!({"twist": {"linear": [0.0, 0.0, 0.5]}}),
+        )
+        .await;
+    assert_eq!(st, 200, "{o}");
+    let position = &o["obstacle"]["pose"]["position"];
+    for (got, want) in [(0, 1.2), (1, 4.0), (2, 3.0)] {
+        assert!(
+            (position[got].as_f64().unwrap() - want).abs() < 1e-12,
+            "{o}"
+        );
+    }
+    let (_, step) = srv.post(&format!("{p}/step"), &json!({"steps": 11})).await;
+    let z = step["frame"]["obstacles"]["wp"]["position"][2]
+        .as_f64()
+        .unwrap();
+    assert!((z - 3.05).abs() < 1e-12, "{step}");
+    let (_, session) = srv.get(&p).await;
+    let (st, again) = srv
+        .post(
+            "/api/v1/sessions",
+            &json!({"scenario": session["scenario"], "mode": "lockstep"}),
+        )
+        .await;
+    assert_eq!(st, 201, "{again}");
+    srv.stop().await;
+}
+
 #[tokio::test]
 async fn lockstep_sessions_are_deterministic() {
     let srv = TestServer::plain().await;

@@ -176,7 +176,7 @@ fn a_replan_answers_an_update_before_its_tick() {
 
 /// The simulation answers for its scenario: every update shows in `Simulation::scenario` (a
 /// patch's pose as the spec's pose, stopping a waypoint motion; its twist as a constant-twist
-/// motion; the target; planner settings and sampling; obstacles added and removed), and a new
+/// motion, from the pose a waypoint motion has reached; the target; planner settings and sampling; obstacles added and removed), and a new
 /// simulation of that scenario resumed at the run's state continues the run bit for bit.
 #[test]
 fn the_simulation_answers_for_its_scenario() {
@@ -201,7 +201,15 @@ fn the_simulation_answers_for_its_scenario() {
     moving.id = "moving".into();
     moving.pose = None;
     moving.motion = waypoints;
+    let mut set_off = moving.clone();
+    set_off.id = "set-off".into();
     run.upsert_obstacle(moving).unwrap();
+    run.upsert_obstacle(set_off).unwrap();
+    for _ in 0..20 {
+        run.step();
+    }
+    // Where the waypoints have brought it: from x = 1 at t = 0 to x = 2 at t = 5.
+    let reached = [1.0 + run.time() / 5.0, 4.0, 3.0];
     let first = scenario.obstacles[0].id.clone();
     let twist = TwistSpec {
         linear: [0.0, -0.01, 0.0],
@@ -209,6 +217,7 @@ fn the_simulation_answers_for_its_scenario() {
     };
     run.patch_obstacle(&first, Some(pose), Some(twist)).unwrap();
     run.patch_obstacle("moving", Some(pose), None).unwrap();
+    run.patch_obstacle("set-off", None, Some(twist)).unwrap();
     let mut target = scenario.target.clone();
     target.motion = MotionSpec::Static;
     run.set_target(target.clone()).unwrap();
@@ -238,10 +247,25 @@ fn the_simulation_answers_for_its_scenario() {
         MotionSpec::Static,
         "a pose stops waypoints"
     );
+    let set_off_pose = spec("set-off")
+        .pose
+        .expect("a twist sets waypoints off from a pose");
+    for (got, want) in set_off_pose.position.iter().zip(reached) {
+        assert!((got - want).abs() < 1e-12, "{set_off_pose:?}, {reached:?}");
+    }
+    assert_eq!(
+        spec("set-off").motion,
+        MotionSpec::Twist {
+            linear: twist.linear,
+            angular: twist.angular
+        }
+    );
+    now.validate()
+        .expect("the scenario with every update is a valid scenario");
     assert_eq!(now.target, target);
     assert_eq!(now.planner.k_max, 2.5);
     assert_eq!(now.arm.key_points, SamplingSpec::Paper);
-    assert_eq!(now.obstacles.len(), scenario.obstacles.len() + 1);
+    assert_eq!(now.obstacles.len(), scenario.obstacles.len() + 2);
 
     let mut resumed = Simulation::resume(&now, through_json(run.state())).unwrap();
     assert_eq!(resumed.frame().to_json(), run.frame().to_json());
@@ -249,5 +273,6 @@ fn the_simulation_answers_for_its_scenario() {
         assert_eq!(resumed.step().to_json(), run.step().to_json());
     }
     run.remove_obstacle("moving").unwrap();
+    run.remove_obstacle("set-off").unwrap();
     assert_eq!(run.scenario().obstacles.len(), scenario.obstacles.len());
 }

@@ -5,8 +5,9 @@
 //!
 //! The world also answers for its part of the scenario: each obstacle's spec and the target's
 //! as the updates left them (the rules are here once: a patch's pose becomes the spec's pose and
-//! stops a waypoint motion, its twist becomes a constant-twist motion), so that a simulation's
-//! current configuration is read from it, not kept beside it.
+//! stops a waypoint motion, its twist becomes a constant-twist motion, from the pose the
+//! waypoints have reached when there was no other), so that a simulation's current configuration
+//! is read from it, not kept beside it, and is always a valid scenario again.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 
@@ -156,7 +157,8 @@ impl World {
     }
 
     /// Replaces an obstacle's current pose and/or gives it a constant twist from now on. A pose
-    /// without a twist on a waypoint obstacle stops it there. The spec follows (module doc).
+    /// without a twist on a waypoint obstacle stops it there; a twist without a pose sets it off
+    /// from where its waypoints have brought it. The spec follows (module doc).
     pub fn patch(
         &mut self,
         id: &str,
@@ -182,6 +184,11 @@ impl World {
             }
         }
         if let Some(t) = twist {
+            // A waypoint motion is the pose: the twist carries on from where it has brought
+            // the obstacle, which the spec now holds (a twist needs a pose to start from).
+            if matches!(o.motion, Motion::Waypoints(_)) {
+                o.spec.pose = Some(PoseSpec::from_pose(&self.poses[i]));
+            }
             o.motion = Motion::Twist(t.to_twist());
             o.spec.motion = MotionSpec::Twist {
                 linear: t.linear,

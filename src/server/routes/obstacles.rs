@@ -64,7 +64,9 @@ pub async fn put(
 }
 
 /// Changes an obstacle's pose and/or twist at session time `t`. A pose without a twist
-/// estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt.
+/// estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt
+/// (a pose stops a waypoint motion); a twist without a pose sets a waypoint obstacle off from
+/// where its waypoints have brought it, which becomes its spec's `pose`.
 #[utoipa::path(
     patch, path = "/sessions/{id}/obstacles/{oid}", operation_id = "patch_obstacle", tag = "obstacles",
     params(("id" = String, Path, description = "Session id"), ("oid" = String, Path, description = "Obstacle id, `[A-Za-z0-9_.-]{1,64}`", pattern = r"^[A-Za-z0-9_.-]{1,64}$")),

@@ -94,7 +94,9 @@ def sync_detailed(
     body: ObstaclePatch,
 ) -> Response[ErrorBody | ObstacleResponse]:
     """Changes an obstacle's pose and/or twist at session time `t`. A pose without a twist
-    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt.
+    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt
+    (a pose stops a waypoint motion); a twist without a pose sets a waypoint obstacle off from
+    where its waypoints have brought it, which becomes its spec's `pose`.
 
     Args:
         id (str):
@@ -131,7 +133,9 @@ def sync(
     body: ObstaclePatch,
 ) -> ErrorBody | ObstacleResponse | None:
     """Changes an obstacle's pose and/or twist at session time `t`. A pose without a twist
-    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt.
+    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt
+    (a pose stops a waypoint motion); a twist without a pose sets a waypoint obstacle off from
+    where its waypoints have brought it, which becomes its spec's `pose`.
 
     Args:
         id (str):
@@ -163,7 +167,9 @@ async def asyncio_detailed(
     body: ObstaclePatch,
 ) -> Response[ErrorBody | ObstacleResponse]:
     """Changes an obstacle's pose and/or twist at session time `t`. A pose without a twist
-    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt.
+    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt
+    (a pose stops a waypoint motion); a twist without a pose sets a waypoint obstacle off from
+    where its waypoints have brought it, which becomes its spec's `pose`.
 
     Args:
         id (str):
@@ -198,7 +204,9 @@ async def asyncio(
     body: ObstaclePatch,
 ) -> ErrorBody | ObstacleResponse | None:
     """Changes an obstacle's pose and/or twist at session time `t`. A pose without a twist
-    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt.
+    estimates the twist from the previous pose update: v = Δp/Δt, ω = log(R_new·R_oldᵀ)/Δt
+    (a pose stops a waypoint motion); a twist without a pose sets a waypoint obstacle off from
+    where its waypoints have brought it, which becomes its spec's `pose`.
 
     Args:
         id (str):
