@@ -276,3 +276,90 @@ fn the_simulation_answers_for_its_scenario() {
     run.remove_obstacle("set-off").unwrap();
     assert_eq!(run.scenario().obstacles.len(), scenario.obstacles.len());
 }
+
+/// One update of a live session, as the server applies them.
+#[derive(Debug, Clone)]
+enum Update {
+    Steps(usize),
+    /// A pose, a twist or both for the obstacle at this index (modulo the count).
+    Patch {
+        obstacle: usize,
+        position: Option<[f64; 3]>,
+        linear: Option<[f64; 3]>,
+    },
+    /// A new obstacle moving by waypoints, or (when the id exists) one replaced by it.
+    Waypoints { id: usize, from: [f64; 3] },
+    Remove { obstacle: usize },
+}
+
+fn update() -> impl proptest::strategy::Strategy<Value = Update> {
+    use proptest::prelude::*;
+    let point = || proptest::array::uniform3(-5.0..5.0f64);
+    prop_oneof![
+        (1..15usize).prop_map(Update::Steps),
+        (0..4usize, proptest::option::of(point()), proptest::option::of(point())).prop_map(
+            |(obstacle, position, linear)| Update::Patch {
+                obstacle,
+                position,
+                linear: linear.map(|v| v.map(|x| x / 10.0)),
+            }
+        ),
+        (0..3usize, point()).prop_map(|(id, from)| Update::Waypoints { id, from }),
+        (0..4usize).prop_map(|obstacle| Update::Remove { obstacle }),
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config::with_cases(48))]
+    /// Whatever updates a session takes, in whatever order, the scenario it answers with is a
+    /// valid scenario, and a simulation resumed from it and the run's state continues the run
+    /// bit for bit — what the store restores a session from after a restart.
+    #[test]
+    fn every_sequence_of_updates_leaves_a_scenario_that_resumes(
+        updates in proptest::collection::vec(update(), 1..12)
+    ) {
+        use nullspace::sim::scenario::{ObstacleSpec, PoseSpec, TwistSpec};
+        let text = std::fs::read_to_string(format!(
+            "{}/api/examples/stress-crossing.json",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap();
+        let scenario = parse_scenario(&text).unwrap();
+        let mut run = Simulation::new(&scenario).unwrap();
+        let pose = |p: [f64; 3]| -> PoseSpec {
+            serde_json::from_value(serde_json::json!({"position": p})).unwrap()
+        };
+        for u in &updates {
+            let ids: Vec<String> = run.obstacle_ids().map(|i| i.to_string()).collect();
+            match *u {
+                Update::Steps(n) => (0..n).for_each(|_| { run.step(); }),
+                Update::Patch { obstacle, position, linear } if !ids.is_empty() => {
+                    let twist = linear.map(|linear| TwistSpec { linear, angular: [0.0; 3] });
+                    run.patch_obstacle(&ids[obstacle % ids.len()], position.map(pose), twist)
+                        .unwrap();
+                }
+                Update::Waypoints { id, from } => {
+                    let spec: ObstacleSpec = serde_json::from_value(serde_json::json!({
+                        "id": format!("wp{id}"),
+                        "primitives": [{"shape": {"type": "sphere", "radius": 0.3}}],
+                        "motion": {"type": "waypoints", "waypoints": [
+                            {"t": 0, "pose": {"position": from}},
+                            {"t": 30, "pose": {"position": [from[0] + 1.0, from[1], from[2]]}}]}
+                    }))
+                    .unwrap();
+                    run.upsert_obstacle(spec).unwrap();
+                }
+                Update::Remove { obstacle } if !ids.is_empty() => {
+                    run.remove_obstacle(&ids[obstacle % ids.len()]).unwrap();
+                }
+                _ => {}
+            }
+        }
+        let now = run.scenario();
+        proptest::prop_assert!(now.validate().is_ok(), "{:?}", now.validate());
+        let mut resumed = Simulation::resume(&now, through_json(run.state())).unwrap();
+        for _ in 0..3 {
+            proptest::prop_assert_eq!(resumed.step().to_json(), run.step().to_json());
+        }
+    }
+}
