@@ -288,8 +288,13 @@ enum Update {
         linear: Option<[f64; 3]>,
     },
     /// A new obstacle moving by waypoints, or (when the id exists) one replaced by it.
-    Waypoints { id: usize, from: [f64; 3] },
-    Remove { obstacle: usize },
+    Waypoints {
+        id: usize,
+        from: [f64; 3],
+    },
+    Remove {
+        obstacle: usize,
+    },
 }
 
 fn update() -> impl proptest::strategy::Strategy<Value = Update> {
@@ -297,13 +302,16 @@ fn update() -> impl proptest::strategy::Strategy<Value = Update> {
     let point = || proptest::array::uniform3(-5.0..5.0f64);
     prop_oneof![
         (1..15usize).prop_map(Update::Steps),
-        (0..4usize, proptest::option::of(point()), proptest::option::of(point())).prop_map(
-            |(obstacle, position, linear)| Update::Patch {
+        (
+            0..4usize,
+            proptest::option::of(point()),
+            proptest::option::of(point())
+        )
+            .prop_map(|(obstacle, position, linear)| Update::Patch {
                 obstacle,
                 position,
                 linear: linear.map(|v| v.map(|x| x / 10.0)),
-            }
-        ),
+            }),
         (0..3usize, point()).prop_map(|(id, from)| Update::Waypoints { id, from }),
         (0..4usize).prop_map(|obstacle| Update::Remove { obstacle }),
     ]
