@@ -106,7 +106,11 @@ impl<const N: usize> FloatingBase<N> {
     }
 
     /// The base by its twist t₀ = base_map·Θ̇ to t + Δt (exact exponential on the attitude); the
-    /// Frame's entry for the base at t. Without a view (a singular tick) the base coasts still.
+    /// Frame's entry for the base at t. Without a view (a singular tick) the base coasts still,
+    /// and so it does when the step would leave it non-finite or farther than
+    /// [`MAX_BASE_DISTANCE`] from the origin: with zero momentum the system's centre of mass does
+    /// not move, so only a numerical failure (mass properties so degenerate that the system
+    /// inertia is all but singular) takes it there, and every pose after it would be NaN.
     pub fn advance(
         &mut self,
         view: Option<&FloatingView<N>>,
@@ -117,18 +121,41 @@ impl<const N: usize> FloatingBase<N> {
             .map_or((Vector6::zeros(), Vector3::zeros()), |(m, l, _)| {
                 (m * qdot, *l)
             });
-        let twist = frames::Twist::new(
+        let mut twist = frames::Twist::new(
             t0.fixed_rows::<3>(0).into_owned(),
             t0.fixed_rows::<3>(3).into_owned(),
         );
-        let frame = BaseFrame {
-            pose: PoseSpec::from_pose(&self.pose_world_base),
-            twist: TwistSpec::from_twist(&twist),
-        };
+        let pose = self.pose_world_base;
+        let next = frames::predict_pose_exact(&pose, &twist, dt);
+        let finite = twist
+            .linear
+            .iter()
+            .chain(&twist.angular)
+            .all(|x| x.is_finite());
+        if finite && within_reach(&next) {
+            self.pose_world_base = next;
+        } else {
+            twist = frames::Twist::default();
+        }
         self.arm_frame_velocity = (twist.linear + twist.angular.cross(&lever), twist.angular);
-        self.pose_world_base = frames::predict_pose_exact(&self.pose_world_base, &twist, dt);
-        frame
+        BaseFrame {
+            pose: PoseSpec::from_pose(&pose),
+            twist: TwistSpec::from_twist(&twist),
+        }
     }
+}
+
+/// How far from the inertial origin a free-floating base may get, m: far beyond any arm's reach
+/// (a hundred times the largest position a scenario may give) from where its centre of mass stays.
+pub const MAX_BASE_DISTANCE: f64 = 1e6;
+
+/// A pose that is finite and within [`MAX_BASE_DISTANCE`] of the origin.
+fn within_reach(p: &Pose) -> bool {
+    p.translation
+        .vector
+        .iter()
+        .all(|x| x.abs() <= MAX_BASE_DISTANCE)
+        && p.rotation.coords.iter().all(|x| x.is_finite())
 }
 
 /// The planner's view of a free-floating base (module doc): J_g and the motion of the arm frame A
@@ -167,4 +194,50 @@ pub fn moving_base<const N: usize>(
         put(&mut moving.frame_motion, 3, w);
     }
     moving
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> FloatingBase<7> {
+        FloatingBase {
+            model: FreeFloatingModel::paper_default(),
+            pose_world_base: Pose::identity(),
+            arm_frame_velocity: (Vector3::zeros(), Vector3::zeros()),
+        }
+    }
+
+    /// A view whose base map is `scale` everywhere (no real model gives one this large).
+    fn view(scale: f64) -> FloatingView<7> {
+        let m = SMatrix::<f64, 6, 7>::repeat(scale);
+        let moving = MovingBase {
+            jacobian: SMatrix::zeros(),
+            frame_motion: m,
+        };
+        (m, Vector3::new(0.0, 0.0, 1.5), moving)
+    }
+
+    #[test]
+    fn the_base_moves_by_its_twist() {
+        let mut b = base();
+        let frame = b.advance(Some(&view(0.1)), &SVector::repeat(1.0), 0.5);
+        assert_eq!(frame.pose.position, [0.0; 3], "the entry is the pose at t");
+        assert!((frame.twist.linear[0] - 0.7).abs() < 1e-12);
+        assert!((b.pose_world_base.translation.x - 0.35).abs() < 1e-12);
+    }
+
+    /// A twist that would carry the base out of reach (or to ∞ and NaN) is a numerical failure:
+    /// the base holds where it is, and every entry stays finite.
+    #[test]
+    fn a_runaway_base_holds_and_stays_finite() {
+        for scale in [1e300, f64::INFINITY, f64::NAN, MAX_BASE_DISTANCE] {
+            let mut b = base();
+            let frame = b.advance(Some(&view(scale)), &SVector::repeat(1.0), 0.5);
+            assert_eq!(b.pose_world_base, Pose::identity(), "{scale}");
+            assert_eq!(frame.twist.linear, [0.0; 3], "{scale}");
+            assert_eq!(frame.twist.angular, [0.0; 3], "{scale}");
+            assert_eq!(b.arm_frame_velocity, (Vector3::zeros(), Vector3::zeros()));
+        }
+    }
 }
