@@ -128,6 +128,20 @@ fn absurd_times_and_counts_are_refused() {
     assert_eq!(e.path, "obstacles");
 }
 
+/// A name is at most 200 characters, counted as the schema's `maxLength` counts them (a
+/// generated name of 200 characters but more bytes was refused once, against the schema).
+#[test]
+fn a_name_is_at_most_200_characters_of_any_width() {
+    let name = "n\u{0301}é".repeat(66) + "ab"; // 200 characters, 332 bytes
+    assert_eq!(name.chars().count(), 200);
+    parse_scenario(&edited(|v| v["name"] = name.clone().into())).expect("200 characters");
+    let e = err(&edited(|v| v["name"] = format!("{name}x").into()));
+    assert_eq!(e.path, "name");
+    assert!(e.message.contains("200 characters"), "{e}");
+    let schema: serde_json::Value = serde_json::from_str(&scenario_schema_json()).unwrap();
+    assert_eq!(schema["properties"]["name"]["maxLength"], 200);
+}
+
 #[test]
 fn ids_must_be_unique_and_plain() {
     let e = err(&edited(|v| v["obstacles"][1]["id"] = "sphere".into()));

@@ -53,6 +53,10 @@ pub const MAX_LAMBDA: f64 = 1e6;
 pub const MAX_SPEED: f64 = 1e3;
 /// Largest joint angle accepted, rad.
 pub const MAX_JOINT_ANGLE: f64 = 100.0;
+/// Longest scenario name, in characters (Unicode scalar values, as JSON Schema's `maxLength`
+/// counts them).
+pub const MAX_NAME_CHARS: u32 = 200;
+
 /// Longest obstacle id (ids are `[A-Za-z0-9_.-]+`, they name CSV columns).
 pub const MAX_ID_LEN: usize = 64;
 
@@ -173,7 +177,8 @@ pub fn scenario_schema_json() -> String {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// A short name (reports, figure titles).
+    /// A short name (reports, figure titles), at most 200 characters.
+    #[schemars(length(max = MAX_NAME_CHARS))]
     pub name: String,
     /// Free text: what the scenario shows, what its source does not give.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -822,8 +827,11 @@ pub use planner::*;
 impl Scenario {
     /// Checks every value; the error names the JSON path of the first offending one.
     pub fn validate(&self) -> Result<(), ValidationError> {
-        if self.name.len() > 200 {
-            return Err(ValidationError::new("name", "must be at most 200 bytes"));
+        if self.name.chars().count() > MAX_NAME_CHARS as usize {
+            return Err(ValidationError::new(
+                "name",
+                format!("must be at most {MAX_NAME_CHARS} characters"),
+            ));
         }
         self.arm.validate().map_err(|e| e.under("arm"))?;
         if self.arm.urdf.is_some() && self.base.mode == BaseMode::FreeFloating {

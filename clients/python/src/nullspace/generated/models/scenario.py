@@ -25,7 +25,7 @@ class Scenario:
     Attributes:
         duration (float): Simulated time, s, in (0, 1e9] (and at most 10⁶ ticks of `planner.dt`).
         initial_joints (list[float]): Θ0, rad, one per joint of the arm, each within ±100.
-        name (str): A short name (reports, figure titles).
+        name (str): A short name (reports, figure titles), at most 200 characters.
         target (TargetSpec): What the end-effector follows: a pose that moves (constant twist, piecewise, or waypoints).
         arm (ArmSpec | Unset): The arm: a DH chain of 6 to 12 revolute joints and the anchors its link segments join. A
             7-joint chain keeps the paper's anchors O S E1 E2 W T (five segments, even for another
