@@ -56,7 +56,6 @@ pub const MAX_JOINT_ANGLE: f64 = 100.0;
 /// Longest scenario name, in characters (Unicode scalar values, as JSON Schema's `maxLength`
 /// counts them).
 pub const MAX_NAME_CHARS: u32 = 200;
-
 /// Longest obstacle id (ids are `[A-Za-z0-9_.-]+`, they name CSV columns).
 pub const MAX_ID_LEN: usize = 64;
 

@@ -127,12 +127,8 @@ impl<const N: usize> FloatingBase<N> {
         );
         let pose = self.pose_world_base;
         let next = frames::predict_pose_exact(&pose, &twist, dt);
-        let finite = twist
-            .linear
-            .iter()
-            .chain(&twist.angular)
-            .all(|x| x.is_finite());
-        if finite && within_reach(&next) {
+        // A non-finite twist leaves the next pose non-finite: the one check covers both.
+        if within_reach(&next) {
             self.pose_world_base = next;
         } else {
             twist = frames::Twist::default();
@@ -149,7 +145,7 @@ impl<const N: usize> FloatingBase<N> {
 /// (a hundred times the largest position a scenario may give) from where its centre of mass stays.
 pub const MAX_BASE_DISTANCE: f64 = 1e6;
 
-/// A pose that is finite and within [`MAX_BASE_DISTANCE`] of the origin.
+/// A pose that is finite and within [`MAX_BASE_DISTANCE`] of the origin (NaN compares false).
 fn within_reach(p: &Pose) -> bool {
     p.translation
         .vector
