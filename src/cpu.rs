@@ -5,7 +5,7 @@
 //! check them on a processor that has more); `avx2` caps x86-64 at AVX2; `avx512` or `native`
 //! (or unset) takes the best the processor has. A value naming more than the processor has gives
 //! the best it has; an unknown value is ignored with a warning. Every instruction set gives the
-//! same bits (the kernels are one body, see `geometry::lane`), so the choice changes speed only.
+//! same bits (the kernels are one body, see `lane`), so the choice changes speed only.
 
 use std::sync::OnceLock;
 

@@ -30,6 +30,7 @@
 //! M₂ = (E₂+W)/2, M₃ = (W+T)/2, in that order. With [`KeyPointSampling::PerSegment`] the anchors are
 //! followed by n evenly spaced interior points of every segment between consecutive anchors.
 
+use crate::lane;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 pub mod free_floating;
@@ -545,15 +546,15 @@ impl<const N: usize> Arm<N> {
                 rows,
                 cos_sin_alpha,
             } => {
-                // Every sine and cosine first: a call clobbers every vector register, and the
-                // chains below then keep their columns in registers. The arrays are built in
-                // place, each frame once.
-                let turns: [(f64, f64); N] =
-                    std::array::from_fn(|i| (q[i] + rows[i].offset).sin_cos());
+                // Every sine and cosine first, all at once (`lane::sin_cos`); the chains below
+                // then keep their columns in registers. The arrays are built in place, each
+                // frame once.
+                let angles: [f64; N] = std::array::from_fn(|i| q[i] + rows[i].offset);
+                let (sin, cos) = lane::sin_cos(&angles);
                 // Then ·Tz(d)·Tx(a)·Rx(α): columns (u, cα·v + sα·c₂, cα·c₂ − sα·v) ...
                 let (mut c0, mut c1, mut c2) = (Vector3::x(), Vector3::y(), Vector3::z());
                 let rotations = std::array::from_fn(|i| {
-                    let (st, ct) = turns[i];
+                    let (st, ct) = (sin[i], cos[i]);
                     let (ca, sa) = cos_sin_alpha[i];
                     let u = c0 * ct + c1 * st;
                     let v = c1 * ct - c0 * st;
@@ -580,8 +581,9 @@ impl<const N: usize> Arm<N> {
             Chain::Links { base, links } => {
                 let (mut r, mut o) = (base.rotation, base.translation);
                 let mut origins = [Vector3::zeros(); N];
+                let (sin, cos) = lane::sin_cos::<N>(&std::array::from_fn(|i| q[i]));
                 let rotations = std::array::from_fn(|i| {
-                    let (st, ct) = q[i].sin_cos();
+                    let (st, ct) = (sin[i], cos[i]);
                     let (c0, c1) = (r.column(0), r.column(1));
                     let u = c0 * ct + c1 * st;
                     let v = c1 * ct - c0 * st;

@@ -23,6 +23,7 @@ mod cpu;
 pub mod frames;
 pub mod geometry;
 pub mod kinematics;
+pub(crate) mod lane;
 pub mod planner;
 pub mod probe;
 pub mod server;

@@ -59,7 +59,6 @@
 //! An obstacle [11] is a rigid body of primitives at fixed poses in its body frame; its S is the
 //! minimum over its primitives.
 
-mod lane;
 mod obstacle;
 pub mod solid;
 pub(crate) mod wide;

@@ -9,7 +9,7 @@
 //! obstacles alone) is evaluated obstacle by obstacle, point-major: the obstacle packed alone,
 //! eight key points to a register.
 //!
-//! Both are one generic body ([`kernel`]) over the [`Lane`]s of [`crate::geometry::lane`],
+//! Both are one generic body ([`kernel`]) over the [`Lane`]s of [`crate::lane`],
 //! compiled for AVX-512, AVX2 and the portable baseline and run on the instruction set of
 //! [`crate::cpu::isa`] (`NULLSPACE_ISA` forces one). They evaluate the scalar definitions'
 //! expressions in the same order, so every instance and layout gives the same bits as
@@ -28,8 +28,8 @@
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::lane::{self, Lane, Simd, WIDTH, Wide};
 use super::{Exponent, Implicit, ObstacleShape, inverse_transform};
+use crate::lane::{self, Lane, Simd, WIDTH, Wide};
 
 mod kernel;
 

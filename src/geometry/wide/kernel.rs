@@ -1,5 +1,5 @@
 //! min S over points: the one body of [`super`]'s kernels, generic over the [`Lane`]s and
-//! compiled for each instruction set ([`crate::geometry::lane::run`]). Batched (a lane per
+//! compiled for each instruction set ([`crate::lane::run`]). Batched (a lane per
 //! obstacle, each point broadcast) and point-major (one obstacle, a lane per point).
 //!
 //! Each function is the scalar definition of [`crate::geometry`] lane-wise, the same operations
@@ -22,8 +22,8 @@ use super::{
     Batch, CONE_PARAMS, CodedPoint, GENERAL, Isometry3, Kind, PRIMITIVE_CODES, Placement,
     SlotLanes, Vector3,
 };
-use crate::geometry::lane::{Lane, WIDTH, Wide};
 use crate::geometry::{CONE_APEX_SENTINEL, TERM_CAP, power};
+use crate::lane::{Lane, WIDTH, Wide};
 
 /// `load` of every lane array. Lane operations are never called through closures here: a
 /// closure is compiled without the instruction set's target features, so its intrinsics would

@@ -1,6 +1,7 @@
 //! The lane abstraction of the SIMD kernels: eight f64 lanes ([`WIDTH`]) and the few operations
 //! the kernels need, implemented once per instruction set, so that every kernel is one generic
-//! body ([`super::wide`]'s `kernel`) compiled for each.
+//! body compiled for each: min S over points ([`crate::geometry`]'s `wide::kernel`) and the
+//! joints' sines and cosines ([`sin_cos`], module `trig`).
 //!
 //! Instances: [`Portable`] (an array; the compiler vectorises it for the baseline, SSE2 on
 //! x86-64 and NEON on aarch64), and on x86-64 `Avx2` (two 256-bit registers) and `Avx512` (one
@@ -221,6 +222,9 @@ unsafe impl Lane for Portable {
         Portable(std::array::from_fn(|l| if m[l] { a.0[l] } else { b.0[l] }))
     }
 }
+
+mod trig;
+pub(crate) use trig::sin_cos;
 
 #[cfg(target_arch = "x86_64")]
 mod x86;
