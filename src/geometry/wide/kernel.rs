@@ -248,18 +248,30 @@ fn chunk_codes<L: Lane>(index: usize) -> L {
 ///
 /// Without a branch: the least value, then the least code of the lanes that hold it (the lanes
 /// never hold NaN: [`keep_least`] keeps `best` where `here` is NaN), which is the winner of a
-/// scan lane by lane; a scan's data-dependent branches cost it a misprediction a call.
+/// scan lane by lane; a scan's data-dependent branches cost it a misprediction a call. Each
+/// minimum is a tree of pairs (three deep, not seven), the left one kept on a tie as a scan
+/// keeps the first.
 #[inline(always)]
 fn least_across_lanes<L: Lane>(best: L, best_code: L) -> (f64, f64) {
     let (value, code) = (best.store(), best_code.store());
-    let least = value
-        .iter()
-        .fold(value[0], |a, &v| if v < a { v } else { a });
-    let code = value.iter().zip(&code).fold(
-        f64::INFINITY,
-        |a, (&v, &c)| if v == least && c < a { c } else { a },
-    );
-    (least, code)
+    let least = least_of(value);
+    let holders = std::array::from_fn(|l| {
+        if value[l] == least {
+            code[l]
+        } else {
+            f64::INFINITY
+        }
+    });
+    (least, least_of(holders))
+}
+
+/// The least lane, the first of equals, by a tree of pairs.
+#[inline(always)]
+fn least_of(w: Wide) -> f64 {
+    const { assert!(WIDTH == 8, "a tree of eight lanes") };
+    let pick = |a: f64, b: f64| if b < a { b } else { a };
+    let quads: [f64; WIDTH / 2] = std::array::from_fn(|i| pick(w[2 * i], w[2 * i + 1]));
+    pick(pick(quads[0], quads[1]), pick(quads[2], quads[3]))
 }
 
 /// A batch's poses lane-wise: R (entry (i, j) at 3i + j, from the quaternion; unused for
