@@ -4,10 +4,11 @@
 //! The method is the classic one (Cody–Waite reduction, minimax polynomials on [−π/4, π/4]):
 //!
 //! - n = round(θ·2/π); r = θ − n·π/2 as a double-double hi + lo, with π/2 in three parts
-//!   P₁ + P₂ + P₃ (159 bits). θ − n·P₁ is exact (one fused operation: the exact difference is a
-//!   multiple of min(ulp θ, 2⁻⁵²) below 2 in magnitude, which a double holds), n·P₂ is split
-//!   into its rounded value and its exact error, and the subtraction of it is an exact two-sum;
-//!   what is left over (those errors and n·P₃) goes to lo.
+//!   P₁ + P₂ + P₃ (159 bits). r₁ = θ − n·P₁ is exact (one fused operation: the exact difference
+//!   is a multiple of min(ulp θ, 2⁻⁵²) below 2 in magnitude, which a double holds); hi is
+//!   r₁ − n·P₂ rounded, lo its exact error (a two-sum, n·P₂ with the exact error of the product)
+//!   less n·P₃. |lo| ≪ |hi| however far r cancels below |θ| ≤ 10⁶, which is all the kernels
+//!   need (hi is not renormalised: it is ready sooner).
 //! - sin and cos of hi + lo by the minimax polynomials of fdlibm's `__kernel_sin` and
 //!   `__kernel_cos` (Sun Microsystems, 1993: relative error below 2⁻⁵⁸ on the interval), lo
 //!   entering to first order. The leading terms, which decide the rounding (hi + S₁·hi³ and
@@ -101,16 +102,14 @@ fn lanes<L: Lane>(theta: L) -> (L, L) {
         .mul(splat(std::f64::consts::FRAC_2_PI))
         .add(rounder)
         .sub(rounder);
-    // r = θ − n·π/2 = hi + lo.
+    // r = θ − n·π/2 = hi + lo (the module's docs).
     let r1 = n.mul_add(splat(-PIO2_1), theta);
     let q = n.mul(splat(-PIO2_2));
     let q_err = n.mul_add(splat(-PIO2_2), splat(0.0).sub(q));
-    let sum = r1.add(q);
-    let back = sum.sub(r1);
-    let sum_err = r1.sub(sum.sub(back)).add(q.sub(back));
-    let rest = n.mul_add(splat(-PIO2_3), sum_err.add(q_err));
-    let hi = sum.add(rest);
-    let lo = rest.sub(hi.sub(sum));
+    let hi = r1.add(q);
+    let back = hi.sub(r1);
+    let hi_err = r1.sub(hi.sub(back)).add(q.sub(back));
+    let lo = n.mul_add(splat(-PIO2_3), hi_err.add(q_err));
 
     // z = hi² = z + z_lo exactly.
     let z = hi.mul(hi);

@@ -74,8 +74,9 @@ fn within_an_ulp_of_the_c_library_over_joint_ranges() {
 
 #[test]
 fn within_an_ulp_next_to_the_multiples_of_a_right_angle() {
-    // Where r = θ − n·π/2 cancels: the doubles next to n·π/2 up to the reduction's limit, where
-    // one of sin and cos is tiny and needs every bit of the reduction.
+    // Where r = θ − n·π/2 cancels: the doubles next to n·π/2 (every n to 2,000, then sparser up
+    // to the reduction's limit), where one of sin and cos is tiny and needs every bit of the
+    // reduction.
     let mut angles = Vec::new();
     let mut n = 1.0f64;
     while n * std::f64::consts::FRAC_PI_2 < REDUCED_UP_TO {
@@ -90,7 +91,11 @@ fn within_an_ulp_next_to_the_multiples_of_a_right_angle() {
             x = f64::from_bits(x.to_bits() - 1);
             angles.extend([x, -x]);
         }
-        n = (n * 1.37).ceil();
+        n = if n < 2000.0 {
+            n + 1.0
+        } else {
+            (n * 1.37).ceil()
+        };
     }
     let (worst, _) = against_libm(&angles);
     assert!(worst <= 1, "{worst} ulps");
