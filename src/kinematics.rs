@@ -211,6 +211,12 @@ pub type Jacobian<const N: usize> = SMatrix<f64, 6, N>;
 /// A 3×n position Jacobian of a point.
 pub type PointJacobian<const N: usize> = SMatrix<f64, 3, N>;
 
+/// A point as a blend of anchors, with their positions: anchor a, or (1 − s)·a + s·b.
+struct Blend {
+    a: (usize, Vector3<f64>),
+    b: Option<(usize, Vector3<f64>, f64)>,
+}
+
 /// Rotation and origin of every frame 0..=n in the base frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frames<const N: usize> {
@@ -620,8 +626,9 @@ impl<const N: usize> Arm<N> {
         }
     }
 
-    /// Position of anchor `i` in the base frame.
-    #[inline]
+    /// Position of anchor `i` in the base frame. Inlined always: returned through memory, its
+    /// three coordinates were read back wider than written, which stalls the loads.
+    #[inline(always)]
     pub fn anchor_position(&self, frames: &Frames<N>, i: usize) -> Vector3<f64> {
         let a = &self.anchors[i];
         let (x, y, z) = (a.offset.x, a.offset.y, a.offset.z);
@@ -638,13 +645,62 @@ impl<const N: usize> Arm<N> {
 
     /// 3×n position Jacobian of anchor `i`.
     pub fn anchor_jacobian(&self, frames: &Frames<N>, i: usize) -> PointJacobian<N> {
-        let p = self.anchor_position(frames, i);
-        let mut j = PointJacobian::<N>::zeros();
-        for c in 0..self.anchors[i].frame {
-            let col = frames.z(c).cross(&(p - frames.origin(c)));
-            j.set_column(c, &col);
+        self.blended_jacobian(frames, i, None)
+    }
+
+    /// The anchors of a blend: anchor `a`, or (1 − s)·anchor a + s·anchor b.
+    #[inline(always)]
+    fn blend_of(&self, frames: &Frames<N>, a: usize, b: Option<(usize, f64)>) -> Blend {
+        Blend {
+            a: (a, self.anchor_position(frames, a)),
+            b: b.map(|(b, s)| (b, self.anchor_position(frames, b), s)),
         }
-        j
+    }
+
+    /// Column `c` of the position Jacobian of a blend of anchors: an anchor's column is
+    /// z_c × (p − o_c) for the joints before its frame, 0 for the others; a blend's is
+    /// (1 − s)·column_a + s·column_b.
+    #[inline(always)]
+    fn blended_column(&self, frames: &Frames<N>, blend: &Blend, c: usize) -> Vector3<f64> {
+        let column = |i: usize, p: &Vector3<f64>| {
+            if c < self.anchors[i].frame {
+                frames.z(c).cross(&(p - frames.origin(c)))
+            } else {
+                Vector3::zeros()
+            }
+        };
+        let (a, pa) = &blend.a;
+        match &blend.b {
+            None => column(*a, pa),
+            Some((b, pb, s)) => column(*a, pa) * (1.0 - s) + column(*b, pb) * *s,
+        }
+    }
+
+    /// The 3×n position Jacobian of anchor `a`, or of (1 − s)·anchor a + s·anchor b.
+    fn blended_jacobian(
+        &self,
+        frames: &Frames<N>,
+        a: usize,
+        b: Option<(usize, f64)>,
+    ) -> PointJacobian<N> {
+        let blend = self.blend_of(frames, a, b);
+        let columns: [Vector3<f64>; N] =
+            std::array::from_fn(|c| self.blended_column(frames, &blend, c));
+        PointJacobian::from_columns(&columns)
+    }
+
+    /// Jᵀ·v for J = [`Arm::blended_jacobian`], column by column without forming J (the same
+    /// bits as `blended_jacobian(…).tr_mul(v)`: each entry is its column's dot product with v).
+    #[inline]
+    fn blended_jacobian_tr_mul(
+        &self,
+        frames: &Frames<N>,
+        a: usize,
+        b: Option<(usize, f64)>,
+        v: &Vector3<f64>,
+    ) -> SVector<f64, N> {
+        let blend = self.blend_of(frames, a, b);
+        SVector::from_fn(|c, _| self.blended_column(frames, &blend, c).dot(v))
     }
 
     /// Position of key point `k` in the base frame.
@@ -684,13 +740,27 @@ impl<const N: usize> Arm<N> {
 
     /// 3×n position Jacobian of key point `k`.
     pub fn key_point_jacobian(&self, frames: &Frames<N>, k: usize) -> PointJacobian<N> {
+        let (a, b) = self.key_point_blend(k);
+        self.blended_jacobian(frames, a, b)
+    }
+
+    /// Jᵀ·v for J the [`Arm::key_point_jacobian`] of key point `k`, without forming J (the same
+    /// bits).
+    pub fn key_point_jacobian_tr_mul(
+        &self,
+        frames: &Frames<N>,
+        k: usize,
+        v: &Vector3<f64>,
+    ) -> SVector<f64, N> {
+        let (a, b) = self.key_point_blend(k);
+        self.blended_jacobian_tr_mul(frames, a, b, v)
+    }
+
+    /// Key point `k` as a blend of anchors (an anchor itself where s = 0).
+    fn key_point_blend(&self, k: usize) -> (usize, Option<(usize, f64)>) {
         let kp = &self.key_points[k];
-        let ja = self.anchor_jacobian(frames, kp.anchor_a);
-        if kp.s == 0.0 {
-            return ja;
-        }
-        let jb = self.anchor_jacobian(frames, kp.anchor_b);
-        ja * (1.0 - kp.s) + jb * kp.s
+        let b = (kp.s != 0.0).then_some((kp.anchor_b, kp.s));
+        (kp.anchor_a, b)
     }
 
     /// 3×n position Jacobian of the point (1−s)·anchor(seg) + s·anchor(seg+1) on segment `seg`.
@@ -700,9 +770,18 @@ impl<const N: usize> Arm<N> {
         seg: usize,
         s: f64,
     ) -> PointJacobian<N> {
-        let ja = self.anchor_jacobian(frames, seg);
-        let jb = self.anchor_jacobian(frames, seg + 1);
-        ja * (1.0 - s) + jb * s
+        self.blended_jacobian(frames, seg, Some((seg + 1, s)))
+    }
+
+    /// Jᵀ·v for J the [`Arm::segment_point_jacobian`], without forming J (the same bits).
+    pub fn segment_point_jacobian_tr_mul(
+        &self,
+        frames: &Frames<N>,
+        seg: usize,
+        s: f64,
+        v: &Vector3<f64>,
+    ) -> SVector<f64, N> {
+        self.blended_jacobian_tr_mul(frames, seg, Some((seg + 1, s)), v)
     }
 
     /// Number of link segments (consecutive anchor pairs).
@@ -765,269 +844,4 @@ fn layout_key_points(anchors: &[Anchor], sampling: KeyPointSampling) -> Vec<KeyP
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_relative_eq;
-    use proptest::prelude::*;
-
-    fn deg(v: [f64; 7]) -> SVector<f64, 7> {
-        SVector::from(v.map(f64::to_radians))
-    }
-
-    /// The DH table's anchors are the paper's points for the paper's arm, and follow a link
-    /// with both d and a through its bend.
-    #[test]
-    fn dh_anchors_follow_the_links() {
-        let paper = Arm::paper();
-        let general = Arm::<7>::new(
-            Arm::PAPER_DH,
-            dh_anchors(&Arm::PAPER_DH),
-            KeyPointSampling::Paper,
-        )
-        .unwrap();
-        let names: Vec<_> = general.anchors().iter().map(|a| a.name.as_str()).collect();
-        assert_eq!(names, ["O", "o1", "o3", "o4", "o5", "o7"]);
-        let frames = paper.frames(&deg([10.0, 50.0, -20.0, -80.0, 30.0, -40.0, 70.0]));
-        for i in 0..6 {
-            assert_relative_eq!(
-                paper.anchor_position(&frames, i),
-                general.anchor_position(&frames, i),
-                epsilon = 1e-12
-            );
-        }
-        let row = |a, d| DhRow {
-            a,
-            alpha: 0.5,
-            d,
-            offset: 0.0,
-        };
-        let rows = [row(0.0, 0.3), row(0.4, 0.2), row(0.0, 0.0), row(0.5, 0.0)];
-        let names: Vec<_> = dh_anchors(&rows).into_iter().map(|a| a.name).collect();
-        assert_eq!(names, ["O", "o1", "e2", "o2", "o4"]);
-        let bend = &dh_anchors(&rows)[2];
-        assert_eq!((bend.frame, bend.offset.z), (1, 0.2));
-    }
-
-    #[test]
-    fn paper_arm_is_valid_and_has_ten_key_points() {
-        let arm = Arm::paper();
-        let names: Vec<_> = arm.key_points().iter().map(|k| k.name.as_str()).collect();
-        assert_eq!(
-            names,
-            ["O", "S", "E1", "E2", "W", "T", "M0", "M1", "M2", "M3"]
-        );
-    }
-
-    #[test]
-    fn fk_at_zero_pose_is_a_straight_stack() {
-        let arm = Arm::paper();
-        let f = arm.frames(&SVector::zeros());
-        // All a = 0; at θ = 0 the offsets stack up along z: 1.177 + 2.93 + 2.93 + 1.177, and d4 = 0.55 sideways.
-        let tip = f.tool_position();
-        assert_relative_eq!(tip.z, 1.177 + 2.93 + 2.93 + 1.177, epsilon = 1e-12);
-    }
-
-    #[test]
-    fn fk_at_paper_theta0_reproduces_the_documented_pose() {
-        // Paper [37]; the paper states p = (−0.3887, −0.2328, 4.1072) m, which its own table does not give.
-        let arm = Arm::paper();
-        let f = arm.frames(&deg([0.0, 66.0, 0.0, -84.0, 0.0, -50.0, 90.0]));
-        let p = f.tool_position();
-        assert_relative_eq!(p, Vector3::new(0.680, 0.550, 5.596), epsilon = 1e-3);
-        let zyx = crate::frames::euler_zyx_from_rotation(&f.tool_rotation()).map(f64::to_degrees);
-        assert_relative_eq!(zyx, Vector3::new(90.0, 0.0, -68.0), epsilon = 1e-9);
-    }
-
-    #[test]
-    fn short_chain_is_rejected() {
-        let rows = [DhRow {
-            a: 0.0,
-            alpha: 0.0,
-            d: 1.0,
-            offset: 0.0,
-        }; 5];
-        let err =
-            Arm::<5>::new(rows, frame_origin_anchors(5), KeyPointSampling::Paper).unwrap_err();
-        assert_eq!(err, KinematicsError::TooShort { rows: 5 });
-        let err = Arm::<7>::from_rows(&rows, frame_origin_anchors(7), KeyPointSampling::Paper)
-            .unwrap_err();
-        assert!(matches!(
-            err,
-            KinematicsError::WrongLength {
-                rows: 5,
-                expected: 7
-            }
-        ));
-    }
-
-    #[test]
-    fn non_finite_dh_is_rejected_with_its_field() {
-        let mut rows = Arm::PAPER_DH;
-        rows[2].d = f64::NAN;
-        let err = Arm::new(rows, paper_anchors(0.55), KeyPointSampling::Paper).unwrap_err();
-        assert_eq!(err.to_string(), "dh[2].d: must be a finite number");
-    }
-
-    #[test]
-    fn six_and_eight_joint_chains_work() {
-        let row = |alpha: f64, d: f64| DhRow {
-            a: 0.1,
-            alpha,
-            d,
-            offset: 0.2,
-        };
-        let rows6 = [
-            row(1.0, 0.3),
-            row(-1.0, 0.5),
-            row(0.5, 0.4),
-            row(1.2, 0.1),
-            row(-0.3, 0.2),
-            row(0.0, 0.3),
-        ];
-        let arm6 = Arm::<6>::new(
-            rows6,
-            frame_origin_anchors(6),
-            KeyPointSampling::PerSegment(2),
-        )
-        .unwrap();
-        check_jacobian_by_differences(&arm6, SVector::from([0.1, 0.2, -0.3, 0.4, 0.5, -0.6]));
-        let mut rows8 = [row(0.7, 0.2); 8];
-        rows8[3].alpha = -1.3;
-        let arm8 = Arm::<8>::new(rows8, frame_origin_anchors(8), KeyPointSampling::Paper).unwrap();
-        check_jacobian_by_differences(&arm8, SVector::from([0.3; 8]));
-    }
-
-    fn check_jacobian_by_differences<const N: usize>(arm: &Arm<N>, q: SVector<f64, N>) {
-        let h = 1e-6;
-        let f = arm.frames(&q);
-        let j = arm.jacobian(&f);
-        for c in 0..N {
-            let mut qp = q;
-            qp[c] += h;
-            let mut qm = q;
-            qm[c] -= h;
-            let (fp, fm) = (arm.frames(&qp), arm.frames(&qm));
-            let dp = (fp.tool_position() - fm.tool_position()) / (2.0 * h);
-            assert_relative_eq!(j.fixed_view::<3, 1>(0, c).into_owned(), dp, epsilon = 1e-8);
-            // ω column: (Ṙ Rᵀ)^∨
-            let dr = (fp.tool_rotation() - fm.tool_rotation()) / (2.0 * h);
-            let w = dr * f.tool_rotation().transpose();
-            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
-            assert_relative_eq!(
-                j.fixed_view::<3, 1>(3, c).into_owned(),
-                omega,
-                epsilon = 1e-8
-            );
-            for k in 0..arm.key_points().len() {
-                let jp = arm.key_point_jacobian(&f, k);
-                let dk =
-                    (arm.key_point_position(&fp, k) - arm.key_point_position(&fm, k)) / (2.0 * h);
-                assert_relative_eq!(jp.column(c).into_owned(), dk, epsilon = 1e-8);
-            }
-        }
-    }
-
-    impl DhRow {
-        fn link(&self) -> Rigid {
-            Rigid {
-                rotation: *nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.alpha)
-                    .matrix(),
-                translation: Vector3::new(self.a, 0.0, self.d),
-            }
-        }
-    }
-
-    /// The paper's DH table as general links gives the same frames, Jacobian and key points.
-    #[test]
-    fn links_reproduce_the_dh_chain() {
-        let dh = Arm::paper_with(KeyPointSampling::PerSegment(2));
-        let general = Arm::<7>::from_links(
-            Rigid::IDENTITY,
-            Arm::PAPER_DH.map(|r| r.link()),
-            paper_anchors(0.55),
-            KeyPointSampling::PerSegment(2),
-        )
-        .unwrap();
-        assert!(general.dh().is_none());
-        let q = deg([10.0, 50.0, -20.0, -80.0, 30.0, -40.0, 70.0]);
-        let (fa, fb) = (dh.frames(&q), general.frames(&q));
-        for i in 0..=7 {
-            assert_relative_eq!(fa.rotation(i), fb.rotation(i), epsilon = 1e-12);
-            assert_relative_eq!(fa.origin(i), fb.origin(i), epsilon = 1e-12);
-        }
-        assert_relative_eq!(dh.jacobian(&fa), general.jacobian(&fb), epsilon = 1e-12);
-        for k in 0..dh.key_points().len() {
-            assert_relative_eq!(
-                dh.key_point_jacobian(&fa, k),
-                general.key_point_jacobian(&fb, k),
-                epsilon = 1e-12
-            );
-        }
-    }
-
-    /// A general chain with a frame 0 off the base, skew links and anchors off z: the Jacobians
-    /// are the derivatives of the positions.
-    #[test]
-    fn general_links_match_central_differences() {
-        let rot = |axis: Vector3<f64>, angle: f64| {
-            *nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle)
-                .matrix()
-        };
-        let link = |i: f64| Rigid {
-            rotation: rot(Vector3::new(1.0, 0.3 * i, -0.2), 0.4 + 0.3 * i),
-            translation: Vector3::new(0.1 * i, -0.2, 0.3 + 0.05 * i),
-        };
-        let base = Rigid {
-            rotation: rot(Vector3::new(0.0, 1.0, 0.5), 1.1),
-            translation: Vector3::new(0.2, 0.1, -0.3),
-        };
-        let anchors = vec![
-            Anchor::on_z("O", 0, 0.1),
-            Anchor {
-                name: "p".into(),
-                frame: 2,
-                offset: Vector3::new(0.1, -0.2, 0.3),
-            },
-            Anchor {
-                name: "t".into(),
-                frame: 8,
-                offset: Vector3::new(0.0, 0.05, 0.0),
-            },
-        ];
-        let arm = Arm::<8>::from_links(
-            base,
-            std::array::from_fn(|i| link(i as f64)),
-            anchors,
-            KeyPointSampling::PerSegment(2),
-        )
-        .unwrap();
-        check_jacobian_by_differences(
-            &arm,
-            SVector::from([0.3, -0.5, 1.0, 0.2, -1.2, 0.7, 0.4, -0.9]),
-        );
-        let bad = Rigid {
-            rotation: Matrix3::identity() * 1.1,
-            translation: Vector3::zeros(),
-        };
-        let err = Arm::<6>::from_links(
-            bad,
-            [Rigid::IDENTITY; 6],
-            frame_origin_anchors(6),
-            KeyPointSampling::Paper,
-        )
-        .unwrap_err();
-        assert_eq!(
-            err.to_string(),
-            "base: the rotation is not a proper rotation matrix"
-        );
-    }
-
-    proptest! {
-        #[test]
-        fn jacobians_match_central_differences(q in proptest::array::uniform7(-3.1..3.1f64), n in 0usize..4) {
-            let sampling = if n == 0 { KeyPointSampling::Paper } else { KeyPointSampling::PerSegment(n) };
-            let arm = Arm::paper_with(sampling);
-            check_jacobian_by_differences(&arm, SVector::from(q));
-        }
-    }
-}
+mod tests;

@@ -325,8 +325,8 @@ pub fn objective_gradient<const N: usize>(
     let r = rotation.matrix();
     let p_body = r.tr_mul(&(key_point - pose_base_body.translation.vector));
     let grad_base = r * shape.gradient_body(active.primitive, &p_body) / shape.weight();
-    let jp = arm.key_point_jacobian(frames, active.point);
-    with_base_motion(jp.tr_mul(&grad_base), key_point, &grad_base, moving)
+    let grad = arm.key_point_jacobian_tr_mul(frames, active.point, &grad_base);
+    with_base_motion(grad, key_point, &grad_base, moving)
 }
 
 /// J⁺ = Jᵀ(JJᵀ + μ²I)⁻¹, rebuilt in place every step ([`Solver::build`]), with σ_min of J on
@@ -789,8 +789,8 @@ impl<const N: usize> Planner<N> {
         let jacobian = report.jacobian;
         let (arm, frames) = (at.arm(), at.frames());
         let point_term = |a: &guard::Approach, u: &Vector3<f64>| {
-            let jp = arm.segment_point_jacobian(frames, a.segment, a.s);
-            with_base_motion(jp.tr_mul(u), &a.point, u, moving)
+            let grad = arm.segment_point_jacobian_tr_mul(frames, a.segment, a.s, u);
+            with_base_motion(grad, &a.point, u, moving)
         };
         let project = |v: &SVector<f64, N>| v - solver.apply(&jacobian, &(jacobian * v));
         let (qdot, outcome) = self.guard.solve(
@@ -910,9 +910,7 @@ fn pair_gradient<const N: usize>(
         .tr_mul(&(p - pose_base_body.translation.vector));
     let grad_base =
         rotation.matrix() * shape.gradient_body(pair.primitive, &p_body) / shape.weight();
-    let grad = arm
-        .segment_point_jacobian(frames, pair.segment, pair.s)
-        .tr_mul(&grad_base);
+    let grad = arm.segment_point_jacobian_tr_mul(frames, pair.segment, pair.s, &grad_base);
     with_base_motion(grad, &p, &grad_base, moving)
 }
 
