@@ -199,6 +199,8 @@ enum Chain<const N: usize> {
 pub struct Arm<const N: usize> {
     chain: Chain<N>,
     anchors: Vec<Anchor>,
+    /// Where each anchor is, decided once (see [`Place`]).
+    places: Vec<Place>,
     key_points: Vec<KeyPoint>,
     sampling: KeyPointSampling,
 }
@@ -210,6 +212,36 @@ pub type Arm7 = Arm<7>;
 pub type Jacobian<const N: usize> = SMatrix<f64, 6, N>;
 /// A 3×n position Jacobian of a point.
 pub type PointJacobian<const N: usize> = SMatrix<f64, 3, N>;
+
+/// An anchor's offset in its frame, sorted once so that [`Arm::anchor_position`] does not test
+/// the offset's coordinates every time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Place {
+    /// At the frame's origin.
+    Origin(usize),
+    /// Along the frame's z by this much.
+    Axial(usize, f64),
+    /// Anywhere else in the frame.
+    Offset(usize, Vector3<f64>),
+}
+
+impl Place {
+    fn of(anchor: &Anchor) -> Place {
+        let (frame, o) = (anchor.frame, anchor.offset);
+        match (o.x == 0.0 && o.y == 0.0, o.z == 0.0) {
+            (true, true) => Place::Origin(frame),
+            (true, false) => Place::Axial(frame, o.z),
+            (false, _) => Place::Offset(frame, o),
+        }
+    }
+
+    /// The anchor's frame.
+    fn frame(self) -> usize {
+        match self {
+            Place::Origin(f) | Place::Axial(f, _) | Place::Offset(f, _) => f,
+        }
+    }
+}
 
 /// A point as a blend of anchors, with their positions: anchor a, or (1 − s)·a + s·b.
 struct Blend {
@@ -488,6 +520,7 @@ impl<const N: usize> Arm<N> {
         let key_points = layout_key_points(&anchors, sampling);
         Ok(Self {
             chain,
+            places: anchors.iter().map(Place::of).collect(),
             anchors,
             key_points,
             sampling,
@@ -630,16 +663,10 @@ impl<const N: usize> Arm<N> {
     /// three coordinates were read back wider than written, which stalls the loads.
     #[inline(always)]
     pub fn anchor_position(&self, frames: &Frames<N>, i: usize) -> Vector3<f64> {
-        let a = &self.anchors[i];
-        let (x, y, z) = (a.offset.x, a.offset.y, a.offset.z);
-        if x == 0.0 && y == 0.0 {
-            if z == 0.0 {
-                frames.origin(a.frame)
-            } else {
-                frames.origin(a.frame) + z * frames.z(a.frame)
-            }
-        } else {
-            frames.origin(a.frame) + frames.rotation(a.frame) * a.offset
+        match self.places[i] {
+            Place::Origin(f) => frames.origin(f),
+            Place::Axial(f, z) => frames.origin(f) + z * frames.z(f),
+            Place::Offset(f, offset) => frames.origin(f) + frames.rotation(f) * offset,
         }
     }
 
@@ -663,7 +690,7 @@ impl<const N: usize> Arm<N> {
     #[inline(always)]
     fn blended_column(&self, frames: &Frames<N>, blend: &Blend, c: usize) -> Vector3<f64> {
         let column = |i: usize, p: &Vector3<f64>| {
-            if c < self.anchors[i].frame {
+            if c < self.places[i].frame() {
                 frames.z(c).cross(&(p - frames.origin(c)))
             } else {
                 Vector3::zeros()
@@ -704,7 +731,7 @@ impl<const N: usize> Arm<N> {
     }
 
     /// Position of key point `k` in the base frame.
-    #[inline]
+    #[inline(always)]
     pub fn key_point_position(&self, frames: &Frames<N>, k: usize) -> Vector3<f64> {
         let kp = &self.key_points[k];
         let a = self.anchor_position(frames, kp.anchor_a);
@@ -718,24 +745,7 @@ impl<const N: usize> Arm<N> {
     /// Positions of every key point, written into `out` (resized to the key-point count).
     pub fn key_point_positions(&self, frames: &Frames<N>, out: &mut Vec<Vector3<f64>>) {
         out.clear();
-        // Anchors first, then combinations: anchors are few, points may be many.
-        let mut anchor_pos = [Vector3::zeros(); 16];
-        let many = self.anchors.len() > anchor_pos.len();
-        if !many {
-            for (i, slot) in anchor_pos.iter_mut().enumerate().take(self.anchors.len()) {
-                *slot = self.anchor_position(frames, i);
-            }
-        }
-        for k in 0..self.key_points.len() {
-            if many {
-                out.push(self.key_point_position(frames, k));
-            } else {
-                let kp = &self.key_points[k];
-                let a = anchor_pos[kp.anchor_a];
-                let b = anchor_pos[kp.anchor_b];
-                out.push(a + kp.s * (b - a));
-            }
-        }
+        out.extend((0..self.key_points.len()).map(|k| self.key_point_position(frames, k)));
     }
 
     /// 3×n position Jacobian of key point `k`.
