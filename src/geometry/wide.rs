@@ -2,7 +2,8 @@
 //!
 //! Obstacles of one structure are packed [`WIDTH`] to a batch, one obstacle per SIMD lane, every
 //! key point broadcast across the lanes: each batch holds obstacles whose primitives have the
-//! same kinds, exponents and placement flags (their sizes and offsets may differ), so the
+//! same kinds, exponents and placement flags (their sizes and offsets may differ; superquadrics
+//! whose exponents are all 2, 4, 6 or 8 share a structure whatever they are, see [`EVEN`]), so the
 //! dispatch happens once per batch and everything else — the pose's matrix from its quaternion,
 //! Rᵀ(p − c), the terms, the minimum over primitives and points — is one SIMD operation for
 //! eight obstacles. A group too small to fill a batch (a batch costs about as much as three
@@ -19,9 +20,9 @@
 //! evaluated from the squared distance to its centre in every kernel (no rotation), equal to the
 //! scalar value to rounding.
 //!
-//! Exponents 2, 4, 6 and 8 (every shape of the paper) are unrolled products; other integers use
-//! `powi`, non-integers `powf`, lane by lane — a slower path that the integer shapes never pay
-//! for.
+//! Exponents 2, 4, 6 and 8 (every shape of the paper) are unrolled products, chosen per lane by
+//! selections where a batch mixes them; other integers use `powi`, non-integers `powf`, lane by
+//! lane — a slower path that the even shapes never pay for.
 //!
 //! [`Batches`] caches the packing between steps and rebuilds it when the obstacles'
 //! [`ObstacleShape::geometry_id`]s change; in steady state a step allocates nothing.
@@ -54,10 +55,20 @@ const CONE_PARAMS: usize = 7;
 /// in the slot's parameters.
 const GENERAL: u8 = 0;
 
+/// The exponent code of a superquadric term that is 2, 4, 6 or 8 but may differ between the
+/// lanes: its exponent is per lane in the slot's parameters, as [`GENERAL`]'s. A superquadric's
+/// exponents are coded so when they are all even and at most 8 but not one of the
+/// [`SPECIALISED`] triples, so that such obstacles share batches whatever their exponents.
+const EVEN: u8 = 1;
+
+/// The exponent triples that the batch kernels compile a kernel of their own for (their terms
+/// need no selection).
+const SPECIALISED: [[u8; 3]; 3] = [[2, 2, 2], [2, 2, 8], [8, 8, 8]];
+
 /// A primitive's part of a batch's structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
-    /// Superquadric with these exponents (each 2, 4, 6, 8 or [`GENERAL`]).
+    /// Superquadric with these exponents (each 2, 4, 6, 8, [`EVEN`] or [`GENERAL`]).
     Superquadric([u8; 3]),
     /// The cone form.
     Cone,
@@ -463,6 +474,9 @@ fn structure(shape: &ObstacleShape) -> Option<Vec<Slot>> {
                             Exponent::Int(n @ (4 | 6 | 8)) => n as u8,
                             _ => GENERAL,
                         };
+                    }
+                    if !SPECIALISED.contains(&e) && !e.contains(&GENERAL) {
+                        e = [EVEN; 3];
                     }
                     Kind::Superquadric(e)
                 }

@@ -12,14 +12,15 @@
 //! `UnitQuaternion::to_rotation_matrix`.
 //!
 //! Specialised instances of the same body: the single superquadrics of the paper (exponents
-//! (2, 2, 2), (2, 2, 8), (8, 8, 8)) and the paper's cylinder + cone stack, with their structure as
+//! (2, 2, 2), (2, 2, 8), (8, 8, 8)), any other single superquadric of even exponents up to 8
+//! (chosen per lane, [`EVEN`]) and the paper's cylinder + cone stack, with their structure as
 //! constants.
 
 // Lane loops index arrays in step; iterators would take closures (see `loads`).
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    Batch, CONE_PARAMS, CodedPoint, GENERAL, Isometry3, Kind, PRIMITIVE_CODES, Placement,
+    Batch, CONE_PARAMS, CodedPoint, EVEN, GENERAL, Isometry3, Kind, PRIMITIVE_CODES, Placement,
     SlotLanes, Vector3,
 };
 use crate::geometry::{CONE_APEX_SENTINEL, TERM_CAP, power};
@@ -88,8 +89,8 @@ fn clamped<L: Lane>(sum: L) -> L {
     sum.min(L::splat(TERM_CAP)).sub(L::splat(1.0))
 }
 
-/// |t|^e for t = u·inv_h: [`power`] lane-wise; e ∈ {2, 4, 6, 8}, or [`GENERAL`] with the
-/// exponent per lane in `e_lanes`.
+/// |t|^e for t = u·inv_h: [`power`] lane-wise; e ∈ {2, 4, 6, 8}, or [`EVEN`] or [`GENERAL`]
+/// with the exponent per lane in `e_lanes`.
 #[inline(always)]
 fn term<L: Lane>(u: L, inv_h: L, e: u8, e_lanes: L) -> L {
     let t = u.mul(inv_h);
@@ -101,6 +102,14 @@ fn term<L: Lane>(u: L, inv_h: L, e: u8, e_lanes: L) -> L {
         8 => {
             let a4 = a2.mul(a2);
             a4.mul(a4)
+        }
+        EVEN => {
+            // a2 · 1, a4 · 1, a4 · a2 or a4 · a4: `power`'s products, the factor 1 exact. The
+            // conditions are the same at every point, so they are computed once per call.
+            let a4 = a2.mul(a2);
+            let first = L::select(e_lanes.ge(L::splat(4.0)), a4, a2);
+            let second = L::select(e_lanes.eq(L::splat(8.0)), a4, a2);
+            first.mul(L::select(e_lanes.ge(L::splat(6.0)), second, L::splat(1.0)))
         }
         _ => t.zip_map(e_lanes, |t, e| power(t.abs(), e)),
     }
@@ -115,10 +124,10 @@ fn superquadric<L: Lane>(local: &[L; 3], lanes: &SlotLanes, e: [u8; 3]) -> L {
     clamped(s.add(term(local[2], L::load(&p[2]), e[2], exponent(lanes, e, 2))))
 }
 
-/// The exponent of axis `a` per lane where it is [`GENERAL`] (else unused).
+/// The exponent of axis `a` per lane where it is [`EVEN`] or [`GENERAL`] (else unused).
 #[inline(always)]
 fn exponent<L: Lane>(lanes: &SlotLanes, e: [u8; 3], a: usize) -> L {
-    if e[a] == GENERAL {
+    if e[a] == EVEN || e[a] == GENERAL {
         L::load(&lanes.params[3 + a])
     } else {
         L::splat(0.0)
@@ -325,6 +334,9 @@ pub(super) fn batch_min<L: Lane>(batch: &Batch, frame: &Frame, points: &[CodedPo
             Kind::Superquadric([2, 2, 2]) => single::<L, 2, 2, 2>(&r, &c, lanes, points),
             Kind::Superquadric([2, 2, 8]) => single::<L, 2, 2, 8>(&r, &c, lanes, points),
             Kind::Superquadric([8, 8, 8]) => single::<L, 8, 8, 8>(&r, &c, lanes, points),
+            Kind::Superquadric([EVEN, EVEN, EVEN]) => {
+                single::<L, EVEN, EVEN, EVEN>(&r, &c, lanes, points)
+            }
             _ => general(batch, &r, &c, points),
         },
         [(base, base_lanes), (top, top_lanes)] if super::is_cylinder_cone(base, top) => {

@@ -739,4 +739,44 @@ proptest! {
             }
         }
     }
+
+    /// Superquadrics whose exponents are any of 2, 4, 6 and 8 per axis ([`EVEN`]) share
+    /// batches whatever their exponents, and each gives the scalar S's bits and point; the
+    /// triples with kernels of their own keep their batches.
+    #[test]
+    fn superquadrics_of_any_even_exponents_share_batches(
+        obstacles in proptest::collection::vec(
+            ([0.05..1.0f64, 0.05..1.0, 0.05..1.0], [1u8..5, 1..5, 1..5], arbitrary_pose(2.0)),
+            8..30,
+        ),
+        points in proptest::collection::vec([-3.0..3.0f64, -3.0..3.0, -3.0..3.0], 1..20),
+    ) {
+        let (shapes, poses): (Vec<_>, Vec<_>) = obstacles
+            .into_iter()
+            .map(|(semi_axes, m, pose)| {
+                let half_exponents = m.map(f64::from);
+                let p = Primitive::Superquadric { semi_axes, half_exponents };
+                (ObstacleShape::single(p, 0.1, 1.0, Envelope::Paper).unwrap(), pose)
+            })
+            .unzip();
+        let points: Vec<Vector3<f64>> = points.into_iter().map(Vector3::from).collect();
+        let mut batches = Batches::default();
+        let got = Output::everywhere(&mut batches, &shapes, &poses, &points);
+        for batch in &batches.batches {
+            assert_kernels_agree(batch, &poses, &points);
+            let kinds: Vec<Kind> = batch.slots.iter().map(|(slot, _)| slot.kind).collect();
+            prop_assert!(
+                kinds == [Kind::Superquadric([EVEN; 3])]
+                    || SPECIALISED.iter().any(|&e| kinds == [Kind::Superquadric(e)])
+            );
+        }
+        // At most one batch short of full per structure: the even ones all share one.
+        let structures = 1 + SPECIALISED.len();
+        prop_assert!(batches.batches.len() <= shapes.len() / WIDTH + structures);
+        for (i, shape) in shapes.iter().enumerate() {
+            let m = alone(shape, &poses[i], &points);
+            prop_assert_eq!(got.closest[i], (m.point, m.primitive));
+            prop_assert_eq!(got.d_tilde[i].to_bits(), shape.pseudo_distance(m.value).0.to_bits());
+        }
+    }
 }
