@@ -1,10 +1,11 @@
 //! The planning step on the paper's arm: FK + key points + Jacobian, and the full step for
-//! N = 1 … 1000 obstacles of the paper's integer-exponent shapes, over random configurations.
+//! N = 1 … 1000 obstacles of the paper's integer-exponent shapes (`step/obstacles`) and for the
+//! C++ anchor's scene of superquadrics (`step/superquadrics`), over random configurations.
 
 mod fixtures;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use fixtures::{Lcg, configurations, obstacles, paper_stack};
+use fixtures::{Lcg, configurations, obstacles, paper_stack, superquadrics};
 use nalgebra::{Isometry3, SVector, Vector6};
 use nullspace::geometry::Primitive;
 use nullspace::kinematics::Arm;
@@ -36,11 +37,15 @@ fn bench_step(c: &mut Criterion) {
     // hand-tuned figures of the issue measure; `objective` below compares it with the defaults.
     let settings = PlannerSettings::<7>::paper();
     let mut group = c.benchmark_group("step");
-    for n in [1usize, 2, 10, 100, 1000] {
-        let (shapes, poses) = obstacles(&mut rng, n);
+    // `obstacles`: the paper's shapes; `superquadrics`: the anchor's scene, the same step.
+    let scenes = [1usize, 2, 10, 100, 1000]
+        .map(|n| ("obstacles", n, obstacles(&mut rng, n)))
+        .into_iter()
+        .chain([2, 1000].map(|n| ("superquadrics", n, superquadrics(&mut Lcg(1234), n))));
+    for (scene, n, (shapes, poses)) in scenes {
         let mut planner = Planner::new();
         let mut i = 0;
-        group.bench_with_input(BenchmarkId::new("obstacles", n), &n, |b, _| {
+        group.bench_with_input(BenchmarkId::new(scene, n), &n, |b, _| {
             b.iter(|| {
                 i = (i + 1) & 255;
                 let r = planner.step(

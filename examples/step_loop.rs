@@ -1,11 +1,12 @@
 //! Runs the planning step a fixed number of times (for instruction counts under callgrind):
-//! `cargo run --release --example step_loop -- N_OBSTACLES STEPS [paper]` (`paper`: the paper's
-//! settings, as in `benches/step.rs`; default: the planner's defaults). The scene is the bench's.
+//! `cargo run --release --example step_loop -- N_OBSTACLES STEPS [paper] [superquadrics]`
+//! (`paper`: the paper's settings, as in `benches/step.rs`; default: the planner's defaults).
+//! The scene is the bench's: `step/obstacles`, or `step/superquadrics` (the anchor's).
 
 #[path = "../benches/fixtures/mod.rs"]
 mod fixtures;
 
-use fixtures::{Lcg, configurations, obstacles};
+use fixtures::{Lcg, configurations, obstacles, superquadrics};
 use nalgebra::Vector6;
 use nullspace::kinematics::Arm;
 use nullspace::planner::{Planner, PlannerSettings, StepInput};
@@ -22,7 +23,11 @@ fn main() {
     let arm = Arm::paper();
     let mut rng = Lcg(42);
     let qs = configurations(&mut rng, 256);
-    let (shapes, poses) = obstacles(&mut rng, n);
+    let (shapes, poses) = if std::env::args().any(|a| a == "superquadrics") {
+        superquadrics(&mut Lcg(1234), n)
+    } else {
+        obstacles(&mut rng, n)
+    };
     let xdot = Vector6::new(-0.01, -0.002, -0.009, 0.0002, 0.007, 0.005);
     let settings = if std::env::args().any(|a| a == "paper") {
         PlannerSettings::<7>::paper()
