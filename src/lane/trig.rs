@@ -104,30 +104,21 @@ fn lanes<L: Lane>(theta: L) -> (L, L) {
         .sub(rounder);
     // r = θ − n·π/2 = hi + lo (the module's docs).
     let r1 = n.mul_add(splat(-PIO2_1), theta);
-    let q = n.mul(splat(-PIO2_2));
-    let q_err = n.mul_add(splat(-PIO2_2), splat(0.0).sub(q));
-    let hi = r1.add(q);
-    let back = hi.sub(r1);
-    let hi_err = r1.sub(hi.sub(back)).add(q.sub(back));
+    let (q, q_err) = two_product(n, splat(-PIO2_2));
+    let (hi, hi_err) = two_sum(r1, q);
     let lo = n.mul_add(splat(-PIO2_3), hi_err.add(q_err));
 
     // z = hi² = z + z_lo exactly.
-    let z = hi.mul(hi);
-    let z_lo = hi.mul_add(hi, splat(0.0).sub(z));
+    let (z, z_lo) = two_product(hi, hi);
     let one = splat(1.0);
     let half = splat(0.5);
 
     // sin(hi + lo) = hi + S₁·hi³ + hi⁵·(S₂ + …) + lo·(1 − z/2): hi + S₁·hi³ (the terms that
     // decide the rounding) as a double-double, the rest added to its low part.
-    let u = hi.mul(splat(S[0]));
-    let u_lo = hi.mul_add(splat(S[0]), splat(0.0).sub(u));
-    let cube = u.mul(z);
-    let cube_lo = u
-        .mul_add(z, splat(0.0).sub(cube))
-        .add(u.mul(z_lo).add(u_lo.mul(z)));
-    let sum = hi.add(cube);
-    let back = sum.sub(hi);
-    let sum_err = hi.sub(sum.sub(back)).add(cube.sub(back));
+    let (u, u_lo) = two_product(hi, splat(S[0]));
+    let (cube, cube_err) = two_product(u, z);
+    let cube_lo = cube_err.add(u.mul(z_lo).add(u_lo.mul(z)));
+    let (sum, sum_err) = two_sum(hi, cube);
     let tail = z.mul_add(splat(S[5]), splat(S[4]));
     let tail = z.mul_add(tail, splat(S[3]));
     let tail = z.mul_add(tail, splat(S[2]));
@@ -166,6 +157,21 @@ fn lanes<L: Lane>(theta: L) -> (L, L) {
 
     let tiny = L::and(theta.lt(splat(TINY)), theta.gt(splat(-TINY)));
     (L::select(tiny, theta, s), L::select(tiny, one, c))
+}
+
+/// a·b as its rounded value and the exact error of the rounding (one fused operation).
+#[inline(always)]
+fn two_product<L: Lane>(a: L, b: L) -> (L, L) {
+    let p = a.mul(b);
+    (p, a.mul_add(b, L::splat(0.0).sub(p)))
+}
+
+/// a + b as its rounded value and the exact error of the rounding (Knuth's two-sum).
+#[inline(always)]
+fn two_sum<L: Lane>(a: L, b: L) -> (L, L) {
+    let s = a.add(b);
+    let back = s.sub(a);
+    (s, a.sub(s.sub(back)).add(b.sub(back)))
 }
 
 #[cfg(test)]
