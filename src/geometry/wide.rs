@@ -62,7 +62,8 @@ const GENERAL: u8 = 0;
 const EVEN: u8 = 1;
 
 /// The exponent triples that the batch kernels compile a kernel of their own for (their terms
-/// need no selection).
+/// need no selection): the arms of `kernel::batch_min`, and (2, 2, 8) the cylinder that
+/// [`is_cylinder_cone`] looks for.
 const SPECIALISED: [[u8; 3]; 3] = [[2, 2, 2], [2, 2, 8], [8, 8, 8]];
 
 /// A primitive's part of a batch's structure.
