@@ -137,7 +137,7 @@ pub struct Batches {
     chunks: Vec<[Wide; 3]>,
     /// The points with their codes, for the batches.
     coded: Vec<CodedPoint>,
-    /// The batches' frames of the call in progress.
+    /// The frames of the group of batches in progress ([`FRAME_GROUP`]).
     frames: Vec<kernel::Frame>,
     /// The instruction set to run on instead of [`crate::cpu::isa`] (the tests compare them).
     isa: Option<crate::cpu::Isa>,
@@ -362,6 +362,11 @@ struct Batched<'a, 'r> {
     rows: &'a mut Rows<'r>,
 }
 
+/// Batches whose frames are computed together before their points ([`kernel::batch_frame`]):
+/// enough for the pose reads and rotations to overlap, few enough for the frames (768 bytes
+/// each) to stay in the first-level cache until their points read them.
+const FRAME_GROUP: usize = 8;
+
 impl Simd for Batched<'_, '_> {
     type Output = ();
 
@@ -373,32 +378,31 @@ impl Simd for Batched<'_, '_> {
             frames,
             rows,
         } = self;
-        if batches.batches.is_empty() {
-            return;
-        }
-        frames.clear();
-        for batch in &batches.batches {
-            frames.push(kernel::batch_frame::<L>(batch, poses));
-        }
         // The least d̂ and its obstacle lane-wise, as `Least::offer` (lanes past a batch's
         // count repeat its last obstacle, so they change nothing).
         let mut least = L::splat(f64::INFINITY);
         let mut least_index = L::splat(f64::INFINITY);
-        for (batch, frame) in batches.batches.iter().zip(frames.iter()) {
-            let (value, code) = kernel::batch_min::<L>(batch, frame, &batches.coded);
-            // d̃ and d̂ of every lane: `pseudo_distance` (x / 1 = x exactly).
-            let d_tilde = value.sub(L::load(&batch.margin));
-            let d_hat = d_tilde.div(L::load(&batch.weight));
-            let index = L::load(&batch.index);
-            let tied = L::and(d_hat.eq(least), index.lt(least_index));
-            let better = L::or(d_hat.lt(least), tied);
-            least = L::select(better, d_hat, least);
-            least_index = L::select(better, index, least_index);
-            let (value, code) = (value.store(), code.store());
-            let (d_tilde, d_hat) = (d_tilde.store(), d_hat.store());
-            for lane in 0..batch.count {
-                let m = decode(value[lane], code[lane]);
-                rows.write(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
+        for group in batches.batches.chunks(FRAME_GROUP) {
+            frames.clear();
+            for batch in group {
+                frames.push(kernel::batch_frame::<L>(batch, poses));
+            }
+            for (batch, frame) in group.iter().zip(frames.iter()) {
+                let (value, code) = kernel::batch_min::<L>(batch, frame, &batches.coded);
+                // d̃ and d̂ of every lane: `pseudo_distance` (x / 1 = x exactly).
+                let d_tilde = value.sub(L::load(&batch.margin));
+                let d_hat = d_tilde.div(L::load(&batch.weight));
+                let index = L::load(&batch.index);
+                let tied = L::and(d_hat.eq(least), index.lt(least_index));
+                let better = L::or(d_hat.lt(least), tied);
+                least = L::select(better, d_hat, least);
+                least_index = L::select(better, index, least_index);
+                let (value, code) = (value.store(), code.store());
+                let (d_tilde, d_hat) = (d_tilde.store(), d_hat.store());
+                for lane in 0..batch.count {
+                    let m = decode(value[lane], code[lane]);
+                    rows.write(batch.obstacles[lane], (d_tilde[lane], d_hat[lane]), m);
+                }
             }
         }
         let (least, least_index) = (least.store(), least_index.store());

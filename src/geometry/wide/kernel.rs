@@ -287,9 +287,9 @@ fn least_of(w: Wide) -> f64 {
 /// balls) and then the translation.
 pub(super) type Frame = [Wide; 12];
 
-/// The [`Frame`] of a batch. The batches' frames are computed in a pass of their own before
-/// their points: the poses' transposition and the rotations of all batches overlap there, and
-/// no batch waits for its own.
+/// The [`Frame`] of a batch. The frames of a group of batches are computed in a pass of their
+/// own before the group's points: the poses' transposition and the rotations of the group
+/// overlap there, and no batch waits for its own.
 #[inline(always)]
 pub(super) fn batch_frame<L: Lane>(batch: &Batch, poses: &[Isometry3<f64>]) -> Frame {
     let rows = batch.obstacles.map(|i| pose_row(&poses[i]));

@@ -779,4 +779,28 @@ proptest! {
             prop_assert_eq!(got.d_tilde[i].to_bits(), shape.pseudo_distance(m.value).0.to_bits());
         }
     }
+
+    /// Scenes of more batches than a group of frames ([`FRAME_GROUP`]), of every structure in
+    /// turn: each obstacle's row is its own (as alone, to the bit) and the least d̂ is the
+    /// first least, on every instruction set.
+    #[test]
+    fn rows_stay_with_their_obstacles_across_frame_groups(
+        count in (WIDTH * FRAME_GROUP)..(3 * WIDTH * FRAME_GROUP),
+        poses in proptest::collection::vec(arbitrary_pose(3.0), 3 * WIDTH * FRAME_GROUP),
+        points in proptest::collection::vec([-3.0..3.0f64, -3.0..3.0, -3.0..3.0], 1..12),
+    ) {
+        let kinds = shapes();
+        let shapes: Vec<ObstacleShape> = (0..count).map(|i| kinds[i % kinds.len()].clone()).collect();
+        let points: Vec<Vector3<f64>> = points.into_iter().map(Vector3::from).collect();
+        let mut batches = Batches::default();
+        let got = Output::everywhere(&mut batches, &shapes, &poses, &points);
+        prop_assert!(batches.batches.len() > FRAME_GROUP);
+        for (i, shape) in shapes.iter().enumerate() {
+            let m = alone(shape, &poses[i], &points);
+            prop_assert_eq!(got.closest[i], (m.point, m.primitive));
+            prop_assert_eq!(got.d_tilde[i].to_bits(), shape.pseudo_distance(m.value).0.to_bits());
+        }
+        let least = got.d_hat.iter().copied().fold(f64::INFINITY, f64::min);
+        prop_assert_eq!(got.best, got.d_hat.iter().position(|&d| d == least));
+    }
 }
