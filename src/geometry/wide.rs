@@ -378,6 +378,9 @@ impl Simd for Batched<'_, '_> {
             frames,
             rows,
         } = self;
+        if batches.batches.is_empty() {
+            return;
+        }
         // The least d̂ and its obstacle lane-wise, as `Least::offer` (lanes past a batch's
         // count repeat its last obstacle, so they change nothing).
         let mut least = L::splat(f64::INFINITY);
